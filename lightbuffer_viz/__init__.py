@@ -1,0 +1,27 @@
+"""lightbuffer_viz: soft shadows from area lights (Fossum & Fussell, 1987).
+
+Where things live:
+
+* :mod:`lightbuffer_viz.scene`  — meshes, lights (luxels), materials, camera, scene files
+* :mod:`lightbuffer_viz.engine` — Numba kernels: light space, light buffer, projection,
+  scan conversion, exact occlusion, brute-force reference (no PyVista, no files)
+* :mod:`lightbuffer_viz.api`    — ``occlusion`` / ``visible_luxels``: scene + points -> results
+* :mod:`lightbuffer_viz.fields` — occlusion fields on mesh vertices (PyVista PolyData)
+* :mod:`lightbuffer_viz.viz`    — PyVista views and image export
+* :mod:`lightbuffer_viz.bench`  — benchmarks (``lbviz bench``)
+* :mod:`lightbuffer_viz.cli`    — the ``lbviz`` command
+"""
+
+from .api import ShadowSetup, occlusion, occlusion_state, visible_luxels
+from .errors import EngineError, LbvizError, SceneError
+from .scene import AreaLight, Camera, Material, Mesh, Scene
+
+__all__ = ["AreaLight", "Camera", "EngineError", "LbvizError", "Material", "Mesh", "Scene", "SceneError",
+           "ShadowSetup", "load_scene", "occlusion", "occlusion_state", "visible_luxels"]
+
+
+def load_scene(path):
+    """Load a TOML scene file (see :mod:`lightbuffer_viz.scene.loader`)."""
+    from .scene.loader import load_scene as _load
+
+    return _load(path)

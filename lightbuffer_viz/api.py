@@ -1,0 +1,206 @@
+"""Public occlusion API: scene + points -> occlusion / luxel visibility.
+
+This is the orchestration between the scene model and the engine: it turns
+a light into the engine's arrays (:class:`ShadowSetup`, built once and
+reused), validates points at the edge, and runs the kernels in independent
+chunks of points.
+
+Points are taken **as given**.  A caller shading a surface should offset
+its points along the surface normal (``lightbuffer_viz.fields`` uses
+``config.RECEIVER_OFFSET`` times the scene size) so the surface does not
+shadow itself through rounding.
+"""
+
+import time
+
+import numpy as np
+
+from . import config
+from .engine.bits import rows_to_bool
+from .engine.light_buffer import build_light_buffer
+from .engine.light_space import LightFrame, to_light
+from .engine.luxels import make_luxels
+from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows
+from .engine.reference import reference_visibility
+from .errors import SceneError
+from .scene.validate import integer, real_array
+
+METHODS = ("lightbuffer", "reference")
+STATE_NAMES = ("lit", "penumbra", "umbra")
+
+
+class ShadowSetup:
+    """One light of a scene prepared for occlusion queries: its frame, luxels and light buffer.
+
+    Parameters
+    ----------
+    scene : Scene
+    light : int or str
+        Light index or name.
+    lb_resolution : int
+        ``B``: lb-regions per side, 1..256 (speed only, never the result).
+
+    Attributes
+    ----------
+    build_seconds : float
+        Time to build the light buffer (after JIT compilation).
+    """
+
+    def __init__(self, scene, light=0, lb_resolution=config.DEFAULT_LB_RESOLUTION):
+        self.scene = scene
+        self.light_index = light
+        self.light = scene.light(light)
+        self.lb_resolution = integer(lb_resolution, scene.source, "lb_resolution", 1, config.MAX_LB_RESOLUTION)
+        lt = self.light
+        self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
+        self.scale = scene.size
+        self.tris_world, self.tri_mesh = scene.caster_triangles()
+        self.luxels = make_luxels(lt.mask, lt.samples, lt.cell_origin, lt.cell_size, lt.intensity,
+                                  lt.pattern == "grid" or lt.grid == (1, 1),
+                                  self.scale, config.BOUND_SLACK)
+        t0 = time.perf_counter()
+        self.buffer = build_light_buffer(to_light(self.tris_world, self.frame), self.lb_resolution,
+                                         self.luxels.clip, self.scale, config.BOUND_SLACK,
+                                         config.DEGENERATE_AREA)
+        self.build_seconds = time.perf_counter() - t0
+        c = self.luxels.clip
+        self._min_area = config.MIN_PROJECTED_AREA * (c[1] - c[0]) * (c[3] - c[2])
+
+    # ------------------------------------------------------------------ kernels
+    def rows(self, points, progress=None):
+        """Visible luxel bit rows ``(N, gy) uint64`` and stats ``(N, 3) int64``.
+
+        Stats columns: lb-regions visited, candidate triangles examined,
+        triangles scan-converted.  ``progress(k)`` is called after each chunk
+        of ``k`` points.
+        """
+        pts = _points(points, self.scene.source)
+        local = np.ascontiguousarray(to_light(pts, self.frame))
+        lb, lx = self.buffer, self.luxels
+        gy = len(lx.rows)
+        out_rows = np.empty((len(pts), gy), np.uint64)
+        out_stats = np.empty((len(pts), 3), np.int64)
+        for s in range(0, len(pts), config.POINT_CHUNK):
+            e = min(s + config.POINT_CHUNK, len(pts))
+            lightbuffer_visibility(local[s:e], lb.tri, lb.offsets, lb.items, lb.depth, lb.region_dmin,
+                                   lb.window, lb.resolution, lb.d_min, lx.rows, lx.samples, lx.lattice,
+                                   lx.clip, lx.half, lx.grid, self.scale, config.BOUND_SLACK,
+                                   config.NEAR_PLANE, self._min_area, out_rows[s:e], out_stats[s:e])
+            if progress is not None:
+                progress(e - s)
+        return out_rows, out_stats
+
+    def occlusion_from_rows(self, rows):
+        """(N, gy) uint64 visible rows -> (N,) float64 occlusion."""
+        out = np.empty(len(rows))
+        occlusion_from_rows(rows, self.luxels.rows, self.luxels.weights, self.luxels.weighted, out)
+        return out
+
+    def occlusion(self, points, progress=None):
+        """(N,) float64 occlusion in [0, 1] by the light buffer."""
+        return self.occlusion_from_rows(self.rows(points, progress)[0])
+
+    def visible(self, points):
+        """(N, L) bool luxel visibility by the light buffer, in luxel order."""
+        return rows_to_bool(self.rows(points)[0], self.light.mask)
+
+    def reference_visible(self, points, progress=None):
+        """(N, L) bool luxel visibility by brute force (every triangle, every luxel)."""
+        pts = _points(points, self.scene.source)
+        lux = self.light.luxel_positions()
+        out = np.empty((len(pts), len(lux)), bool)
+        chunk = max(1, config.POINT_CHUNK // 16)
+        for s in range(0, len(pts), chunk):
+            e = min(s + chunk, len(pts))
+            reference_visibility(pts[s:e], lux, self.tris_world, self.frame.center, self.frame.w, out[s:e])
+            if progress is not None:
+                progress(e - s)
+        return out
+
+    def occlusion_from_visible(self, visible):
+        """(N, L) bool -> (N,) float64 occlusion, summed in luxel order (same as the kernel)."""
+        w = self.light.luxel_weights()
+        if self.light.intensity is None:
+            return 1.0 - visible.sum(axis=1) / visible.shape[1]
+        s = np.zeros(len(visible))
+        for k in range(visible.shape[1]):  # sequential, like occlusion_from_rows
+            s += np.where(visible[:, k], w[k], 0.0)
+        total = 0.0
+        for x in w:
+            total += x
+        return 1.0 - s / total
+
+
+def occlusion(scene, points, light=0, method="lightbuffer", lb_resolution=config.DEFAULT_LB_RESOLUTION):
+    """Fraction of ``light`` hidden from each point.
+
+    Parameters
+    ----------
+    scene : Scene
+    points : (N, 3) array_like of float
+        World points, taken as given (offset receivers along their normals).
+    light : int or str
+        Light index or name.
+    method : {"lightbuffer", "reference"}
+        Light buffer (fast) or brute force (oracle); equal except at ties.
+    lb_resolution : int
+        ``B`` of the light buffer, 1..256 (no effect on the result).
+
+    Returns
+    -------
+    (N,) float64 in [0, 1]: 0 lit, 1 umbra.  Points on or behind the light's
+    plane get 1 (the light emits forward only).
+
+    Examples
+    --------
+    >>> import lightbuffer_viz as lb
+    >>> from lightbuffer_viz.scene.primitives import plane
+    >>> light = lb.AreaLight.disk((0, 0, 10), (0, 0, 0), 1.0, luxels=8)
+    >>> scene = lb.Scene([plane(center=(0, 0, 5), size=(20, 20))], [light])
+    >>> lb.occlusion(scene, [[0, 0, 0], [0, 0, 6]]).tolist()
+    [1.0, 0.0]
+    """
+    _method(method, scene)
+    setup = ShadowSetup(scene, light, lb_resolution)
+    if method == "reference":
+        return setup.occlusion_from_visible(setup.reference_visible(points))
+    return setup.occlusion(points)
+
+
+def visible_luxels(scene, points, light=0, method="lightbuffer", lb_resolution=config.DEFAULT_LB_RESOLUTION):
+    """(N, L) bool: which luxels of ``light`` each point sees, in ``light.luxel_positions()`` order."""
+    _method(method, scene)
+    setup = ShadowSetup(scene, light, lb_resolution)
+    return setup.reference_visible(points) if method == "reference" else setup.visible(points)
+
+
+def occlusion_state(occ):
+    """(N,) occlusion -> (N,) int8 state: 0 lit (occ == 0), 1 penumbra, 2 umbra (occ == 1)."""
+    occ = np.asarray(occ)
+    return np.where(occ <= 0.0, 0, np.where(occ >= 1.0, 2, 1)).astype(np.int8)
+
+
+def warmup():
+    """Compile (or load from cache) every kernel on a tiny scene; returns the seconds it took."""
+    from .scene import AreaLight, Scene
+    from .scene.primitives import plane
+
+    t0 = time.perf_counter()
+    for pattern in ("grid", "jittered"):
+        light = AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4, pattern=pattern)
+        scene = Scene([plane(center=(0, 0, 1), size=(1, 1))], [light])
+        setup = ShadowSetup(scene, 0, 2)
+        pts = np.array([[0.0, 0, 0], [0.3, 0, 0]])
+        setup.occlusion(pts)
+        setup.reference_visible(pts)
+    return time.perf_counter() - t0
+
+
+def _points(points, source):
+    pts = real_array(points, source if source != "<arrays>" else "<arrays>", "points", (None, 3))
+    return np.ascontiguousarray(pts)
+
+
+def _method(method, scene):
+    if method not in METHODS:
+        raise SceneError(scene.source, "method", f"must be one of {', '.join(map(repr, METHODS))}; got {method!r}")

@@ -1,0 +1,56 @@
+"""Tunables of lightbuffer_viz, in one place (each with its reason).
+
+Every tolerance here is *relative*: it is multiplied by a length of the scene
+(its bounding diagonal, a depth, a light extent) before use, so a scene scaled
+by 1e-6 or 1e6 behaves the same.
+"""
+
+#: Relative slack added to every conservative bound of the light buffer
+#: (window padding, neighbourhood half-widths, per-region depth limits,
+#: plane-side culling).  Bounds only decide *which* triangles are examined;
+#: being generous by 1e-9 costs nothing measurable and keeps rounding (~1e-16)
+#: from ever dropping a triangle that occludes a luxel.
+BOUND_SLACK = 1e-9
+
+#: Occluder parts closer than ``NEAR_PLANE * d_p`` to the receiver's depth
+#: plane (in depth) are clipped away before the perspective divide.  The
+#: part removed lies within ~NEAR_PLANE * (d_p + light extent) of the
+#: receiver itself, so only segments that start on (or within that distance
+#: of) a triangle are affected; the tests count those as ties.
+NEAR_PLANE = 1e-10
+
+#: A projected polygon whose area is below this fraction of the light's
+#: bounding rectangle is a triangle seen edge-on from the receiver; it covers
+#: no luxel except by a tie, and is skipped.
+MIN_PROJECTED_AREA = 1e-14
+
+#: Triangles whose area is below (this * scene diagonal)^2 are degenerate and
+#: never enter a light buffer (the reference ignores them too: det == 0).
+DEGENERATE_AREA = 1e-15
+
+#: Relative distance (times the scene diagonal) under which a segment from a
+#: point to a luxel counts as passing "through" a triangle edge or starting
+#: on a triangle: the documented tie band in which the light buffer and the
+#: reference may legitimately disagree.
+TIE_TOLERANCE = 1e-9
+
+#: Geometry must lie in front of each light's plane by at least this fraction
+#: of the scene diagonal (a light inside the scene needs several windows,
+#: which the engine refuses for now rather than answering wrongly).
+MIN_CASTER_DEPTH = 1e-9
+
+#: Default receiver offset along the surface normal, as a fraction of the
+#: scene diagonal (fields and the CLI shade points slightly above surfaces so
+#: a surface does not shadow itself by rounding).
+RECEIVER_OFFSET = 1e-4
+
+#: Default number of lb-regions per side of a light buffer.
+DEFAULT_LB_RESOLUTION = 64
+MAX_LB_RESOLUTION = 256
+
+#: Largest luxel grid per side: one luxel row is one uint64.
+MAX_LUXELS = 64
+
+#: Points per chunk handed to a kernel by the orchestration (progress bars
+#: advance per chunk; each chunk is independent work).
+POINT_CHUNK = 16384

@@ -1,0 +1,212 @@
+"""The light buffer (Fossum & Fussell §3.2; DESIGN.md §3).
+
+A ``B x B`` grid of *lb-regions* over the light's window; each region lists
+the triangles whose projection from the light centre touches it, sorted by
+the triangle's minimum depth.  Stored as CSR arrays (``offsets``, ``items``,
+``depth``) rather than linked lists.  ``B`` changes speed only, never a
+result bit: the lists only decide which triangles are examined.
+
+Triangle records (``tri``, (T, 16) float64, light-local coordinates,
+scene units) hold what the occlusion kernel needs for one triangle in one
+cache line pair:
+
+====== =============================================================
+0..8   ``a0 b0 d0 a1 b1 d1 a2 b2 d2``: the three vertices
+9..11  unit plane normal ``(na, nb, nd)``
+12     plane offset ``n . vertex0``
+13, 14 min / max over the luxels' clip rectangle of the signed
+       distance of the light plane's corners (for plane-side culling)
+15     minimum depth ``min(d0, d1, d2)``
+====== =============================================================
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .light_space import screen, window
+
+
+class LightBuffer(NamedTuple):
+    """A built light buffer (all arrays read-only by convention).
+
+    Attributes
+    ----------
+    tri : (T, 16) float64
+        Triangle records (see module doc).
+    tri_index : (T,) int64
+        Index of each record in the caster array it was built from
+        (degenerate triangles are dropped).
+    resolution : int
+        ``B``.
+    window : (4,) float64
+        ``(x0, y0, region_width, region_height)`` in screen units.
+    offsets : (B*B + 1,) int64
+        Region ``r = iy * B + ix`` lists ``items[offsets[r]:offsets[r+1]]``.
+    items : (M,) int32
+        Triangle record indices, each region's sorted by minimum depth.
+    depth : (M,) float64
+        Minimum depth of ``items`` (scene units).
+    region_dmin : (B*B,) float64
+        Smallest depth in each region (``inf`` when empty).
+    d_min : float
+        Smallest depth of any triangle (``inf`` when there is none).
+    """
+
+    tri: np.ndarray
+    tri_index: np.ndarray
+    resolution: int
+    window: np.ndarray
+    offsets: np.ndarray
+    items: np.ndarray
+    depth: np.ndarray
+    region_dmin: np.ndarray
+    d_min: float
+
+    @property
+    def list_lengths(self):
+        """(B, B) int64 number of triangles listed in each region (row = y)."""
+        b = self.resolution
+        return np.diff(self.offsets).reshape(b, b)
+
+    def region_of(self, sx, sy):
+        """(ix, iy) region containing screen point ``(sx, sy)`` (clamped to the window)."""
+        x0, y0, rw, rh = self.window
+        b = self.resolution
+        return (min(max(int(np.floor((sx - x0) / rw)), 0), b - 1),
+                min(max(int(np.floor((sy - y0) / rh)), 0), b - 1))
+
+
+def triangle_records(tri_local, light_clip):
+    """(T, 3, 3) light-local triangles -> (T, 16) records (see module doc)."""
+    t = np.asarray(tri_local, np.float64)
+    rec = np.empty((len(t), 16))
+    rec[:, :9] = t.reshape(-1, 9)
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    length = np.linalg.norm(n, axis=1)
+    n = n / np.where(length > 0, length, 1.0)[:, None]
+    rec[:, 9:12] = n
+    rec[:, 12] = np.einsum("ij,ij->i", n, t[:, 0])
+    cx0, cx1, cy0, cy1 = light_clip
+    corners = np.array([[cx0, cy0], [cx1, cy0], [cx0, cy1], [cx1, cy1]])
+    sd = n[:, :2] @ corners.T - rec[:, 12:13]
+    rec[:, 13] = sd.min(axis=1)
+    rec[:, 14] = sd.max(axis=1)
+    rec[:, 15] = t[:, :, 2].min(axis=1)
+    return rec
+
+
+def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenerate_area):
+    """Bucket light-local triangles into a ``resolution x resolution`` light buffer.
+
+    Parameters
+    ----------
+    tri_local : (T, 3, 3) float64
+        Caster triangles in light-local ``(a, b, d)``, every ``d > 0``.
+    resolution : int
+        ``B``, regions per side.
+    light_clip : (4,) float64
+        The luxels' clip rectangle (for the records' culling bounds).
+    scale : float
+        Scene size (scene units).
+    slack : float
+        Relative padding of window and region tests.
+    degenerate_area : float
+        Triangles with area below ``(degenerate_area * scale)**2`` are dropped.
+    """
+    t = np.asarray(tri_local, np.float64).reshape(-1, 3, 3)
+    area2 = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+    keep = np.nonzero(area2 > 2 * (degenerate_area * scale) ** 2)[0]
+    t = t[keep]
+    rec = triangle_records(t, light_clip)
+    wx0, wx1, wy0, wy1 = window(t, slack)
+    b = int(resolution)
+    win = np.array([wx0, wy0, (wx1 - wx0) / b, (wy1 - wy0) / b])
+    scr = screen(t.reshape(-1, 3)).reshape(-1, 3, 2) if len(t) else np.zeros((0, 3, 2))
+    scr = np.ascontiguousarray(scr)
+    counts = np.zeros(b * b, np.int64)
+    _bucket(scr, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32), True)
+    offsets = np.zeros(b * b + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    items = np.empty(offsets[-1], np.int32)
+    _bucket(scr, b, win, slack, np.zeros(b * b, np.int64), offsets, items, False)
+    depth = np.empty(len(items))
+    region_dmin = np.full(b * b, np.inf)
+    _sort_regions(offsets, items, rec[:, 15].copy(), depth, region_dmin)
+    d_min = float(rec[:, 15].min()) if len(rec) else np.inf
+    return LightBuffer(rec, keep.astype(np.int64), b, win, offsets, items, depth, region_dmin, d_min)
+
+
+@njit(cache=True)
+def _bucket(scr, b, win, slack, counts, offsets, items, count_only):
+    """Count (``count_only``) or list the regions each screen triangle touches.
+
+    ``scr`` (T, 3, 2) float64 screen vertices.  A region is touched when it
+    overlaps the triangle's bounding box and no triangle edge separates it
+    (2-D separating axes), both with a tolerance of ``slack`` region sizes:
+    conservative, so every touched region is listed.
+    """
+    x0, y0, rw, rh = win[0], win[1], win[2], win[3]
+    fill = offsets[:-1].copy() if not count_only else offsets
+    for t in range(scr.shape[0]):
+        xmin = min(scr[t, 0, 0], scr[t, 1, 0], scr[t, 2, 0])
+        xmax = max(scr[t, 0, 0], scr[t, 1, 0], scr[t, 2, 0])
+        ymin = min(scr[t, 0, 1], scr[t, 1, 1], scr[t, 2, 1])
+        ymax = max(scr[t, 0, 1], scr[t, 1, 1], scr[t, 2, 1])
+        ix0 = max(int(np.floor((xmin - x0) / rw - slack)), 0)
+        ix1 = min(int(np.floor((xmax - x0) / rw + slack)), b - 1)
+        iy0 = max(int(np.floor((ymin - y0) / rh - slack)), 0)
+        iy1 = min(int(np.floor((ymax - y0) / rh + slack)), b - 1)
+        for iy in range(iy0, iy1 + 1):
+            ry0 = y0 + iy * rh
+            for ix in range(ix0, ix1 + 1):
+                rx0 = x0 + ix * rw
+                if _separated(scr, t, rx0, ry0, rw, rh, slack):
+                    continue
+                r = iy * b + ix
+                if count_only:
+                    counts[r] += 1
+                else:
+                    items[fill[r]] = t
+                    fill[r] += 1
+
+
+@njit(cache=True)
+def _separated(scr, t, rx0, ry0, rw, rh, slack):
+    """True when one edge line of screen triangle ``t`` has the whole region box outside."""
+    for e in range(3):
+        px, py = scr[t, e, 0], scr[t, e, 1]
+        qx, qy = scr[t, (e + 1) % 3, 0], scr[t, (e + 1) % 3, 1]
+        sx, sy = scr[t, (e + 2) % 3, 0], scr[t, (e + 2) % 3, 1]
+        nx, ny = -(qy - py), qx - px
+        side = nx * (sx - px) + ny * (sy - py)
+        if side == 0.0:
+            continue  # degenerate on screen: the bounding box alone decides
+        if side < 0.0:
+            nx, ny = -nx, -ny
+        best = -np.inf
+        for cx in (rx0, rx0 + rw):
+            for cy in (ry0, ry0 + rh):
+                best = max(best, nx * (cx - px) + ny * (cy - py))
+        if best < -slack * (abs(nx) * rw + abs(ny) * rh):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _sort_regions(offsets, items, tri_dmin, depth, region_dmin):
+    """Sort each region's items by the triangles' minimum depth (stable); fill depths."""
+    for r in range(offsets.shape[0] - 1):
+        s, e = offsets[r], offsets[r + 1]
+        if e == s:
+            continue
+        d = np.empty(e - s)
+        for k in range(s, e):
+            d[k - s] = tri_dmin[items[k]]
+        order = np.argsort(d, kind="mergesort")
+        seg = items[s:e].copy()
+        for k in range(e - s):
+            items[s + k] = seg[order[k]]
+            depth[s + k] = d[order[k]]
+        region_dmin[r] = depth[s]

@@ -1,0 +1,57 @@
+"""Light coordinate system (Fossum & Fussell §3.1; DESIGN.md §1).
+
+A light with centre ``c`` and frame ``(u, v, w)`` maps a world point ``x`` to
+*light-local* coordinates ``(a, b, d) = ((x-c).u, (x-c).v, (x-c).w)``: ``d``
+is the world-space distance from the light plane (not a perspective depth)
+and ``(a/d, b/d)`` is the point's position on the light's *screen* (the
+projection plane at unit distance; dimensionless).  The *window* is the
+smallest screen rectangle holding every shadow-casting vertex.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class LightFrame(NamedTuple):
+    """Light centre and orthonormal frame, each (3,) float64 (scene units)."""
+
+    center: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+
+    @property
+    def matrix(self):
+        """(3, 3) with columns u, v, w: ``(x - c) @ matrix`` gives ``(a, b, d)``."""
+        return np.stack([self.u, self.v, self.w], axis=1)
+
+
+def to_light(points, frame):
+    """World points (..., 3) float64 -> light-local ``(a, b, d)`` (..., 3) float64."""
+    return (np.asarray(points, np.float64) - frame.center) @ frame.matrix
+
+
+def to_world(local, frame):
+    """Light-local ``(a, b, d)`` (..., 3) -> world points (..., 3)."""
+    return frame.center + np.asarray(local, np.float64) @ frame.matrix.T
+
+
+def screen(local):
+    """Light-local (..., 3) with ``d > 0`` -> screen ``(a/d, b/d)`` (..., 2)."""
+    return local[..., :2] / local[..., 2:3]
+
+
+def window(tri_local, slack):
+    """Smallest screen rectangle ``(x0, x1, y0, y1)`` holding every vertex of (T, 3, 3) triangles.
+
+    Padded by ``slack`` times its size (and never of zero width), so every
+    vertex is strictly inside.  An empty set gives the unit square.
+    """
+    if len(tri_local) == 0:
+        return -1.0, 1.0, -1.0, 1.0
+    s = screen(tri_local.reshape(-1, 3))
+    lo, hi = s.min(axis=0), s.max(axis=0)
+    span = np.maximum(hi - lo, np.abs(np.concatenate([lo, hi])).max() * 1e-6 + 1e-300)
+    pad = span * slack + 1e-300
+    return lo[0] - pad[0], hi[0] + pad[0], lo[1] - pad[1], hi[1] + pad[1]

@@ -1,0 +1,201 @@
+"""Exact occlusion of a light at many points through its light buffer (§4.1; DESIGN.md §4–6).
+
+For each point ``p`` (light-local ``(a_p, b_p, d_p)``):
+
+1. **Neighbourhood.**  A luxel at light-plane offset ``(x, y)`` seen from
+   ``p`` crosses depth ``d`` at screen position ``s(p) + (x, y)(1/d - 1/d_p)``.
+   Occluders lie at depth ``>= d_h`` (the buffer's smallest depth), so only
+   regions within ``(h_x, h_y)(1/d_h - 1/d_p)`` of ``s(p)`` can hold one
+   (``h_x, h_y``: the light's half-extents; the paper's radius bound
+   ``r p (d_l - d_h) / (d_l d_h tan(θ/2))`` generalised to two axes).
+2. **Depth-limited walk.**  A region at screen offset ``(δu, δv)`` from
+   ``s(p)`` only holds occluders at depth ``<= 1 / (1/d_p + max(δu/h_x,
+   δv/h_y))``; its depth-sorted list is walked to that depth (never past
+   ``d_p``) and the walk ends as soon as every luxel is hidden.
+3. **Plane-side culling.**  A triangle whose plane has ``p`` and the whole
+   light rectangle strictly on one side cannot cut any segment between them.
+4. **Projection** from ``p`` with homogeneous clipping (:mod:`.project`) and
+   **scan conversion** into bit rows (:mod:`.scan_convert`).
+
+Each triangle is examined at most once per point (a per-thread stamp array).
+The bounds are padded by ``config.BOUND_SLACK``: they only choose which
+triangles are examined, so the result never depends on ``B``.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from .bits import popcount
+from .project import MAX_POLY, project_from_point
+from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
+
+#: points handled by one parallel task (each task owns its scratch arrays)
+TASK = 64
+
+
+@njit(parallel=True, cache=True)
+def lightbuffer_visibility(points, tri, offsets, items, depth, region_dmin, window, b, d_min,
+                           rows_mask, samples, lattice, clip, half, grid, scale, slack, near,
+                           min_area, out_rows, out_stats):
+    """Visible luxel bit rows of every point.
+
+    Parameters
+    ----------
+    points : (N, 3) float64
+        Light-local ``(a, b, d)`` of the points (scene units).
+    tri, offsets, items, depth, region_dmin, window, b, d_min
+        The light buffer (see :class:`.light_buffer.LightBuffer`).
+    rows_mask : (gy,) uint64
+        Luxel bits of the light.
+    samples : (gy, gx, 2) float64
+        Luxel samples (used when ``grid`` is False).
+    lattice, clip, half
+        See :class:`.luxels.Luxels`.
+    grid : bool
+        Cell-centre samples (bit-row scan) or arbitrary samples.
+    scale, slack, near, min_area : float
+        Scene size and the tolerances of :mod:`lightbuffer_viz.config`
+        (``min_area`` already multiplied by the clip rectangle's area).
+    out_rows : (N, gy) uint64
+        Output: visible bits per point.  A point with ``d <= 0`` (behind or
+        on the light plane) sees nothing: all zero.
+    out_stats : (N, 3) int64
+        Output: regions visited, candidate triangles examined (unique),
+        triangles scan-converted.
+    """
+    n_pts = points.shape[0]
+    gy = rows_mask.shape[0]
+    gx = samples.shape[1]
+    n_tri = tri.shape[0]
+    n_tasks = (n_pts + TASK - 1) // TASK
+    hx, hy = half[0], half[1]
+    wx0, wy0, rw, rh = window[0], window[1], window[2], window[3]
+    cull_tol = slack * scale
+    for task in prange(n_tasks):
+        stamp = np.full(n_tri, -1, np.int64)
+        buf = np.empty((6, MAX_POLY))
+        px = np.empty(MAX_POLY)
+        py = np.empty(MAX_POLY)
+        rows = np.empty(gy, np.uint64)
+        for n in range(task * TASK, min((task + 1) * TASK, n_pts)):
+            pa, pb, dp = points[n, 0], points[n, 1], points[n, 2]
+            for j in range(gy):
+                rows[j] = rows_mask[j]
+            visited = 0
+            examined = 0
+            scanned = 0
+            if not dp > 0.0:
+                for j in range(gy):
+                    rows[j] = 0
+            elif dp > d_min:
+                inv = 1.0 / d_min - 1.0 / dp
+                sx, sy = pa / dp, pb / dp
+                ex = hx * inv * (1.0 + slack) + slack * rw
+                ey = hy * inv * (1.0 + slack) + slack * rh
+                ix0 = max(int(np.floor((sx - ex - wx0) / rw)), 0)
+                ix1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
+                iy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
+                iy1 = min(int(np.floor((sy + ey - wy0) / rh)), b - 1)
+                hidden = False
+                for iy in range(iy0, iy1 + 1):
+                    if hidden:
+                        break
+                    ry0 = wy0 + iy * rh
+                    dv = max(0.0, ry0 - sy, sy - (ry0 + rh))
+                    for ix in range(ix0, ix1 + 1):
+                        r = iy * b + ix
+                        if region_dmin[r] >= dp:
+                            continue
+                        rx0 = wx0 + ix * rw
+                        du = max(0.0, rx0 - sx, sx - (rx0 + rw))
+                        q = _ratio(du, hx, rw, slack)
+                        q = max(q, _ratio(dv, hy, rh, slack))
+                        if q == np.inf:
+                            continue
+                        limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
+                        if region_dmin[r] > limit:
+                            continue
+                        visited += 1
+                        for k in range(offsets[r], offsets[r + 1]):
+                            if depth[k] > limit:
+                                break
+                            t = items[k]
+                            if stamp[t] == n:
+                                continue
+                            stamp[t] = n
+                            examined += 1
+                            # plane-side culling
+                            sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
+                            if (sp > cull_tol and tri[t, 13] > cull_tol) or \
+                               (sp < -cull_tol and tri[t, 14] < -cull_tol):
+                                continue
+                            m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py)
+                            if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
+                                continue
+                            scanned += 1
+                            if grid:
+                                hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows)
+                            else:
+                                hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
+                            if hidden:
+                                break
+                        if hidden:
+                            break
+            for j in range(gy):
+                out_rows[n, j] = rows[j]
+            out_stats[n, 0] = visited
+            out_stats[n, 1] = examined
+            out_stats[n, 2] = scanned
+
+
+@njit(cache=True)
+def _ratio(delta, h, region, slack):
+    """``delta / h`` of the depth-limit formula, conservative; ``inf`` when no luxel reaches."""
+    delta = max(0.0, delta - slack * region)
+    if delta == 0.0:
+        return 0.0
+    if h == 0.0:
+        return np.inf
+    return delta / h
+
+
+@njit(parallel=True, cache=True)
+def occlusion_from_rows(rows, rows_mask, weights, weighted, out):
+    """Occlusion ``1 - visible / all`` (counts, or intensity-weighted sums).
+
+    Parameters
+    ----------
+    rows : (N, gy) uint64
+        Visible bits.
+    rows_mask : (gy,) uint64
+        The light's luxel bits.
+    weights : (gy, gx) float64
+        Luxel intensities (used when ``weighted``).
+    out : (N,) float64
+        Output occlusion in [0, 1]; exactly 0 when every luxel is visible,
+        exactly 1 when none is.
+    """
+    gy = rows_mask.shape[0]
+    gx = weights.shape[1]
+    total_count = 0
+    for j in range(gy):
+        total_count += popcount(rows_mask[j])
+    total_w = 0.0
+    for j in range(gy):
+        for i in range(gx):
+            if (rows_mask[j] >> np.uint64(i)) & np.uint64(1):
+                total_w += weights[j, i]
+    for n in prange(rows.shape[0]):
+        if weighted:
+            s = 0.0
+            for j in range(gy):
+                for i in range(gx):
+                    if (rows_mask[j] >> np.uint64(i)) & np.uint64(1):
+                        if (rows[n, j] >> np.uint64(i)) & np.uint64(1):
+                            s += weights[j, i]
+            out[n] = 1.0 - s / total_w
+        else:
+            c = 0
+            for j in range(gy):
+                c += popcount(rows[n, j] & rows_mask[j])
+            out[n] = 1.0 - c / total_count

@@ -1,0 +1,125 @@
+"""Projection of a triangle from the shaded point onto the light plane (§4.1, Figs. 4–6).
+
+A vertex ``t`` (light-local ``(a_t, b_t, d_t)``) seen from the point ``p``
+lands on the light plane at ``q = p + (t - p) d_p / (d_p - d_t)``.  In
+homogeneous form this map is *linear* in ``t``::
+
+    X = a_t d_p - a_p d_t,   Y = b_t d_p - b_p d_t,   W = d_p - d_t,
+    q = (X / W, Y / W)      (light-plane coordinates, scene units)
+
+(the paper's ``x_l = cf (x_t - x_p) d_t d_p / (d_p - d_t)`` in other units),
+so the triangle can be clipped *before* the divide by any plane of 3-D space
+with plain linear interpolation along its edges.  We clip against
+
+* ``W >= near * d_p``: keep only what lies in front of the point's depth
+  plane (the paper's "infinite planar regions" of Figure 6 never arise);
+* the four planes through ``p`` and the sides of the luxels' clip rectangle
+  (``cx0 W <= X <= cx1 W``, ``cy0 W <= Y <= cy1 W``).
+
+What survives is a bounded convex polygon of at most 8 vertices with
+``W > 0``: dividing gives finite coordinates, never inf or NaN.  The paper's
+Figure 5 non-linearity (the image of an edge's midpoint is not the midpoint
+of its image) is why interpolation happens in ``(X, Y, W)``, not after the
+divide.
+"""
+
+from numba import njit
+
+#: polygon buffers hold 3 vertices + one per clip plane, rounded up
+MAX_POLY = 16
+
+
+@njit(cache=True)
+def _clip(xs, ys, ws, n, ox, oy, ow, ka, kb, kc, k0):
+    """Sutherland–Hodgman: keep ``ka X + kb Y + kc W + k0 >= 0``; returns the new vertex count."""
+    m = 0
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        fi = ka * xs[i] + kb * ys[i] + kc * ws[i] + k0
+        fj = ka * xs[j] + kb * ys[j] + kc * ws[j] + k0
+        if fi >= 0.0:
+            ox[m], oy[m], ow[m] = xs[i], ys[i], ws[i]
+            m += 1
+        if (fi >= 0.0) != (fj >= 0.0):
+            s = fi / (fi - fj)
+            ox[m] = xs[i] + s * (xs[j] - xs[i])
+            oy[m] = ys[i] + s * (ys[j] - ys[i])
+            ow[m] = ws[i] + s * (ws[j] - ws[i])
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
+    """Project triangle record ``t`` from point ``(pa, pb, dp)`` onto the light plane.
+
+    Parameters
+    ----------
+    tri : (T, 16) float64
+        Triangle records (light-local, see :mod:`.light_buffer`).
+    t : int
+        Record index.
+    pa, pb, dp : float
+        Light-local point; ``dp > 0``.
+    clip : (4,) float64
+        ``(cx0, cx1, cy0, cy1)`` light-plane clip rectangle (scene units).
+    near : float
+        Relative near-plane margin (``config.NEAR_PLANE``).
+    buf : (6, MAX_POLY) float64
+        Scratch space.
+    px, py : (MAX_POLY,) float64
+        Output polygon vertices, light-plane coordinates (scene units).
+
+    Returns
+    -------
+    int
+        Number of polygon vertices (0 when nothing of the triangle projects
+        inside the clip rectangle from in front of the point).
+    """
+    xs, ys, ws = buf[0], buf[1], buf[2]
+    ox, oy, ow = buf[3], buf[4], buf[5]
+    wmin = near * dp
+    behind = 0
+    for k in range(3):
+        ta, tb, td = tri[t, 3 * k], tri[t, 3 * k + 1], tri[t, 3 * k + 2]
+        xs[k] = ta * dp - pa * td
+        ys[k] = tb * dp - pb * td
+        ws[k] = dp - td
+        if ws[k] < wmin:
+            behind += 1
+    if behind == 3:
+        return 0
+    cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
+    # quick reject: all three vertices outside one side plane
+    for side in range(4):
+        out = 0
+        for k in range(3):
+            if side == 0:
+                f = xs[k] - cx0 * ws[k]
+            elif side == 1:
+                f = cx1 * ws[k] - xs[k]
+            elif side == 2:
+                f = ys[k] - cy0 * ws[k]
+            else:
+                f = cy1 * ws[k] - ys[k]
+            if f < 0.0:
+                out += 1
+        if out == 3:
+            return 0
+    n = 3
+    if behind:
+        n = _clip(xs, ys, ws, n, ox, oy, ow, 0.0, 0.0, 1.0, -wmin)
+        xs, ys, ws, ox, oy, ow = ox, oy, ow, xs, ys, ws
+    n = _clip(xs, ys, ws, n, ox, oy, ow, 1.0, 0.0, -cx0, 0.0)
+    n = _clip(ox, oy, ow, n, xs, ys, ws, -1.0, 0.0, cx1, 0.0)
+    n = _clip(xs, ys, ws, n, ox, oy, ow, 0.0, 1.0, -cy0, 0.0)
+    n = _clip(ox, oy, ow, n, xs, ys, ws, 0.0, -1.0, cy1, 0.0)
+    for k in range(n):
+        w = ws[k]
+        if w < wmin:  # only rounding can get here: the side planes imply W >= 0
+            w = wmin
+        x, y = xs[k] / w, ys[k] / w
+        # clamp rounding excursions back onto the clip rectangle
+        px[k] = min(max(x, cx0), cx1)
+        py[k] = min(max(y, cy0), cy1)
+    return n

@@ -1,0 +1,312 @@
+"""Planar area lights discretised into luxels (Fossum & Fussell §3.1).
+
+A light has a centre ``c``, a unit *light vector* ``w`` (from ``c`` toward
+its aim point, normally the scene centre) and orthonormal ``u, v`` spanning
+the light plane (``u x v = w``).  Its shape (disk, rectangle, polygon or an
+explicit mask) is rasterised onto a ``gx x gy`` grid of cells covering the
+shape's bounding rectangle in ``(u, v)``; a cell is a *luxel* when its centre
+lies inside the shape (or its mask bit is set).  Each luxel is sampled at one
+point: the cell centre (``pattern="grid"``) or one seeded uniform point of
+the cell inside the shape (``pattern="jittered"``).
+
+Luxel order (used by :meth:`AreaLight.luxel_positions` and by
+``visible_luxels``): row-major over the grid, rows ``j = 0..gy-1`` along
+``+v`` (from the rectangle's ``v``-minimum), columns ``i = 0..gx-1`` along
+``+u``, skipping cells that are not luxels.  Grid row ``j`` is one ``uint64``
+in the engine, with bit ``i`` for column ``i``.
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import config
+from ..errors import SceneError
+from .validate import integer, positive, real_array, vec3
+
+PATTERNS = ("grid", "jittered")
+SHAPES = ("disk", "rectangle", "polygon", "mask")
+
+
+def light_frame(center, aim, up=None, source="<arrays>", field="light"):
+    """Orthonormal light frame ``(u, v, w)`` for a light at ``center`` aimed at ``aim``.
+
+    ``v`` is ``up`` projected onto the light plane (default: world +z, or +y
+    when the light looks along z), ``u = v x w``.
+    """
+    c, a = vec3(center, source, f"{field}.center"), vec3(aim, source, f"{field}.aim")
+    w = a - c
+    n = np.linalg.norm(w)
+    if not n > 0:
+        raise SceneError(source, f"{field}.aim", "must differ from the light's center (it sets the light vector)")
+    w = w / n
+    if up is None:
+        up = np.array([0.0, 0.0, 1.0]) if abs(w[2]) < 0.99 else np.array([0.0, 1.0, 0.0])
+    up = vec3(up, source, f"{field}.up")
+    v = up - np.dot(up, w) * w
+    if not np.linalg.norm(v) > 1e-9 * max(np.linalg.norm(up), 1e-300):
+        raise SceneError(source, f"{field}.up", "must not be parallel to the light vector")
+    v /= np.linalg.norm(v)
+    u = np.cross(v, w)
+    return u, v, w
+
+
+@dataclass(eq=False)
+class AreaLight:
+    """A planar light made of luxels.  Build it with :meth:`disk`, :meth:`rectangle`,
+    :meth:`polygon`, :meth:`from_mask` or :meth:`point`.
+
+    Attributes
+    ----------
+    center : (3,) float64
+    u, v, w : (3,) float64
+        Light frame; ``w`` is the light vector.
+    cell_origin : (2,) float64
+        ``(x0, y0)``: light-plane coordinates (along ``u``, ``v``; scene units)
+        of the grid's lower-left corner.
+    cell_size : (2,) float64
+        ``(dx, dy)`` of one grid cell (scene units; 0 for a point light).
+    mask : (gy, gx) bool
+        Which cells are luxels.
+    samples : (gy, gx, 2) float64
+        Light-plane ``(x, y)`` of each cell's sample point.
+    intensity : (gy, gx) float64 or None
+        Relative luxel intensities (non-homogeneous light); None = uniform.
+    """
+
+    center: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    shape: str
+    cell_origin: np.ndarray
+    cell_size: np.ndarray
+    mask: np.ndarray
+    samples: np.ndarray
+    intensity: np.ndarray | None = None
+    pattern: str = "grid"
+    seed: int = 0
+    name: str = "light"
+    outline: np.ndarray | None = field(default=None, repr=False)  # (K, 2) polygon / None
+    radius: float | None = None
+    color: dict = field(default_factory=dict)  # appearance (colour temperature, power...) for renderers
+
+    # ----------------------------------------------------------- constructors
+    @classmethod
+    def disk(cls, center, aim, radius, luxels=16, pattern="grid", seed=0, intensity=None,
+             up=None, name="light", source="<arrays>", field="light"):
+        """A round light of ``radius`` on a ``luxels x luxels`` grid (cell centres inside the circle)."""
+        r = positive(radius, source, f"{field}.radius", allow_zero=True)
+        g = _grid_size(luxels, source, field, square=True)
+
+        def inside(x, y):
+            return x * x + y * y <= r * r * (1 + 1e-12)
+
+        return cls._build(center, aim, up, "disk", (-r, r, -r, r), g, inside, pattern, seed, intensity,
+                          name, source, field, radius=r)
+
+    @classmethod
+    def point(cls, center, aim, name="light", source="<arrays>", field="light"):
+        """A point light: one luxel (G = 1) at ``center``; shadows are hard (0 or 1)."""
+        return cls.disk(center, aim, 0.0, luxels=1, name=name, source=source, field=field)
+
+    @classmethod
+    def rectangle(cls, center, aim, width, height, luxels=16, pattern="grid", seed=0, intensity=None,
+                  up=None, name="light", source="<arrays>", field="light"):
+        """A ``width`` (along u) x ``height`` (along v) light on a ``gx x gy`` grid."""
+        wd = positive(width, source, f"{field}.width", allow_zero=True)
+        ht = positive(height, source, f"{field}.height", allow_zero=True)
+        g = _grid_size(luxels, source, field)
+        return cls._build(center, aim, up, "rectangle", (-wd / 2, wd / 2, -ht / 2, ht / 2), g,
+                          lambda x, y: np.ones(np.shape(x), bool), pattern, seed, intensity, name, source, field)
+
+    @classmethod
+    def polygon(cls, center, aim, vertices, luxels=16, pattern="grid", seed=0, intensity=None,
+                up=None, name="light", source="<arrays>", field="light"):
+        """A simple polygon given by (K, 2) light-plane vertices around ``center`` (even-odd rule)."""
+        poly = real_array(vertices, source, f"{field}.vertices", (None, 2))
+        if len(poly) < 3:
+            raise SceneError(source, f"{field}.vertices", "a polygon needs at least 3 vertices")
+        if abs(_polygon_area(poly)) <= 0:
+            raise SceneError(source, f"{field}.vertices", "the polygon has zero area")
+        g = _grid_size(luxels, source, field)
+        ext = (poly[:, 0].min(), poly[:, 0].max(), poly[:, 1].min(), poly[:, 1].max())
+        light = cls._build(center, aim, up, "polygon", ext, g, lambda x, y: _inside_polygon(poly, x, y),
+                           pattern, seed, intensity, name, source, field)
+        light.outline = poly
+        return light
+
+    @classmethod
+    def from_mask(cls, center, aim, mask, width, height=None, pattern="grid", seed=0, intensity=None,
+                  up=None, name="light", source="<arrays>", field="light"):
+        """A light given as a (gy, gx) bitmap covering ``width x height`` (row 0 at -v, column 0 at -u).
+
+        The paper's lights are of this kind: ``data/lights/paper_disk_16x16_100.txt``.
+        """
+        m = np.asarray(mask)
+        if m.ndim != 2 or m.dtype.kind not in "biu" or not np.all((m == 0) | (m == 1)):
+            raise SceneError(source, f"{field}.mask", "expected a 2-D array of 0/1 values")
+        gy, gx = m.shape
+        for n, axis in ((gx, "columns"), (gy, "rows")):
+            if not 1 <= n <= config.MAX_LUXELS:
+                raise SceneError(source, f"{field}.mask", f"{n} {axis}; allowed 1..{config.MAX_LUXELS}")
+        if not m.any():
+            raise SceneError(source, f"{field}.mask", "has no luxel set to 1")
+        wd = positive(width, source, f"{field}.width")
+        ht = wd * gy / gx if height is None else positive(height, source, f"{field}.height")
+        mb = m.astype(bool)
+        ext = (-wd / 2, wd / 2, -ht / 2, ht / 2)
+        x0, dx, y0, dy = ext[0], wd / gx, ext[2], ht / gy
+
+        def inside(x, y):  # the cell containing (x, y) is set
+            i = np.clip(np.floor((np.asarray(x) - x0) / dx).astype(int), 0, gx - 1)
+            j = np.clip(np.floor((np.asarray(y) - y0) / dy).astype(int), 0, gy - 1)
+            return mb[j, i]
+
+        light = cls._build(center, aim, up, "mask", ext, (gx, gy), inside, pattern, seed, intensity,
+                           name, source, field, fixed_mask=mb)
+        light.radius = wd / 2 if gx == gy and wd == ht else None
+        return light
+
+    @classmethod
+    def _build(cls, center, aim, up, shape, ext, grid, inside, pattern, seed, intensity, name, source,
+               field, radius=None, fixed_mask=None):
+        if pattern not in PATTERNS:
+            raise SceneError(source, f"{field}.pattern", f"must be one of {', '.join(PATTERNS)}; got {pattern!r}")
+        seed = integer(seed, source, f"{field}.seed", 0, 2**63 - 1)
+        u, v, w = light_frame(center, aim, up, source, field)
+        gx, gy = grid
+        x0, x1, y0, y1 = (float(e) for e in ext)
+        dx, dy = (x1 - x0) / gx, (y1 - y0) / gy
+        ci = x0 + (np.arange(gx) + 0.5) * dx
+        cj = y0 + (np.arange(gy) + 0.5) * dy
+        X, Y = np.meshgrid(ci, cj, indexing="xy")  # (gy, gx)
+        mask = fixed_mask if fixed_mask is not None else np.asarray(inside(X, Y), bool)
+        if not mask.any():
+            raise SceneError(source, f"{field}.luxels", "no cell centre lies inside the light's shape; "
+                             "use more luxels or a larger light")
+        samples = np.stack([X, Y], -1)
+        if pattern == "jittered" and gx * gy > 1:
+            rng = np.random.default_rng(seed)
+            done = np.zeros(X.shape, bool)
+            for _ in range(32):  # rejection: keep each jittered point inside the shape
+                jx = X + (rng.random(X.shape) - 0.5) * dx
+                jy = Y + (rng.random(Y.shape) - 0.5) * dy
+                take = ~done & np.asarray(inside(jx, jy), bool)
+                samples[take] = np.stack([jx, jy], -1)[take]
+                done |= take
+            # cells whose 32 draws all fell outside keep their centre (inside by construction)
+        inten = None
+        if intensity is not None:
+            inten = real_array(intensity, source, f"{field}.intensity", (gy, gx))
+            if np.any(inten < 0):
+                raise SceneError(source, f"{field}.intensity", "luxel intensities must be >= 0")
+            if not inten[mask].sum() > 0:
+                raise SceneError(source, f"{field}.intensity", "the luxels' intensities sum to 0")
+        return cls(center=np.asarray(center, float), u=u, v=v, w=w, shape=shape,
+                   cell_origin=np.array([x0, y0]), cell_size=np.array([dx, dy]), mask=mask,
+                   samples=samples, intensity=inten, pattern=pattern, seed=seed, name=name, radius=radius)
+
+    # ----------------------------------------------------------------- queries
+    @property
+    def grid(self):
+        """``(gx, gy)``: columns and rows of the luxel grid."""
+        return self.mask.shape[1], self.mask.shape[0]
+
+    @property
+    def n_luxels(self):
+        return int(self.mask.sum())
+
+    @property
+    def is_point(self):
+        return self.n_luxels == 1
+
+    @property
+    def extent(self):
+        """``(x0, x1, y0, y1)``: the grid's bounding rectangle in light-plane coordinates."""
+        (x0, y0), (dx, dy), (gx, gy) = self.cell_origin, self.cell_size, self.grid
+        return x0, x0 + gx * dx, y0, y0 + gy * dy
+
+    def luxel_offsets(self):
+        """(L, 2) light-plane ``(x, y)`` of each luxel's sample, in luxel order."""
+        return self.samples[self.mask]
+
+    def luxel_positions(self):
+        """(L, 3) float64 world positions of the luxels' samples, in luxel order (see module doc)."""
+        xy = self.luxel_offsets()
+        return self.center + xy[:, :1] * self.u + xy[:, 1:] * self.v
+
+    def luxel_weights(self):
+        """(L,) float64 relative intensity of each luxel (ones for a homogeneous light)."""
+        if self.intensity is None:
+            return np.ones(self.n_luxels)
+        return self.intensity[self.mask]
+
+    def outline_world(self, n=64):
+        """(K, 3) world points around the light's shape (for drawing it)."""
+        x0, x1, y0, y1 = self.extent
+        if self.shape == "disk" or (self.shape == "mask" and self.radius):
+            r = self.radius if self.radius else (x1 - x0) / 2
+            t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+            xy = np.stack([r * np.cos(t), r * np.sin(t)], 1)
+        elif self.shape == "polygon":
+            xy = self.outline
+        else:
+            xy = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+        return self.center + xy[:, :1] * self.u + xy[:, 1:] * self.v
+
+
+def load_mask(path, source=None, field="mask"):
+    """Read a luxel mask text file: rows of 0/1 (``.`` / ``#`` also accepted), top row = +v.
+
+    Returns (gy, gx) bool with row 0 at -v (the grid's order), i.e. the file's
+    last line first, so the file reads as the light seen from the scene.
+    """
+    p = Path(path)
+    src = source or str(p)
+    try:
+        text = p.read_text()
+    except OSError as e:
+        raise SceneError(src, field, f"cannot read mask file {str(p)!r}: {e.strerror}") from None
+    rows = []
+    for line in text.splitlines():
+        line = line.split("#", 1)[0].strip() if not set(line.strip()) <= {".", "#"} else line.strip()
+        if not line:
+            continue
+        bits = line.replace(" ", "").replace(".", "0").replace("#", "1")
+        if not set(bits) <= {"0", "1"}:
+            raise SceneError(str(p), field, "mask rows may contain only 0/1 (or . and #)")
+        rows.append([int(b) for b in bits])
+    if not rows or len({len(r) for r in rows}) != 1:
+        raise SceneError(str(p), field, "mask rows must all have the same, non-zero length")
+    return np.array(rows[::-1], dtype=bool)
+
+
+def _grid_size(luxels, source, field, square=False):
+    if isinstance(luxels, (list, tuple, np.ndarray)):
+        if square or len(luxels) != 2:
+            allowed = "an integer G" if square else "an integer G or a pair [gx, gy]"
+            raise SceneError(source, f"{field}.luxels", f"expected {allowed}, each from 1 to {config.MAX_LUXELS}")
+        return tuple(integer(g, source, f"{field}.luxels", 1, config.MAX_LUXELS) for g in luxels)
+    g = integer(luxels, source, f"{field}.luxels", 1, config.MAX_LUXELS)
+    return g, g
+
+
+def _polygon_area(p):
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _inside_polygon(poly, x, y):
+    """Even-odd point-in-polygon test, vectorised over ``x, y``."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    inside = np.zeros(x.shape, bool)
+    n = len(poly)
+    for k in range(n):
+        (xa, ya), (xb, yb) = poly[k], poly[(k + 1) % n]
+        cross = (ya > y) != (yb > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xint = xa + (y - ya) * (xb - xa) / (yb - ya)
+        inside ^= cross & (x < xint)
+    return inside

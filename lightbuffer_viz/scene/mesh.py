@@ -1,0 +1,141 @@
+"""Triangle meshes as struct-of-arrays: float64 vertices, int64 faces, optional normals."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SceneError
+from .validate import real_array
+
+
+@dataclass(eq=False)
+class Mesh:
+    """A triangle mesh in world coordinates.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64
+        World positions (scene units).
+    faces : (F, 3) int64
+        Vertex indices of each triangle, 0-based.
+    normals : (V, 3) float64, optional
+        Unit vertex normals; computed (area weighted) when omitted.
+    name : str
+    material : str
+        Key into the scene's materials.
+    casts_shadows, receives_shadows : bool
+        Whether the mesh enters the light buffers / is shaded with occlusion.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = Mesh(np.eye(3), [[0, 1, 2]], name="tri")
+    >>> m.n_faces
+    1
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray | None = None
+    name: str = "mesh"
+    material: str = "default"
+    casts_shadows: bool = True
+    receives_shadows: bool = True
+    source: str = field(default="<arrays>", repr=False)
+
+    def __post_init__(self):
+        where = f"mesh {self.name!r}"
+        self.vertices = real_array(self.vertices, self.source, f"{where}.vertices", (None, 3))
+        try:
+            faces = np.asarray(self.faces)
+        except Exception:  # pragma: no cover - numpy raises many kinds
+            raise SceneError(self.source, f"{where}.faces", "expected an (F, 3) integer array") from None
+        if faces.size == 0:
+            faces = faces.reshape(0, 3)
+        if faces.ndim != 2 or faces.shape[1] != 3:
+            raise SceneError(self.source, f"{where}.faces", f"expected shape (F, 3) of triangles, got {faces.shape}")
+        if faces.dtype.kind == "f":
+            if not np.all(np.isfinite(faces)) or np.any(faces != np.round(faces)):
+                raise SceneError(self.source, f"{where}.faces", "face indices must be integers")
+        elif faces.dtype.kind not in "iu":
+            raise SceneError(self.source, f"{where}.faces", f"face indices must be integers, got {faces.dtype}")
+        faces = faces.astype(np.int64)
+        nv = len(self.vertices)
+        if faces.size and (faces.min() < 0 or faces.max() >= nv):
+            bad = int(np.count_nonzero((faces < 0) | (faces >= nv)))
+            raise SceneError(self.source, f"{where}.faces",
+                             f"{bad} index(es) out of range; allowed 0..{nv - 1} for {nv} vertices")
+        self.faces = faces
+        if self.normals is not None:
+            n = real_array(self.normals, self.source, f"{where}.normals", (nv, 3))
+            length = np.linalg.norm(n, axis=1)
+            if np.any(length == 0):
+                raise SceneError(self.source, f"{where}.normals", "normals must be non-zero vectors")
+            self.normals = n / length[:, None]
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def n_vertices(self):
+        return len(self.vertices)
+
+    @property
+    def n_faces(self):
+        return len(self.faces)
+
+    def triangles(self):
+        """(F, 3, 3) float64 corner positions of each face."""
+        return self.vertices[self.faces]
+
+    def face_normals(self):
+        """(F, 3) float64 unit normals (zero rows for degenerate faces)."""
+        t = self.triangles()
+        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+        length = np.linalg.norm(n, axis=1)
+        out = np.zeros_like(n)
+        ok = length > 0
+        out[ok] = n[ok] / length[ok, None]
+        return out
+
+    def face_areas(self):
+        t = self.triangles()
+        return 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+
+    def vertex_normals(self):
+        """(V, 3) float64 unit normals: the given ones, else area-weighted face normals."""
+        if self.normals is not None:
+            return self.normals
+        t = self.triangles()
+        fn = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])  # length = 2 * area: area weighting
+        vn = np.zeros_like(self.vertices)
+        for k in range(3):
+            np.add.at(vn, self.faces[:, k], fn)
+        length = np.linalg.norm(vn, axis=1)
+        vn[length > 0] /= length[length > 0, None]
+        return vn
+
+    def bounds(self):
+        """(2, 3) min and max corner."""
+        if self.n_vertices == 0:
+            return np.zeros((2, 3))
+        return np.stack([self.vertices.min(axis=0), self.vertices.max(axis=0)])
+
+    def transformed(self, scale=1.0, rotate_deg=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0)):
+        """A copy scaled (scalar or per axis), rotated about x, then y, then z (degrees), then translated."""
+        s = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,))
+        r = _rotation(rotate_deg)
+        v = (self.vertices * s) @ r.T + np.asarray(translate, dtype=np.float64)
+        n = None
+        if self.normals is not None:
+            n = (self.normals / s) @ r.T
+        flip = np.prod(np.sign(s)) < 0
+        faces = self.faces[:, ::-1].copy() if flip else self.faces
+        return Mesh(v, faces, n, self.name, self.material, self.casts_shadows, self.receives_shadows, self.source)
+
+
+def _rotation(deg):
+    ax, ay, az = np.radians(np.asarray(deg, dtype=np.float64))
+    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx

@@ -1,0 +1,155 @@
+"""Materials, camera and the scene that holds meshes and lights (plain, validated data)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import config
+from ..errors import SceneError
+from .light import AreaLight
+from .mesh import Mesh
+
+
+@dataclass
+class Material:
+    """Phong material: diffuse and specular RGB in [0, 1] (linear), specular exponent."""
+
+    name: str = "default"
+    diffuse: tuple = (0.8, 0.8, 0.8)
+    specular: tuple = (0.0, 0.0, 0.0)
+    shininess: float = 1.0
+
+
+@dataclass
+class Camera:
+    """Perspective camera: eye, look-at point, up vector, vertical field of view (degrees), image size."""
+
+    eye: tuple = (0.0, -10.0, 5.0)
+    look_at: tuple = (0.0, 0.0, 0.0)
+    up: tuple = (0.0, 0.0, 1.0)
+    fov: float = 30.0
+    width: int = 512
+    height: int = 512
+
+
+@dataclass(eq=False)
+class Scene:
+    """Meshes, lights, materials and an optional camera.
+
+    Examples
+    --------
+    >>> from lightbuffer_viz import Scene, AreaLight
+    >>> from lightbuffer_viz.scene.primitives import plane
+    >>> s = Scene([plane(size=(4, 4))], [AreaLight.disk((0, 0, 5), (0, 0, 0), 0.5)])
+    >>> s.n_triangles
+    2
+    """
+
+    meshes: list
+    lights: list
+    materials: dict = field(default_factory=dict)
+    camera: Camera | None = None
+    name: str = "scene"
+    description: str = ""
+    source: str = "<arrays>"
+
+    def __post_init__(self):
+        self.meshes = list(self.meshes)
+        self.lights = list(self.lights)
+        if not self.meshes or sum(m.n_faces for m in self.meshes) == 0:
+            raise SceneError(self.source, "meshes", "the scene has no triangles; at least one mesh with faces is required")
+        for k, m in enumerate(self.meshes):
+            if not isinstance(m, Mesh):
+                raise SceneError(self.source, f"meshes[{k}]", f"expected a Mesh, got {type(m).__name__}")
+        for k, light in enumerate(self.lights):
+            if not isinstance(light, AreaLight):
+                raise SceneError(self.source, f"lights[{k}]", f"expected an AreaLight, got {type(light).__name__}")
+        self.materials = dict(self.materials)
+        self.materials.setdefault("default", Material())
+        for m in self.meshes:
+            if m.material not in self.materials:
+                raise SceneError(self.source, f"mesh {m.name!r}.material",
+                                 f"unknown material {m.material!r}; defined: {', '.join(sorted(self.materials))}")
+        for k in range(len(self.lights)):
+            self.check_light(k)
+
+    def check_light(self, k):
+        """Refuse a light that faces away from the scene or has shadow casters behind its plane.
+
+        All casting geometry must lie at depth ``d = (x - c) . w`` greater than
+        ``MIN_CASTER_DEPTH * size``: one window cannot hold geometry beside or
+        behind the light (that needs the paper's cube of windows).
+        """
+        light = self.lights[k]
+        field = f"lights[{k}]" + (f" ({light.name!r})" if light.name else "")
+        tol = config.MIN_CASTER_DEPTH * self.size
+        all_d = [(m, (m.vertices - light.center) @ light.w) for m in self.meshes if m.n_vertices]
+        if max(float(d.max()) for _, d in all_d) <= tol:
+            raise SceneError(self.source, f"{field}.aim",
+                             "the light faces away from the scene: every vertex is behind its plane; "
+                             "aim it at the scene (e.g. aim = the scene centre)")
+        for m, d in all_d:
+            if not m.casts_shadows:
+                continue
+            used = np.unique(m.faces)
+            bad = used[d[used] <= tol]
+            if len(bad):
+                raise SceneError(self.source, field,
+                                 f"mesh {m.name!r} has {len(bad)} vertex(es) on or behind the light's plane "
+                                 f"(smallest depth {float(d[used].min()):.4g}); one light window needs all "
+                                 "shadow-casting geometry in front of the light: move or re-aim the light, "
+                                 "or set casts_shadows = false on that mesh")
+
+    # ----------------------------------------------------------------- queries
+    @property
+    def n_triangles(self):
+        return sum(m.n_faces for m in self.meshes)
+
+    def bounds(self, with_lights=True):
+        """(2, 3) bounding box of the meshes (and of the lights' outlines)."""
+        pts = [m.bounds() for m in self.meshes if m.n_vertices]
+        if with_lights:
+            pts += [light.outline_world(16) for light in self.lights]
+        allp = np.vstack(pts)
+        return np.stack([allp.min(0), allp.max(0)])
+
+    @property
+    def size(self):
+        """Length of the bounding box diagonal (meshes and lights): the scale of every tolerance."""
+        b = self.bounds()
+        d = float(np.linalg.norm(b[1] - b[0]))
+        return d if d > 0 else 1.0
+
+    @property
+    def center(self):
+        b = self.bounds(with_lights=False)
+        return 0.5 * (b[0] + b[1])
+
+    def caster_triangles(self):
+        """(T, 3, 3) float64 triangles of the meshes that cast shadows, and (T,) int32 mesh index."""
+        tris, ids = [], []
+        for k, m in enumerate(self.meshes):
+            if m.casts_shadows and m.n_faces:
+                tris.append(m.triangles())
+                ids.append(np.full(m.n_faces, k, np.int32))
+        if not tris:
+            return np.zeros((0, 3, 3)), np.zeros(0, np.int32)
+        return np.concatenate(tris), np.concatenate(ids)
+
+    def receivers(self):
+        """Indices of the meshes that receive shadows."""
+        return [k for k, m in enumerate(self.meshes) if m.receives_shadows]
+
+    def light(self, index):
+        """The light at ``index`` (an int or a light name), with a clear error otherwise."""
+        if isinstance(index, str):
+            for light in self.lights:
+                if light.name == index:
+                    return light
+            raise SceneError(self.source, "light", f"no light named {index!r}; lights: "
+                             f"{', '.join(repr(x.name) for x in self.lights) or 'none'}")
+        if not self.lights:
+            raise SceneError(self.source, "lights", "the scene has no light")
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.lights):
+            raise SceneError(self.source, "light", f"light index must be 0..{len(self.lights) - 1}, got {index!r}")
+        return self.lights[int(index)]
