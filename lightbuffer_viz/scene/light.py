@@ -26,7 +26,7 @@ from ..errors import SceneError
 from .validate import integer, positive, real_array, vec3
 
 PATTERNS = ("grid", "jittered")
-SHAPES = ("disk", "rectangle", "polygon", "mask")
+SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
 
 
 def light_frame(center, aim, up=None, source="<arrays>", field="light"):
@@ -138,11 +138,16 @@ class AreaLight:
         return light
 
     @classmethod
-    def from_mask(cls, center, aim, mask, width, height=None, pattern="grid", seed=0, intensity=None,
-                  up=None, name="light", source="<arrays>", field="light"):
-        """A light given as a (gy, gx) bitmap covering ``width x height`` (row 0 at -v, column 0 at -u).
+    def from_mask(cls, center, aim, mask, width=None, height=None, radius=None, pattern="grid", seed=0,
+                  intensity=None, up=None, name="light", source="<arrays>", field="light"):
+        """A light given as a (gy, gx) bitmap (row 0 at -v, column 0 at -u).
 
-        The paper's lights are of this kind: ``data/lights/paper_disk_16x16_100.txt``.
+        Its size is either ``width`` (and optionally ``height``) of the whole
+        array, or ``radius``: square cells sized so the lit cells have the area
+        of a disk of that radius (``cell = radius / sqrt(n_luxels / pi)``).
+        The light's ``radius`` attribute is always that equal-area radius.
+        The paper's lights are of this kind: ``data/lights/paper_disk_16x16_100.txt``
+        (100 luxels in 16 x 16: the lit disk spans about 0.7 of the array).
         """
         m = np.asarray(mask)
         if m.ndim != 2 or m.dtype.kind not in "biu" or not np.all((m == 0) | (m == 1)):
@@ -153,9 +158,15 @@ class AreaLight:
                 raise SceneError(source, f"{field}.mask", f"{n} {axis}; allowed 1..{config.MAX_LUXELS}")
         if not m.any():
             raise SceneError(source, f"{field}.mask", "has no luxel set to 1")
-        wd = positive(width, source, f"{field}.width")
-        ht = wd * gy / gx if height is None else positive(height, source, f"{field}.height")
         mb = m.astype(bool)
+        if (width is None) == (radius is None):
+            raise SceneError(source, f"{field}.radius", "give the mask light's size as either radius or width")
+        if radius is not None:
+            cell = positive(radius, source, f"{field}.radius") / np.sqrt(mb.sum() / np.pi)
+            wd, ht = gx * cell, gy * cell
+        else:
+            wd = positive(width, source, f"{field}.width")
+            ht = wd * gy / gx if height is None else positive(height, source, f"{field}.height")
         ext = (-wd / 2, wd / 2, -ht / 2, ht / 2)
         x0, dx, y0, dy = ext[0], wd / gx, ext[2], ht / gy
 
@@ -166,7 +177,8 @@ class AreaLight:
 
         light = cls._build(center, aim, up, "mask", ext, (gx, gy), inside, pattern, seed, intensity,
                            name, source, field, fixed_mask=mb)
-        light.radius = wd / 2 if gx == gy and wd == ht else None
+        dx, dy = wd / gx, ht / gy
+        light.radius = float(np.sqrt(mb.sum() * dx * dy / np.pi)) if np.isclose(dx, dy) else None
         return light
 
     @classmethod
@@ -247,7 +259,7 @@ class AreaLight:
         """(K, 3) world points around the light's shape (for drawing it)."""
         x0, x1, y0, y1 = self.extent
         if self.shape == "disk" or (self.shape == "mask" and self.radius):
-            r = self.radius if self.radius else (x1 - x0) / 2
+            r = self.radius
             t = np.linspace(0, 2 * np.pi, n, endpoint=False)
             xy = np.stack([r * np.cos(t), r * np.sin(t)], 1)
         elif self.shape == "polygon":
@@ -276,10 +288,10 @@ def load_mask(path, source=None, field="mask"):
             continue
         bits = line.replace(" ", "").replace(".", "0").replace("#", "1")
         if not set(bits) <= {"0", "1"}:
-            raise SceneError(str(p), field, "mask rows may contain only 0/1 (or . and #)")
+            raise SceneError(src, field, f"mask file {str(p)!r}: rows may contain only 0/1 (or . and #)")
         rows.append([int(b) for b in bits])
     if not rows or len({len(r) for r in rows}) != 1:
-        raise SceneError(str(p), field, "mask rows must all have the same, non-zero length")
+        raise SceneError(src, field, f"mask file {str(p)!r}: rows must all have the same, non-zero length")
     return np.array(rows[::-1], dtype=bool)
 
 

@@ -139,3 +139,37 @@ def _rotation(deg):
     ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
     return rz @ ry @ rx
+
+
+def subdivide(mesh, levels):
+    """Split every triangle into 4 (edge midpoints), ``levels`` times; shared edges stay shared.
+
+    Vertex normals are interpolated and renormalised, so a curved mesh keeps
+    smooth normals.  The surface itself is unchanged (new points lie on the
+    old flat triangles).
+    """
+    v = mesh.vertices
+    f = mesh.faces
+    n = mesh.vertex_normals()
+    for _ in range(int(levels)):
+        edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+        uniq, inverse = np.unique(edges, axis=0, return_inverse=True)
+        mid = len(v) + inverse.reshape(3, -1).T  # (F, 3): midpoints of edges 01, 12, 20
+        v = np.vstack([v, 0.5 * (v[uniq[:, 0]] + v[uniq[:, 1]])])
+        nm = n[uniq[:, 0]] + n[uniq[:, 1]]
+        length = np.linalg.norm(nm, axis=1, keepdims=True)
+        n = np.vstack([n, nm / np.where(length > 0, length, 1)])
+        a, b, c = f[:, 0], f[:, 1], f[:, 2]
+        m01, m12, m20 = mid[:, 0], mid[:, 1], mid[:, 2]
+        f = np.concatenate([np.stack([a, m01, m20], 1), np.stack([m01, b, m12], 1),
+                            np.stack([m20, m12, c], 1), np.stack([m01, m12, m20], 1)])
+    return Mesh(v, f, n, mesh.name, mesh.material, mesh.casts_shadows, mesh.receives_shadows, mesh.source)
+
+
+def levels_for_edge(mesh, max_edge):
+    """Smallest number of :func:`subdivide` levels that brings every edge to ``<= max_edge``."""
+    t = mesh.triangles()
+    longest = max(float(np.linalg.norm(t[:, k] - t[:, (k + 1) % 3], axis=1).max()) for k in range(3))
+    if longest <= max_edge:
+        return 0
+    return int(np.ceil(np.log2(longest / max_edge)))

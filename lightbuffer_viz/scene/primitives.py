@@ -31,8 +31,10 @@ def plane(center=(0, 0, 0), normal=(0, 0, 1), size=(1.0, 1.0), resolution=(1, 1)
     """A rectangle of ``size`` centred at ``center`` facing ``normal``, split into a grid."""
     nu, nv = resolution
     e1, e2, n = _frame(normal)
-    if abs(np.dot(n, [0, 0, 1.0])) > 0.9:  # keep x / y edges for horizontal planes
-        e1, e2 = np.array([1.0, 0, 0]), np.cross(n, [1.0, 0, 0])
+    if abs(np.dot(n, [0, 0, 1.0])) > 0.9:  # near-horizontal: first edge along x projected onto the plane
+        e1 = np.array([1.0, 0, 0]) - n[0] * n
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(n, e1)
     s = np.linspace(-0.5, 0.5, nu + 1) * size[0]
     t = np.linspace(-0.5, 0.5, nv + 1) * size[1]
     S, T = np.meshgrid(s, t, indexing="xy")

@@ -81,12 +81,12 @@ class Scene:
         behind the light (that needs the paper's cube of windows).
         """
         light = self.lights[k]
-        field = f"lights[{k}]" + (f" ({light.name!r})" if light.name else "")
+        field = f"lights[{k}]"
         tol = config.MIN_CASTER_DEPTH * self.size
         all_d = [(m, (m.vertices - light.center) @ light.w) for m in self.meshes if m.n_vertices]
         if max(float(d.max()) for _, d in all_d) <= tol:
             raise SceneError(self.source, f"{field}.aim",
-                             "the light faces away from the scene: every vertex is behind its plane; "
+                             f"light {light.name!r} faces away from the scene: every vertex is behind its plane; "
                              "aim it at the scene (e.g. aim = the scene centre)")
         for m, d in all_d:
             if not m.casts_shadows:
@@ -95,7 +95,7 @@ class Scene:
             bad = used[d[used] <= tol]
             if len(bad):
                 raise SceneError(self.source, field,
-                                 f"mesh {m.name!r} has {len(bad)} vertex(es) on or behind the light's plane "
+                                 f"light {light.name!r}: mesh {m.name!r} has {len(bad)} vertex(es) on or behind the light's plane "
                                  f"(smallest depth {float(d[used].min()):.4g}); one light window needs all "
                                  "shadow-casting geometry in front of the light: move or re-aim the light, "
                                  "or set casts_shadows = false on that mesh")

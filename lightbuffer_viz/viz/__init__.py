@@ -1,0 +1,14 @@
+"""PyVista views and image export.  Views never compute occlusion: they call the engine.
+
+Import :func:`ensure_offscreen` (or any view) before creating a render
+window: on a machine without a display it selects VTK's EGL window, which
+renders headless (Debian ``libegl1 libgl1-mesa-dri``).
+"""
+
+import os
+
+
+def ensure_offscreen():
+    """Pick a headless VTK render window when there is no X display (call before pyvista renders)."""
+    if not os.environ.get("DISPLAY") and "VTK_DEFAULT_OPENGL_WINDOW" not in os.environ:
+        os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = "vtkEGLRenderWindow"

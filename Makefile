@@ -1,0 +1,43 @@
+# Everything sets itself up: Debian libraries for headless VTK and OpenMP, a .venv, the package.
+#   make demo   occlusion fields + heatmap of the paper-like scene into out/
+#   make test   the test suite
+#   make bench  the occlusion benchmark (installs the optional Embree peer)
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+# libegl1 + libgl1-mesa-dri: VTK's headless EGL render window; libgomp1: Numba's OpenMP threads
+SYSDEPS := libegl1 libgl1-mesa-dri libgomp1
+SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: demo test bench setup sysdeps clean
+
+sysdeps:
+	@dpkg -s $(SYSDEPS) >/dev/null 2>&1 || { $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $(SYSDEPS); }
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+$(VENV)/.stamp-dev: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e '.[dev]'
+	touch $@
+
+$(VENV)/.stamp-peers: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e '.[dev,peers]'
+	touch $@
+
+setup: sysdeps $(VENV)/.stamp-dev
+
+demo: setup
+	$(BIN)/lbviz field data/scenes/paper_like.toml -o out/field.vtp
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+bench: sysdeps $(VENV)/.stamp-peers
+	$(BIN)/lbviz bench occlusion --scene data/scenes/paper_like.toml --scene data/scenes/sphere_on_plane.toml \
+	  --scene data/scenes/airplane_on_plane.toml -o out/bench_occlusion.md
+
+clean:
+	rm -rf out $(VENV)

@@ -1,0 +1,159 @@
+"""``lbviz bench occlusion``: the light buffer against brute force and Embree, side by side.
+
+Every method answers the same question on the same receiver points and the
+same luxel positions: which luxels each point sees.  Times are medians of
+``repeats`` runs after a warm-up run (JIT compilation is timed separately,
+before anything else).  Agreement is the share of (point, luxel) pairs on
+which a method equals the brute-force reference, over the points the
+reference was run on.
+"""
+
+import platform
+import statistics
+import time
+
+import numba
+import numpy as np
+
+from .. import config
+from ..api import ShadowSetup, warmup
+
+B_VALUES = (1, 16, 64, 128)
+
+
+def sample_receivers(scene, n, seed=0, offset=None):
+    """(n, 3) points uniform by area on the receiving meshes, offset along their face normal."""
+    rng = np.random.default_rng(seed)
+    tris, normals = [], []
+    for k in scene.receivers():
+        m = scene.meshes[k]
+        tris.append(m.triangles())
+        normals.append(m.face_normals())
+    tris, normals = np.concatenate(tris), np.concatenate(normals)
+    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    pick = rng.choice(len(tris), size=n, p=area / area.sum())
+    r1, r2 = rng.random(n), rng.random(n)
+    s = np.sqrt(r1)
+    bary = np.stack([1 - s, s * (1 - r2), s * r2], 1)
+    pts = np.einsum("nk,nkc->nc", bary, tris[pick])
+    off = config.RECEIVER_OFFSET * scene.size if offset is None else offset
+    return pts + off * normals[pick]
+
+
+def _median_time(fn, repeats):
+    """(median wall seconds, median CPU seconds / wall seconds, last result) after one warm-up call."""
+    fn()  # warm-up: caches, page faults, thread pool start
+    times, cpu = [], []
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    wall = statistics.median(times)
+    return wall, statistics.median(cpu) / wall if wall > 0 else float("nan"), out
+
+
+def embree_available():
+    try:
+        import embreex  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def embree_visible(tris, points, luxels):
+    """(N, L) bool visibility by Embree occlusion rays (float32, as Embree computes)."""
+    from embreex import rtcore_scene as rtcs
+    from embreex.mesh_construction import TriangleMesh
+
+    scene = rtcs.EmbreeScene()
+    TriangleMesh(scene, tris.astype(np.float32))
+    origins = np.repeat(points, len(luxels), axis=0).astype(np.float32)
+    dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, len(luxels), axis=0)).astype(np.float32)
+    tfar = np.ones(len(origins), np.float32)
+
+    def run():
+        return scene.run(origins, dirs, dists=tfar, query="OCCLUDED")
+
+    return run
+
+
+def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_values=B_VALUES,
+              with_embree=True, seed=0, log=print):
+    """Run the occlusion benchmark on one scene; returns a dict with the table rows.
+
+    ``ref_points`` limits the brute-force reference to the first points
+    (its time is per point, so throughput stays comparable); None runs it on
+    all of them.
+    """
+    t0 = time.perf_counter()
+    compile_s = warmup()
+    log(f"JIT compile (or cache load) of the kernels: {compile_s:.2f} s")
+    pts = sample_receivers(scene, n_points, seed)
+    n_ref = n_points if ref_points is None else min(ref_points, n_points)
+    setup = ShadowSetup(scene, light, 64)
+    lux = setup.light.luxel_positions()
+    n_lux = len(lux)
+    rows = []
+
+    log(f"brute-force reference on {n_ref:,} points x {n_lux} luxels x {len(setup.tris_world):,} triangles ...")
+    ref_t, ref_cpu, ref = _median_time(lambda: setup.reference_visible(pts[:n_ref]), max(1, min(repeats, 3)))
+    rows.append(dict(method="brute force (reference)", points=n_ref, seconds=ref_t, cpu=ref_cpu,
+                     candidates=len(setup.tris_world), agreement=1.0))
+
+    for b in b_values:
+        s = ShadowSetup(scene, light, b)
+        t, cpu, (r, stats) = _median_time(lambda: s.rows(pts), repeats)
+        vis = s.visible(pts[:n_ref])
+        rows.append(dict(method=f"light buffer B={b}", points=n_points, seconds=t, cpu=cpu,
+                         candidates=float(stats[:, 1].mean()), scanned=float(stats[:, 2].mean()),
+                         agreement=float(np.mean(vis == ref)), build_s=s.build_seconds))
+        log(f"  light buffer B={b}: {t:.3f} s")
+
+    if with_embree and embree_available():
+        run = embree_visible(setup.tris_world, pts, lux)
+        t, cpu, hit = _median_time(run, repeats)
+        vis = (np.asarray(hit) == -1).reshape(n_points, n_lux)
+        rows.append(dict(method="Embree occlusion rays", points=n_points, seconds=t, cpu=cpu,
+                         candidates=float("nan"),
+                         agreement=float(np.mean(vis[:n_ref] == ref))))
+        log(f"  Embree: {t:.3f} s")
+
+    for row in rows:
+        row["points_per_s"] = row["points"] / row["seconds"]
+        row["luxel_tests_per_s"] = row["points"] * n_lux / row["seconds"]
+    return dict(scene=scene.name, n_points=n_points, n_ref=n_ref, n_luxels=n_lux,
+                n_triangles=len(setup.tris_world), compile_s=compile_s, rows=rows,
+                total_s=time.perf_counter() - t0, machine=machine_line())
+
+
+def machine_line():
+    return (f"{platform.processor() or platform.machine()}, {numba.config.NUMBA_NUM_THREADS} Numba threads "
+            f"({numba.threading_layer() if _layer_ready() else 'layer not yet chosen'}), "
+            f"Python {platform.python_version()}, numba {numba.__version__}, numpy {np.__version__}")
+
+
+def _layer_ready():
+    try:
+        numba.threading_layer()
+    except ValueError:
+        return False
+    return True
+
+
+def format_table(result):
+    """Markdown table of one scene's result."""
+    ref_rate = result["rows"][0]["points_per_s"]
+    lines = [f"**{result['scene']}** — {result['n_points']:,} receiver points, {result['n_luxels']} luxels, "
+             f"{result['n_triangles']:,} triangles; reference on {result['n_ref']:,} points; "
+             f"JIT {result['compile_s']:.2f} s",
+             "",
+             "| method | median s | CPU/wall | points/s | luxel tests/s | speed-up vs brute force "
+             "| mean candidates / point | agreement with reference |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in result["rows"]:
+        cand = "—" if r["candidates"] != r["candidates"] else f"{r['candidates']:,.1f}"
+        lines.append(f"| {r['method']} | {r['seconds']:.3f} | {r['cpu']:.1f} | {r['points_per_s']:,.0f} | "
+                     f"{r['luxel_tests_per_s']:,.3g} | {r['points_per_s'] / ref_rate:,.1f}x | {cand} | "
+                     f"{100 * r['agreement']:.4f}% |")
+    return "\n".join(lines)

@@ -1,0 +1,142 @@
+"""The ``lbviz`` command.
+
+``lbviz field SCENE.toml -o out/field.vtp``
+    Occlusion and state of every light at the vertices of the receiving
+    meshes: a ``.vtp`` (point arrays ``occlusion_<k>``, ``state_<k>``), a PNG
+    heatmap beside it, and the timings.
+``lbviz bench occlusion [--scene S ...]``
+    Brute force, light buffer at B = 1, 16, 64, 128, and Embree (when
+    installed) on the same points and luxels.
+"""
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from . import config
+from .errors import LbvizError
+
+DATA = Path(__file__).resolve().parent.parent / "data"
+
+
+def _progress(total, desc):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="pt", unit_scale=True, leave=False, disable=total < 200_000,
+                file=sys.stderr)
+
+
+def cmd_field(args):
+    from .api import warmup
+    from .fields import scene_field
+    from .io import save_polydata
+    from .scene.loader import load_scene
+
+    scene = load_scene(args.scene)
+    out = Path(args.output)
+    if out.suffix.lower() != ".vtp":
+        raise LbvizError(f"{out}: the output must be a .vtp file")
+    png = Path(args.png) if args.png else out.with_suffix(".png")
+    t_compile = warmup()
+    mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
+    max_edge = args.max_edge if args.max_edge is not None else mesh_diag / 300
+    bar = None
+    t0 = time.perf_counter()
+    from .fields import receiver_meshes
+
+    n_pts = sum(m.n_vertices for _, m in receiver_meshes(scene, max_edge)) * len(scene.lights)
+    bar = _progress(n_pts, "occlusion")
+    field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update)
+    bar.close()
+    t_field = time.perf_counter() - t0
+    save_polydata(field, out)
+    t1 = time.perf_counter()
+    if not args.no_png:
+        from .viz.heatmap import heatmap_plotter, save_screenshot
+
+        save_screenshot(heatmap_plotter(scene, field), png)
+    t_png = time.perf_counter() - t1
+    print(f"scene {scene.name!r}: {field.n_points:,} receiver vertices, {len(scene.lights)} light(s), "
+          f"{scene.n_triangles:,} triangles, B = {args.lb}")
+    print(f"  JIT compile / cache load      {t_compile:8.3f} s")
+    for k, light in enumerate(scene.lights):
+        occ = field.point_data[f"occlusion_{k}"]
+        st = field.point_data[f"state_{k}"]
+        print(f"  light {k} {light.name!r:<14} build {timings[f'light_{k}_build_s']:.3f} s, occlusion "
+              f"{timings[f'light_{k}_occlusion_s']:.3f} s, {timings[f'light_{k}_mean_candidates']:.1f} candidates"
+              f"/point; lit {100 * (st == 0).mean():.1f}% penumbra {100 * (st == 1).mean():.1f}% umbra "
+              f"{100 * (st == 2).mean():.1f}%, mean occlusion {occ.mean():.3f}")
+    print(f"  field total                   {t_field:8.3f} s")
+    print(f"  heatmap render                {t_png:8.3f} s")
+    print(f"wrote {out}" + ("" if args.no_png else f" and {png}"))
+    return 0
+
+
+def cmd_bench(args):
+    from .bench.occlusion import format_table, run_bench
+    from .scene.loader import load_scene
+
+    if args.what != "occlusion":
+        raise LbvizError(f"unknown benchmark {args.what!r}; available: occlusion")
+    scenes = args.scene or [str(DATA / "scenes" / "paper_like.toml")]
+    tables = []
+    for path in scenes:
+        scene = load_scene(path)
+        res = run_bench(scene, args.points, args.ref_points, args.repeats, args.light,
+                        with_embree=not args.no_embree, seed=args.seed, log=lambda s: print(s, file=sys.stderr))
+        tables.append(format_table(res))
+        print(tables[-1] + "\n")
+    from .bench.occlusion import machine_line
+
+    footer = f"Machine: {machine_line()}; medians of {args.repeats} runs after a warm-up run."
+    print(footer)
+    if args.output:
+        from .io import atomic_path
+
+        with atomic_path(args.output) as tmp:
+            tmp.write_text("\n\n".join(tables) + "\n\n" + footer + "\n")
+    return 0
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="lbviz", description="Soft shadows from area lights with light buffers.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    f = sub.add_parser("field", help="occlusion fields on the receiving meshes' vertices (.vtp + PNG heatmap)")
+    f.add_argument("scene", help="scene file (.toml)")
+    f.add_argument("-o", "--output", default="out/field.vtp", help="output .vtp (default out/field.vtp)")
+    f.add_argument("--png", help="heatmap PNG (default: beside the .vtp)")
+    f.add_argument("--no-png", action="store_true", help="skip the heatmap")
+    f.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    f.add_argument("--max-edge", type=float, help="subdivide receivers to this edge length "
+                   "(default: the meshes' diagonal / 300)")
+    f.add_argument("--offset", type=float, help="receiver offset along the normal (default 1e-4 of the scene size)")
+    f.set_defaults(func=cmd_field)
+
+    b = sub.add_parser("bench", help="benchmarks (occlusion)")
+    b.add_argument("what", choices=["occlusion"])
+    b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene)")
+    b.add_argument("--points", type=int, default=100_000)
+    b.add_argument("--ref-points", type=int, default=None,
+                   help="run the brute-force reference on only this many points (default: all)")
+    b.add_argument("--repeats", type=int, default=5)
+    b.add_argument("--light", type=int, default=0)
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--no-embree", action="store_true")
+    b.add_argument("-o", "--output", help="also write the tables (markdown) here")
+    b.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except LbvizError as e:
+        print(f"lbviz: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

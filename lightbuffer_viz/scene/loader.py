@@ -1,0 +1,436 @@
+"""Scene files: TOML -> :class:`~lightbuffer_viz.scene.Scene`.
+
+Every problem in a file raises :class:`~lightbuffer_viz.errors.SceneError`
+with the file (as given), the dotted field (``"lights[1].radius"``) and what
+is allowed; every table refuses keys it does not know.  Paths inside a file
+(``meshes[k].file``, ``lights[k].mask``) are relative to the file's folder.
+
+Format (all tables but ``[[meshes]]`` optional)::
+
+    [scene]
+    name = "paper-like"          # default: the file's stem
+    description = "one line"
+
+    [materials.matte]            # any number of named materials
+    diffuse = [0.8, 0.8, 0.8]    # each in [0, 1]
+    specular = [0.1, 0.1, 0.1]   # each in [0, 1]
+    shininess = 20.0             # > 0
+
+    [[meshes]]                   # at least one
+    name = "ground"              # default "mesh<k>"
+    primitive = "plane"          # exactly one of primitive | file | pyvista_example
+    size = [8.0, 8.0]            # a primitive's parameters (see PRIMITIVES)
+    # file = "../meshes/thing.ply"      read with pyvista.read, then its triangulated surface
+    # pyvista_example = "airplane"      one of EXAMPLES (offline data only)
+    scale = 1.0                  # number or 3 numbers, non-zero
+    rotate_deg = [0, 0, 90]      # file / pyvista_example (primitives that take it: a parameter)
+    translate = [0, 0, 0]
+    material = "matte"           # default "default"
+    casts_shadows = true
+    receives_shadows = true
+
+    [[lights]]                   # zero or more
+    name = "key"                 # default "light<k>"
+    shape = "disk"               # disk | rectangle | polygon | mask | point
+    center = [0, -8, 15]
+    aim = [0, 0, 0.5]            # default: centre of the meshes' bounding box
+    up = [0, 0, 1]               # up, pattern, seed, intensity: not for point
+    radius = 0.5                 # disk
+    width = 2.0                  # rectangle; mask (whole array; or give radius)
+    height = 0.5                 # rectangle; optional for mask
+    #   mask lights take radius (equal-area radius of the lit cells) or width
+    vertices = [[0, 0], [1, 0], [0, 1]]   # polygon, light-plane (u, v) offsets
+    mask = "../lights/paper_disk_16x16_100.txt"   # mask (see load_mask)
+    luxels = 16                  # 1..64, or [gx, gy] for rectangle / polygon (not for mask, point)
+    pattern = "grid"             # grid | jittered
+    seed = 0
+    intensity = [[1.0, ...], ...]        # (gy, gx) relative luxel intensities
+    color_temperature = 6500.0   # 1000..25000 K -> light.color["temperature"]
+    illuminant = "D65"           # -> light.color["illuminant"]; not with color_temperature
+    power = 1.0                  # > 0 -> light.color["power"]
+
+    [camera]
+    eye = [0, -10, 5]
+    look_at = [0, 0, 0]
+    up = [0, 0, 1]
+    fov = 30.0                   # vertical, degrees, 1..170
+    width = 768                  # pixels, 1..8192
+    height = 768
+
+A mesh is built (primitive, file or example), then scaled, rotated (about
+x, then y, then z) and translated about the world origin
+(:meth:`Mesh.transformed`).
+"""
+
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SceneError
+from .light import AreaLight, load_mask
+from .mesh import Mesh
+from .primitives import PRIMITIVES
+from .scene import Camera, Material, Scene
+from .validate import boolean, choice, describe, integer, number, positive, real_array, text, vec3
+
+#: ``pyvista_example`` names -> ``pyvista.examples`` loader.  Only loaders of
+#: data shipped inside PyVista (never ``download_*``), so scenes load offline.
+EXAMPLES = {"airplane": "load_airplane", "ant": "load_ant", "nut": "load_nut", "sphere": "load_sphere"}
+
+LIGHT_SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
+
+#: Largest primitive ``resolution`` per axis: a typo should not ask for
+#: billions of triangles.
+MAX_RESOLUTION = 4096
+
+#: Largest camera image side, in pixels.
+MAX_IMAGE_SIDE = 8192
+
+_TOP_KEYS = ("scene", "materials", "meshes", "lights", "camera")
+_MESH_SOURCES = ("primitive", "file", "pyvista_example")
+_MESH_COMMON = ("name", "material", "casts_shadows", "receives_shadows", "scale", "translate")
+_LIGHT_COMMON = ("name", "shape", "center", "aim", "color_temperature", "illuminant", "power")
+_LIGHT_AREA = ("up", "pattern", "seed", "intensity")
+#: shape -> (its keys besides the common ones, the keys it requires)
+_LIGHT_SHAPE_KEYS = {
+    "disk": (("radius", "luxels"), ("radius",)),
+    "rectangle": (("width", "height", "luxels"), ("width", "height")),
+    "polygon": (("vertices", "luxels"), ("vertices",)),
+    "mask": (("mask", "radius", "width", "height"), ("mask",)),
+    "point": ((), ()),
+}
+#: every key some mesh / light may have: a misspelt key is reported before anything else
+_ANY_MESH_KEY = set(_MESH_COMMON + _MESH_SOURCES + ("rotate_deg",)).union(*(p for _, p in PRIMITIVES.values()))
+_ANY_LIGHT_KEY = set(_LIGHT_COMMON + _LIGHT_AREA).union(*(own for own, _ in _LIGHT_SHAPE_KEYS.values()))
+#: primitive -> (number of ``size`` values, smallest ``resolution`` per axis; one entry = a single int)
+_PRIMITIVE_LIMITS = {
+    "plane": (2, (1, 1)), "sphere": (None, (3, 2)), "box": (3, (1,)), "torus": (None, (3, 3)),
+    "bump": (2, (1, 1)), "saddle": (2, (1, 1)), "arch": (2, (1, 1)),
+}
+
+
+def load_scene(path):
+    """Read a TOML scene file into a validated :class:`Scene`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The scene file.  Relative paths inside it are taken from its folder.
+
+    Returns
+    -------
+    Scene
+        With ``source`` set to ``str(path)``.
+
+    Raises
+    ------
+    SceneError
+        For any problem: the file is missing or not TOML, a key is unknown, a
+        value has the wrong type or range, a referenced file cannot be read,
+        or the scene fails :class:`Scene`'s own checks (a light facing away,
+        shadow casters behind a light's plane).
+
+    Examples
+    --------
+    >>> scene = load_scene("data/scenes/sphere_on_plane.toml")  # doctest: +SKIP
+    >>> scene.n_triangles  # doctest: +SKIP
+    2210
+    """
+    source = str(path)
+    data = _Table(_read_toml(Path(path), source), source, "")
+    data.allow(_TOP_KEYS)
+    base = Path(path).parent
+
+    info = data.table("scene")
+    info.allow(("name", "description"))
+    name = info.get("name", text, Path(path).stem)
+    description = info.get("description", _string, "")
+
+    materials = {"default": Material()}
+    for key, value in data.table("materials").data.items():
+        materials[key] = _material(_Table(value, source, f"materials.{key}"), key)
+
+    entries = data.array("meshes")
+    if not entries:
+        raise SceneError(source, "meshes", "the scene has no meshes; add at least one [[meshes]] table")
+    meshes = [_mesh(t, k, base, materials) for k, t in enumerate(entries)]
+    _unique([m.name for m in meshes], source, "meshes")
+
+    bounds = np.vstack([m.bounds() for m in meshes])
+    centre = 0.5 * (bounds.min(axis=0) + bounds.max(axis=0))
+    lights = [_light(t, k, base, centre) for k, t in enumerate(data.array("lights"))]
+    _unique([light.name for light in lights], source, "lights")
+
+    camera = _camera(data.table("camera")) if "camera" in data else None
+    return Scene(meshes, lights, materials, camera, name=name, description=description, source=source)
+
+
+# ---------------------------------------------------------------------- tables
+class _Table:
+    """One TOML table and its dotted field path: typed look-ups and an unknown-key check.
+
+    Parameters
+    ----------
+    value : object
+        What the file holds there (refused unless it is a table).
+    source : str
+        The scene file, for errors.
+    field : str
+        Dotted path of the table (``""`` for the top level).
+    """
+
+    def __init__(self, value, source, field):
+        if not isinstance(value, dict):
+            raise SceneError(source, field, f"expected a table, got {describe(value)}")
+        self.data, self.source, self.field = value, source, field
+
+    def at(self, key):
+        """Dotted path of ``key`` in this table."""
+        return f"{self.field}.{key}" if self.field else key
+
+    def __contains__(self, key):
+        return key in self.data
+
+    def allow(self, allowed):
+        """Refuse any key not in ``allowed``."""
+        for key in self.data:
+            if key not in allowed:
+                raise SceneError(self.source, self.at(key), f"unknown key; allowed keys: {', '.join(sorted(allowed))}")
+
+    def require(self, *keys):
+        """Refuse a table that lacks any of ``keys``."""
+        for key in keys:
+            if key not in self.data:
+                raise SceneError(self.source, self.at(key), "missing; this key is required here")
+
+    def get(self, key, check, default=None, *args):
+        """``check(value, source, field, *args)`` of ``key``'s value, or ``default`` when absent."""
+        if key not in self.data:
+            return default
+        return check(self.data[key], self.source, self.at(key), *args)
+
+    def table(self, key):
+        """The sub-table ``key`` (empty when absent)."""
+        return _Table(self.data.get(key, {}), self.source, self.at(key))
+
+    def array(self, key):
+        """The array of tables ``key`` (``[[key]]``; empty when absent), as :class:`_Table` s."""
+        value = self.data.get(key, [])
+        if not isinstance(value, list):
+            raise SceneError(self.source, self.at(key), f"expected an array of tables ([[{key}]]), got {describe(value)}")
+        return [_Table(v, self.source, f"{self.at(key)}[{k}]") for k, v in enumerate(value)]
+
+
+def _read_toml(path, source):
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise SceneError(source, "", "file not found") from None
+    except OSError as e:
+        raise SceneError(source, "", f"cannot read the file: {e.strerror}") from None
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise SceneError(source, "", "not UTF-8 text; a TOML scene file must be UTF-8") from None
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(source, "", f"invalid TOML: {e}") from None
+
+
+# ------------------------------------------------------------------- sections
+def _material(t, key):
+    t.allow(("diffuse", "specular", "shininess"))
+    default = Material()
+    return Material(name=key,
+                    diffuse=t.get("diffuse", _unit_rgb, default.diffuse),
+                    specular=t.get("specular", _unit_rgb, default.specular),
+                    shininess=t.get("shininess", positive, default.shininess))
+
+
+def _mesh(t, k, base, materials):
+    src = t.source
+    t.allow(_ANY_MESH_KEY)
+    given = [key for key in _MESH_SOURCES if key in t]
+    if len(given) != 1:
+        raise SceneError(src, t.field, f"needs exactly one of {', '.join(_MESH_SOURCES)}; "
+                         f"got {', '.join(given) or 'none'}")
+    kind = given[0]
+    options = {"name": t.get("name", text, f"mesh{k}"),
+               "material": t.get("material", text, "default"),
+               "casts_shadows": t.get("casts_shadows", boolean, True),
+               "receives_shadows": t.get("receives_shadows", boolean, True),
+               "source": src}
+    if options["material"] not in materials:
+        raise SceneError(src, t.at("material"), f"unknown material {options['material']!r}; "
+                         f"defined: {', '.join(sorted(materials))}")
+    rotate = (0.0, 0.0, 0.0)
+    if kind == "primitive":
+        prim = t.get("primitive", choice, None, tuple(PRIMITIVES))
+        build, params = PRIMITIVES[prim]
+        t.allow(_MESH_COMMON + ("primitive",) + tuple(params))
+        kwargs = {p: _PRIMITIVE_PARAMETERS[p](t.data[p], src, t.at(p), prim) for p in params if p in t}
+        mesh = build(**kwargs, **options)
+    else:
+        t.allow(_MESH_COMMON + (kind, "rotate_deg"))
+        if kind == "file":
+            path = (base / t.get("file", text)).resolve()
+            vertices, faces = _read_surface(path, src, t.at("file"))
+        else:
+            vertices, faces = _example_surface(t.get("pyvista_example", choice, None, tuple(EXAMPLES)),
+                                               src, t.at("pyvista_example"))
+        mesh = Mesh(vertices, faces, **options)
+        rotate = t.get("rotate_deg", vec3, rotate)
+    return mesh.transformed(scale=t.get("scale", _scale, 1.0), rotate_deg=rotate,
+                            translate=t.get("translate", vec3, (0.0, 0.0, 0.0)))
+
+
+def _light(t, k, base, centre):
+    src = t.source
+    t.allow(_ANY_LIGHT_KEY)
+    t.require("shape")
+    shape = t.get("shape", choice, None, LIGHT_SHAPES)
+    own, required = _LIGHT_SHAPE_KEYS[shape]
+    if "luxels" in t and shape in ("mask", "point"):
+        why = "the mask file sets the luxel grid" if shape == "mask" else "a point light is one luxel"
+        raise SceneError(src, t.at("luxels"), f"not allowed with shape = {shape!r} ({why})")
+    t.allow(_LIGHT_COMMON + own + (_LIGHT_AREA if shape != "point" else ()))
+    t.require("center", *required)
+    where = {"name": t.get("name", text, f"light{k}"), "source": src, "field": t.field}
+    center, aim = t.data["center"], t.data.get("aim", centre)
+    if shape == "point":
+        light = AreaLight.point(center, aim, **where)
+    else:
+        kwargs = {key: t.data[key] for key in own + _LIGHT_AREA if key in t}
+        if shape == "mask":
+            kwargs["mask"] = load_mask(base / t.get("mask", text), src, t.at("mask"))
+            light = AreaLight.from_mask(center, aim, **kwargs, **where)
+        else:
+            light = getattr(AreaLight, shape)(center, aim, **kwargs, **where)
+    if "color_temperature" in t and "illuminant" in t:
+        raise SceneError(src, t.at("illuminant"), "give either color_temperature or illuminant, not both")
+    for key, name, check, args in (("color_temperature", "temperature", number, (1000, 25000)),
+                                   ("illuminant", "illuminant", text, ()),
+                                   ("power", "power", positive, ())):
+        if key in t:
+            light.color[name] = t.get(key, check, None, *args)
+    return light
+
+
+def _camera(t):
+    t.allow(("eye", "look_at", "up", "fov", "width", "height"))
+    d = Camera()
+    eye, look_at, up = (t.get(key, vec3, np.asarray(getattr(d, key), float)) for key in ("eye", "look_at", "up"))
+    view = look_at - eye
+    if not np.linalg.norm(view) > 0:
+        raise SceneError(t.source, t.at("look_at"), "must differ from the camera's eye")
+    if not np.linalg.norm(np.cross(view, up)) > 1e-9 * np.linalg.norm(view) * np.linalg.norm(up):
+        raise SceneError(t.source, t.at("up"), "must be non-zero and not parallel to the view direction (look_at - eye)")
+    return Camera(eye=tuple(eye.tolist()), look_at=tuple(look_at.tolist()), up=tuple(up.tolist()),
+                  fov=t.get("fov", number, d.fov, 1, 170),
+                  width=t.get("width", integer, d.width, 1, MAX_IMAGE_SIDE),
+                  height=t.get("height", integer, d.height, 1, MAX_IMAGE_SIDE))
+
+
+# --------------------------------------------------------------- mesh sources
+def _read_surface(path, source, field):
+    """Vertices and triangles of the surface of a file PyVista can read."""
+    if not path.is_file():
+        raise SceneError(source, field, f"mesh file not found: {path}")
+    import pyvista  # only scenes that read files pay for importing PyVista
+
+    return _surface_arrays(lambda: pyvista.read(path), source, field, f"mesh file {path}")
+
+
+def _example_surface(name, source, field):
+    """Vertices and triangles of one of PyVista's offline :data:`EXAMPLES`."""
+    from pyvista import examples
+
+    return _surface_arrays(getattr(examples, EXAMPLES[name]), source, field, f"pyvista example {name!r}")
+
+
+def _surface_arrays(load, source, field, what):
+    """Run ``load()``, take ``.extract_surface().triangulate()``; (V, 3) points, (F, 3) faces.
+
+    Warnings of the reader (VTK reports unreadable files that way) are caught
+    and quoted in the error when no triangles come out.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            surface = load().extract_surface().triangulate()
+        except Exception as e:  # PyVista / VTK raise many kinds for unreadable data
+            first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            raise SceneError(source, field, f"cannot read {what}: {first}") from None
+    if surface.n_cells == 0:
+        note = str(caught[0].message).strip().splitlines()[0] if caught else "it holds no polygons"
+        raise SceneError(source, field, f"cannot read {what}: no triangles ({note})")
+    faces = np.asarray(surface.faces).reshape(-1, 4)[:, 1:]
+    return np.asarray(surface.points, dtype=np.float64), faces
+
+
+# ------------------------------------------------------------- value checkers
+def _string(value, source, field):
+    if not isinstance(value, str):
+        raise SceneError(source, field, f"expected a string, got {describe(value)}")
+    return value
+
+
+def _unit_rgb(value, source, field):
+    rgb = vec3(value, source, field)
+    if np.any((rgb < 0) | (rgb > 1)):
+        raise SceneError(source, field, f"each of the 3 values must be from 0 to 1, got {rgb.tolist()}")
+    return tuple(rgb.tolist())
+
+
+def _scale(value, source, field):
+    s = vec3(value, source, field) if isinstance(value, list) else number(value, source, field)
+    if np.any(np.asarray(s) == 0):
+        raise SceneError(source, field, "must be a non-zero number or 3 non-zero numbers")
+    return s
+
+
+def _vector(value, source, field, prim):
+    return vec3(value, source, field)
+
+
+def _normal(value, source, field, prim):
+    n = vec3(value, source, field)
+    if not np.linalg.norm(n) > 0:
+        raise SceneError(source, field, "must be a non-zero vector")
+    return n
+
+
+def _size(value, source, field, prim):
+    n = _PRIMITIVE_LIMITS[prim][0]
+    s = real_array(value, source, field, (n,))
+    if np.any(s <= 0):
+        raise SceneError(source, field, f"each of the {n} values must be > 0, got {s.tolist()}")
+    return s
+
+
+def _length(value, source, field, prim):
+    return positive(value, source, field)
+
+
+def _resolution(value, source, field, prim):
+    lows = _PRIMITIVE_LIMITS[prim][1]
+    if len(lows) == 1:
+        return integer(value, source, field, lows[0], MAX_RESOLUTION)
+    if not isinstance(value, list) or len(value) != len(lows):
+        ranges = ", ".join(f"{lo}..{MAX_RESOLUTION}" for lo in lows)
+        raise SceneError(source, field, f"expected {len(lows)} integers ({ranges}), got {describe(value)}")
+    return tuple(integer(v, source, f"{field}[{i}]", lo, MAX_RESOLUTION) for i, (v, lo) in enumerate(zip(value, lows)))
+
+
+#: primitive parameter -> checker ``(value, source, field, primitive)``
+_PRIMITIVE_PARAMETERS = {"center": _vector, "normal": _normal, "size": _size, "radius": _length,
+                         "tube": _length, "height": _length, "resolution": _resolution, "rotate_deg": _vector}
+
+
+def _unique(names, source, field):
+    seen = set()
+    for k, name in enumerate(names):
+        if name in seen:
+            raise SceneError(source, f"{field}[{k}].name", f"{name!r} is used twice; names must be unique")
+        seen.add(name)

@@ -1,0 +1,71 @@
+"""``lbviz field``: files, their contents against the reference, the heatmap, and bad input."""
+
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import lightbuffer_viz as lb
+from lightbuffer_viz import config
+from lightbuffer_viz.cli import main
+from lightbuffer_viz.io import atomic_path
+
+DATA = Path(__file__).resolve().parent.parent / "data"
+SPHERE = DATA / "scenes" / "sphere_on_plane.toml"
+
+
+def test_field_writes_vtp_matching_the_reference_and_a_heatmap(tmp_path, capsys):
+    import pyvista as pv
+
+    out = tmp_path / "out" / "field.vtp"
+    assert main(["field", str(SPHERE), "-o", str(out), "--max-edge", "0.4"]) == 0
+    printed = capsys.readouterr().out
+    assert "occlusion" in printed and "JIT" in printed and "candidates/point" in printed
+    field = pv.read(out)
+    for name in ("occlusion", "state", "occlusion_0", "state_0"):
+        assert name in field.point_data, name
+    occ = np.asarray(field.point_data["occlusion"])
+    # independent check: brute force at the documented receiver points (vertex + offset * normal)
+    scene = lb.load_scene(SPHERE)
+    pts = np.asarray(field.points) + config.RECEIVER_OFFSET * scene.size * np.asarray(field.point_data["Normals"])
+    ref = lb.occlusion(scene, pts, method="reference")
+    assert np.mean(occ == ref) > 0.999  # equal but for tie pairs
+    assert np.max(np.abs(occ - ref)) <= 2 / scene.lights[0].n_luxels
+    state = np.asarray(field.point_data["state"])
+    assert np.array_equal(state, lb.occlusion_state(occ))
+    assert {0, 1, 2} <= set(np.unique(state))
+    # the heatmap: written beside the .vtp, with both shadow (dark) and lit (light) pixels
+    img = iio.imread(out.with_suffix(".png"))
+    assert img.ndim == 3 and img.shape[0] >= 400 and img.shape[1] >= 400
+    lum = img[..., :3].mean(axis=2)
+    assert (lum < 40).mean() > 0.005 and (lum > 200).mean() > 0.2
+    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]  # no temporary files left
+
+
+@pytest.mark.parametrize("text, field", [
+    ("[[meshes]]\nprimitive = 'sphere'\nradius = 1.0\ncolour = 3\n", "colour"),
+    ("[[meshes]]\nprimitive = 'sphere'\nradius = nan\n", "radius"),
+    ("[[meshes]]\nprimitive = 'plane'\n[[lights]]\nshape = 'disk'\nradius = 1\ncenter = [0,0,5]\n"
+     "aim = [0,0,0]\nluxels = 65\n", "luxels"),
+])
+def test_bad_scene_gives_one_clear_line_and_writes_nothing(tmp_path, capsys, text, field):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    out = tmp_path / "out"
+    assert main(["field", str(bad), "-o", str(out / "field.vtp")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("lbviz: error:") and "bad.toml" in err and field in err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_atomic_path_leaves_nothing_when_writing_fails(tmp_path):
+    target = tmp_path / "x.vtp"
+    target.write_text("old")
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("boom")
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["x.vtp"]
