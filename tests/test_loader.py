@@ -231,8 +231,8 @@ BAD = [
     (PLANE + CAMERA + "eye = [1, 2, 3]\nlook_at = [1, 2, 3]\n", "camera.look_at", "must differ from the camera's eye"),
     (PLANE + CAMERA + "eye = [0, 0, 5]\nlook_at = [0, 0, 0]\n", "camera.up", "not parallel to the view direction"),
     # the Scene's own checks
-    (PLANE + disk("aim = [0.0, 0.0, 10.0]"), "lights[0] ('light0').aim", "faces away from the scene"),
-    (PLANE + disk("aim = [0.0, 5.0, 0.5]", center="[0.0, -1.0, 0.5]"), "lights[0] ('light0')",
+    (PLANE + disk("aim = [0.0, 0.0, 10.0]"), "lights[0].aim", "faces away from the scene"),
+    (PLANE + disk("aim = [0.0, 5.0, 0.5]", center="[0.0, -1.0, 0.5]"), "lights[0]",
      "vertex\\(es\\) on or behind the light's plane"),
 ]
 
