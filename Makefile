@@ -37,7 +37,7 @@ test: setup
 
 bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench occlusion --scene data/scenes/paper_like.toml --scene data/scenes/sphere_on_plane.toml \
-	  --scene data/scenes/airplane_on_plane.toml -o out/bench_occlusion.md
+	  --scene data/scenes/airplane_on_plane.toml --ref-points 20000 -o out/bench_occlusion.md
 
 clean:
 	rm -rf out $(VENV)

@@ -74,22 +74,23 @@ def cmd_field(args):
 
 
 def cmd_bench(args):
-    from .bench.occlusion import format_table, run_bench
+    from .api import warmup
+    from .bench.occlusion import format_table, fresh_compile_seconds, machine_line, run_bench
     from .scene.loader import load_scene
 
-    if args.what != "occlusion":
-        raise LbvizError(f"unknown benchmark {args.what!r}; available: occlusion")
-    scenes = args.scene or [str(DATA / "scenes" / "paper_like.toml")]
+    scenes = [load_scene(path) for path in args.scene or [str(DATA / "scenes" / "paper_like.toml")]]
+    compile_s = fresh_compile_seconds()
+    cache_s = warmup()
+    jit = (f"JIT: compiling every kernel from scratch took {compile_s:.2f} s (a new process, empty Numba "
+           f"cache); loading them from the cache {cache_s:.2f} s. Neither is in the times above.")
+    print(jit, file=sys.stderr)
     tables = []
-    for path in scenes:
-        scene = load_scene(path)
+    for scene in scenes:
         res = run_bench(scene, args.points, args.ref_points, args.repeats, args.light,
                         with_embree=not args.no_embree, seed=args.seed, log=lambda s: print(s, file=sys.stderr))
         tables.append(format_table(res))
         print(tables[-1] + "\n")
-    from .bench.occlusion import machine_line
-
-    footer = f"Machine: {machine_line()}; medians of {args.repeats} runs after a warm-up run."
+    footer = f"Machine: {machine_line()}; medians of {args.repeats} runs after a warm-up run.\n\n{jit}"
     print(footer)
     if args.output:
         from .io import atomic_path

@@ -162,7 +162,7 @@ coord = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
 def random_scene(draw):
     kind = draw(st.sampled_from(["disk", "rectangle", "polygon", "point"]))
     pattern = draw(st.sampled_from(["grid", "jittered"]))
-    g = draw(st.integers(1, 24))
+    g = draw(st.integers(1, 64))
     seed = draw(st.integers(0, 2**31))
     rng = np.random.default_rng(seed)
     center = (rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(8, 14))

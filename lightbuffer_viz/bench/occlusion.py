@@ -40,6 +40,20 @@ def sample_receivers(scene, n, seed=0, offset=None):
     return pts + off * normals[pick]
 
 
+def fresh_compile_seconds():
+    """Seconds :func:`warmup` takes in a new process with an empty Numba cache (true compile time)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        out = subprocess.run([sys.executable, "-c", "from lightbuffer_viz.api import warmup; print(warmup())"],
+                             env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def _median_time(fn, repeats):
     """(median wall seconds, median CPU seconds / wall seconds, last result) after one warm-up call."""
     fn()  # warm-up: caches, page faults, thread pool start
@@ -87,8 +101,7 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
     all of them.
     """
     t0 = time.perf_counter()
-    compile_s = warmup()
-    log(f"JIT compile (or cache load) of the kernels: {compile_s:.2f} s")
+    warmup()  # every kernel compiled or loaded before anything is timed
     pts = sample_receivers(scene, n_points, seed)
     n_ref = n_points if ref_points is None else min(ref_points, n_points)
     setup = ShadowSetup(scene, light, 64)
@@ -123,7 +136,7 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
         row["points_per_s"] = row["points"] / row["seconds"]
         row["luxel_tests_per_s"] = row["points"] * n_lux / row["seconds"]
     return dict(scene=scene.name, n_points=n_points, n_ref=n_ref, n_luxels=n_lux,
-                n_triangles=len(setup.tris_world), compile_s=compile_s, rows=rows,
+                n_triangles=len(setup.tris_world), rows=rows,
                 total_s=time.perf_counter() - t0, machine=machine_line())
 
 
@@ -145,8 +158,7 @@ def format_table(result):
     """Markdown table of one scene's result."""
     ref_rate = result["rows"][0]["points_per_s"]
     lines = [f"**{result['scene']}** — {result['n_points']:,} receiver points, {result['n_luxels']} luxels, "
-             f"{result['n_triangles']:,} triangles; reference on {result['n_ref']:,} points; "
-             f"JIT {result['compile_s']:.2f} s",
+             f"{result['n_triangles']:,} triangles; reference on {result['n_ref']:,} points",
              "",
              "| method | median s | CPU/wall | points/s | luxel tests/s | speed-up vs brute force "
              "| mean candidates / point | agreement with reference |",
