@@ -64,7 +64,14 @@ class ShadowSetup:
                                          config.DEGENERATE_AREA)
         self.build_seconds = time.perf_counter() - t0
         c = self.luxels.clip
-        self._min_area = config.MIN_PROJECTED_AREA * (c[1] - c[0]) * (c[3] - c[2])
+        min_area = config.MIN_PROJECTED_AREA * (c[1] - c[0]) * (c[3] - c[2])
+        lb, lx = self.buffer, self.luxels
+        #: the kernels' view of this light: see engine.occlusion.point_rows
+        self.kernel_args = (
+            (lb.tri, lb.offsets, lb.items, lb.depth, lb.region_dmin, lb.window, lb.resolution, lb.d_min),
+            (lx.rows, lx.samples, lx.lattice, lx.clip, lx.half, lx.grid),
+            (self.scale, config.BOUND_SLACK, config.NEAR_PLANE, min_area),
+        )
 
     # ------------------------------------------------------------------ kernels
     def rows(self, points, progress=None):
@@ -76,16 +83,12 @@ class ShadowSetup:
         """
         pts = _points(points, self.scene.source)
         local = np.ascontiguousarray(to_light(pts, self.frame))
-        lb, lx = self.buffer, self.luxels
-        gy = len(lx.rows)
+        gy = len(self.luxels.rows)
         out_rows = np.empty((len(pts), gy), np.uint64)
         out_stats = np.empty((len(pts), 3), np.int64)
         for s in range(0, len(pts), config.POINT_CHUNK):
             e = min(s + config.POINT_CHUNK, len(pts))
-            lightbuffer_visibility(local[s:e], lb.tri, lb.offsets, lb.items, lb.depth, lb.region_dmin,
-                                   lb.window, lb.resolution, lb.d_min, lx.rows, lx.samples, lx.lattice,
-                                   lx.clip, lx.half, lx.grid, self.scale, config.BOUND_SLACK,
-                                   config.NEAR_PLANE, self._min_area, out_rows[s:e], out_stats[s:e])
+            lightbuffer_visibility(local[s:e], *self.kernel_args, out_rows[s:e], out_stats[s:e])
             if progress is not None:
                 progress(e - s)
         return out_rows, out_stats

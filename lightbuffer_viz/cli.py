@@ -4,6 +4,10 @@
     Occlusion and state of every light at the vertices of the receiving
     meshes: a ``.vtp`` (point arrays ``occlusion_<k>``, ``state_<k>``), a PNG
     heatmap beside it, and the timings.
+``lbviz render SCENE.toml -o out/render.png [--sampling S] [--lb B] [--luxels G] [--supersample K]``
+    A soft-shadow image by adaptive interpolation, the per-pixel occlusion,
+    state and sampling passes (``.npz``), a timing breakdown and, with
+    ``--compare-exact``, the error against the exact image.
 ``lbviz bench occlusion [--scene S ...]``
     Brute force, light buffer at B = 1, 16, 64, 128, and Embree (when
     installed) on the same points and luxels.
@@ -73,9 +77,55 @@ def cmd_field(args):
     return 0
 
 
+def cmd_render(args):
+    import imageio.v3 as iio
+
+    from .io import atomic_path, save_npz
+    from .render import RenderSettings, compare, pass_counts, render
+    from .scene.loader import load_scene
+
+    scene = load_scene(args.scene)
+    out = Path(args.output)
+    if out.suffix.lower() != ".png":
+        raise LbvizError(f"{out}: the output must be a .png file")
+    settings = RenderSettings(sampling=1 if args.exact else args.sampling, lb_resolution=args.lb,
+                              luxels=args.luxels, supersample=args.supersample).validated(args.scene)
+    log = (lambda line: print("  " + line, file=sys.stderr))
+    res = render(scene, settings, log=log)
+    h, w = res.image.shape[:2]
+    with atomic_path(out) as tmp:
+        iio.imwrite(tmp, res.image, extension=".png")
+    save_npz(out.with_suffix(".npz"), **res.arrays())
+    shaded = int((res.surface >= 0).sum())
+    print(f"scene {scene.name!r}: {w} x {h} pixels (supersample {settings.supersample}), {len(scene.lights)} "
+          f"light(s), sampling S = {settings.sampling}, B = {settings.lb_resolution}")
+    print("timing (s):")
+    for stage, sec in res.timings.items():
+        print(f"  {stage:<24} {sec:8.3f}")
+    total = sum(v for k, v in res.timings.items() if k != "jit warm-up")
+    print(f"  {'total (after JIT)':<24} {total:8.3f}")
+    print(f"exact occlusion evaluations: {res.n_exact:,} for {len(scene.lights)} light(s) over {shaded:,} "
+          f"pixels with a surface ({100 * res.n_exact / max(1, shaded * len(scene.lights)):.1f}%)")
+    for k, counts in enumerate(pass_counts(res)):
+        print(f"  light {k}: " + ", ".join(f"{name} {n:,}" for name, n in counts.items()))
+    if args.compare_exact:
+        exact = render(scene, RenderSettings(1, settings.lb_resolution, settings.luxels, settings.supersample))
+        m = compare(res, exact)
+        print("error against the exact render (S = 1):")
+        print(f"  occlusion error: max {m['max_occlusion_error']:.4f}, RMS {m['rms_occlusion_error']:.5f}")
+        print(f"  pixels whose state differs: {100 * m['state_differs_share']:.3f}%   lit<->umbra swaps: "
+              f"{m['lit_umbra_swaps']}")
+        print(f"  CIEDE2000: mean {m['de2000_mean']:.3f}, 95th percentile {m['de2000_p95']:.3f}, "
+              f"max {m['de2000_max']:.2f}")
+        t_exact = sum(v for k, v in exact.timings.items() if k != "jit warm-up")
+        print(f"  exact render took {t_exact:.3f} s ({t_exact / max(total, 1e-9):.1f}x this one)")
+    print(f"wrote {out} and {out.with_suffix('.npz')}")
+    return 0
+
+
 def cmd_bench(args):
     from .api import warmup
-    from .bench.occlusion import format_table, fresh_compile_seconds, machine_line, run_bench
+    from .bench.occlusion import fresh_compile_seconds, machine_line
     from .scene.loader import load_scene
 
     scenes = [load_scene(path) for path in args.scene or [str(DATA / "scenes" / "paper_like.toml")]]
@@ -86,9 +136,18 @@ def cmd_bench(args):
     print(jit, file=sys.stderr)
     tables = []
     for scene in scenes:
-        res = run_bench(scene, args.points, args.ref_points, args.repeats, args.light,
-                        with_embree=not args.no_embree, seed=args.seed, log=lambda s: print(s, file=sys.stderr))
-        tables.append(format_table(res))
+        if args.what == "occlusion":
+            from .bench.occlusion import format_table, run_bench
+
+            res = run_bench(scene, args.points, args.ref_points, args.repeats, args.light,
+                            with_embree=not args.no_embree, seed=args.seed,
+                            log=lambda s: print(s, file=sys.stderr))
+            tables.append(format_table(res))
+        else:
+            from .bench.render import format_table, run_bench
+
+            resized, rows = run_bench(scene, repeats=args.repeats, log=lambda s: print(s, file=sys.stderr))
+            tables.append(format_table(resized, rows, args.repeats))
         print(tables[-1] + "\n")
     footer = f"Machine: {machine_line()}; medians of {args.repeats} runs after a warm-up run.\n\n{jit}"
     print(footer)
@@ -115,8 +174,20 @@ def build_parser():
     f.add_argument("--offset", type=float, help="receiver offset along the normal (default 1e-4 of the scene size)")
     f.set_defaults(func=cmd_field)
 
-    b = sub.add_parser("bench", help="benchmarks (occlusion)")
-    b.add_argument("what", choices=["occlusion"])
+    r = sub.add_parser("render", help="a soft-shadow image (adaptive interpolation, Phong shading)")
+    r.add_argument("scene", help="scene file (.toml)")
+    r.add_argument("-o", "--output", default="out/render.png", help="output PNG (default out/render.png); "
+                   "per-pixel occlusion, state and sampling passes go to a .npz beside it")
+    r.add_argument("--sampling", type=int, default=8, help="adaptive strip height S (1 = exact everywhere)")
+    r.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    r.add_argument("--luxels", type=int, help="replace every light's grid by G x G luxels")
+    r.add_argument("--supersample", type=int, default=1, help="K x K samples per pixel")
+    r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
+    r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
+    r.set_defaults(func=cmd_render)
+
+    b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density)")
+    b.add_argument("what", choices=["occlusion", "render"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene)")
     b.add_argument("--points", type=int, default=100_000)
     b.add_argument("--ref-points", type=int, default=None,

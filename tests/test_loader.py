@@ -155,14 +155,14 @@ MASK = 'mask = "mask.txt"\nwidth = 1.0\n'
 BAD = [
     # unknown keys, in every table
     ("colour = 1\n" + PLANE, "colour", "unknown key; allowed keys: camera, lights, materials, meshes, scene"),
-    ('[scene]\ntitle = "x"\n' + PLANE, "scene.title", "allowed keys: description, name"),
+    ('[scene]\ntitle = "x"\n' + PLANE, "scene.title", "allowed keys: ambient, background, description, name"),
     ("[materials.m]\nshine = 2.0\n" + PLANE, "materials.m.shine", "allowed keys: diffuse, shininess, specular"),
     (PLANE + "radius = 1.0\n", "meshes[0].radius", "allowed keys: .*resolution, .*size"),
     (PLANE + "rotate_deg = [0, 0, 1]\n", "meshes[0].rotate_deg", "allowed keys: .*normal"),
     (PLANE + disk("radus = 0.5"), "lights[0].radus", "unknown key; allowed keys: .*radius"),
     ('[[meshes]]\nprimtive = "plane"\n', "meshes[0].primtive", "unknown key; allowed keys: .*primitive"),
     (PLANE + '[[lights]]\nshpe = "disk"\n', "lights[0].shpe", "unknown key; allowed keys: .*shape"),
-    (PLANE + light("point", "up = [0, 1, 0]"), "lights[0].up", "allowed keys: aim, center"),
+    (PLANE + light("point", "up = [0, 1, 0]"), "lights[0].up", "allowed keys: aim, attenuation, center"),
     (PLANE + CAMERA + "zoom = 2\n", "camera.zoom", "allowed keys: eye, fov, height, look_at, up, width"),
     # wrong types
     (PLANE + disk().replace("0.5", '"big"'), "lights[0].radius", "expected a finite number"),
@@ -264,3 +264,61 @@ def test_unreadable_scene_file(tmp_path, content, problem):
         load_scene(str(path))
     assert type(err.value) is SceneError
     assert (err.value.source, err.value.field) == (str(path), "")
+
+
+# ------------------------------------------- appearance: lights, ambient, background
+def test_attenuation_spot_ambient_and_background(tmp_path):
+    path = tmp_path / "looks.toml"
+    path.write_text('[scene]\nambient = [0.1, 0.2, 0.3]\nbackground = [0.0, 0.0, 0.5]\n' + PLANE
+                    + disk('attenuation = "spot"\nspot_angle = 40.0\nspot_softness = 10.0')
+                    + disk('name = "b"\nattenuation = "inverse_square"\nilluminant = "F2"')
+                    + disk('name = "c"\nattenuation = "spot"\nspot_angle = 3.0')
+                    + light("point", 'name = "d"'))
+    s = load_scene(path)
+    assert s.ambient == (0.1, 0.2, 0.3) and s.background == (0.0, 0.0, 0.5)
+    spot, inverse, narrow, point = s.lights
+    assert (spot.attenuation, spot.spot_angle, spot.spot_softness) == ("spot", 40.0, 10.0)
+    assert spot.spot_cosines() == pytest.approx((np.cos(np.radians(40)), np.cos(np.radians(30))))
+    assert inverse.attenuation == "inverse_square" and inverse.color == {"illuminant": "F2"}
+    assert (narrow.spot_angle, narrow.spot_softness) == (3.0, 3.0)  # default softness 5 capped at the angle
+    assert point.attenuation == "none"
+
+
+def test_appearance_defaults(tmp_path):
+    path = tmp_path / "plain.toml"
+    path.write_text(PLANE + disk())
+    s = load_scene(path)
+    assert s.ambient == (0.03, 0.03, 0.03) and s.background == (1.0, 1.0, 1.0)
+    (d,) = s.lights
+    assert (d.attenuation, d.spot_angle, d.spot_softness, d.color) == ("none", 30.0, 5.0, {})
+
+
+BAD_APPEARANCE = [
+    ('[scene]\nambient = [0.1, 0.1]\n' + PLANE, "scene.ambient", r"expected shape \(3,\)"),
+    ('[scene]\nbackground = [0, 0, 2]\n' + PLANE, "scene.background", "each of the 3 values must be from 0 to 1"),
+    ('[scene]\nambient = [-0.1, 0, 0]\n' + PLANE, "scene.ambient", "must be from 0 to 1"),
+    (PLANE + disk('attenuation = "linear"'), "lights[0].attenuation",
+     "must be one of 'none', 'inverse_square', 'spot'; got 'linear'"),
+    (PLANE + disk("spot_angle = 20.0"), "lights[0].spot_angle", "only allowed with attenuation = 'spot'"),
+    (PLANE + disk('attenuation = "inverse_square"\nspot_softness = 2.0'), "lights[0].spot_softness",
+     "only allowed with attenuation = 'spot'"),
+    (PLANE + disk('attenuation = "spot"\nspot_angle = 90.0'), "lights[0].spot_angle", "must be > 0 and < 90"),
+    (PLANE + disk('attenuation = "spot"\nspot_angle = 0.0'), "lights[0].spot_angle", "must be > 0 and < 90"),
+    (PLANE + disk('attenuation = "spot"\nspot_angle = "wide"'), "lights[0].spot_angle", "expected a finite number"),
+    (PLANE + disk('attenuation = "spot"\nspot_angle = 20.0\nspot_softness = 25.0'), "lights[0].spot_softness",
+     "must be from 0 to spot_angle = 20.0"),
+    (PLANE + disk('attenuation = "spot"\nspot_softness = -1.0'), "lights[0].spot_softness", "must be from 0"),
+    (PLANE + disk('illuminant = "D66"'), "lights[0].illuminant", "unknown illuminant 'D66'; allowed: A, .*D65"),
+    (PLANE + light("point", 'illuminant = "sunlight"'), "lights[0].illuminant", "unknown illuminant .*FL2"),
+    (PLANE + disk("illuminant = 65"), "lights[0].illuminant", "expected a non-empty string"),
+]
+
+
+@pytest.mark.parametrize("toml, field, allowed", BAD_APPEARANCE, ids=[f"{f}:{a[:30]}" for _, f, a in BAD_APPEARANCE])
+def test_bad_appearance_names_file_field_and_allowed(tmp_path, toml, field, allowed):
+    path = tmp_path / "bad_looks.toml"
+    path.write_text(toml)
+    with pytest.raises(SceneError, match=f"{re.escape(path.name)}: {re.escape(field)}: .*{allowed}") as err:
+        load_scene(path)
+    assert type(err.value) is SceneError
+    assert (err.value.source, err.value.field) == (str(path), field)

@@ -33,119 +33,128 @@ from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 TASK = 64
 
 
+@njit(cache=True)
+def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats):
+    """Visible luxel bits of one point (the method above, steps 1–4).
+
+    Parameters
+    ----------
+    pa, pb, dp : float
+        Light-local point (scene units).
+    lbuf : tuple
+        ``(tri, offsets, items, depth, region_dmin, window, b, d_min)``, the
+        light buffer (see :class:`.light_buffer.LightBuffer`).
+    lux : tuple
+        ``(rows_mask, samples, lattice, clip, half, grid)`` (see :class:`.luxels.Luxels`).
+    tol : tuple
+        ``(scale, slack, near, min_area)``: scene size and the tolerances of
+        :mod:`lightbuffer_viz.config` (``min_area`` already multiplied by the
+        clip rectangle's area).
+    scratch : tuple
+        ``(buf (6, MAX_POLY), px (MAX_POLY,), py (MAX_POLY,))`` work arrays.
+    stamp : (T,) int64
+        Per-thread "last examined by" marks; ``stamp_id`` must differ from
+        every earlier call's on this array.
+    rows : (gy,) uint64
+        Output: visible bits.  A point with ``dp <= 0`` (on or behind the
+        light plane) sees nothing.
+    stats : (3,) int64
+        Output: lb-regions visited, candidate triangles examined (unique),
+        triangles scan-converted.
+    """
+    tri, offsets, items, depth, region_dmin, window, b, d_min = lbuf
+    rows_mask, samples, lattice, clip, half, grid = lux
+    scale, slack, near, min_area = tol
+    buf, px, py = scratch
+    gy = rows_mask.shape[0]
+    gx = samples.shape[1]
+    hx, hy = half[0], half[1]
+    wx0, wy0, rw, rh = window[0], window[1], window[2], window[3]
+    cull_tol = slack * scale
+    for j in range(gy):
+        rows[j] = rows_mask[j]
+    stats[0] = 0
+    stats[1] = 0
+    stats[2] = 0
+    if not dp > 0.0:
+        for j in range(gy):
+            rows[j] = 0
+        return
+    if not dp > d_min:
+        return
+    inv = 1.0 / d_min - 1.0 / dp
+    sx, sy = pa / dp, pb / dp
+    ex = hx * inv * (1.0 + slack) + slack * rw
+    ey = hy * inv * (1.0 + slack) + slack * rh
+    ix0 = max(int(np.floor((sx - ex - wx0) / rw)), 0)
+    ix1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
+    iy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
+    iy1 = min(int(np.floor((sy + ey - wy0) / rh)), b - 1)
+    for iy in range(iy0, iy1 + 1):
+        ry0 = wy0 + iy * rh
+        dv = max(0.0, ry0 - sy, sy - (ry0 + rh))
+        for ix in range(ix0, ix1 + 1):
+            r = iy * b + ix
+            if region_dmin[r] >= dp:
+                continue
+            rx0 = wx0 + ix * rw
+            du = max(0.0, rx0 - sx, sx - (rx0 + rw))
+            q = max(_ratio(du, hx, rw, slack), _ratio(dv, hy, rh, slack))
+            if q == np.inf:
+                continue
+            limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
+            if region_dmin[r] > limit:
+                continue
+            stats[0] += 1
+            for k in range(offsets[r], offsets[r + 1]):
+                if depth[k] > limit:
+                    break
+                t = items[k]
+                if stamp[t] == stamp_id:
+                    continue
+                stamp[t] = stamp_id
+                stats[1] += 1
+                # plane-side culling
+                sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
+                if (sp > cull_tol and tri[t, 13] > cull_tol) or (sp < -cull_tol and tri[t, 14] < -cull_tol):
+                    continue
+                m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py)
+                if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
+                    continue
+                stats[2] += 1
+                if grid:
+                    hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows)
+                else:
+                    hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
+                if hidden:
+                    return
+
+
 @njit(parallel=True, cache=True)
-def lightbuffer_visibility(points, tri, offsets, items, depth, region_dmin, window, b, d_min,
-                           rows_mask, samples, lattice, clip, half, grid, scale, slack, near,
-                           min_area, out_rows, out_stats):
-    """Visible luxel bit rows of every point.
+def lightbuffer_visibility(points, lbuf, lux, tol, out_rows, out_stats):
+    """Visible luxel bit rows of every point, in parallel over points.
 
     Parameters
     ----------
     points : (N, 3) float64
         Light-local ``(a, b, d)`` of the points (scene units).
-    tri, offsets, items, depth, region_dmin, window, b, d_min
-        The light buffer (see :class:`.light_buffer.LightBuffer`).
-    rows_mask : (gy,) uint64
-        Luxel bits of the light.
-    samples : (gy, gx, 2) float64
-        Luxel samples (used when ``grid`` is False).
-    lattice, clip, half
-        See :class:`.luxels.Luxels`.
-    grid : bool
-        Cell-centre samples (bit-row scan) or arbitrary samples.
-    scale, slack, near, min_area : float
-        Scene size and the tolerances of :mod:`lightbuffer_viz.config`
-        (``min_area`` already multiplied by the clip rectangle's area).
+    lbuf, lux, tol : tuple
+        As in :func:`point_rows`.
     out_rows : (N, gy) uint64
-        Output: visible bits per point.  A point with ``d <= 0`` (behind or
-        on the light plane) sees nothing: all zero.
+        Output: visible bits per point.
     out_stats : (N, 3) int64
-        Output: regions visited, candidate triangles examined (unique),
+        Output: lb-regions visited, candidate triangles examined (unique),
         triangles scan-converted.
     """
     n_pts = points.shape[0]
-    gy = rows_mask.shape[0]
-    gx = samples.shape[1]
-    n_tri = tri.shape[0]
+    n_tri = lbuf[0].shape[0]
     n_tasks = (n_pts + TASK - 1) // TASK
-    hx, hy = half[0], half[1]
-    wx0, wy0, rw, rh = window[0], window[1], window[2], window[3]
-    cull_tol = slack * scale
     for task in prange(n_tasks):
         stamp = np.full(n_tri, -1, np.int64)
-        buf = np.empty((6, MAX_POLY))
-        px = np.empty(MAX_POLY)
-        py = np.empty(MAX_POLY)
-        rows = np.empty(gy, np.uint64)
+        scratch = (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY))
         for n in range(task * TASK, min((task + 1) * TASK, n_pts)):
-            pa, pb, dp = points[n, 0], points[n, 1], points[n, 2]
-            for j in range(gy):
-                rows[j] = rows_mask[j]
-            visited = 0
-            examined = 0
-            scanned = 0
-            if not dp > 0.0:
-                for j in range(gy):
-                    rows[j] = 0
-            elif dp > d_min:
-                inv = 1.0 / d_min - 1.0 / dp
-                sx, sy = pa / dp, pb / dp
-                ex = hx * inv * (1.0 + slack) + slack * rw
-                ey = hy * inv * (1.0 + slack) + slack * rh
-                ix0 = max(int(np.floor((sx - ex - wx0) / rw)), 0)
-                ix1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
-                iy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
-                iy1 = min(int(np.floor((sy + ey - wy0) / rh)), b - 1)
-                hidden = False
-                for iy in range(iy0, iy1 + 1):
-                    if hidden:
-                        break
-                    ry0 = wy0 + iy * rh
-                    dv = max(0.0, ry0 - sy, sy - (ry0 + rh))
-                    for ix in range(ix0, ix1 + 1):
-                        r = iy * b + ix
-                        if region_dmin[r] >= dp:
-                            continue
-                        rx0 = wx0 + ix * rw
-                        du = max(0.0, rx0 - sx, sx - (rx0 + rw))
-                        q = _ratio(du, hx, rw, slack)
-                        q = max(q, _ratio(dv, hy, rh, slack))
-                        if q == np.inf:
-                            continue
-                        limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
-                        if region_dmin[r] > limit:
-                            continue
-                        visited += 1
-                        for k in range(offsets[r], offsets[r + 1]):
-                            if depth[k] > limit:
-                                break
-                            t = items[k]
-                            if stamp[t] == n:
-                                continue
-                            stamp[t] = n
-                            examined += 1
-                            # plane-side culling
-                            sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
-                            if (sp > cull_tol and tri[t, 13] > cull_tol) or \
-                               (sp < -cull_tol and tri[t, 14] < -cull_tol):
-                                continue
-                            m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py)
-                            if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
-                                continue
-                            scanned += 1
-                            if grid:
-                                hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows)
-                            else:
-                                hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
-                            if hidden:
-                                break
-                        if hidden:
-                            break
-            for j in range(gy):
-                out_rows[n, j] = rows[j]
-            out_stats[n, 0] = visited
-            out_stats[n, 1] = examined
-            out_stats[n, 2] = scanned
+            point_rows(points[n, 0], points[n, 1], points[n, 2], lbuf, lux, tol, scratch, stamp, n,
+                       out_rows[n], out_stats[n])
 
 
 @njit(cache=True)
@@ -157,6 +166,43 @@ def _ratio(delta, h, region, slack):
     if h == 0.0:
         return np.inf
     return delta / h
+
+
+@njit(cache=True)
+def rows_occlusion(rows, rows_mask, weights, weighted, total):
+    """Occlusion of one point from its visible bits; ``total`` = luxel count or weight sum.
+
+    Sums run in luxel order, so all-visible gives exactly 0 and none visible exactly 1.
+    """
+    gy = rows_mask.shape[0]
+    if weighted:
+        s = 0.0
+        for j in range(gy):
+            for i in range(weights.shape[1]):
+                if (rows_mask[j] >> np.uint64(i)) & np.uint64(1):
+                    if (rows[j] >> np.uint64(i)) & np.uint64(1):
+                        s += weights[j, i]
+        return 1.0 - s / total
+    c = 0
+    for j in range(gy):
+        c += popcount(rows[j] & rows_mask[j])
+    return 1.0 - c / total
+
+
+@njit(cache=True)
+def light_total(rows_mask, weights, weighted):
+    """Luxel count (homogeneous) or intensity sum in luxel order (weighted): the occlusion denominator."""
+    if not weighted:
+        c = 0
+        for j in range(rows_mask.shape[0]):
+            c += popcount(rows_mask[j])
+        return float(c)
+    t = 0.0
+    for j in range(rows_mask.shape[0]):
+        for i in range(weights.shape[1]):
+            if (rows_mask[j] >> np.uint64(i)) & np.uint64(1):
+                t += weights[j, i]
+    return t
 
 
 @njit(parallel=True, cache=True)
@@ -175,27 +221,6 @@ def occlusion_from_rows(rows, rows_mask, weights, weighted, out):
         Output occlusion in [0, 1]; exactly 0 when every luxel is visible,
         exactly 1 when none is.
     """
-    gy = rows_mask.shape[0]
-    gx = weights.shape[1]
-    total_count = 0
-    for j in range(gy):
-        total_count += popcount(rows_mask[j])
-    total_w = 0.0
-    for j in range(gy):
-        for i in range(gx):
-            if (rows_mask[j] >> np.uint64(i)) & np.uint64(1):
-                total_w += weights[j, i]
+    total = light_total(rows_mask, weights, weighted)
     for n in prange(rows.shape[0]):
-        if weighted:
-            s = 0.0
-            for j in range(gy):
-                for i in range(gx):
-                    if (rows_mask[j] >> np.uint64(i)) & np.uint64(1):
-                        if (rows[n, j] >> np.uint64(i)) & np.uint64(1):
-                            s += weights[j, i]
-            out[n] = 1.0 - s / total_w
-        else:
-            c = 0
-            for j in range(gy):
-                c += popcount(rows[n, j] & rows_mask[j])
-            out[n] = 1.0 - c / total_count
+        out[n] = rows_occlusion(rows[n], rows_mask, weights, weighted, total)

@@ -27,6 +27,9 @@ from .validate import integer, positive, real_array, vec3
 
 PATTERNS = ("grid", "jittered")
 SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
+#: how a light's intensity falls off with the point lit (the paper's "attenuation factor", §4;
+#: see :mod:`lightbuffer_viz.engine.shading`)
+ATTENUATIONS = ("none", "inverse_square", "spot")
 
 
 def light_frame(center, aim, up=None, source="<arrays>", field="light"):
@@ -73,6 +76,18 @@ class AreaLight:
         Light-plane ``(x, y)`` of each cell's sample point.
     intensity : (gy, gx) float64 or None
         Relative luxel intensities (non-homogeneous light); None = uniform.
+    color : dict
+        Appearance for renderers: ``"temperature"`` (K) or ``"illuminant"``
+        (a CIE name), ``"power"`` (see :func:`lightbuffer_viz.colour.light_rgb`).
+    attenuation : str
+        One of :data:`ATTENUATIONS`: ``"none"``, ``"inverse_square"`` (the
+        renderer picks the reference distance at which the factor is 1) or
+        ``"spot"`` (a cone about ``w``).  Shading only: occlusion ignores it.
+    spot_angle : float
+        Outer half-angle of the spot cone, degrees, ``0 < spot_angle < 90``.
+    spot_softness : float
+        Degrees over which a spot fades out, ``0 <= spot_softness <= spot_angle``:
+        full intensity inside ``spot_angle - spot_softness``, none outside ``spot_angle``.
     """
 
     center: np.ndarray
@@ -91,6 +106,9 @@ class AreaLight:
     outline: np.ndarray | None = field(default=None, repr=False)  # (K, 2) polygon / None
     radius: float | None = None
     color: dict = field(default_factory=dict)  # appearance (colour temperature, power...) for renderers
+    attenuation: str = "none"  # one of ATTENUATIONS (shading only)
+    spot_angle: float = 30.0  # outer half-angle of a spot, degrees
+    spot_softness: float = 5.0  # degrees; inner half-angle = spot_angle - spot_softness
 
     # ----------------------------------------------------------- constructors
     @classmethod
@@ -254,6 +272,12 @@ class AreaLight:
         if self.intensity is None:
             return np.ones(self.n_luxels)
         return self.intensity[self.mask]
+
+    def spot_cosines(self):
+        """``(cos outer, cos inner)`` half-angles of the spot cone (``spot_angle``, ``spot_angle - spot_softness``)."""
+        outer = np.radians(self.spot_angle)
+        inner = np.radians(max(self.spot_angle - self.spot_softness, 0.0))
+        return float(np.cos(outer)), float(np.cos(inner))
 
     def outline_world(self, n=64):
         """(K, 3) world points around the light's shape (for drawing it)."""

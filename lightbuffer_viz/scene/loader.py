@@ -10,6 +10,8 @@ Format (all tables but ``[[meshes]]`` optional)::
     [scene]
     name = "paper-like"          # default: the file's stem
     description = "one line"
+    ambient = [0.03, 0.03, 0.03]     # linear RGB ambient light, each in [0, 1]
+    background = [1.0, 1.0, 1.0]     # linear RGB of pixels that see no surface, each in [0, 1]
 
     [materials.matte]            # any number of named materials
     diffuse = [0.8, 0.8, 0.8]    # each in [0, 1]
@@ -45,9 +47,14 @@ Format (all tables but ``[[meshes]]`` optional)::
     pattern = "grid"             # grid | jittered
     seed = 0
     intensity = [[1.0, ...], ...]        # (gy, gx) relative luxel intensities
-    color_temperature = 6500.0   # 1000..25000 K -> light.color["temperature"]
-    illuminant = "D65"           # -> light.color["illuminant"]; not with color_temperature
+    color_temperature = 6500.0   # 1000..25000 K, a black body -> light.color["temperature"]
+    illuminant = "D65"           # -> light.color["illuminant"]; not with color_temperature;
+    #   a CIE 1931 2-degree illuminant of colour-science (A, D50, D65, FL2 ...; F1..F12 = FL1..FL12)
     power = 1.0                  # > 0 -> light.color["power"]
+    attenuation = "none"         # none | inverse_square | spot (shading only)
+    spot_angle = 30.0            # spot only: outer half-angle, degrees, 0 < a < 90
+    spot_softness = 5.0          # spot only: fade width, degrees, 0 <= s <= spot_angle
+    #                              (default 5, or spot_angle if that is smaller)
 
     [camera]
     eye = [0, -10, 5]
@@ -69,7 +76,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SceneError
-from .light import AreaLight, load_mask
+from .light import ATTENUATIONS, AreaLight, load_mask
 from .mesh import Mesh
 from .primitives import PRIMITIVES
 from .scene import Camera, Material, Scene
@@ -91,7 +98,8 @@ MAX_IMAGE_SIDE = 8192
 _TOP_KEYS = ("scene", "materials", "meshes", "lights", "camera")
 _MESH_SOURCES = ("primitive", "file", "pyvista_example")
 _MESH_COMMON = ("name", "material", "casts_shadows", "receives_shadows", "scale", "translate")
-_LIGHT_COMMON = ("name", "shape", "center", "aim", "color_temperature", "illuminant", "power")
+_LIGHT_COMMON = ("name", "shape", "center", "aim", "color_temperature", "illuminant", "power",
+                 "attenuation", "spot_angle", "spot_softness")
 _LIGHT_AREA = ("up", "pattern", "seed", "intensity")
 #: shape -> (its keys besides the common ones, the keys it requires)
 _LIGHT_SHAPE_KEYS = {
@@ -144,9 +152,10 @@ def load_scene(path):
     base = Path(path).parent
 
     info = data.table("scene")
-    info.allow(("name", "description"))
+    info.allow(("name", "description", "ambient", "background"))
     name = info.get("name", text, Path(path).stem)
     description = info.get("description", _string, "")
+    looks = {key: info.get(key, _unit_rgb) for key in ("ambient", "background") if key in info}
 
     materials = {"default": Material()}
     for key, value in data.table("materials").data.items():
@@ -164,7 +173,7 @@ def load_scene(path):
     _unique([light.name for light in lights], source, "lights")
 
     camera = _camera(data.table("camera")) if "camera" in data else None
-    return Scene(meshes, lights, materials, camera, name=name, description=description, source=source)
+    return Scene(meshes, lights, materials, camera, name=name, description=description, source=source, **looks)
 
 
 # ---------------------------------------------------------------------- tables
@@ -310,11 +319,31 @@ def _light(t, k, base, centre):
     if "color_temperature" in t and "illuminant" in t:
         raise SceneError(src, t.at("illuminant"), "give either color_temperature or illuminant, not both")
     for key, name, check, args in (("color_temperature", "temperature", number, (1000, 25000)),
-                                   ("illuminant", "illuminant", text, ()),
+                                   ("illuminant", "illuminant", _illuminant, ()),
                                    ("power", "power", positive, ())):
         if key in t:
             light.color[name] = t.get(key, check, None, *args)
+    _attenuation(t, light)
     return light
+
+
+def _attenuation(t, light):
+    """Set ``light.attenuation`` / ``spot_angle`` / ``spot_softness`` from the light table ``t``."""
+    light.attenuation = t.get("attenuation", choice, "none", ATTENUATIONS)
+    if light.attenuation != "spot":
+        for key in ("spot_angle", "spot_softness"):
+            if key in t:
+                raise SceneError(t.source, t.at(key), f"only allowed with attenuation = 'spot' "
+                                 f"(got attenuation = {light.attenuation!r})")
+        return
+    angle = t.get("spot_angle", number, light.spot_angle)
+    if not 0 < angle < 90:
+        raise SceneError(t.source, t.at("spot_angle"), f"must be > 0 and < 90 (degrees), got {angle!r}")
+    softness = t.get("spot_softness", number, min(light.spot_softness, angle))
+    if not 0 <= softness <= angle:
+        raise SceneError(t.source, t.at("spot_softness"),
+                         f"must be from 0 to spot_angle = {angle!r} (degrees), got {softness!r}")
+    light.spot_angle, light.spot_softness = angle, softness
 
 
 def _camera(t):
@@ -374,6 +403,14 @@ def _string(value, source, field):
     if not isinstance(value, str):
         raise SceneError(source, field, f"expected a string, got {describe(value)}")
     return value
+
+
+def _illuminant(value, source, field):
+    name = text(value, source, field)
+    from ..colour import illuminant_xy  # colour-science is imported only by scenes that name one
+
+    illuminant_xy(name, source, field)
+    return name
 
 
 def _unit_rgb(value, source, field):

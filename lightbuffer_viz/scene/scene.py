@@ -36,6 +36,9 @@ class Camera:
 class Scene:
     """Meshes, lights, materials and an optional camera.
 
+    ``ambient`` (linear RGB, multiplied by each material's diffuse colour) and
+    ``background`` (linear RGB of pixels that see no surface) are for renderers.
+
     Examples
     --------
     >>> from lightbuffer_viz import Scene, AreaLight
@@ -52,6 +55,8 @@ class Scene:
     name: str = "scene"
     description: str = ""
     source: str = "<arrays>"
+    ambient: tuple = (0.03, 0.03, 0.03)  # linear RGB ambient light (multiplied by each material's diffuse)
+    background: tuple = (1.0, 1.0, 1.0)  # linear RGB of pixels that see no surface
 
     def __post_init__(self):
         self.meshes = list(self.meshes)

@@ -1,0 +1,64 @@
+"""``lbviz bench render``: what adaptive interpolation saves, and what it costs in accuracy.
+
+The paper-like scene at 768 x 768 with the paper's Figure 11 lights (radii
+1.5 and 4.5 at distance 17, 100 luxels), B = 64, rendered for each sampling
+density S.  Times are medians of ``repeats`` renders after a warm-up render
+(JIT excluded); errors are against the S = 1 render (exact everywhere).
+"""
+
+import statistics
+
+from ..render import RenderSettings, compare, render
+from ..scene.variants import scene_with_radii
+
+S_VALUES = (1, 4, 8, 16)
+
+
+def run_bench(scene, radii=(1.5, 4.5), s_values=S_VALUES, lb_resolution=64, repeats=3, log=print):
+    """Render ``scene`` (lights resized to ``radii``) for each S; returns a list of row dicts."""
+    if radii is not None:
+        scene = scene_with_radii(scene, radii)
+    rows, exact = [], None
+    for s in s_values:
+        settings = RenderSettings(sampling=s, lb_resolution=lb_resolution)
+        render(scene, settings)  # warm-up
+        times, occ_times, res = [], [], None
+        for _ in range(repeats):
+            res = render(scene, settings)
+            times.append(sum(v for k, v in res.timings.items() if k != "jit warm-up"))
+            occ_times.append(res.timings["occlusion (adaptive)"])
+        occ_t = statistics.median(occ_times)
+        if s == 1:
+            exact = res
+        row = dict(S=s, seconds=statistics.median(times), occlusion_s=occ_t, exact=res.n_exact,
+                   shaded=int((res.surface >= 0).sum()), stages=dict(res.timings))
+        if exact is not None:
+            row.update(compare(res, exact))
+        rows.append(row)
+        log(f"  S={s}: {row['seconds']:.3f} s, {res.n_exact:,} exact evaluations")
+    base = rows[0]["seconds"]
+    for row in rows:
+        row["speedup"] = base / row["seconds"]
+    return scene, rows
+
+
+def format_table(scene, rows, repeats):
+    w, h = scene.camera.width, scene.camera.height
+    radii = ", ".join(f"{x.radius:g}" for x in scene.lights)
+    lines = [f"**{scene.name}**, {w} x {h}, lights of radius {radii} ({scene.lights[0].n_luxels} luxels each), "
+             f"B = 64; medians of {repeats} renders after a warm-up render",
+             "",
+             "| S | total s | occlusion s | speed-up vs S=1 | exact evaluations | share of shaded pixels x lights "
+             "| max occl. err | RMS occl. err | state differs | lit<->umbra | mean ΔE00 | p95 ΔE00 | max ΔE00 |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        share = r["exact"] / max(1, r["shaded"] * len(scene.lights))
+        lines.append(f"| {r['S']} | {r['seconds']:.3f} | {r['occlusion_s']:.3f} | {r['speedup']:.1f}x | "
+                     f"{r['exact']:,} | {100 * share:.1f}% | {r['max_occlusion_error']:.3f} | "
+                     f"{r['rms_occlusion_error']:.4f} | {100 * r['state_differs_share']:.3f}% | "
+                     f"{r['lit_umbra_swaps']} | {r['de2000_mean']:.3f} | {r['de2000_p95']:.3f} | "
+                     f"{r['de2000_max']:.2f} |")
+    stages = rows[[r["S"] for r in rows].index(8)]["stages"] if any(r["S"] == 8 for r in rows) else rows[0]["stages"]
+    lines += ["", "Stages of one S = 8 render (s): " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()
+                                                                 if k != "jit warm-up")]
+    return "\n".join(lines)

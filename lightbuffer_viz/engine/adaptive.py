@@ -1,0 +1,269 @@
+"""Adaptive interpolation of occlusion over an image (Fossum & Fussell §4, Figure 2; DESIGN.md §7).
+
+The image is painted in strips ``S`` rows tall.  On each strip's first and
+last rows (shared with the neighbouring strips) exact occlusion is computed
+
+* every ``S`` pixels and on both sides of every change of surface (the depth
+  buffer's per-scanline runs say where one surface stops and the next
+  begins, so surface changes are known exactly without searching), and
+* by binary search between neighbouring samples whose *state* differs
+  (lit: occlusion 0, umbra: 1, penumbra: in between), until the change is
+  pinned to two adjacent pixels.
+
+A row's *order of transitions* is the sequence of (surface, state) labels of
+its samples with repeats removed.  Where the two rows bounding a strip have
+different orders, the row halfway between them is scanned the same way and
+each half is treated again (the paper's lines C, D and E) until neighbouring
+scanned rows agree or are adjacent.
+
+Every other pixel is interpolated linearly: along a scanned row between its
+neighbouring samples (always on one surface), and between the scanned rows
+above and below in its column when both lie on the pixel's surface.  A pixel
+whose column has no scanned row of its own surface on either side (an object's
+silhouette between scanned rows) is computed exactly.  ``S = 1`` scans every
+row at every pixel: exact everywhere (the paper's "full saturation").
+
+Each light is treated on its own (its own samples and searches); the pass
+that produced each exact value is recorded for the sampling view.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from .occlusion import light_total, point_rows, rows_occlusion
+from .project import MAX_POLY
+
+#: pass codes of the ``passes`` output
+PASS_INTERPOLATED = 0  #: not computed exactly: interpolated
+PASS_ROW = 1           #: a sample every S pixels (or at a surface change) on a strip's first / last row
+PASS_SEARCH = 2        #: found by binary search between samples of different state
+PASS_BISECT = 3        #: a sample on a row added by bisecting a strip
+PASS_FILL = 4          #: silhouette pixel with no same-surface row to interpolate from
+PASS_NAMES = ("interpolated", "row samples", "binary search", "bisected rows", "silhouette fill")
+
+STATE_LIT, STATE_PENUMBRA, STATE_UMBRA = 0, 1, 2
+
+
+@njit(cache=True)
+def _state(o):
+    if o <= 0.0:
+        return STATE_LIT
+    if o >= 1.0:
+        return STATE_UMBRA
+    return STATE_PENUMBRA
+
+
+@njit(cache=True)
+def _label(surface, occ):
+    """(surface, state) as one integer; background (surface < 0) is -1."""
+    if surface < 0:
+        return -1
+    return surface * 3 + _state(occ)
+
+
+@njit(cache=True)
+def _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work):
+    """Exact occlusion of pixel (r, c); ``work`` = (scratch, stamp, counter, rows, stats)."""
+    scratch, stamp, counter, rows, stats = work
+    counter[0] += 1
+    point_rows(local[r, c, 0], local[r, c, 1], local[r, c, 2], lbuf, lux, tol, scratch, stamp,
+               counter[0], rows, stats)
+    return rows_occlusion(rows, lux[0], weights, weighted, total)
+
+
+@njit(cache=True)
+def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, weighted, total, work,
+              occ, passes, stack):
+    """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
+    w = surface.shape[1]
+    n_eval = 0
+    # 1. samples: every `step` pixels, the last pixel, both sides of every surface change
+    for c in range(w):
+        mark = c % step == 0 or c == w - 1
+        if c > 0 and surface[r, c] != surface[r, c - 1]:
+            mark = True
+        if c + 1 < w and surface[r, c] != surface[r, c + 1]:
+            mark = True
+        if not mark:
+            continue
+        if surface[r, c] < 0:
+            occ[r, c] = 0.0  # background: nothing to shade
+            passes[r, c] = sample_pass
+        else:
+            occ[r, c] = _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work)
+            passes[r, c] = sample_pass
+            n_eval += 1
+    # 2. binary search between neighbouring samples of different state (same surface by construction)
+    a = -1
+    for c in range(w):
+        if passes[r, c] == 0:
+            continue
+        if a >= 0 and c - a > 1 and _label(surface[r, a], occ[r, a]) != _label(surface[r, c], occ[r, c]):
+            top = 0
+            stack[top, 0], stack[top, 1] = a, c
+            top += 1
+            while top > 0:
+                top -= 1
+                lo, hi = stack[top, 0], stack[top, 1]
+                if hi - lo <= 1:
+                    continue
+                m = (lo + hi) // 2
+                occ[r, m] = _exact(local, r, m, lbuf, lux, tol, weights, weighted, total, work)
+                passes[r, m] = PASS_SEARCH
+                n_eval += 1
+                lab = _label(surface[r, m], occ[r, m])
+                if lab != _label(surface[r, lo], occ[r, lo]):
+                    stack[top, 0], stack[top, 1] = lo, m
+                    top += 1
+                if lab != _label(surface[r, hi], occ[r, hi]):
+                    stack[top, 0], stack[top, 1] = m, hi
+                    top += 1
+        a = c
+    # 3. linear interpolation between neighbouring samples
+    a = -1
+    for c in range(w):
+        if passes[r, c] == 0:
+            continue
+        if a >= 0 and c - a > 1:
+            for k in range(a + 1, c):
+                if surface[r, k] < 0:
+                    occ[r, k] = 0.0
+                else:
+                    f = (k - a) / (c - a)
+                    occ[r, k] = (1.0 - f) * occ[r, a] + f * occ[r, c]
+        a = c
+    return n_eval
+
+
+@njit(cache=True)
+def _same_order(r0, r1, surface, occ, passes):
+    """True when scanned rows r0 and r1 have the same order of (surface, state) transitions."""
+    w = surface.shape[1]
+    c0, c1 = 0, 0
+    last0, last1 = -2, -2
+    while True:
+        # next label of row r0 that differs from its previous one
+        lab0 = -3
+        while c0 < w:
+            if passes[r0, c0] != 0:
+                lab = _label(surface[r0, c0], occ[r0, c0])
+                c0 += 1
+                if lab != last0:
+                    last0 = lab
+                    lab0 = lab
+                    break
+            else:
+                c0 += 1
+        lab1 = -3
+        while c1 < w:
+            if passes[r1, c1] != 0:
+                lab = _label(surface[r1, c1], occ[r1, c1])
+                c1 += 1
+                if lab != last1:
+                    last1 = lab
+                    lab1 = lab
+                    break
+            else:
+                c1 += 1
+        if lab0 != lab1:
+            return False
+        if lab0 == -3:
+            return True
+
+
+@njit(parallel=True, cache=True)
+def adaptive_occlusion(local, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations):
+    """Occlusion of one light at every pixel by adaptive strips of ``step`` rows.
+
+    Parameters
+    ----------
+    local : (H, W, 3) float64
+        Light-local ``(a, b, d)`` of each pixel's shaded point (scene units).
+    surface : (H, W) int32
+        Surface id of each pixel; < 0 where nothing is to be computed
+        (background, or a surface that receives no shadows): occlusion 0.
+    step : int
+        ``S`` >= 1, the strip height and sample spacing in pixels.
+    lbuf, lux, tol : tuple
+        The light, as for :func:`.occlusion.point_rows`.
+    weights : (gy, gx) float64
+    weighted : bool
+    occ : (H, W) float64
+        Output occlusion in [0, 1].
+    passes : (H, W) int8
+        Output: ``PASS_*`` code of each pixel (0 = interpolated).
+    evaluations : (H,) int64
+        Output: exact occlusion evaluations charged to each row.
+    """
+    h, w = surface.shape
+    n_tri = lbuf[0].shape[0]
+    gy = lux[0].shape[0]
+    total = light_total(lux[0], weights, weighted)
+    for r in range(h):
+        evaluations[r] = 0
+        for c in range(w):
+            passes[r, c] = PASS_INTERPOLATED
+            occ[r, c] = 0.0
+    n_bound = (h - 1 + step - 1) // step + 1  # rows 0, S, 2S, ... and the last row
+    # phase 1: the strips' first and last rows, independent of each other
+    for k in prange(n_bound):
+        r = min(k * step, h - 1)
+        work = ((np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)),
+                np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
+                np.empty(3, np.int64))
+        stack = np.empty((64, 2), np.int64)
+        evaluations[r] = _scan_row(r, step, PASS_ROW, local, surface, lbuf, lux, tol, weights, weighted,
+                                   total, work, occ, passes, stack)
+    # phase 2: each strip's interior, independent of the other strips
+    for k in prange(n_bound - 1):
+        r0 = k * step
+        r1 = min(r0 + step, h - 1)
+        if r1 - r0 <= 1:
+            continue
+        work = ((np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)),
+                np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
+                np.empty(3, np.int64))
+        stack = np.empty((64, 2), np.int64)
+        scanned = np.zeros(r1 - r0 + 1, np.bool_)
+        scanned[0] = True
+        scanned[r1 - r0] = True
+        # bisect where the bounding rows' orders of transitions differ
+        rstack = np.empty((64, 2), np.int64)
+        top = 0
+        rstack[top, 0], rstack[top, 1] = r0, r1
+        top += 1
+        while top > 0:
+            top -= 1
+            a, b = rstack[top, 0], rstack[top, 1]
+            if b - a <= 1 or _same_order(a, b, surface, occ, passes):
+                continue
+            m = (a + b) // 2
+            evaluations[m] += _scan_row(m, step, PASS_BISECT, local, surface, lbuf, lux, tol, weights,
+                                        weighted, total, work, occ, passes, stack)
+            scanned[m - r0] = True
+            rstack[top, 0], rstack[top, 1] = a, m
+            top += 1
+            rstack[top, 0], rstack[top, 1] = m, b
+            top += 1
+        # interpolate the remaining rows column by column between the scanned rows around them
+        above = r0
+        for r in range(r0 + 1, r1):
+            if scanned[r - r0]:
+                above = r
+                continue
+            below = r + 1
+            while not scanned[below - r0]:
+                below += 1
+            f = (r - above) / (below - above)
+            for c in range(w):
+                s = surface[r, c]
+                if s < 0:
+                    continue
+                ok_a = surface[above, c] == s
+                ok_b = surface[below, c] == s
+                if ok_a and ok_b:
+                    occ[r, c] = (1.0 - f) * occ[above, c] + f * occ[below, c]
+                else:
+                    occ[r, c] = _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work)
+                    passes[r, c] = PASS_FILL
+                    evaluations[r] += 1

@@ -1,0 +1,167 @@
+"""Shading a pixel from its occlusion factors: Phong with attenuation (Fossum & Fussell §4).
+
+The paper paints each pixel, for each light, with "the intensity as the
+attenuation factor times (1 - the occlusion factor)", multiplied by "the
+standard cosine and cosine-raised-to-a-power terms" (Phong).  Per pixel at
+``p`` with unit normal ``n``, eye ``e`` and material ``m``:
+
+* ``N = n`` if ``n . (e - p) >= 0`` else ``-n`` (surfaces are two-sided:
+  the side facing the eye is shaded), ``V = (e - p) / |e - p|``.
+* For each light ``k`` (centre ``c``, unit light vector ``w``, linear RGB
+  ``I_k``, occlusion ``o_k(p)``), with ``L = (c - p) / |c - p|``:
+
+  - no contribution when ``(p - c) . w <= 0`` (``p`` is on or behind the
+    light's plane: the emitter is one-sided) or ``N . L <= 0``;
+  - otherwise, with ``R = 2 (N . L) N - L``::
+
+        C_k = I_k  a_k(p)  (1 - o_k(p))  [ kd (N . L) + ks max(0, R . V)^s ]
+
+* ``colour(p) = ambient * kd + sum_k C_k`` (linear RGB, not clipped);
+  background pixels (material ``-1``) get ``background``.
+
+Attenuation ``a_k(p)`` (the paper's "attenuation factor", free once ``p`` is
+known; it models "directional light sources, as well as the effects of
+increasing distance"):
+
+* :data:`ATT_NONE`: ``1``.
+* :data:`ATT_INVERSE_SQUARE`: ``(d_ref / |c - p|)^2`` with
+  ``params = [d_ref, 0, 0]``: 1 at the reference distance, 1/4 at twice it.
+* :data:`ATT_SPOT`: with ``params = [cos θ_outer, cos θ_inner, 0]`` and
+  ``cos θ = w . (p - c) / |p - c|``: 1 inside the inner cone
+  (``cos θ >= cos θ_inner``), 0 outside the outer (``cos θ <= cos θ_outer``),
+  between them ``smoothstep(t) = t^2 (3 - 2 t)`` of
+  ``t = (cos θ - cos θ_outer) / (cos θ_inner - cos θ_outer)``: monotone in
+  the angle, continuous, with zero slope at both cone edges.
+
+All arrays are float64 except the material indices (int32) and attenuation
+kinds (int64); colours are linear RGB (encode to sRGB once, at output:
+:func:`lightbuffer_viz.colour.encode_srgb`).
+"""
+
+import numpy as np
+from numba import njit, prange
+
+#: attenuation kinds (``att_kind`` values)
+ATT_NONE, ATT_INVERSE_SQUARE, ATT_SPOT = 0, 1, 2
+
+
+@njit(cache=True)
+def attenuation(kind, params, center, w, p):
+    """Attenuation factor of one light at one point (see the module docstring).
+
+    Parameters
+    ----------
+    kind : int
+        :data:`ATT_NONE`, :data:`ATT_INVERSE_SQUARE` or :data:`ATT_SPOT`.
+    params : (3,) float64
+        ``[d_ref, 0, 0]`` (inverse square; scene units) or
+        ``[cos θ_outer, cos θ_inner, 0]`` (spot); ignored for none.
+    center, w : (3,) float64
+        Light centre (scene units) and unit light vector.
+    p : (3,) float64
+        The point (scene units), ``p != center``.
+
+    Returns
+    -------
+    float
+        In ``[0, 1]`` for none and spot; ``(d_ref / |c - p|)^2`` (any ``> 0``)
+        for inverse square.
+    """
+    if kind == ATT_INVERSE_SQUARE:
+        d2 = (center[0] - p[0]) ** 2 + (center[1] - p[1]) ** 2 + (center[2] - p[2]) ** 2
+        return params[0] * params[0] / d2
+    if kind == ATT_SPOT:
+        dx, dy, dz = p[0] - center[0], p[1] - center[1], p[2] - center[2]
+        dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+        cos_t = (w[0] * dx + w[1] * dy + w[2] * dz) / dist
+        cos_outer, cos_inner = params[0], params[1]
+        if cos_t >= cos_inner:
+            return 1.0
+        if cos_t <= cos_outer:
+            return 0.0
+        t = (cos_t - cos_outer) / (cos_inner - cos_outer)
+        return t * t * (3.0 - 2.0 * t)
+    return 1.0
+
+
+@njit(parallel=True, cache=True)
+def shade(position, normal, material, eye, kd, ks, shininess, light_center, light_w, light_rgb,
+          att_kind, att_params, occlusion, ambient, background, out):
+    """Phong shading of every pixel with per-light attenuation and occlusion, in parallel over rows.
+
+    Parameters
+    ----------
+    position : (H, W, 3) float64
+        World position of the surface seen through each pixel (scene units).
+    normal : (H, W, 3) float64
+        Unit surface normal there; may face away from the eye (it is flipped).
+    material : (H, W) int32
+        Index into ``kd``, ``ks``, ``shininess``; ``-1`` = background pixel.
+    eye : (3,) float64
+        Camera position (scene units).
+    kd, ks : (M, 3) float64
+        Diffuse and specular reflectance, linear RGB.
+    shininess : (M,) float64
+        Phong exponent (> 0).
+    light_center : (K, 3) float64
+        Light centres (scene units).
+    light_w : (K, 3) float64
+        Unit light vectors (the lit side is ``(p - c) . w > 0``).
+    light_rgb : (K, 3) float64
+        Light colour times power, linear RGB.
+    att_kind : (K,) int64
+        Attenuation kind of each light (:data:`ATT_NONE` ...).
+    att_params : (K, 3) float64
+        Attenuation parameters (see :func:`attenuation`).
+    occlusion : (K, H, W) float64
+        Occlusion factor of each light at each pixel, in ``[0, 1]`` (0 lit).
+    ambient : (3,) float64
+        Ambient light, linear RGB (multiplied by ``kd``).
+    background : (3,) float64
+        Colour of background pixels, linear RGB.
+    out : (H, W, 3) float64
+        Output: linear RGB, not clipped.
+    """
+    h, wd = material.shape
+    n_lights = light_center.shape[0]
+    for i in prange(h):
+        for j in range(wd):
+            m = material[i, j]
+            if m < 0:
+                for ch in range(3):
+                    out[i, j, ch] = background[ch]
+                continue
+            p = position[i, j]
+            vx, vy, vz = eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]
+            vl = np.sqrt(vx * vx + vy * vy + vz * vz)
+            if vl > 0.0:
+                vx, vy, vz = vx / vl, vy / vl, vz / vl
+            nx, ny, nz = normal[i, j, 0], normal[i, j, 1], normal[i, j, 2]
+            if nx * vx + ny * vy + nz * vz < 0.0:
+                nx, ny, nz = -nx, -ny, -nz
+            r, g, b = ambient[0] * kd[m, 0], ambient[1] * kd[m, 1], ambient[2] * kd[m, 2]
+            for k in range(n_lights):
+                c = light_center[k]
+                w = light_w[k]
+                if (p[0] - c[0]) * w[0] + (p[1] - c[1]) * w[1] + (p[2] - c[2]) * w[2] <= 0.0:
+                    continue  # on or behind the light's plane: a one-sided emitter sends nothing
+                lx, ly, lz = c[0] - p[0], c[1] - p[1], c[2] - p[2]
+                ll = np.sqrt(lx * lx + ly * ly + lz * lz)
+                lx, ly, lz = lx / ll, ly / ll, lz / ll
+                n_dot_l = nx * lx + ny * ly + nz * lz
+                if n_dot_l <= 0.0:
+                    continue
+                scale = attenuation(att_kind[k], att_params[k], c, w, p) * (1.0 - occlusion[k, i, j])
+                if scale == 0.0:
+                    continue
+                rx = 2.0 * n_dot_l * nx - lx
+                ry = 2.0 * n_dot_l * ny - ly
+                rz = 2.0 * n_dot_l * nz - lz
+                r_dot_v = rx * vx + ry * vy + rz * vz
+                spec = r_dot_v ** shininess[m] if r_dot_v > 0.0 else 0.0
+                r += light_rgb[k, 0] * scale * (kd[m, 0] * n_dot_l + ks[m, 0] * spec)
+                g += light_rgb[k, 1] * scale * (kd[m, 1] * n_dot_l + ks[m, 1] * spec)
+                b += light_rgb[k, 2] * scale * (kd[m, 2] * n_dot_l + ks[m, 2] * spec)
+            out[i, j, 0] = r
+            out[i, j, 1] = g
+            out[i, j, 2] = b

@@ -1,0 +1,260 @@
+"""Soft-shadow images: scene + settings -> depth buffer -> adaptive occlusion -> Phong -> sRGB.
+
+The paper's two passes (§4): first the eye depth buffer and one light
+buffer per light; then, per light, occlusion by adaptive strips
+(:mod:`.engine.adaptive`) and, per pixel, Phong shading with
+``attenuation x (1 - occlusion) x (diffuse + specular)`` summed over the
+lights plus ambient (:mod:`.engine.shading`).  The image is computed in
+linear RGB and encoded to sRGB once, at the end; with supersampling ``K``
+everything runs at ``K`` times the resolution and is box-filtered in linear
+light.
+
+Shaded points are the depth buffer's exact ray hits, offset along the
+normal turned toward the eye by ``config.RECEIVER_OFFSET`` times the scene
+size (the visible side of a two-sided surface is the one shaded).
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import config
+from .api import ShadowSetup, occlusion_state, warmup
+from .colour import box_downsample, ciede2000, encode_srgb, light_rgb
+from .engine.adaptive import PASS_NAMES, adaptive_occlusion
+from .engine.depth_buffer import render_depth_buffer
+from .engine.light_space import to_light
+from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, shade
+from .errors import SceneError
+from .scene.scene import Camera
+from .scene.validate import integer
+from .scene.variants import scene_with_luxels
+
+ATTENUATION = {"none": ATT_NONE, "inverse_square": ATT_INVERSE_SQUARE, "spot": ATT_SPOT}
+
+
+@dataclass
+class RenderSettings:
+    """What a render computes.
+
+    Attributes
+    ----------
+    sampling : int
+        ``S``: strip height and sample spacing of the adaptive interpolation; 1 = exact everywhere.
+    lb_resolution : int
+        ``B`` of every light buffer.
+    luxels : int or None
+        Replace every light's grid by ``G x G`` luxels (mask lights become disks of their radius).
+    supersample : int
+        ``K``: render ``K x K`` samples per pixel and average them in linear light.
+    """
+
+    sampling: int = 8
+    lb_resolution: int = config.DEFAULT_LB_RESOLUTION
+    luxels: int | None = None
+    supersample: int = 1
+
+    def validated(self, source="<arrays>"):
+        integer(self.sampling, source, "sampling", 1, 1024)
+        integer(self.lb_resolution, source, "lb_resolution", 1, config.MAX_LB_RESOLUTION)
+        integer(self.supersample, source, "supersample", 1, 8)
+        if self.luxels is not None:
+            integer(self.luxels, source, "luxels", 1, config.MAX_LUXELS)
+        return self
+
+
+@dataclass
+class RenderResult:
+    """A rendered image and everything behind it.
+
+    Attributes
+    ----------
+    image : (H, W, 3) uint8
+        sRGB image at the camera's resolution.
+    linear : (H, W, 3) float64
+        The same in linear RGB.
+    occlusion, state, passes : (K, H*s, W*s)
+        Per light, at the supersampled resolution: occlusion (float64),
+        state (int8: 0 lit, 1 penumbra, 2 umbra) and the adaptive pass of each
+        pixel (int8, :data:`PASS_NAMES`).
+    surface : (H*s, W*s) int32
+        Mesh index seen at each pixel, -1 background.
+    points : (H*s, W*s, 3) float64
+        The shaded point of each pixel (the hit offset toward the eye).
+    evaluations : list of int
+        Exact occlusion evaluations per light.
+    timings : dict
+        Seconds per stage.
+    """
+
+    image: np.ndarray
+    linear: np.ndarray
+    occlusion: np.ndarray
+    state: np.ndarray
+    passes: np.ndarray
+    surface: np.ndarray
+    points: np.ndarray
+    evaluations: list
+    timings: dict
+    settings: RenderSettings
+    scene_name: str = ""
+    light_names: list = field(default_factory=list)
+
+    @property
+    def n_exact(self):
+        return int(sum(self.evaluations))
+
+    def arrays(self):
+        """Named arrays for ``.npz`` export."""
+        out = {"image": self.image, "surface": self.surface}
+        for k in range(len(self.occlusion)):
+            out[f"occlusion_{k}"] = self.occlusion[k]
+            out[f"state_{k}"] = self.state[k]
+            out[f"passes_{k}"] = self.passes[k]
+        return out
+
+
+def default_camera(scene):
+    """A camera looking at the scene's centre from above and in front, 512 x 512."""
+    b = scene.bounds(with_lights=False)
+    c = 0.5 * (b[0] + b[1])
+    d = float(np.linalg.norm(b[1] - b[0]))
+    eye = c + d * np.array([0.45, -0.85, 0.6])
+    return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
+
+
+def render(scene, settings=None, log=None):
+    """Render ``scene`` with soft shadows.
+
+    Parameters
+    ----------
+    scene : Scene
+    settings : RenderSettings, optional
+    log : callable, optional
+        Receives one line per stage.
+
+    Returns
+    -------
+    RenderResult
+    """
+    settings = (settings or RenderSettings()).validated(scene.source)
+    if not scene.lights:
+        raise SceneError(scene.source, "lights", "rendering needs at least one light")
+    t = {}
+    t0 = time.perf_counter()
+    warmup()
+    t["jit warm-up"] = time.perf_counter() - t0
+    if settings.luxels is not None:
+        scene = scene_with_luxels(scene, settings.luxels)
+    cam = scene.camera or default_camera(scene)
+    k = settings.supersample
+    w, h = cam.width * k, cam.height * k
+
+    t0 = time.perf_counter()
+    tris = np.concatenate([m.triangles() for m in scene.meshes])
+    vnorm = np.concatenate([m.vertex_normals()[m.faces] for m in scene.meshes])
+    tri_surface = np.concatenate([np.full(m.n_faces, i, np.int32) for i, m in enumerate(scene.meshes)])
+    db = render_depth_buffer(np.asarray(cam.eye, float), np.asarray(cam.look_at, float), np.asarray(cam.up, float),
+                             float(cam.fov), w, h, tris, vnorm, tri_surface)
+    t["depth buffer"] = time.perf_counter() - t0
+
+    eye = np.asarray(cam.eye, float)
+    hit = db.surface >= 0
+    n = db.normal.copy()
+    facing = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0
+    n[facing] *= -1.0
+    points = db.position + (config.RECEIVER_OFFSET * scene.size) * n
+    receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
+    surf_rx = np.where(hit & receives[db.surface], db.surface, -1).astype(np.int32)
+    n_shaded = int(np.count_nonzero(surf_rx >= 0))
+
+    n_lights = len(scene.lights)
+    occ = np.zeros((n_lights, h, w))
+    passes = np.zeros((n_lights, h, w), np.int8)
+    evaluations = []
+    t["light buffers"] = 0.0
+    t["occlusion (adaptive)"] = 0.0
+    for li in range(n_lights):
+        t0 = time.perf_counter()
+        setup = ShadowSetup(scene, li, settings.lb_resolution)
+        local = np.ascontiguousarray(to_light(points, setup.frame))
+        t["light buffers"] += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        ev = np.zeros(h, np.int64)
+        lbuf, lux, tol = setup.kernel_args
+        adaptive_occlusion(local, surf_rx, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
+                           setup.luxels.weighted, occ[li], passes[li], ev)
+        t["occlusion (adaptive)"] += time.perf_counter() - t0
+        evaluations.append(int(ev.sum()))
+        if log:
+            log(f"light {li} {scene.lights[li].name!r}: {evaluations[-1]:,} exact evaluations "
+                f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
+
+    t0 = time.perf_counter()
+    linear = _shade(scene, db, eye, occ)
+    if k > 1:
+        linear = box_downsample(linear, k)
+    t["shading"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    image = encode_srgb(linear)
+    t["sRGB encode"] = time.perf_counter() - t0
+    return RenderResult(image=image, linear=linear, occlusion=occ, state=occlusion_state(occ).reshape(occ.shape),
+                        passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
+                        settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights])
+
+
+def _shade(scene, db, eye, occ):
+    names = sorted(scene.materials)
+    index = {name: i for i, name in enumerate(names)}
+    mats = [scene.materials[name] for name in names]
+    kd = np.array([m.diffuse for m in mats], float)
+    ks = np.array([m.specular for m in mats], float)
+    shin = np.array([m.shininess for m in mats], float)
+    mesh_mat = np.array([index[m.material] for m in scene.meshes] + [-1], np.int32)
+    material = mesh_mat[db.surface]  # surface -1 -> last entry -> -1
+    lights = scene.lights
+    centers = np.array([x.center for x in lights])
+    ws = np.array([x.w for x in lights])
+    rgb = np.array([light_rgb(x.color) for x in lights])
+    kinds = np.array([ATTENUATION[x.attenuation] for x in lights], np.int64)
+    params = np.zeros((len(lights), 3))
+    for i, x in enumerate(lights):
+        if x.attenuation == "inverse_square":
+            params[i, 0] = float(np.linalg.norm(scene.center - x.center))
+        elif x.attenuation == "spot":
+            params[i, 0] = np.cos(np.radians(x.spot_angle))
+            params[i, 1] = np.cos(np.radians(x.spot_angle - x.spot_softness))
+    out = np.empty(db.position.shape)
+    shade(db.position, db.normal, material, eye, kd, ks, shin, centers, ws, rgb, kinds, params, occ,
+          np.asarray(scene.ambient, float), np.asarray(scene.background, float), out)
+    return out
+
+
+def compare(result, exact):
+    """Error of ``result`` against the exact render ``exact`` of the same scene and camera.
+
+    Returns a dict: max and RMS occlusion error (over shaded pixels, all
+    lights), share of shaded pixels whose state differs for some light, count
+    of lit <-> umbra swaps, and mean / 95th percentile / max CIEDE2000 of
+    the two sRGB images.
+    """
+    shaded = exact.surface >= 0
+    err = np.abs(result.occlusion - exact.occlusion)[:, shaded]
+    differs = (result.state != exact.state)[:, shaded].any(axis=0)
+    swap = ((result.state == 0) & (exact.state == 2)) | ((result.state == 2) & (exact.state == 0))
+    de = ciede2000(result.image, exact.image)
+    return {
+        "max_occlusion_error": float(err.max()) if err.size else 0.0,
+        "rms_occlusion_error": float(np.sqrt(np.mean(err ** 2))) if err.size else 0.0,
+        "state_differs_share": float(differs.mean()) if differs.size else 0.0,
+        "lit_umbra_swaps": int(swap[:, shaded].sum()),
+        "de2000_mean": float(de.mean()),
+        "de2000_p95": float(np.percentile(de, 95)),
+        "de2000_max": float(de.max()),
+    }
+
+
+def pass_counts(result):
+    """Per light: number of pixels produced by each adaptive pass (name -> count)."""
+    return [{name: int(np.count_nonzero(p == code)) for code, name in enumerate(PASS_NAMES)} for p in result.passes]

@@ -1,0 +1,68 @@
+"""Variants of a scene's lights: other radii, other luxel grids (for the CLI, studies and the GUI).
+
+Each returns new lights (the scene model is plain data; nothing is modified
+in place) that keep every other property of the original: frame, pattern,
+seed, colour, attenuation.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from ..errors import SceneError
+from .light import AreaLight
+
+
+def _rebuilt(light, built):
+    """``light`` with the luxel grid of ``built`` (same frame and appearance)."""
+    return dataclasses.replace(light, shape=built.shape, cell_origin=built.cell_origin, cell_size=built.cell_size,
+                               mask=built.mask, samples=built.samples, intensity=built.intensity,
+                               radius=built.radius, outline=built.outline)
+
+
+def with_radius(light, radius):
+    """The same light with another radius (disk and round mask lights only)."""
+    if light.shape == "disk":
+        built = AreaLight.disk(light.center, light.center + light.w, radius, luxels=light.grid[0],
+                               pattern=light.pattern, seed=light.seed, up=light.v)
+    elif light.shape == "mask" and light.radius is not None:
+        built = AreaLight.from_mask(light.center, light.center + light.w, light.mask, radius=radius,
+                                    pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
+    else:
+        raise SceneError("<arrays>", f"light {light.name!r}.radius",
+                         f"only disk and round mask lights have a radius; this one is a {light.shape}")
+    return _rebuilt(light, built)
+
+
+def with_luxels(light, g):
+    """The same light on a ``g x g`` grid; a mask light becomes a disk of its equal-area radius."""
+    if light.shape in ("disk", "mask") and light.radius is not None:
+        built = AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=g,
+                               pattern=light.pattern, seed=light.seed, up=light.v)
+        return _rebuilt(light, built)
+    if light.shape == "rectangle":
+        x0, x1, y0, y1 = light.extent
+        built = AreaLight.rectangle(light.center, light.center + light.w, x1 - x0, y1 - y0, luxels=g,
+                                    pattern=light.pattern, seed=light.seed, up=light.v)
+        return _rebuilt(light, built)
+    if light.shape == "polygon":
+        built = AreaLight.polygon(light.center, light.center + light.w, light.outline, luxels=g,
+                                  pattern=light.pattern, seed=light.seed, up=light.v)
+        return _rebuilt(light, built)
+    raise SceneError("<arrays>", f"light {light.name!r}.luxels", f"cannot regrid a {light.shape} light")
+
+
+def scene_with_lights(scene, lights):
+    """A copy of ``scene`` with other lights (re-checked against the geometry)."""
+    return dataclasses.replace(scene, lights=list(lights))
+
+
+def scene_with_radii(scene, radii):
+    """``scene`` with light ``k`` resized to ``radii[k]``."""
+    radii = np.broadcast_to(np.asarray(radii, float), (len(scene.lights),))
+    return scene_with_lights(scene, [with_radius(light, r) for light, r in zip(scene.lights, radii)])
+
+
+def scene_with_luxels(scene, g):
+    """``scene`` with every light on a ``g x g`` luxel grid."""
+    return scene_with_lights(scene, [with_luxels(light, g) for light in scene.lights])

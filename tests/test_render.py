@@ -1,0 +1,69 @@
+"""Soft-shadow images: exactness at S = 1, the error bounds at S = 8, determinism."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lightbuffer_viz as lb
+from lightbuffer_viz.engine.adaptive import PASS_INTERPOLATED, PASS_ROW
+from lightbuffer_viz.render import RenderSettings, compare, render
+from lightbuffer_viz.scene.variants import scene_with_lights
+
+SCENES = sorted((Path(__file__).resolve().parent.parent / "data" / "scenes").glob("*.toml"))
+
+
+def small(scene, size=96):
+    import dataclasses
+
+    return dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, width=size, height=size))
+
+
+def test_sampling_1_equals_the_engines_exact_occlusion_at_every_pixel():
+    scene = small(lb.load_scene(SCENES[0].parent / "paper_like.toml"))
+    res = render(scene, RenderSettings(sampling=1))
+    shaded = res.surface >= 0
+    assert shaded.mean() > 0.5
+    for k in range(len(scene.lights)):
+        exact = lb.ShadowSetup(scene, k, 64).occlusion(res.points[shaded])
+        assert np.array_equal(res.occlusion[k][shaded], exact)
+        assert np.all(res.passes[k][shaded] == PASS_ROW)
+        assert np.all(res.occlusion[k][~shaded] == 0)
+
+
+@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
+def test_sampling_8_stays_within_the_error_bounds(path):
+    scene = lb.load_scene(path)
+    adaptive = render(scene, RenderSettings(sampling=8))
+    exact = render(scene, RenderSettings(sampling=1))
+    m = compare(adaptive, exact)
+    assert m["lit_umbra_swaps"] == 0
+    assert m["state_differs_share"] < 0.005
+    assert m["de2000_mean"] < 1.0
+    # and it did save work: far fewer exact evaluations than pixels
+    assert adaptive.n_exact < 0.25 * exact.n_exact
+    # every exact value is the engine's: where S = 8 computed a pixel exactly, it equals S = 1
+    for k in range(len(scene.lights)):
+        done = adaptive.passes[k] != PASS_INTERPOLATED
+        assert np.array_equal(adaptive.occlusion[k][done], exact.occlusion[k][done])
+
+
+def test_render_is_identical_from_run_to_run_with_jittered_luxels():
+    scene = small(lb.load_scene(SCENES[0].parent / "sphere_on_plane.toml"), 80)
+    light = scene.lights[0]
+    jit = lb.AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=16, pattern="jittered",
+                            seed=42)
+    scene = scene_with_lights(scene, [jit])
+    a = render(scene, RenderSettings(sampling=4))
+    b = render(scene, RenderSettings(sampling=4))
+    assert np.array_equal(a.image, b.image) and np.array_equal(a.occlusion, b.occlusion)
+    assert np.array_equal(a.passes, b.passes)
+
+
+def test_supersampling_averages_in_linear_light():
+    scene = small(lb.load_scene(SCENES[0].parent / "sphere_on_plane.toml"), 40)
+    one = render(scene, RenderSettings(sampling=1, supersample=1))
+    three = render(scene, RenderSettings(sampling=1, supersample=3))
+    assert three.image.shape == one.image.shape and three.occlusion.shape[1:] == (120, 120)
+    # mean linear radiance of the two agrees closely (same scene, finer sampling)
+    assert abs(three.linear.mean() - one.linear.mean()) < 0.02
