@@ -54,3 +54,14 @@ MAX_LUXELS = 64
 #: Points per chunk handed to a kernel by the orchestration (progress bars
 #: advance per chunk; each chunk is independent work).
 POINT_CHUNK = 16384
+
+#: Default near distance of the eye depth buffer, as a fraction of the extent
+#: of the triangles' bounds together with the eye: only hits farther than this
+#: along the view axis count.  Small enough never to cut visible geometry,
+#: large enough (vs. ~1e-16 rounding) that geometry passing through the eye
+#: is clipped cleanly.
+EYE_NEAR = 1e-9
+
+#: Pixels per side of the screen tiles the depth buffer bins triangles into
+#: (speed only: a tile's list only decides which triangles are ray-tested).
+DEPTH_TILE = 16

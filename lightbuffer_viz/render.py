@@ -11,7 +11,9 @@ light.
 
 Shaded points are the depth buffer's exact ray hits, offset along the
 normal turned toward the eye by ``config.RECEIVER_OFFSET`` times the scene
-size (the visible side of a two-sided surface is the one shaded).
+size (the visible side of a two-sided surface is the one shaded).  The
+adaptive interpolation treats as separate surfaces the meshes and, per
+light, the sides of each mesh that face toward and away from the light.
 """
 
 import time
@@ -162,8 +164,8 @@ def render(scene, settings=None, log=None):
     eye = np.asarray(cam.eye, float)
     hit = db.surface >= 0
     n = db.normal.copy()
-    facing = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0
-    n[facing] *= -1.0
+    back = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0  # the back face is seen
+    n[back] *= -1.0
     points = db.position + (config.RECEIVER_OFFSET * scene.size) * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
     surf_rx = np.where(hit & receives[db.surface], db.surface, -1).astype(np.int32)
@@ -181,9 +183,14 @@ def render(scene, settings=None, log=None):
         local = np.ascontiguousarray(to_light(points, setup.frame))
         t["light buffers"] += time.perf_counter() - t0
         t0 = time.perf_counter()
+        # interpolation never crosses a change of surface, of the side seen (front / back face),
+        # nor of facing toward this light (the attached-shadow boundary: a thin fin's far side
+        # can sit between two lit samples)
+        facing = np.einsum("hwc,hwc->hw", n, setup.light.center - points) > 0
+        labels = np.where(surf_rx >= 0, 4 * surf_rx + 2 * back + facing, -1).astype(np.int32)
         ev = np.zeros(h, np.int64)
         lbuf, lux, tol = setup.kernel_args
-        adaptive_occlusion(local, surf_rx, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
+        adaptive_occlusion(local, labels, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
                            setup.luxels.weighted, occ[li], passes[li], ev)
         t["occlusion (adaptive)"] += time.perf_counter() - t0
         evaluations.append(int(ev.sum()))

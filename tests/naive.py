@@ -86,3 +86,65 @@ def classify(points, luxels, tris, lightbuffer, reference, tol):
     n_idx, l_idx = np.nonzero(lightbuffer != reference)
     ties = tie_pairs(points, luxels, tris, n_idx, l_idx, tol)
     return len(n_idx), int(ties.sum()), int((~ties).sum())
+
+
+def nearest_hits(origin, dirs, tris, near, chunk=256):
+    """Brute-force nearest ray/triangle hits: every ray against every triangle (Möller–Trumbore).
+
+    ``origin`` (3,), ``dirs`` (P, 3) un-normalised directions, ``tris``
+    (T, 3, 3).  A hit needs ``det != 0``, ``u >= 0``, ``v >= 0``,
+    ``u + v <= 1`` and ``t > near``; triangles of exactly zero area never
+    hit; the nearest wins, the smaller index on equal ``t``.  Returns
+    ``(tri (P,) int64 with -1 for none, t (P,) with inf for none, u (P,), v (P,))``.
+    """
+    origin = np.asarray(origin, np.float64)
+    dirs = np.asarray(dirs, np.float64)
+    v0, e1, e2 = tris[:, 0], tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
+    ok = np.any(np.cross(e1, e2) != 0, axis=1)
+    tvec = origin - v0                                        # (T, 3)
+    qvec = np.cross(tvec, e1)                                 # (T, 3)
+    n = len(dirs)
+    tri = np.full(n, -1, np.int64)
+    best_t, best_u, best_v = np.full(n, np.inf), np.zeros(n), np.zeros(n)
+    for s in range(0, n, chunk):
+        d = dirs[s:s + chunk, None, :]                        # (C, 1, 3)
+        pvec = np.cross(d, e2[None])                          # (C, T, 3)
+        det = np.einsum("ctk,tk->ct", pvec, e1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / det
+            u = np.einsum("ctk,tk->ct", pvec, tvec) * inv
+            v = np.einsum("ck,tk->ct", d[:, 0], qvec) * inv
+            t = np.einsum("tk,tk->t", e2, qvec)[None] * inv
+        hit = ok[None] & (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > near)
+        t = np.where(hit, t, np.inf)
+        k = np.argmin(t, axis=1)                              # first index among equal minima
+        rows = np.arange(len(k))
+        found = np.isfinite(t[rows, k])
+        tri[s:s + chunk] = np.where(found, k, -1)
+        best_t[s:s + chunk] = t[rows, k]
+        best_u[s:s + chunk] = np.where(found, u[rows, k], 0.0)
+        best_v[s:s + chunk] = np.where(found, v[rows, k], 0.0)
+    return tri, best_t, best_u, best_v
+
+
+def rays_near_edges(origin, dirs, tris, length, tol, chunk=256):
+    """(P,) bool: the ray segment ``[origin, origin + length * dir]`` passes within ``tol`` of a triangle edge.
+
+    Exact segment–segment distances (:func:`segment_segment_distance`), taken
+    only for the (ray, edge) pairs that the edge's bounding sphere cannot
+    rule out (distance to its midpoint minus half its length).
+    """
+    origin = np.asarray(origin, np.float64)
+    a = np.concatenate([tris[:, 0], tris[:, 1], tris[:, 2]])  # every edge, (3T, 3)
+    b = np.concatenate([tris[:, 1], tris[:, 2], tris[:, 0]])
+    mid, radius = 0.5 * (a + b), 0.5 * np.linalg.norm(b - a, axis=1)
+    out = np.zeros(len(dirs), bool)
+    for s in range(0, len(dirs), chunk):
+        p1 = origin + length * dirs[s:s + chunk]              # (C, 3)
+        p0 = np.broadcast_to(origin, p1.shape)
+        bound = point_segment_distance(mid[None], p0[:, None], p1[:, None]) - radius[None]
+        ray, edge = np.nonzero(bound <= tol)
+        if len(ray):
+            dist = segment_segment_distance(p0[ray], p1[ray], a[edge], b[edge])
+            np.logical_or.at(out, s + ray[dist <= tol], True)
+    return out

@@ -3,9 +3,10 @@
 The image is painted in strips ``S`` rows tall.  On each strip's first and
 last rows (shared with the neighbouring strips) exact occlusion is computed
 
-* every ``S`` pixels and on both sides of every change of surface (the depth
+* every ``S`` pixels, on both sides of every change of surface (the depth
   buffer's per-scanline runs say where one surface stops and the next
-  begins, so surface changes are known exactly without searching), and
+  begins, so surface changes are known exactly without searching) and where
+  a surface boundary passes through the pixel just above or below, and
 * by binary search between neighbouring samples whose *state* differs
   (lit: occlusion 0, umbra: 1, penumbra: in between), until the change is
   pinned to two adjacent pixels.
@@ -17,11 +18,13 @@ each half is treated again (the paper's lines C, D and E) until neighbouring
 scanned rows agree or are adjacent.
 
 Every other pixel is interpolated linearly: along a scanned row between its
-neighbouring samples (always on one surface), and between the scanned rows
-above and below in its column when both lie on the pixel's surface.  A pixel
-whose column has no scanned row of its own surface on either side (an object's
-silhouette between scanned rows) is computed exactly.  ``S = 1`` scans every
-row at every pixel: exact everywhere (the paper's "full saturation").
+neighbouring samples (always on one surface), and down its column between
+the scanned rows above and below.  Going beyond the paper, a column whose two
+scanned ends differ in label, or which crosses another surface in between
+(a silhouette), is binary-searched too, so a state boundary crossing a
+strip at any angle is located to one pixel instead of being smeared by the
+vertical interpolation.  ``S = 1`` scans every row at every pixel: exact
+everywhere (the paper's "full saturation").
 
 Each light is treated on its own (its own samples and searches); the pass
 that produced each exact value is recorded for the sampling view.
@@ -36,10 +39,10 @@ from .project import MAX_POLY
 #: pass codes of the ``passes`` output
 PASS_INTERPOLATED = 0  #: not computed exactly: interpolated
 PASS_ROW = 1           #: a sample every S pixels (or at a surface change) on a strip's first / last row
-PASS_SEARCH = 2        #: found by binary search between samples of different state
+PASS_SEARCH = 2        #: found by binary search along a scanned row between samples of different state
 PASS_BISECT = 3        #: a sample on a row added by bisecting a strip
-PASS_FILL = 4          #: silhouette pixel with no same-surface row to interpolate from
-PASS_NAMES = ("interpolated", "row samples", "binary search", "bisected rows", "silhouette fill")
+PASS_COLUMN = 4        #: found by binary search down a column between scanned rows
+PASS_NAMES = ("interpolated", "row samples", "row search", "bisected rows", "column search")
 
 STATE_LIT, STATE_PENUMBRA, STATE_UMBRA = 0, 1, 2
 
@@ -62,6 +65,12 @@ def _label(surface, occ):
 
 
 @njit(cache=True)
+def _known(r, c, surface, passes):
+    """A pixel's label is known: background (free) or computed exactly."""
+    return surface[r, c] < 0 or passes[r, c] != 0
+
+
+@njit(cache=True)
 def _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work):
     """Exact occlusion of pixel (r, c); ``work`` = (scratch, stamp, counter, rows, stats)."""
     scratch, stamp, counter, rows, stats = work
@@ -77,26 +86,27 @@ def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, wei
     """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
     w = surface.shape[1]
     n_eval = 0
-    # 1. samples: every `step` pixels, the last pixel, both sides of every surface change
+    # 1. samples: every `step` pixels, the last pixel, both sides of every surface change, and where
+    #    a surface boundary passes just above or below (contact shadows hug silhouettes)
+    h = surface.shape[0]
     for c in range(w):
+        sc = surface[r, c]
         mark = c % step == 0 or c == w - 1
-        if c > 0 and surface[r, c] != surface[r, c - 1]:
+        if c > 0 and sc != surface[r, c - 1]:
             mark = True
-        if c + 1 < w and surface[r, c] != surface[r, c + 1]:
+        if c + 1 < w and sc != surface[r, c + 1]:
             mark = True
-        if not mark:
+        if (r > 0 and sc != surface[r - 1, c]) or (r + 1 < h and sc != surface[r + 1, c]):
+            mark = True
+        if not mark or surface[r, c] < 0:  # background: nothing to compute, its label is free
             continue
-        if surface[r, c] < 0:
-            occ[r, c] = 0.0  # background: nothing to shade
-            passes[r, c] = sample_pass
-        else:
-            occ[r, c] = _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work)
-            passes[r, c] = sample_pass
-            n_eval += 1
+        occ[r, c] = _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work)
+        passes[r, c] = sample_pass
+        n_eval += 1
     # 2. binary search between neighbouring samples of different state (same surface by construction)
     a = -1
     for c in range(w):
-        if passes[r, c] == 0:
+        if not _known(r, c, surface, passes):
             continue
         if a >= 0 and c - a > 1 and _label(surface[r, a], occ[r, a]) != _label(surface[r, c], occ[r, c]):
             top = 0
@@ -119,19 +129,60 @@ def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, wei
                     stack[top, 0], stack[top, 1] = m, hi
                     top += 1
         a = c
-    # 3. linear interpolation between neighbouring samples
+    # 3. linear interpolation between neighbouring samples (one surface between them, by construction)
     a = -1
     for c in range(w):
-        if passes[r, c] == 0:
+        if not _known(r, c, surface, passes):
             continue
         if a >= 0 and c - a > 1:
             for k in range(a + 1, c):
-                if surface[r, k] < 0:
-                    occ[r, k] = 0.0
-                else:
-                    f = (k - a) / (c - a)
-                    occ[r, k] = (1.0 - f) * occ[r, a] + f * occ[r, c]
+                f = (k - a) / (c - a)
+                occ[r, k] = (1.0 - f) * occ[r, a] + f * occ[r, c]
         a = c
+    return n_eval
+
+
+@njit(cache=True)
+def _fill_column(c, ra, rb, local, surface, lbuf, lux, tol, weights, weighted, total, work, occ, passes, stack):
+    """Fill column ``c`` strictly between scanned rows ``ra`` and ``rb``.
+
+    Where the two ends differ in label, or a pixel between them lies on
+    another surface, the middle pixel is computed exactly and each half is
+    treated again (a binary search down the column); intervals whose ends
+    agree and whose pixels all lie on the ends' surface are interpolated
+    linearly.  Returns the number of exact evaluations.
+    """
+    n_eval = 0
+    top = 0
+    stack[top, 0], stack[top, 1] = ra, rb
+    top += 1
+    while top > 0:
+        top -= 1
+        lo, hi = stack[top, 0], stack[top, 1]
+        if hi - lo <= 1:
+            continue
+        s = surface[lo, c]
+        split = s != surface[hi, c] or _label(s, occ[lo, c]) != _label(surface[hi, c], occ[hi, c])
+        if not split:
+            for r in range(lo + 1, hi):
+                if surface[r, c] != s:
+                    split = True
+                    break
+        if not split:
+            if s >= 0:
+                for r in range(lo + 1, hi):
+                    f = (r - lo) / (hi - lo)
+                    occ[r, c] = (1.0 - f) * occ[lo, c] + f * occ[hi, c]
+            continue
+        m = (lo + hi) // 2
+        if surface[m, c] >= 0:
+            occ[m, c] = _exact(local, m, c, lbuf, lux, tol, weights, weighted, total, work)
+            passes[m, c] = PASS_COLUMN
+            n_eval += 1
+        stack[top, 0], stack[top, 1] = lo, m
+        top += 1
+        stack[top, 0], stack[top, 1] = m, hi
+        top += 1
     return n_eval
 
 
@@ -145,7 +196,7 @@ def _same_order(r0, r1, surface, occ, passes):
         # next label of row r0 that differs from its previous one
         lab0 = -3
         while c0 < w:
-            if passes[r0, c0] != 0:
+            if _known(r0, c0, surface, passes):
                 lab = _label(surface[r0, c0], occ[r0, c0])
                 c0 += 1
                 if lab != last0:
@@ -156,7 +207,7 @@ def _same_order(r0, r1, surface, occ, passes):
                 c0 += 1
         lab1 = -3
         while c1 < w:
-            if passes[r1, c1] != 0:
+            if _known(r1, c1, surface, passes):
                 lab = _label(surface[r1, c1], occ[r1, c1])
                 c1 += 1
                 if lab != last1:
@@ -191,7 +242,8 @@ def adaptive_occlusion(local, surface, step, lbuf, lux, tol, weights, weighted, 
     occ : (H, W) float64
         Output occlusion in [0, 1].
     passes : (H, W) int8
-        Output: ``PASS_*`` code of each pixel (0 = interpolated).
+        Output: ``PASS_*`` code of each pixel computed exactly (0 =
+        interpolated, and every pixel of ``surface < 0``).
     evaluations : (H,) int64
         Output: exact occlusion evaluations charged to each row.
     """
@@ -245,25 +297,13 @@ def adaptive_occlusion(local, surface, step, lbuf, lux, tol, weights, weighted, 
             top += 1
             rstack[top, 0], rstack[top, 1] = m, b
             top += 1
-        # interpolate the remaining rows column by column between the scanned rows around them
+        # the remaining rows, column by column between the scanned rows around them
         above = r0
-        for r in range(r0 + 1, r1):
-            if scanned[r - r0]:
-                above = r
+        for r in range(r0 + 1, r1 + 1):
+            if not scanned[r - r0]:
                 continue
-            below = r + 1
-            while not scanned[below - r0]:
-                below += 1
-            f = (r - above) / (below - above)
-            for c in range(w):
-                s = surface[r, c]
-                if s < 0:
-                    continue
-                ok_a = surface[above, c] == s
-                ok_b = surface[below, c] == s
-                if ok_a and ok_b:
-                    occ[r, c] = (1.0 - f) * occ[above, c] + f * occ[below, c]
-                else:
-                    occ[r, c] = _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work)
-                    passes[r, c] = PASS_FILL
-                    evaluations[r] += 1
+            if r - above > 1:
+                for c in range(w):
+                    evaluations[above + 1] += _fill_column(c, above, r, local, surface, lbuf, lux, tol, weights,
+                                                           weighted, total, work, occ, passes, stack)
+            above = r
