@@ -23,11 +23,10 @@ import numpy as np
 
 from . import config
 from .api import ShadowSetup, occlusion_state, warmup
-from .colour import box_downsample, ciede2000, encode_srgb, light_rgb
-from .engine.adaptive import PASS_NAMES, adaptive_occlusion
+from .colour import box_downsample, ciede2000, light_rgb
+from .engine.adaptive import PASS_NAMES, adaptive_occlusion, surface_labels
 from .engine.depth_buffer import render_depth_buffer
-from .engine.light_space import to_light
-from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, shade
+from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, encode_srgb8, shade
 from .errors import SceneError
 from .scene.scene import Camera
 from .scene.validate import integer
@@ -168,7 +167,8 @@ def render(scene, settings=None, log=None):
     n[back] *= -1.0
     points = db.position + (config.RECEIVER_OFFSET * scene.size) * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
-    surf_rx = np.where(hit & receives[db.surface], db.surface, -1).astype(np.int32)
+    # surfaces for the interpolation: the mesh and which of its faces is seen
+    surf_rx = np.where(hit & receives[db.surface], 2 * db.surface + back, -1).astype(np.int32)
     n_shaded = int(np.count_nonzero(surf_rx >= 0))
 
     n_lights = len(scene.lights)
@@ -177,20 +177,21 @@ def render(scene, settings=None, log=None):
     evaluations = []
     t["light buffers"] = 0.0
     t["occlusion (adaptive)"] = 0.0
+    labels = np.empty((h, w), np.int32)
     for li in range(n_lights):
         t0 = time.perf_counter()
         setup = ShadowSetup(scene, li, settings.lb_resolution)
-        local = np.ascontiguousarray(to_light(points, setup.frame))
+        f = setup.frame
+        frame = np.stack([f.center, f.u, f.v, f.w])
         t["light buffers"] += time.perf_counter() - t0
         t0 = time.perf_counter()
         # interpolation never crosses a change of surface, of the side seen (front / back face),
         # nor of facing toward this light (the attached-shadow boundary: a thin fin's far side
         # can sit between two lit samples)
-        facing = np.einsum("hwc,hwc->hw", n, setup.light.center - points) > 0
-        labels = np.where(surf_rx >= 0, 4 * surf_rx + 2 * back + facing, -1).astype(np.int32)
+        surface_labels(surf_rx, n, points, f.center, labels)
         ev = np.zeros(h, np.int64)
         lbuf, lux, tol = setup.kernel_args
-        adaptive_occlusion(local, labels, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
+        adaptive_occlusion(points, frame, labels, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
                            setup.luxels.weighted, occ[li], passes[li], ev)
         t["occlusion (adaptive)"] += time.perf_counter() - t0
         evaluations.append(int(ev.sum()))
@@ -204,7 +205,8 @@ def render(scene, settings=None, log=None):
         linear = box_downsample(linear, k)
     t["shading"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    image = encode_srgb(linear)
+    image = np.empty(linear.shape, np.uint8)
+    encode_srgb8(linear, image)
     t["sRGB encode"] = time.perf_counter() - t0
     return RenderResult(image=image, linear=linear, occlusion=occ, state=occlusion_state(occ).reshape(occ.shape),
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,

@@ -13,9 +13,10 @@ last rows (shared with the neighbouring strips) exact occlusion is computed
 
 A row's *order of transitions* is the sequence of (surface, state) labels of
 its samples with repeats removed.  Where the two rows bounding a strip have
-different orders, the row halfway between them is scanned the same way and
-each half is treated again (the paper's lines C, D and E) until neighbouring
-scanned rows agree or are adjacent.
+different orders, the row halfway between them is scanned the same way (the
+paper's lines C, D and E bisect further; here the column search below takes
+over after one bisection, which measured as accurate and about a third
+cheaper on the shipped scenes).
 
 Every other pixel is interpolated linearly: along a scanned row between its
 neighbouring samples (always on one surface), and down its column between
@@ -40,7 +41,7 @@ from .project import MAX_POLY
 PASS_INTERPOLATED = 0  #: not computed exactly: interpolated
 PASS_ROW = 1           #: a sample every S pixels (or at a surface change) on a strip's first / last row
 PASS_SEARCH = 2        #: found by binary search along a scanned row between samples of different state
-PASS_BISECT = 3        #: a sample on a row added by bisecting a strip
+PASS_BISECT = 3        #: a sample on the middle row of a strip whose bounding rows' orders differ
 PASS_COLUMN = 4        #: found by binary search down a column between scanned rows
 PASS_NAMES = ("interpolated", "row samples", "row search", "bisected rows", "column search")
 
@@ -71,17 +72,55 @@ def _known(r, c, surface, passes):
 
 
 @njit(cache=True)
-def _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work):
-    """Exact occlusion of pixel (r, c); ``work`` = (scratch, stamp, counter, rows, stats)."""
-    scratch, stamp, counter, rows, stats = work
+def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
+    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, stamp, counter, rows, stats).
+
+    The pixel's world point is taken to light-local coordinates here, so
+    only the pixels evaluated exactly pay for it.
+    """
+    frame, scratch, stamp, counter, rows, stats = work
+    x0 = points[r, c, 0] - frame[0, 0]
+    x1 = points[r, c, 1] - frame[0, 1]
+    x2 = points[r, c, 2] - frame[0, 2]
+    pa = x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2]
+    pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
+    dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
     counter[0] += 1
-    point_rows(local[r, c, 0], local[r, c, 1], local[r, c, 2], lbuf, lux, tol, scratch, stamp,
-               counter[0], rows, stats)
+    point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, counter[0], rows, stats)
     return rows_occlusion(rows, lux[0], weights, weighted, total)
 
 
+@njit(parallel=True, cache=True)
+def surface_labels(surface, normal, points, light_center, out):
+    """Labels the interpolation must not cross, for one light.
+
+    Parameters
+    ----------
+    surface : (H, W) int32
+        Surface id (< 0: nothing to compute).
+    normal : (H, W, 3) float64
+        Unit normals already turned toward the eye.
+    points : (H, W, 3) float64
+        Shaded points.
+    light_center : (3,) float64
+    out : (H, W) int32
+        ``2 * surface + (normal faces the light centre)``, -1 where ``surface < 0``.
+    """
+    h, w = surface.shape
+    for i in prange(h):
+        for j in range(w):
+            s = surface[i, j]
+            if s < 0:
+                out[i, j] = -1
+                continue
+            f = 0.0
+            for c in range(3):
+                f += normal[i, j, c] * (light_center[c] - points[i, j, c])
+            out[i, j] = 2 * s + (1 if f > 0.0 else 0)
+
+
 @njit(cache=True)
-def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, weighted, total, work,
+def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, weighted, total, work,
               occ, passes, stack):
     """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
     w = surface.shape[1]
@@ -100,7 +139,7 @@ def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, wei
             mark = True
         if not mark or surface[r, c] < 0:  # background: nothing to compute, its label is free
             continue
-        occ[r, c] = _exact(local, r, c, lbuf, lux, tol, weights, weighted, total, work)
+        occ[r, c] = _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work)
         passes[r, c] = sample_pass
         n_eval += 1
     # 2. binary search between neighbouring samples of different state (same surface by construction)
@@ -118,7 +157,7 @@ def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, wei
                 if hi - lo <= 1:
                     continue
                 m = (lo + hi) // 2
-                occ[r, m] = _exact(local, r, m, lbuf, lux, tol, weights, weighted, total, work)
+                occ[r, m] = _exact(points, r, m, lbuf, lux, tol, weights, weighted, total, work)
                 passes[r, m] = PASS_SEARCH
                 n_eval += 1
                 lab = _label(surface[r, m], occ[r, m])
@@ -143,7 +182,7 @@ def _scan_row(r, step, sample_pass, local, surface, lbuf, lux, tol, weights, wei
 
 
 @njit(cache=True)
-def _fill_column(c, ra, rb, local, surface, lbuf, lux, tol, weights, weighted, total, work, occ, passes, stack):
+def _fill_column(c, ra, rb, points, surface, lbuf, lux, tol, weights, weighted, total, work, occ, passes, stack):
     """Fill column ``c`` strictly between scanned rows ``ra`` and ``rb``.
 
     Where the two ends differ in label, or a pixel between them lies on
@@ -176,7 +215,7 @@ def _fill_column(c, ra, rb, local, surface, lbuf, lux, tol, weights, weighted, t
             continue
         m = (lo + hi) // 2
         if surface[m, c] >= 0:
-            occ[m, c] = _exact(local, m, c, lbuf, lux, tol, weights, weighted, total, work)
+            occ[m, c] = _exact(points, m, c, lbuf, lux, tol, weights, weighted, total, work)
             passes[m, c] = PASS_COLUMN
             n_eval += 1
         stack[top, 0], stack[top, 1] = lo, m
@@ -222,14 +261,37 @@ def _same_order(r0, r1, surface, occ, passes):
             return True
 
 
+@njit(cache=True)
+def _scatter(k, n):
+    """A permutation of 0..n-1 that spreads neighbouring k far apart.
+
+    ``prange`` hands each thread one contiguous block of iterations; strips
+    near each other cost alike (a shadow spans several), so visiting them in
+    a scattered order balances the threads.
+    """
+    if n <= 2:
+        return k
+    p = (n * 5) // 8 + 1
+    while True:  # the first stride coprime with n
+        a, b = p, n
+        while b:
+            a, b = b, a % b
+        if a == 1:
+            break
+        p += 1
+    return (k * p) % n
+
+
 @njit(parallel=True, cache=True)
-def adaptive_occlusion(local, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations):
+def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations):
     """Occlusion of one light at every pixel by adaptive strips of ``step`` rows.
 
     Parameters
     ----------
-    local : (H, W, 3) float64
-        Light-local ``(a, b, d)`` of each pixel's shaded point (scene units).
+    points : (H, W, 3) float64
+        World position of each pixel's shaded point (scene units).
+    frame : (4, 3) float64
+        The light's centre and ``u, v, w`` axes (rows).
     surface : (H, W) int32
         Surface id of each pixel; < 0 where nothing is to be computed
         (background, or a surface that receives no shadows): occlusion 0.
@@ -258,45 +320,33 @@ def adaptive_occlusion(local, surface, step, lbuf, lux, tol, weights, weighted, 
             occ[r, c] = 0.0
     n_bound = (h - 1 + step - 1) // step + 1  # rows 0, S, 2S, ... and the last row
     # phase 1: the strips' first and last rows, independent of each other
-    for k in prange(n_bound):
-        r = min(k * step, h - 1)
-        work = ((np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)),
+    for kk in prange(n_bound):
+        r = min(_scatter(np.int64(kk), n_bound) * step, h - 1)
+        work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
                 np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
                 np.empty(3, np.int64))
         stack = np.empty((64, 2), np.int64)
-        evaluations[r] = _scan_row(r, step, PASS_ROW, local, surface, lbuf, lux, tol, weights, weighted,
+        evaluations[r] = _scan_row(r, step, PASS_ROW, points, surface, lbuf, lux, tol, weights, weighted,
                                    total, work, occ, passes, stack)
     # phase 2: each strip's interior, independent of the other strips
-    for k in prange(n_bound - 1):
-        r0 = k * step
+    for kk in prange(n_bound - 1):
+        r0 = _scatter(np.int64(kk), n_bound - 1) * step
         r1 = min(r0 + step, h - 1)
         if r1 - r0 <= 1:
             continue
-        work = ((np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)),
+        work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
                 np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
                 np.empty(3, np.int64))
         stack = np.empty((64, 2), np.int64)
         scanned = np.zeros(r1 - r0 + 1, np.bool_)
         scanned[0] = True
         scanned[r1 - r0] = True
-        # bisect where the bounding rows' orders of transitions differ
-        rstack = np.empty((64, 2), np.int64)
-        top = 0
-        rstack[top, 0], rstack[top, 1] = r0, r1
-        top += 1
-        while top > 0:
-            top -= 1
-            a, b = rstack[top, 0], rstack[top, 1]
-            if b - a <= 1 or _same_order(a, b, surface, occ, passes):
-                continue
-            m = (a + b) // 2
-            evaluations[m] += _scan_row(m, step, PASS_BISECT, local, surface, lbuf, lux, tol, weights,
+        # where the bounding rows' orders of transitions differ, scan the row halfway between
+        if r1 - r0 > 2 and not _same_order(r0, r1, surface, occ, passes):
+            m = (r0 + r1) // 2
+            evaluations[m] += _scan_row(m, step, PASS_BISECT, points, surface, lbuf, lux, tol, weights,
                                         weighted, total, work, occ, passes, stack)
             scanned[m - r0] = True
-            rstack[top, 0], rstack[top, 1] = a, m
-            top += 1
-            rstack[top, 0], rstack[top, 1] = m, b
-            top += 1
         # the remaining rows, column by column between the scanned rows around them
         above = r0
         for r in range(r0 + 1, r1 + 1):
@@ -304,6 +354,6 @@ def adaptive_occlusion(local, surface, step, lbuf, lux, tol, weights, weighted, 
                 continue
             if r - above > 1:
                 for c in range(w):
-                    evaluations[above + 1] += _fill_column(c, above, r, local, surface, lbuf, lux, tol, weights,
+                    evaluations[above + 1] += _fill_column(c, above, r, points, surface, lbuf, lux, tol, weights,
                                                            weighted, total, work, occ, passes, stack)
             above = r

@@ -2,7 +2,8 @@
 
 A ``B x B`` grid of *lb-regions* over the light's window; each region lists
 the triangles whose projection from the light centre touches it, sorted by
-the triangle's minimum depth.  Stored as CSR arrays (``offsets``, ``items``,
+depth: the paper sorts by the triangle's minimum depth; we sort by a
+per-region lower bound of it (:func:`_region_depth`), never smaller.  Stored as CSR arrays (``offsets``, ``items``,
 ``depth``) rather than linked lists.  ``B`` changes speed only, never a
 result bit: the lists only decide which triangles are examined.
 
@@ -47,9 +48,11 @@ class LightBuffer(NamedTuple):
     items : (M,) int32
         Triangle record indices, each region's sorted by minimum depth.
     depth : (M,) float64
-        Minimum depth of ``items`` (scene units).
+        Depth key of ``items``: a lower bound of the triangle's depth
+        wherever it projects into that region (scene units); see
+        :func:`_region_depth`.
     region_dmin : (B*B,) float64
-        Smallest depth in each region (``inf`` when empty).
+        Smallest key in each region (``inf`` when empty).
     d_min : float
         Smallest depth of any triangle (``inf`` when there is none).
     """
@@ -126,26 +129,27 @@ def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenera
     scr = screen(t.reshape(-1, 3)).reshape(-1, 3, 2) if len(t) else np.zeros((0, 3, 2))
     scr = np.ascontiguousarray(scr)
     counts = np.zeros(b * b, np.int64)
-    _bucket(scr, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32), True)
+    _bucket(scr, rec, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32), np.zeros(0), True)
     offsets = np.zeros(b * b + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
     items = np.empty(offsets[-1], np.int32)
-    _bucket(scr, b, win, slack, np.zeros(b * b, np.int64), offsets, items, False)
     depth = np.empty(len(items))
+    _bucket(scr, rec, b, win, slack, np.zeros(b * b, np.int64), offsets, items, depth, False)
     region_dmin = np.full(b * b, np.inf)
-    _sort_regions(offsets, items, rec[:, 15].copy(), depth, region_dmin)
+    _sort_regions(offsets, items, depth, region_dmin)
     d_min = float(rec[:, 15].min()) if len(rec) else np.inf
     return LightBuffer(rec, keep.astype(np.int64), b, win, offsets, items, depth, region_dmin, d_min)
 
 
 @njit(cache=True)
-def _bucket(scr, b, win, slack, counts, offsets, items, count_only):
-    """Count (``count_only``) or list the regions each screen triangle touches.
+def _bucket(scr, rec, b, win, slack, counts, offsets, items, depth, count_only):
+    """Count (``count_only``) or list the regions each screen triangle touches, with depth keys.
 
-    ``scr`` (T, 3, 2) float64 screen vertices.  A region is touched when it
-    overlaps the triangle's bounding box and no triangle edge separates it
-    (2-D separating axes), both with a tolerance of ``slack`` region sizes:
-    conservative, so every touched region is listed.
+    ``scr`` (T, 3, 2) float64 screen vertices, ``rec`` the (T, 16) records.
+    A region is touched when it overlaps the triangle's bounding box and no
+    triangle edge separates it (2-D separating axes), both with a tolerance
+    of ``slack`` region sizes: conservative, so every touched region is
+    listed.  Each listing gets the key :func:`_region_depth`.
     """
     x0, y0, rw, rh = win[0], win[1], win[2], win[3]
     fill = offsets[:-1].copy() if not count_only else offsets
@@ -169,6 +173,7 @@ def _bucket(scr, b, win, slack, counts, offsets, items, count_only):
                     counts[r] += 1
                 else:
                     items[fill[r]] = t
+                    depth[fill[r]] = _region_depth(rec, t, rx0, ry0, rw, rh, slack)
                     fill[r] += 1
 
 
@@ -195,15 +200,45 @@ def _separated(scr, t, rx0, ry0, rw, rh, slack):
 
 
 @njit(cache=True)
-def _sort_regions(offsets, items, tri_dmin, depth, region_dmin):
-    """Sort each region's items by the triangles' minimum depth (stable); fill depths."""
+def _region_depth(rec, t, rx0, ry0, rw, rh, slack):
+    """A lower bound of the depth of triangle ``t`` wherever it projects into a region.
+
+    The paper keys every list by the triangle's smallest depth.  Within one
+    region a large triangle (a ground plane) is usually much deeper than its
+    nearest corner: on the screen ray ``x = d (s_x, s_y, 1)`` its plane
+    ``n . x = o`` lies at ``d = o / (n_a s_x + n_b s_y + n_d)``, which over the
+    region's rectangle is smallest at a corner (when the denominator keeps
+    one sign there).  The key is the larger of that and the triangle's own
+    minimum, less ``slack``: still a lower bound, so walks stay exact, but
+    lists stop sooner and far regions are skipped.
+    """
+    dmin = rec[t, 15]
+    dmax = max(rec[t, 2], rec[t, 5], rec[t, 8])
+    na, nb, nd, o = rec[t, 9], rec[t, 10], rec[t, 11], rec[t, 12]
+    best = np.inf
+    sign = 0.0
+    for cx in (rx0, rx0 + rw):
+        for cy in (ry0, ry0 + rh):
+            den = na * cx + nb * cy + nd
+            if den == 0.0 or (sign != 0.0 and (den > 0.0) != (sign > 0.0)):
+                return dmin
+            sign = den
+            d = o / den
+            if not d > 0.0:
+                return dmin
+            best = min(best, d)
+    key = max(dmin, min(best, dmax))
+    return key - slack * key
+
+
+@njit(cache=True)
+def _sort_regions(offsets, items, depth, region_dmin):
+    """Sort each region's items by their depth key (stable); record each region's smallest key."""
     for r in range(offsets.shape[0] - 1):
         s, e = offsets[r], offsets[r + 1]
         if e == s:
             continue
-        d = np.empty(e - s)
-        for k in range(s, e):
-            d[k - s] = tri_dmin[items[k]]
+        d = depth[s:e].copy()
         order = np.argsort(d, kind="mergesort")
         seg = items[s:e].copy()
         for k in range(e - s):

@@ -51,7 +51,7 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
         :mod:`lightbuffer_viz.config` (``min_area`` already multiplied by the
         clip rectangle's area).
     scratch : tuple
-        ``(buf (6, MAX_POLY), px (MAX_POLY,), py (MAX_POLY,))`` work arrays.
+        ``(buf (6, MAX_POLY), px (MAX_POLY,), py (MAX_POLY,), spans (2, 64))`` work arrays.
     stamp : (T,) int64
         Per-thread "last examined by" marks; ``stamp_id`` must differ from
         every earlier call's on this array.
@@ -65,7 +65,7 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
     tri, offsets, items, depth, region_dmin, window, b, d_min = lbuf
     rows_mask, samples, lattice, clip, half, grid = lux
     scale, slack, near, min_area = tol
-    buf, px, py = scratch
+    buf, px, py, spans = scratch
     gy = rows_mask.shape[0]
     gx = samples.shape[1]
     hx, hy = half[0], half[1]
@@ -123,7 +123,7 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
                     continue
                 stats[2] += 1
                 if grid:
-                    hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows)
+                    hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows, spans)
                 else:
                     hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
                 if hidden:
@@ -151,7 +151,7 @@ def lightbuffer_visibility(points, lbuf, lux, tol, out_rows, out_stats):
     n_tasks = (n_pts + TASK - 1) // TASK
     for task in prange(n_tasks):
         stamp = np.full(n_tri, -1, np.int64)
-        scratch = (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY))
+        scratch = (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)))
         for n in range(task * TASK, min((task + 1) * TASK, n_pts)):
             point_rows(points[n, 0], points[n, 1], points[n, 2], lbuf, lux, tol, scratch, stamp, n,
                        out_rows[n], out_stats[n])

@@ -17,7 +17,10 @@ with plain linear interpolation along its edges.  We clip against
   (``cx0 W <= X <= cx1 W``, ``cy0 W <= Y <= cy1 W``).
 
 What survives is a bounded convex polygon of at most 8 vertices with
-``W > 0``: dividing gives finite coordinates, never inf or NaN.  The paper's
+``W > 0``: dividing gives finite coordinates, never inf or NaN.  A triangle
+lying wholly well in front of the point (``W >= FRONT d_p`` at every
+vertex, the common case) needs none of this: its image is a bounded
+triangle, divided directly; the scan conversion clamps it to the grid.  The paper's
 Figure 5 non-linearity (the image of an edge's midpoint is not the midpoint
 of its image) is why interpolation happens in ``(X, Y, W)``, not after the
 divide.
@@ -27,6 +30,10 @@ from numba import njit
 
 #: polygon buffers hold 3 vertices + one per clip plane, rounded up
 MAX_POLY = 16
+
+#: a triangle whose every vertex is at least this fraction of ``d_p`` in front
+#: of the point's depth plane is divided directly, without the side clips
+FRONT = 1e-3
 
 
 @njit(cache=True)
@@ -106,6 +113,19 @@ def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
                 out += 1
         if out == 3:
             return 0
+    if behind == 0:
+        # the common case: the whole triangle is clearly in front of the point's depth plane, so
+        # the divide is safe (|X/W| stays within (scene size / FRONT) of the clip rectangle) and
+        # the side planes would only trim what the scan conversion clamps away anyway
+        front = True
+        for k in range(3):
+            if ws[k] < FRONT * dp:
+                front = False
+        if front:
+            for k in range(3):
+                px[k] = xs[k] / ws[k]
+                py[k] = ys[k] / ws[k]
+            return 3
     n = 3
     if behind:
         n = _clip(xs, ys, ws, n, ox, oy, ow, 0.0, 0.0, 1.0, -wmin)

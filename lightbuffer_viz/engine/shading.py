@@ -158,10 +158,38 @@ def shade(position, normal, material, eye, kd, ks, shininess, light_center, ligh
                 ry = 2.0 * n_dot_l * ny - ly
                 rz = 2.0 * n_dot_l * nz - lz
                 r_dot_v = rx * vx + ry * vy + rz * vz
-                spec = r_dot_v ** shininess[m] if r_dot_v > 0.0 else 0.0
+                spec = 0.0
+                if r_dot_v > 0.0 and (ks[m, 0] > 0.0 or ks[m, 1] > 0.0 or ks[m, 2] > 0.0):
+                    spec = r_dot_v ** shininess[m]  # only materials with a specular term pay for it
                 r += light_rgb[k, 0] * scale * (kd[m, 0] * n_dot_l + ks[m, 0] * spec)
                 g += light_rgb[k, 1] * scale * (kd[m, 1] * n_dot_l + ks[m, 1] * spec)
                 b += light_rgb[k, 2] * scale * (kd[m, 2] * n_dot_l + ks[m, 2] * spec)
             out[i, j, 0] = r
             out[i, j, 1] = g
             out[i, j, 2] = b
+
+
+@njit(parallel=True, cache=True)
+def encode_srgb8(linear, out):
+    """8-bit sRGB of a linear-RGB image: clip to [0, 1], IEC 61966-2-1 encoding, round.
+
+    Parameters
+    ----------
+    linear : (H, W, 3) float64
+        Linear RGB.
+    out : (H, W, 3) uint8
+        Output: ``round(255 * f(x))`` with ``f(x) = 12.92 x`` up to 0.0031308,
+        ``1.055 x^(1/2.4) - 0.055`` above — the same numbers as colour-science's
+        ``cctf_encoding(function="sRGB")`` (``lightbuffer_viz.colour.encode_srgb``,
+        against which it is tested), at a tenth of its cost.
+    """
+    h, w = linear.shape[0], linear.shape[1]
+    for i in prange(h):
+        for j in range(w):
+            for c in range(3):
+                x = min(max(linear[i, j, c], 0.0), 1.0)
+                if x <= 0.0031308:
+                    v = 12.92 * x
+                else:
+                    v = 1.055 * x ** (1.0 / 2.4) - 0.055
+                out[i, j, c] = np.uint8(np.rint(v * 255.0))
