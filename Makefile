@@ -1,5 +1,5 @@
 # Everything sets itself up: Debian libraries for headless VTK and OpenMP, a .venv, the package.
-#   make demo   occlusion fields + heatmap of the paper-like scene into out/
+#   make demo   the paper-like scene: soft-shadow render + occlusion fields and heatmap, into out/
 #   make test   the test suite
 #   make bench  the occlusion benchmark (installs the optional Embree peer)
 PYTHON ?= python3
@@ -30,6 +30,7 @@ $(VENV)/.stamp-peers: pyproject.toml | $(BIN)/python
 setup: sysdeps $(VENV)/.stamp-dev
 
 demo: setup
+	$(BIN)/lbviz render data/scenes/paper_like.toml -o out/render.png --compare-exact
 	$(BIN)/lbviz field data/scenes/paper_like.toml -o out/field.vtp
 
 test: setup
@@ -38,6 +39,7 @@ test: setup
 bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench occlusion --scene data/scenes/paper_like.toml --scene data/scenes/sphere_on_plane.toml \
 	  --scene data/scenes/airplane_on_plane.toml --ref-points 20000 -o out/bench_occlusion.md
+	$(BIN)/lbviz bench render -o out/bench_render.md
 
 clean:
 	rm -rf out $(VENV)

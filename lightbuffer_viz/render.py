@@ -144,7 +144,7 @@ def render(scene, settings=None, log=None):
         raise SceneError(scene.source, "lights", "rendering needs at least one light")
     t = {}
     t0 = time.perf_counter()
-    warmup()
+    warmup_render()
     t["jit warm-up"] = time.perf_counter() - t0
     if settings.luxels is not None:
         scene = scene_with_luxels(scene, settings.luxels)
@@ -211,6 +211,26 @@ def render(scene, settings=None, log=None):
     return RenderResult(image=image, linear=linear, occlusion=occ, state=occlusion_state(occ).reshape(occ.shape),
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
                         settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights])
+
+
+_WARM = []
+
+
+def warmup_render():
+    """Compile (or load from the cache) every kernel a render uses, once per process; returns seconds."""
+    if _WARM:
+        return 0.0
+    from .scene import AreaLight, Scene
+    from .scene.primitives import plane
+
+    t0 = time.perf_counter()
+    warmup()
+    _WARM.append(True)  # before the tiny render below, which calls render() itself
+    cam = Camera(eye=(0, -3, 3), look_at=(0, 0, 0), up=(0, 0, 1), fov=40, width=8, height=8)
+    scene = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],
+                  [AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4)], camera=cam)
+    render(scene, RenderSettings(sampling=2))
+    return time.perf_counter() - t0
 
 
 def _shade(scene, db, eye, occ):

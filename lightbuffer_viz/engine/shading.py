@@ -131,8 +131,8 @@ def shade(position, normal, material, eye, kd, ks, shininess, light_center, ligh
                 for ch in range(3):
                     out[i, j, ch] = background[ch]
                 continue
-            p = position[i, j]
-            vx, vy, vz = eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]
+            p0, p1, p2 = position[i, j, 0], position[i, j, 1], position[i, j, 2]
+            vx, vy, vz = eye[0] - p0, eye[1] - p1, eye[2] - p2
             vl = np.sqrt(vx * vx + vy * vy + vz * vz)
             if vl > 0.0:
                 vx, vy, vz = vx / vl, vy / vl, vz / vl
@@ -141,17 +141,20 @@ def shade(position, normal, material, eye, kd, ks, shininess, light_center, ligh
                 nx, ny, nz = -nx, -ny, -nz
             r, g, b = ambient[0] * kd[m, 0], ambient[1] * kd[m, 1], ambient[2] * kd[m, 2]
             for k in range(n_lights):
-                c = light_center[k]
-                w = light_w[k]
-                if (p[0] - c[0]) * w[0] + (p[1] - c[1]) * w[1] + (p[2] - c[2]) * w[2] <= 0.0:
+                c0, c1, c2 = light_center[k, 0], light_center[k, 1], light_center[k, 2]
+                if (p0 - c0) * light_w[k, 0] + (p1 - c1) * light_w[k, 1] + (p2 - c2) * light_w[k, 2] <= 0.0:
                     continue  # on or behind the light's plane: a one-sided emitter sends nothing
-                lx, ly, lz = c[0] - p[0], c[1] - p[1], c[2] - p[2]
+                if occlusion[k, i, j] >= 1.0:
+                    continue  # umbra: nothing of this light arrives
+                lx, ly, lz = c0 - p0, c1 - p1, c2 - p2
                 ll = np.sqrt(lx * lx + ly * ly + lz * lz)
                 lx, ly, lz = lx / ll, ly / ll, lz / ll
                 n_dot_l = nx * lx + ny * ly + nz * lz
                 if n_dot_l <= 0.0:
                     continue
-                scale = attenuation(att_kind[k], att_params[k], c, w, p) * (1.0 - occlusion[k, i, j])
+                scale = 1.0 - occlusion[k, i, j]
+                if att_kind[k] != ATT_NONE:
+                    scale *= attenuation(att_kind[k], att_params[k], light_center[k], light_w[k], position[i, j])
                 if scale == 0.0:
                     continue
                 rx = 2.0 * n_dot_l * nx - lx
