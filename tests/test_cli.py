@@ -69,3 +69,30 @@ def test_atomic_path_leaves_nothing_when_writing_fails(tmp_path):
             raise RuntimeError("boom")
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["x.vtp"]
+
+
+def test_render_writes_png_and_npz_and_reports_the_error(tmp_path, capsys):
+    out = tmp_path / "r" / "render.png"
+    assert main(["render", str(SPHERE), "-o", str(out), "--sampling", "8", "--compare-exact"]) == 0
+    printed = capsys.readouterr().out
+    for word in ("depth buffer", "occlusion (adaptive)", "shading", "exact occlusion evaluations",
+                 "CIEDE2000", "lit<->umbra swaps: 0"):
+        assert word in printed, word
+    img = iio.imread(out)
+    scene = lb.load_scene(SPHERE)
+    assert img.shape == (scene.camera.height, scene.camera.width, 3)
+    data = np.load(out.with_suffix(".npz"))
+    occ, state, passes = data["occlusion_0"], data["state_0"], data["passes_0"]
+    assert occ.shape == img.shape[:2] and np.array_equal(state, lb.occlusion_state(occ).reshape(occ.shape))
+    assert 0 < np.count_nonzero(passes) < 0.2 * passes.size  # computed exactly only in places
+    assert np.array_equal(data["image"], img)
+
+
+@pytest.mark.parametrize("flag, value, field", [("--sampling", "0", "sampling"), ("--lb", "300", "lb_resolution"),
+                                                ("--luxels", "65", "luxels"), ("--supersample", "9", "supersample")])
+def test_render_refuses_bad_settings_and_writes_nothing(tmp_path, capsys, flag, value, field):
+    out = tmp_path / "r"
+    assert main(["render", str(SPHERE), "-o", str(out / "x.png"), flag, value]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("lbviz: error:") and field in err and "sphere_on_plane.toml" in err
+    assert not out.exists() or not any(out.iterdir())
