@@ -226,35 +226,31 @@ def _fill_column(c, ra, rb, points, surface, lbuf, lux, tol, weights, weighted, 
 
 
 @njit(cache=True)
+def _next_label(r, c, last, surface, occ, passes):
+    """From column ``c`` of scanned row ``r``: the next known label differing from ``last``.
+
+    Returns ``(label, next column)``; label -3 when the row is exhausted.
+    """
+    w = surface.shape[1]
+    while c < w:
+        if _known(r, c, surface, passes):
+            lab = _label(surface[r, c], occ[r, c])
+            c += 1
+            if lab != last:
+                return lab, c
+        else:
+            c += 1
+    return -3, c
+
+
+@njit(cache=True)
 def _same_order(r0, r1, surface, occ, passes):
     """True when scanned rows r0 and r1 have the same order of (surface, state) transitions."""
-    w = surface.shape[1]
     c0, c1 = 0, 0
-    last0, last1 = -2, -2
+    lab0, lab1 = -2, -2
     while True:
-        # next label of row r0 that differs from its previous one
-        lab0 = -3
-        while c0 < w:
-            if _known(r0, c0, surface, passes):
-                lab = _label(surface[r0, c0], occ[r0, c0])
-                c0 += 1
-                if lab != last0:
-                    last0 = lab
-                    lab0 = lab
-                    break
-            else:
-                c0 += 1
-        lab1 = -3
-        while c1 < w:
-            if _known(r1, c1, surface, passes):
-                lab = _label(surface[r1, c1], occ[r1, c1])
-                c1 += 1
-                if lab != last1:
-                    last1 = lab
-                    lab1 = lab
-                    break
-            else:
-                c1 += 1
+        lab0, c0 = _next_label(r0, c0, lab0, surface, occ, passes)
+        lab1, c1 = _next_label(r1, c1, lab1, surface, occ, passes)
         if lab0 != lab1:
             return False
         if lab0 == -3:
@@ -319,7 +315,8 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
             passes[r, c] = PASS_INTERPOLATED
             occ[r, c] = 0.0
     n_bound = (h - 1 + step - 1) // step + 1  # rows 0, S, 2S, ... and the last row
-    # phase 1: the strips' first and last rows, independent of each other
+    # phase 1: the strips' first and last rows, independent of each other.  (Each task's work
+    # tuple for _exact is built inline: built by a helper function it measured 25% slower.)
     for kk in prange(n_bound):
         r = min(_scatter(np.int64(kk), n_bound) * step, h - 1)
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
