@@ -4,17 +4,9 @@ import numpy as np
 
 from . import ensure_offscreen
 
-#: perceptually uniform, reversed so lit (0) is light and umbra (1) is dark, like a shadow
-CMAP = "magma_r"
-
-
-def _camera(plotter, scene):
-    cam = scene.camera
-    if cam is None:
-        plotter.view_isometric()
-        return
-    plotter.camera_position = [tuple(cam.eye), tuple(cam.look_at), tuple(cam.up)]
-    plotter.camera.view_angle = cam.fov
+from .common import OCCLUSION_CMAP as CMAP
+from .common import apply_camera as _camera
+from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)
 
 
 def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, title=None):
@@ -58,12 +50,3 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
         p.add_text(text, position="upper_left", font_size=12, color="black")
         _camera(p, scene)
     return p
-
-
-def save_screenshot(plotter, path):
-    """Render ``plotter`` to a PNG atomically and close it."""
-    from ..io import atomic_path
-
-    with atomic_path(path) as tmp:
-        plotter.screenshot(str(tmp))
-    plotter.close()

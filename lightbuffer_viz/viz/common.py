@@ -1,0 +1,90 @@
+"""What every view shares: headless set-up, the scene's camera, state colours, lights in 3-D, export.
+
+Views never compute occlusion themselves: they take fields / renders made
+by the engine (``lightbuffer_viz.fields``, ``lightbuffer_viz.render``,
+``ShadowSetup.explain``) and only draw them.
+"""
+
+import numpy as np
+
+from . import ensure_offscreen
+
+#: state -> (name, colour): colour-blind-safe (Okabe–Ito) and ordered light to dark
+STATES = ((0, "lit", "#F0E442"), (1, "penumbra", "#E69F00"), (2, "umbra", "#0072B2"))
+#: perceptually uniform, reversed so lit (0) is light and umbra (1) is dark, like a shadow
+OCCLUSION_CMAP = "magma_r"
+BACKGROUND = "white"
+TEXT = "black"
+
+
+def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), **kw):
+    """A :class:`pyvista.Plotter` ready for headless export (``off_screen``) or an interactive window."""
+    if off_screen:
+        ensure_offscreen()
+    import pyvista as pv
+
+    p = pv.Plotter(off_screen=off_screen, window_size=list(window_size), shape=shape, border=False, **kw)
+    p.set_background(BACKGROUND)
+    return p
+
+
+def apply_camera(plotter, scene, zoom=1.0):
+    """Use the scene's camera (eye, look-at, up, vertical fov) if it has one, else an isometric view."""
+    cam = scene.camera
+    if cam is None:
+        plotter.view_isometric()
+    else:
+        plotter.camera_position = [tuple(cam.eye), tuple(cam.look_at), tuple(cam.up)]
+        plotter.camera.view_angle = cam.fov
+    if zoom != 1.0:
+        plotter.camera.zoom(zoom)
+
+
+def scene_polydata(scene, meshes=None):
+    """The scene's meshes (all, or the indices given) as one PolyData with a ``mesh_id`` cell array."""
+    import pyvista as pv
+
+    parts = []
+    for k in range(len(scene.meshes)) if meshes is None else meshes:
+        m = scene.meshes[k]
+        pd = pv.PolyData(m.vertices, np.hstack([np.full((m.n_faces, 1), 3), m.faces]).ravel())
+        pd.cell_data["mesh_id"] = np.full(m.n_faces, k, np.int32)
+        parts.append(pd)
+    return pv.merge(parts) if len(parts) > 1 else parts[0]
+
+
+def light_luxels_polydata(light, visible=None):
+    """The light's luxels in 3-D as small squares on its plane (``visible`` -> cell array ``visible``)."""
+    import pyvista as pv
+
+    xy = light.luxel_offsets()
+    dx, dy = light.cell_size
+    if dx <= 0:  # a point light: draw a small marker
+        dx = dy = 0.05 * max(1e-9, float(np.linalg.norm(light.center)))
+    hx, hy = 0.45 * dx, 0.45 * dy
+    corners = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+    pts2 = (xy[:, None, :] + corners[None]).reshape(-1, 2)
+    pts = light.center + pts2[:, :1] * light.u + pts2[:, 1:] * light.v
+    n = len(xy)
+    faces = np.hstack([np.full((n, 1), 4), np.arange(4 * n).reshape(n, 4)]).ravel()
+    pd = pv.PolyData(pts, faces)
+    if visible is not None:
+        pd.cell_data["visible"] = np.asarray(visible, np.uint8)
+    return pd
+
+
+def light_outline_polydata(light):
+    """The light's outline (disk, rectangle or polygon) as a closed line in 3-D."""
+    import pyvista as pv
+
+    pts = light.outline_world(64)
+    return pv.lines_from_points(np.vstack([pts, pts[:1]]))
+
+
+def save_screenshot(plotter, path):
+    """Render ``plotter`` to a PNG atomically (temporary file, then rename) and close it."""
+    from ..io import atomic_path
+
+    with atomic_path(path) as tmp:
+        plotter.screenshot(str(tmp))
+    plotter.close()
