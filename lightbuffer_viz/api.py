@@ -12,6 +12,7 @@ shadow itself through rounding.
 """
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,7 +21,8 @@ from .engine.bits import rows_to_bool
 from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
-from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows
+from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows, trace_point
+from .engine.project import MAX_POLY
 from .engine.reference import reference_visibility
 from .errors import SceneError
 from .scene.validate import integer, real_array
@@ -107,6 +109,37 @@ class ShadowSetup:
         """(N, L) bool luxel visibility by the light buffer, in luxel order."""
         return rows_to_bool(self.rows(points)[0], self.light.mask)
 
+    def explain(self, point):
+        """What the light buffer did for one world point: regions, candidates, projections.
+
+        Returns
+        -------
+        Explanation
+            Triangle indices refer to :attr:`tris_world` (mesh of each:
+            :attr:`tri_mesh`).  The numbers are the engine's own, recorded
+            during the same walk that computes the point's visibility.
+        """
+        p = _points(np.reshape(point, (1, 3)), self.scene.source)[0]
+        local = to_light(p, self.frame)
+        lb = self.buffer
+        n_tri, n_reg = len(lb.tri), lb.resolution ** 2
+        trace = (np.zeros((n_reg, 2), np.int64), np.zeros(n_tri, np.int64), np.zeros(n_tri, np.int64),
+                 np.zeros(n_tri, np.int64), np.zeros((n_tri, MAX_POLY, 2)), np.zeros(n_tri, np.int64),
+                 np.full(8, -1, np.int64))
+        trace[6][:4] = 0
+        rows = np.empty(len(self.luxels.rows), np.uint64)
+        stats = np.zeros(3, np.int64)
+        trace_point(np.ascontiguousarray(local), *self.kernel_args, rows, stats, trace)
+        regions, cand, scan, cover, polys, sizes, counts = trace
+        nr, nc, ns, nv = (int(x) for x in counts[:4])
+        occ = self.occlusion_from_rows(rows[None])[0]
+        return Explanation(
+            point=p, screen=local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan),
+            regions=regions[:nr].copy(), neighbourhood=tuple(int(x) for x in counts[4:8]),
+            candidates=lb.tri_index[cand[:nc]], scanned=lb.tri_index[scan[:ns]],
+            covering=lb.tri_index[cover[:nv]], polygons=[polys[k, :sizes[k]].copy() for k in range(ns)],
+            visible=rows_to_bool(rows[None], self.light.mask)[0], occlusion=float(occ))
+
     def reference_visible(self, points, progress=None):
         """(N, L) bool luxel visibility by brute force (every triangle, every luxel)."""
         pts = _points(points, self.scene.source)
@@ -132,6 +165,45 @@ class ShadowSetup:
         for x in w:
             total += x
         return 1.0 - s / total
+
+
+@dataclass
+class Explanation:
+    """One point's walk through a light buffer (:meth:`ShadowSetup.explain`).
+
+    Attributes
+    ----------
+    point : (3,) float64
+        The world point.
+    screen : (2,) float64
+        Its position on the light's screen ``(a/d, b/d)`` (NaN behind the light).
+    regions : (R, 2) int64
+        ``(ix, iy)`` of the lb-regions whose lists were walked.
+    neighbourhood : tuple
+        ``(ix0, ix1, iy0, iy1)``: the neighbourhood bound's region range
+        (-1s when the point needs no walk: behind the light or nearer than
+        every triangle).
+    candidates, scanned, covering : (N,) int64
+        Caster triangles examined; of those, projected and scan-converted;
+        of those, the ones that hid at least one luxel still visible then.
+    polygons : list of (m, 2) float64
+        The projections of ``scanned`` from the point onto the light plane
+        (``x, y`` along the light's ``u, v``, scene units), same order.
+    visible : (L,) bool
+        Luxel visibility in luxel order.
+    occlusion : float
+    """
+
+    point: np.ndarray
+    screen: np.ndarray
+    regions: np.ndarray
+    neighbourhood: tuple
+    candidates: np.ndarray
+    scanned: np.ndarray
+    covering: np.ndarray
+    polygons: list
+    visible: np.ndarray
+    occlusion: float
 
 
 def occlusion(scene, points, light=0, method="lightbuffer", lb_resolution=config.DEFAULT_LB_RESOLUTION):

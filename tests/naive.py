@@ -148,3 +148,19 @@ def rays_near_edges(origin, dirs, tris, length, tol, chunk=256):
             dist = segment_segment_distance(p0[ray], p1[ray], a[edge], b[edge])
             np.logical_or.at(out, s + ray[dist <= tol], True)
     return out
+
+
+def segment_hits(point, luxels, tris):
+    """(L, T) bool: does the open segment point -> luxel cross triangle t (numpy Möller–Trumbore)?"""
+    d = luxels - point                                    # (L, 3)
+    v0, e1, e2 = tris[:, 0], tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]
+    h = np.cross(d[:, None, :], e2[None])                 # (L, T, 3)
+    det = np.einsum("tc,ltc->lt", e1, h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / det
+        s = point - v0                                    # (T, 3)
+        u = np.einsum("tc,ltc->lt", s, h) * inv
+        q = np.cross(s, e1)                               # (T, 3)
+        v = np.einsum("lc,tc->lt", d, q) * inv
+        t = np.einsum("tc,tc->t", e2, q)[None] * inv
+    return (det != 0) & (u >= 0) & (u <= 1) & (v >= 0) & (u + v <= 1) & (t > 0) & (t < 1)

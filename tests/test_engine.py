@@ -1,5 +1,7 @@
 """The light buffer against the brute-force reference, analytic values and properties."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, strategies as st
@@ -192,3 +194,36 @@ def random_scene(draw):
 def test_random_scenes_match_reference_and_are_independent_of_b(case):
     scene, pts = case
     compare(scene, pts, "random scenes (hypothesis)")
+
+
+# ------------------------------------------------------------------ explanations
+def test_explain_reports_the_walk_that_computes_the_result():
+    """explain(): same visibility as the kernel; every triangle that can hide a luxel was a candidate;
+    the covering triangles alone hide exactly what the whole scene hides."""
+    from tests.naive import segment_hits
+
+    scene = lb.load_scene(Path(__file__).resolve().parent.parent / "data" / "scenes" / "sphere_on_plane.toml")
+    setup = lb.ShadowSetup(scene, 0, 64)
+    lux = setup.light.luxel_positions()
+    rng = np.random.default_rng(8)
+    pts = np.c_[rng.uniform(-3, 3, (60, 2)), np.full(60, 1e-3)]
+    occ = setup.occlusion(pts)
+    assert (occ > 0).any() and ((occ > 0) & (occ < 1)).any()
+    for p, o in zip(pts, occ):
+        info = setup.explain(p)
+        assert info.occlusion == o
+        assert np.array_equal(info.visible, setup.visible(p[None])[0])
+        hits = segment_hits(p, lux, setup.tris_world)                 # (L, T) brute force
+        occluders = np.nonzero(hits.any(axis=0))[0]
+        if o < 1:  # (an umbra point's walk stops once every luxel is hidden)
+            assert set(occluders) <= set(info.candidates.tolist())    # the neighbourhood bound is conservative
+        assert set(info.covering) <= set(info.scanned) <= set(info.candidates)
+        assert len(info.polygons) == len(info.scanned)
+        if len(info.covering):
+            only = hits[:, info.covering].any(axis=1)
+            assert np.array_equal(~only, info.visible)                # the covering set explains the shadow
+        assert len(set(map(tuple, info.regions))) == len(info.regions)
+        ix0, ix1, iy0, iy1 = info.neighbourhood
+        if len(info.regions):
+            assert info.regions[:, 0].min() >= ix0 and info.regions[:, 0].max() <= ix1
+            assert info.regions[:, 1].min() >= iy0 and info.regions[:, 1].max() <= iy1

@@ -34,7 +34,7 @@ that produced each exact value is recorded for the sampling view.
 import numpy as np
 from numba import njit, prange
 
-from .occlusion import light_total, point_rows, rows_occlusion
+from .occlusion import light_total, no_trace, point_rows, rows_occlusion
 from .project import MAX_POLY
 
 #: pass codes of the ``passes`` output
@@ -73,12 +73,12 @@ def _known(r, c, surface, passes):
 
 @njit(cache=True)
 def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
-    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, stamp, counter, rows, stats).
+    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, stamp, counter, rows, stats, trace).
 
     The pixel's world point is taken to light-local coordinates here, so
     only the pixels evaluated exactly pay for it.
     """
-    frame, scratch, stamp, counter, rows, stats = work
+    frame, scratch, stamp, counter, rows, stats, trace = work
     x0 = points[r, c, 0] - frame[0, 0]
     x1 = points[r, c, 1] - frame[0, 1]
     x2 = points[r, c, 2] - frame[0, 2]
@@ -86,7 +86,7 @@ def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
     pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
     dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
     counter[0] += 1
-    point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, counter[0], rows, stats)
+    point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, counter[0], rows, stats, trace)
     return rows_occlusion(rows, lux[0], weights, weighted, total)
 
 
@@ -321,7 +321,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         r = min(_scatter(np.int64(kk), n_bound) * step, h - 1)
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
                 np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
-                np.empty(3, np.int64))
+                np.empty(3, np.int64), no_trace())
         stack = np.empty((64, 2), np.int64)
         evaluations[r] = _scan_row(r, step, PASS_ROW, points, surface, lbuf, lux, tol, weights, weighted,
                                    total, work, occ, passes, stack)
@@ -333,7 +333,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
             continue
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
                 np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
-                np.empty(3, np.int64))
+                np.empty(3, np.int64), no_trace())
         stack = np.empty((64, 2), np.int64)
         scanned = np.zeros(r1 - r0 + 1, np.bool_)
         scanned[0] = True

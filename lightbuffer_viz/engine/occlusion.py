@@ -34,7 +34,14 @@ TASK = 64
 
 
 @njit(cache=True)
-def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats):
+def no_trace():
+    """The empty trace: :func:`point_rows` records nothing (the fast path)."""
+    return (np.zeros((0, 2), np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
+            np.zeros((0, 16, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
+
+
+@njit(cache=True)
+def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
     """Visible luxel bits of one point (the method above, steps 1–4).
 
     Parameters
@@ -61,8 +68,18 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
     stats : (3,) int64
         Output: lb-regions visited, candidate triangles examined (unique),
         triangles scan-converted.
+    trace : tuple
+        ``(regions (R, 2), candidates (C,), scanned (C,), covering (C,),
+        polygons (C, MAX_POLY, 2), polygon_sizes (C,), counts (8,))``, all
+        int64 but the polygons (float64): what the walk did, for the views
+        (:meth:`lightbuffer_viz.ShadowSetup.explain`); ``counts`` = numbers of
+        regions, candidates, scanned, covering recorded, then the
+        neighbourhood's region range ``ix0, ix1, iy0, iy1``.  Pass
+        :func:`no_trace` (``counts`` of size 0) to record nothing.
     """
     tri, offsets, items, depth, region_dmin, window, b, d_min = lbuf
+    t_regions, t_cand, t_scan, t_cover, t_poly, t_psize, t_count = trace
+    tracing = t_count.shape[0] > 0
     rows_mask, samples, lattice, clip, half, grid = lux
     scale, slack, near, min_area = tol
     buf, px, py, spans = scratch
@@ -90,6 +107,8 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
     ix1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
     iy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
     iy1 = min(int(np.floor((sy + ey - wy0) / rh)), b - 1)
+    if tracing:
+        t_count[4], t_count[5], t_count[6], t_count[7] = ix0, ix1, iy0, iy1
     for iy in range(iy0, iy1 + 1):
         ry0 = wy0 + iy * rh
         dv = max(0.0, ry0 - sy, sy - (ry0 + rh))
@@ -106,6 +125,9 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
             if region_dmin[r] > limit:
                 continue
             stats[0] += 1
+            if tracing and t_count[0] < t_regions.shape[0]:
+                t_regions[t_count[0], 0], t_regions[t_count[0], 1] = ix, iy
+                t_count[0] += 1
             for k in range(offsets[r], offsets[r + 1]):
                 if depth[k] > limit:
                     break
@@ -114,6 +136,9 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
                     continue
                 stamp[t] = stamp_id
                 stats[1] += 1
+                if tracing and t_count[1] < t_cand.shape[0]:
+                    t_cand[t_count[1]] = t
+                    t_count[1] += 1
                 # plane-side culling
                 sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
                 if (sp > cull_tol and tri[t, 13] > cull_tol) or (sp < -cull_tol and tri[t, 14] < -cull_tol):
@@ -122,10 +147,27 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
                 if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
                     continue
                 stats[2] += 1
+                before = 0
+                if tracing:
+                    for j in range(gy):
+                        before += popcount(rows[j])
+                    if t_count[2] < t_scan.shape[0]:
+                        t_scan[t_count[2]] = t
+                        t_psize[t_count[2]] = m
+                        for v in range(m):
+                            t_poly[t_count[2], v, 0], t_poly[t_count[2], v, 1] = px[v], py[v]
+                        t_count[2] += 1
                 if grid:
                     hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows, spans)
                 else:
                     hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
+                if tracing:
+                    after = 0
+                    for j in range(gy):
+                        after += popcount(rows[j])
+                    if after < before and t_count[3] < t_cover.shape[0]:
+                        t_cover[t_count[3]] = t
+                        t_count[3] += 1
                 if hidden:
                     return
 
@@ -152,9 +194,18 @@ def lightbuffer_visibility(points, lbuf, lux, tol, out_rows, out_stats):
     for task in prange(n_tasks):
         stamp = np.full(n_tri, -1, np.int64)
         scratch = (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)))
+        trace = no_trace()
         for n in range(task * TASK, min((task + 1) * TASK, n_pts)):
             point_rows(points[n, 0], points[n, 1], points[n, 2], lbuf, lux, tol, scratch, stamp, n,
-                       out_rows[n], out_stats[n])
+                       out_rows[n], out_stats[n], trace)
+
+
+@njit(cache=True)
+def trace_point(point, lbuf, lux, tol, rows, stats, trace):
+    """:func:`point_rows` of one light-local point with a trace (see there), for explanations."""
+    stamp = np.full(lbuf[0].shape[0], -1, np.int64)
+    scratch = (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)))
+    point_rows(point[0], point[1], point[2], lbuf, lux, tol, scratch, stamp, 0, rows, stats, trace)
 
 
 @njit(cache=True)

@@ -1,4 +1,5 @@
-"""Occlusion heatmap view: continuous occlusion on the receivers, one panel per light."""
+"""Occlusion heatmap view: continuous occlusion on the receivers, one panel per light,
+or (``combined=True``) one panel of the occlusion averaged over the lights."""
 
 import numpy as np
 
@@ -9,7 +10,7 @@ from .common import apply_camera as _camera
 from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)
 
 
-def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, title=None):
+def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, title=None, combined=False):
     """A :class:`pyvista.Plotter` showing ``occlusion_<k>`` of ``field`` for every light of ``scene``.
 
     Parameters
@@ -21,7 +22,13 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
     off_screen : bool
     title : str, optional
         Overall title (default: the scene's name and light-buffer settings).
+    combined : bool
+        One panel of the mean occlusion over the lights, weighted equally
+        (``1 - mean visibility``; point array ``occlusion_mean``) instead of
+        one panel per light.
     """
+    if combined:
+        return _combined_plotter(scene, field, window_size, off_screen, title)
     ensure_offscreen()
     import pyvista as pv
 
@@ -49,4 +56,43 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
                 f"{len(occ):,} vertices")
         p.add_text(text, position="upper_left", font_size=12, color="black")
         _camera(p, scene)
+    return p
+
+
+def mean_occlusion(scene, field):
+    """(N,) float64: the mean of ``occlusion_<k>`` over the scene's lights, weighted equally."""
+    n = len(scene.lights)
+    return np.mean([np.asarray(field.point_data[f"occlusion_{k}"], np.float64) for k in range(n)], axis=0)
+
+
+def _combined_plotter(scene, field, window_size, off_screen, title):
+    from .common import new_plotter
+
+    w, h = window_size
+    p = new_plotter(off_screen=off_screen, window_size=(w // 2 if w > h else w, h))
+    n = len(scene.lights)
+    b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
+    mesh = field.copy()
+    occ = mean_occlusion(scene, field)
+    mesh.point_data["occlusion_mean"] = occ
+    mesh.set_active_scalars("occlusion_mean")
+    p.add_mesh(mesh, scalars="occlusion_mean", cmap=CMAP, clim=(0.0, 1.0), smooth_shading=True,
+               show_scalar_bar=False, name="receivers")
+    bar = (f"mean occlusion over the {n} lights   (0 = lit by all, 1 = umbra of all)" if n > 1
+           else "occlusion   (0 = lit, 1 = umbra)")
+    p.add_scalar_bar(title=bar, n_labels=6, fmt="%.1f", color="black", vertical=False,
+                     position_x=0.12, position_y=0.04, width=0.76, height=0.06, title_font_size=16,
+                     label_font_size=14)
+    head = title or (f"{scene.name}: combined occlusion of {n} light{'s' if n > 1 else ''}"
+                     + (f", light buffer B = {b}" if b else ""))
+    lights = "\n".join(
+        f"light {k} '{lt.name}': "
+        + (f"radius {lt.radius:g}" if lt.radius is not None else lt.shape)
+        + f", {lt.n_luxels} luxels, mean occlusion {np.mean(field.point_data[f'occlusion_{k}']):.2f}"
+        for k, lt in enumerate(scene.lights))
+    fully = 100.0 * np.mean(occ <= 0.0), 100.0 * np.mean(occ >= 1.0)
+    text = (f"{head}\n{lights}\nlit by all {fully[0]:.0f}%   in every umbra {fully[1]:.0f}% of "
+            f"{len(occ):,} vertices")
+    p.add_text(text, position="upper_left", font_size=11, color="black", name="title")
+    _camera(p, scene)
     return p

@@ -1,0 +1,181 @@
+"""Classification view: every receiver vertex lit / penumbra / umbra for one light.
+
+Left: the scene through its own camera, receivers coloured by ``state_<k>``
+of a field from :func:`lightbuffer_viz.fields.scene_field` (categorical
+colours :data:`common.STATES`), a legend with each state's share of the
+vertices.  Right: an overview that frames the scene *and* the light (which
+is usually far outside the scene camera's view), the light drawn as its
+luxels and outline, with a line from the light's centre to where it aims.
+
+The view only draws: the states come from the field (i.e. the engine).
+"""
+
+import numpy as np
+
+from . import common
+
+#: grey of meshes that do not receive shadows (drawn for context only)
+NON_RECEIVER = "#B8B8B8"
+#: colour of the luxels and outline of the light
+LIGHT_FILL = "#FFD21F"
+LIGHT_EDGE = "#7A5C00"
+
+
+def state_shares(field, light=0):
+    """(3,) float64: fraction of the field's vertices lit, in penumbra, in umbra for ``light``."""
+    state = np.asarray(field.point_data[f"state_{light}"])
+    return np.array([np.mean(state == s) for s, _, _ in common.STATES]) if len(state) else np.zeros(3)
+
+
+def legend_labels(field, light=0):
+    """The legend's entries ``[(label, colour), ...]``, one per state, e.g. ``"penumbra   3.5 %"``."""
+    shares = state_shares(field, light)
+    return [(f"{name:<8} {100.0 * s:5.1f} % of vertices", colour)
+            for (_, name, colour), s in zip(common.STATES, shares)]
+
+
+def legend_actor(entries, position=(0.02, 0.03), size=(0.42, 0.15)):
+    """A ``vtkLegendBoxActor``: black text, each entry's colour as a solid swatch (readable for yellow).
+
+    ``entries``: ``[(label, colour), ...]``.  VTK colours an entry's text with the entry colour, which
+    makes a light yellow unreadable on white; the swatch is therefore an icon and the text black.
+    """
+    import pyvista as pv
+    from vtkmodules.vtkRenderingAnnotation import vtkLegendBoxActor
+
+    leg = vtkLegendBoxActor()
+    leg.SetNumberOfEntries(len(entries))
+    for i, (label, colour) in enumerate(entries):
+        rgb = (np.array(pv.Color(colour).int_rgb) * np.ones((16, 16, 1))).astype(np.uint8)
+        icon = pv.ImageData(dimensions=(16, 16, 1))
+        icon.point_data["rgb"] = rgb.reshape(-1, 3)
+        leg.SetEntry(i, icon, label, (0.0, 0.0, 0.0))
+    leg.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+    leg.GetPositionCoordinate().SetValue(*position)
+    leg.GetPosition2Coordinate().SetCoordinateSystemToNormalizedViewport()
+    leg.GetPosition2Coordinate().SetValue(*size)
+    leg.UseBackgroundOn()
+    leg.SetBackgroundColor(1.0, 1.0, 1.0)
+    leg.SetBackgroundOpacity(0.9)
+    leg.BorderOn()
+    leg.GetEntryTextProperty().SetFontFamilyToCourier()
+    leg.GetEntryTextProperty().SetColor(0.0, 0.0, 0.0)
+    leg.lbviz_labels = [label for label, _ in entries]
+    return leg
+
+
+def _state_cmap():
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap([c for _, _, c in common.STATES])
+
+
+def _light_index(scene, light):
+    if isinstance(light, str):
+        lt = scene.light(light)
+        return next(k for k, x in enumerate(scene.lights) if x is lt)
+    scene.light(light)  # validates
+    return int(light)
+
+
+def _draw_scene(p, scene, field, k, lit_style=True):
+    """Receivers coloured by state, non-receivers grey; returns the receivers' actor."""
+    others = [i for i in range(len(scene.meshes)) if i not in scene.receivers() and scene.meshes[i].n_faces]
+    if others:
+        p.add_mesh(common.scene_polydata(scene, others), color=NON_RECEIVER, smooth_shading=True,
+                   name="non_receivers")
+    mesh = field.copy()
+    mesh.point_data["state"] = np.asarray(field.point_data[f"state_{k}"]).astype(np.float64)
+    mesh.set_active_scalars("state")
+    return p.add_mesh(mesh, scalars="state", cmap=_state_cmap(), clim=(-0.5, 2.5), n_colors=3,
+                      show_scalar_bar=False, smooth_shading=True, interpolate_before_map=True,
+                      ambient=0.35 if lit_style else 0.2, diffuse=0.7, name="receivers")
+
+
+def _draw_light(p, light):
+    lux = p.add_mesh(common.light_luxels_polydata(light), color=LIGHT_FILL, lighting=False,
+                     name="light_luxels")
+    out = p.add_mesh(common.light_outline_polydata(light), color=LIGHT_EDGE, line_width=3,
+                     lighting=False, name="light_outline")
+    return lux, out
+
+
+def overview_camera(p, scene, light):
+    """Frame the scene and the light together, looking across the light's direction."""
+    centre = np.asarray(scene.center, float)
+    lc = np.asarray(light.center, float)
+    axis = lc - centre
+    dist = float(np.linalg.norm(axis)) or 1.0
+    up = np.asarray(scene.camera.up if scene.camera is not None else (0.0, 0.0, 1.0), float)
+    # look perpendicular to the light's direction (so its distance reads), from the scene camera's side
+    side = np.cross(axis, up)
+    if np.linalg.norm(side) < 1e-9 * dist:
+        side = np.cross(axis, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    if scene.camera is not None and np.dot(np.asarray(scene.camera.eye) - centre, side) < 0:
+        side = -side
+    focal = 0.5 * (centre + lc)
+    # swing a little past the scene (so the light's emitting face, which faces the scene, is seen
+    # obliquely rather than edge-on) and up (so the ground is not seen edge-on)
+    ahat = axis / dist
+    view_up = up - np.dot(up, side) * side
+    view_up /= np.linalg.norm(view_up) or 1.0
+    eye = focal + 2.5 * dist * (side - 0.6 * ahat + 0.6 * view_up)
+    p.camera_position = [tuple(eye), tuple(focal), tuple(view_up)]
+    p.reset_camera()
+    p.camera.zoom(1.3)
+
+
+def classification_plotter(scene, field, light=0, off_screen=True, window_size=(1200, 900)):
+    """A :class:`pyvista.Plotter`: receivers lit / penumbra / umbra for one light of ``scene``.
+
+    Parameters
+    ----------
+    scene : Scene
+    field : pyvista.PolyData
+        From :func:`lightbuffer_viz.fields.scene_field` (arrays ``state_<k>``).
+    light : int or str
+        Light index or name.
+    off_screen : bool
+        True renders headless (export / tests); False opens a window on ``show()``.
+    window_size : (int, int)
+
+    Returns
+    -------
+    pyvista.Plotter
+        Two viewports: (0, 0) the scene camera, (0, 1) an overview with the light.
+    """
+    k = _light_index(scene, light)
+    lt = scene.lights[k]
+    if f"state_{k}" not in field.point_data:
+        raise KeyError(f"the field has no state_{k}: was it computed for this scene?")
+    p = common.new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2),
+                           col_weights=[2.2, 1])
+    b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
+    size = f"radius {lt.radius:g}" if lt.radius is not None else lt.shape
+
+    # ---- main view: the scene camera
+    p.subplot(0, 0)
+    p.set_background(common.BACKGROUND, all_renderers=False)
+    _draw_scene(p, scene, field, k)
+    common.apply_camera(p, scene)
+    title = (f"{scene.name}: shadow classification of light {k} '{lt.name}'\n"
+             f"{lt.shape} {size}, {lt.n_luxels} luxels ({lt.pattern})"
+             + (f", light buffer B = {b}" if b else "") + f", {field.n_points:,} receiver vertices")
+    p.add_text(title, position="upper_left", font_size=11, color=common.TEXT, name="title")
+    p.add_actor(legend_actor(legend_labels(field, k)), name="legend")
+
+    # ---- overview: scene and light together
+    p.subplot(0, 1)
+    p.set_background("#EEF1F4", all_renderers=False)
+    _draw_scene(p, scene, field, k)
+    _draw_light(p, lt)
+    aim = np.asarray(lt.center) + lt.w * float(np.dot(np.asarray(scene.center) - lt.center, lt.w))
+    p.add_mesh(__import__("pyvista").Line(lt.center, aim), color=LIGHT_EDGE, line_width=1.5,
+               lighting=False, name="light_axis")
+    overview_camera(p, scene, lt)
+    dist = float(np.linalg.norm(np.asarray(lt.center) - scene.center))
+    p.add_text(f"overview: light '{lt.name}' ({lt.n_luxels} luxels)\n{dist:.1f} units from the scene centre",
+               position="upper_left", font_size=9, color=common.TEXT, name="overview_title")
+    p.subplot(0, 0)
+    return p

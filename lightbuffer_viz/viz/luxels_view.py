@@ -1,0 +1,187 @@
+"""Luxels view: the light seen from one point, grid pattern beside jittered pattern.
+
+Each viewport is the light's plane seen from the point (camera on the
+point's side of the light, looking back along the light vector, parallel
+projection, ``u`` to the right and ``v`` up): every luxel as a square,
+coloured visible / hidden, and every caster triangle the light buffer
+scan-converted for that point, projected from the point onto the light's
+plane, as a translucent polygon with an outline.  All numbers and polygons
+come from :meth:`lightbuffer_viz.ShadowSetup.explain`; the view only draws.
+"""
+
+import numpy as np
+
+from .. import config
+from ..api import ShadowSetup, occlusion
+from ..fields import receiver_meshes
+from ..scene import AreaLight
+from ..scene.variants import scene_with_lights
+from .common import TEXT, light_luxels_polydata, light_outline_polydata, new_plotter
+
+#: luxel colours (Okabe–Ito): visible = yellow (lit), hidden = blue (shadow), as in the state colours
+VISIBLE_COLOUR = "#F0E442"
+HIDDEN_COLOUR = "#0072B2"
+#: the occluders' projections: translucent vermillion with a dark outline
+OCCLUDER_COLOUR = "#D55E00"
+OCCLUDER_EDGE = "#5A1F00"
+OCCLUDER_OPACITY = 0.25
+PATTERNS = ("grid", "jittered")
+
+
+def _rgb(hex_colour):
+    h = hex_colour.lstrip("#")
+    return np.array([int(h[i:i + 2], 16) for i in (0, 2, 4)], np.uint8)
+
+
+def luxel_colours(visible):
+    """(L, 3) uint8 RGB of each luxel square: :data:`VISIBLE_COLOUR` or :data:`HIDDEN_COLOUR`."""
+    visible = np.asarray(visible, bool)
+    return np.where(visible[:, None], _rgb(VISIBLE_COLOUR)[None], _rgb(HIDDEN_COLOUR)[None]).astype(np.uint8)
+
+
+def pattern_twin(light, pattern):
+    """``light`` rebuilt with luxel ``pattern`` (same frame, size, grid, seed, intensities, name).
+
+    Disk, mask, rectangle and polygon lights are rebuilt with their own
+    constructor; the frame is kept exactly (aim = centre + w, up = v).
+    """
+    if light.pattern == pattern:
+        return light
+    center, aim, up = light.center, light.center + light.w, light.v
+    common = dict(pattern=pattern, seed=light.seed, up=up, name=light.name)
+    if light.shape == "disk":
+        twin = AreaLight.disk(center, aim, light.radius, luxels=light.grid[0], intensity=light.intensity, **common)
+    elif light.shape == "mask":
+        x0, x1, y0, y1 = light.extent
+        size = dict(radius=light.radius) if light.radius is not None else dict(width=x1 - x0, height=y1 - y0)
+        twin = AreaLight.from_mask(center, aim, light.mask.astype(np.uint8), intensity=light.intensity,
+                                   **size, **common)
+    elif light.shape == "rectangle":
+        x0, x1, y0, y1 = light.extent
+        twin = AreaLight.rectangle(center, aim, x1 - x0, y1 - y0, luxels=light.grid, intensity=light.intensity,
+                                   **common)
+    elif light.shape == "polygon":
+        twin = AreaLight.polygon(center, aim, light.outline, luxels=light.grid, intensity=light.intensity,
+                                 **common)
+    else:
+        raise ValueError(f"cannot rebuild a {light.shape!r} light with another pattern")
+    twin.color, twin.attenuation = dict(light.color), light.attenuation
+    twin.spot_angle, twin.spot_softness = light.spot_angle, light.spot_softness
+    return twin
+
+
+def default_point(scene, light=0, max_edge=None):
+    """A receiver point in the penumbra of ``light``: the receiver vertex whose occlusion is nearest 0.5.
+
+    Receivers are subdivided to edges of at most ``max_edge`` (default
+    1/64 of the scene size) and offset along their normals like
+    :func:`lightbuffer_viz.fields.scene_field`; the engine computes the
+    occlusion (:func:`lightbuffer_viz.occlusion`).  If no vertex is in
+    penumbra, the vertex nearest 0.5 is returned anyway.
+
+    Returns
+    -------
+    (3,) float64 world point.
+    """
+    max_edge = scene.size / 64 if max_edge is None else float(max_edge)
+    offset = config.RECEIVER_OFFSET * scene.size
+    parts = receiver_meshes(scene, max_edge)
+    if not parts:
+        raise ValueError(f"scene {scene.name!r} has no receiving mesh")
+    pts = np.vstack([m.vertices + offset * m.vertex_normals() for _, m in parts])
+    occ = occlusion(scene, pts, light)
+    return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+
+
+def occluder_polydata(light, polygons):
+    """The projected occluders (list of (m, 2) light-plane polygons) as one PolyData in world space, one cell each."""
+    import pyvista as pv
+
+    polygons = [np.asarray(p, float) for p in polygons if len(p) >= 3]
+    if not polygons:
+        return pv.PolyData()
+    xy = np.vstack(polygons)
+    pts = light.center + xy[:, :1] * light.u + xy[:, 1:] * light.v
+    faces, base = [], 0
+    for p in polygons:
+        faces.append(np.concatenate([[len(p)], base + np.arange(len(p))]))
+        base += len(p)
+    return pv.PolyData(pts, np.concatenate(faces).astype(np.int64))
+
+
+def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 700)):
+    """Two viewports: ``light`` with ``pattern="grid"`` and with ``pattern="jittered"``, seen from ``point``.
+
+    Parameters
+    ----------
+    scene : Scene
+    light : int or str
+    point : (3,) array_like, optional
+        World point (default :func:`default_point`: a penumbra point of the light on a receiver).
+    lb_resolution : int
+        ``B`` of the light buffers.
+    off_screen : bool
+    window_size : (int, int)
+
+    Returns
+    -------
+    pyvista.Plotter
+        Per viewport, actors named ``luxels`` (cell RGB = luxel colours),
+        ``occluders`` (one polygon cell per scanned triangle), ``occluder_edges``
+        and ``outline``; the title is the upper-left text.  ``plotter.explanations``
+        holds the two :class:`~lightbuffer_viz.api.Explanation` objects (grid, jittered).
+    """
+    base = scene.light(light)
+    index = scene.lights.index(base)
+    point = default_point(scene, index) if point is None else np.asarray(point, float).reshape(3)
+    p = new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2))
+    import pyvista as pv
+
+    explanations = []
+    pv.set_new_attribute(p, "explanations", explanations)
+    x0, x1, y0, y1 = base.extent
+    half = 0.5 * max(x1 - x0, y1 - y0)
+    mid = 0.5 * np.array([x0 + x1, y0 + y1])
+    for col, pattern in enumerate(PATTERNS):
+        twin = pattern_twin(base, pattern)
+        lights = list(scene.lights)
+        lights[index] = twin
+        setup = ShadowSetup(scene_with_lights(scene, lights), index, lb_resolution)
+        info = setup.explain(point)
+        explanations.append(info)
+        p.subplot(0, col)
+        p.set_background("white")
+
+        lux = light_luxels_polydata(twin, info.visible)
+        lux.cell_data["colour"] = luxel_colours(info.visible)
+        p.add_mesh(lux, scalars="colour", rgb=True, lighting=False, show_scalar_bar=False, name="luxels")
+        p.add_mesh(light_outline_polydata(twin), color="#555555", line_width=2, lighting=False, name="outline")
+        occ_pd = occluder_polydata(twin, info.polygons)
+        if occ_pd.n_cells:
+            # drawn a hair toward the point so they sit over the luxels
+            lift = 1e-3 * half * twin.w
+            occ_pd.points = occ_pd.points + lift
+            p.add_mesh(occ_pd, color=OCCLUDER_COLOUR, opacity=OCCLUDER_OPACITY, lighting=False, name="occluders")
+            edges = occ_pd.extract_all_edges()
+            edges.points = edges.points + lift
+            p.add_mesh(edges, color=OCCLUDER_EDGE, line_width=1, lighting=False, name="occluder_edges")
+
+        n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
+        title = (f"{pattern} luxels: {n_vis} / {n_lux} visible, occlusion {info.occlusion:.3f}\n"
+                 f"light '{twin.name}' seen from point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n"
+                 f"{len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
+                 f"{len(info.covering)} hid luxels")
+        p.add_text(title, position="upper_left", font_size=11, color=TEXT, name="title")
+        p.add_legend([[f"visible luxel ({n_vis})", VISIBLE_COLOUR],
+                      [f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR],
+                      [f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR]],
+                     bcolor="white", border=True, loc="lower left", size=(0.46, 0.13), face="rectangle")
+
+        # 2-D view of the light plane from the point's side: u right, v up
+        c = twin.center + mid[0] * twin.u + mid[1] * twin.v
+        d = 4.0 * half
+        p.camera_position = [tuple(c + d * twin.w), tuple(c), tuple(twin.v)]
+        p.enable_parallel_projection()
+        p.camera.parallel_scale = 1.45 * half
+        p.camera.clipping_range = (1e-3 * d, 10.0 * d)
+    return p
