@@ -95,3 +95,192 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     for key, val in timings.items():
         pd.field_data[key] = [val]
     return pd, timings
+
+
+# ---------------------------------------------------------------- fields on any mesh
+def _mesh_arrays(mesh):
+    """(points (N, 3), faces (F, 3), normals (N, 3)) of an lb.Mesh or a triangulated PyVista surface."""
+    from .scene.mesh import Mesh
+
+    if isinstance(mesh, Mesh):
+        return mesh.vertices, mesh.faces, mesh.vertex_normals()
+    import pyvista as pv
+
+    if not isinstance(mesh, pv.PolyData):
+        mesh = mesh.extract_surface()
+    tri = mesh if mesh.is_all_triangles else mesh.triangulate()
+    if "Normals" in tri.point_data:
+        normals = np.asarray(tri.point_data["Normals"], float)
+    else:
+        normals = np.asarray(tri.compute_normals(cell_normals=False, split_vertices=False,
+                                                 auto_orient_normals=False).point_data["Normals"], float)
+    faces = np.asarray(tri.regular_faces, np.int64) if tri.n_cells else np.zeros((0, 3), np.int64)
+    return np.asarray(tri.points, float), faces, normals
+
+
+def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, offset=None, adaptive=False,
+                    coarse_spacing=None, compare=False, progress=None):
+    """Occlusion and state of every light of ``scene`` at the vertices of ``mesh``.
+
+    Parameters
+    ----------
+    mesh : lightbuffer_viz.Mesh or pyvista.DataSet
+        The receiving surface (triangulated if needed).  Its points are
+        offset along their normals by ``offset`` (default
+        ``config.RECEIVER_OFFSET`` x the scene size) before evaluation.
+    scene : Scene
+        Supplies the lights and the shadow casters.
+    lb_resolution : int
+        ``B`` of each light buffer.
+    adaptive : bool
+        Mesh-space adaptive evaluation (:func:`adaptive_vertex_occlusion`):
+        exact on a coarse subset and along every edge whose ends differ in
+        state, interpolated elsewhere.
+    coarse_spacing : float, optional
+        Spacing of the coarse subset (default: the scene's mesh diagonal / 40).
+    compare : bool
+        With ``adaptive``, also compute the all-exact field and record the
+        error (field data ``light_<k>_max_error``, ``..._rms_error``,
+        ``..._state_differs``).
+
+    Returns
+    -------
+    pyvista.PolyData
+        Point arrays ``occlusion_<k>``, ``state_<k>`` (and ``occlusion`` /
+        ``state`` for one light), ``exact_<k>`` (uint8, adaptive only: 1 where
+        computed exactly); field data with the settings, timings and counts.
+
+    Examples
+    --------
+    >>> import pyvista as pv, lightbuffer_viz as lb      # doctest: +SKIP
+    >>> scene = lb.load_scene("data/scenes/sphere_on_plane.toml")  # doctest: +SKIP
+    >>> ground = pv.Plane(i_size=10, j_size=10, i_resolution=100, j_resolution=100)  # doctest: +SKIP
+    >>> field = ground.lightbuffer.occlusion(scene)       # doctest: +SKIP
+    """
+    import pyvista as pv
+
+    pts, faces, normals = _mesh_arrays(mesh)
+    offset = config.RECEIVER_OFFSET * scene.size if offset is None else float(offset)
+    points = pts + offset * normals
+    out = pv.PolyData(pts, np.hstack([np.full((len(faces), 1), 3), faces]).ravel() if len(faces) else None)
+    out.point_data["Normals"] = normals
+    if adaptive:
+        edges = np.unique(np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1),
+                          axis=0) if len(faces) else np.zeros((0, 2), np.int64)
+        b = scene.bounds(with_lights=False)
+        spacing = coarse_spacing or float(np.linalg.norm(b[1] - b[0])) / 40
+    for li, light in enumerate(scene.lights):
+        t0 = time.perf_counter()
+        setup = ShadowSetup(scene, li, lb_resolution)
+        if adaptive:
+            occ, exact = adaptive_vertex_occlusion(setup, points, edges, spacing, progress)
+            out.point_data[f"exact_{li}"] = exact.astype(np.uint8)
+            out.field_data[f"light_{li}_exact_vertices"] = [int(exact.sum())]
+            if compare:
+                full = setup.occlusion(points)
+                err = np.abs(occ - full)
+                out.field_data[f"light_{li}_max_error"] = [float(err.max()) if len(err) else 0.0]
+                out.field_data[f"light_{li}_rms_error"] = [float(np.sqrt(np.mean(err ** 2))) if len(err) else 0.0]
+                out.field_data[f"light_{li}_state_differs"] = [
+                    float(np.mean(occlusion_state(occ) != occlusion_state(full))) if len(err) else 0.0]
+        else:
+            occ = setup.occlusion(points, progress)
+        out.point_data[f"occlusion_{li}"] = occ
+        out.point_data[f"state_{li}"] = occlusion_state(occ)
+        out.field_data[f"light_{li}_seconds"] = [time.perf_counter() - t0]
+        out.field_data[f"light_{li}_name"] = [light.name]
+    if len(scene.lights) == 1:
+        out.point_data["occlusion"] = out.point_data["occlusion_0"]
+        out.point_data["state"] = out.point_data["state_0"]
+    out.field_data["scene"] = [scene.name]
+    out.field_data["lb_resolution"] = [int(lb_resolution)]
+    out.field_data["receiver_offset"] = [offset]
+    out.field_data["adaptive"] = [int(bool(adaptive))]
+    return out
+
+
+def adaptive_vertex_occlusion(setup, points, edges, spacing, progress=None):
+    """Mesh-space adaptive evaluation (the image method's idea on a mesh; DESIGN.md §7).
+
+    1. Exact occlusion at a coarse subset: one vertex per cube of side ``spacing``.
+    2. Every other vertex gets the inverse-distance mean of its 4 nearest
+       exact vertices (exactly 0 or 1 where they all agree).
+    3. Every edge whose two ends differ in state has its ends computed
+       exactly, and so has every vertex estimated to be in penumbra; the
+       others are interpolated again, and this repeats until nothing new is
+       computed.  State boundaries are thus traced exactly along the mesh
+       and penumbrae computed exactly; only regions of one state (lit or
+       umbra, where occlusion is constant) are interpolated.
+
+    Returns
+    -------
+    occlusion : (N,) float64
+    exact : (N,) bool
+        Where the value was computed exactly.
+    """
+    from scipy.spatial import cKDTree
+
+    n = len(points)
+    occ = np.zeros(n)
+    exact = np.zeros(n, bool)
+    if n == 0:
+        return occ, exact
+    cell = np.floor((points - points.min(axis=0)) / spacing).astype(np.int64)
+    _, first = np.unique(cell, axis=0, return_index=True)
+    seed = np.zeros(n, bool)
+    seed[first] = True
+
+    def evaluate(mask):
+        idx = np.nonzero(mask & ~exact)[0]
+        if len(idx):
+            occ[idx] = setup.occlusion(points[idx], progress)
+            exact[idx] = True
+        return len(idx)
+
+    def interpolate():
+        rest, known = np.nonzero(~exact)[0], np.nonzero(exact)[0]
+        if len(rest) == 0:
+            return
+        k = min(4, len(known))
+        dist, nearest = cKDTree(points[known]).query(points[rest], k=k)
+        dist, nearest = dist.reshape(len(rest), k), nearest.reshape(len(rest), k)
+        w = 1.0 / np.maximum(dist, 1e-300)
+        vals = occ[known][nearest]
+        same = (vals == vals[:, :1]).all(axis=1)
+        occ[rest] = np.where(same, vals[:, 0], (w * vals).sum(axis=1) / w.sum(axis=1))
+
+    evaluate(seed)
+    interpolate()
+    while len(edges):
+        state = occlusion_state(occ)
+        differ = state[edges[:, 0]] != state[edges[:, 1]]
+        todo = state == 1  # an estimated penumbra: the occlusion varies there, compute it
+        todo[edges[differ].ravel()] = True
+        if evaluate(todo) == 0:
+            break
+        interpolate()
+    return occ, exact
+
+
+def export_field(field, path):
+    """Write a field atomically; the format follows the suffix.
+
+    ``.vtp`` (or any PyVista format): the PolyData with all arrays;
+    ``.npz``: ``points`` and every ``occlusion*`` / ``state*`` / ``exact*``
+    array; ``.csv``: one row per point, ``x, y, z`` then those arrays.
+    """
+    from pathlib import Path
+
+    from .io import atomic_path, save_npz, save_polydata
+
+    path = Path(path)
+    names = [k for k in field.point_data.keys() if k.startswith(("occlusion", "state", "exact"))]
+    if path.suffix.lower() == ".npz":
+        save_npz(path, points=np.asarray(field.points), **{k: np.asarray(field.point_data[k]) for k in names})
+    elif path.suffix.lower() == ".csv":
+        cols = [np.asarray(field.points)] + [np.asarray(field.point_data[k], float)[:, None] for k in names]
+        with atomic_path(path) as tmp:
+            np.savetxt(tmp, np.hstack(cols), delimiter=",", header=",".join(["x", "y", "z"] + names),
+                       comments="", fmt="%.10g")
+    else:
+        save_polydata(field, path)
