@@ -8,6 +8,8 @@
     A soft-shadow image by adaptive interpolation, the per-pixel occlusion,
     state and sampling passes (``.npz``), a timing breakdown and, with
     ``--compare-exact``, the error against the exact image.
+``lbviz view SCENE.toml --view classification|heatmap|lightbuffer|luxels|sampling|render [-o out/view.png]``
+    Any view, exported headless with ``-o`` or in an interactive window.
 ``lbviz bench occlusion [--scene S ...]``
     Brute force, light buffer at B = 1, 16, 64, 128, and Embree (when
     installed) on the same points and luxels.
@@ -123,6 +125,64 @@ def cmd_render(args):
     return 0
 
 
+VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "render")
+
+
+def cmd_view(args):
+    from .fields import scene_field
+    from .scene.loader import load_scene
+
+    scene = load_scene(args.scene)
+    if args.output and Path(args.output).suffix.lower() != ".png":
+        raise LbvizError(f"{args.output}: the output must be a .png file")
+    light = args.light
+    scene.light(light)  # a clear error for a bad index, before any work
+    off = args.output is not None
+    point = None if args.point is None else [float(x) for x in args.point]
+
+    def field():
+        b = scene.bounds(with_lights=False)
+        return scene_field(scene, args.lb, max_edge=float(((b[1] - b[0]) ** 2).sum() ** 0.5) / 200)[0]
+
+    def result():
+        from .render import RenderSettings, render
+
+        return render(scene, RenderSettings(sampling=args.sampling, lb_resolution=args.lb))
+
+    if args.view == "classification":
+        from .viz.classification import classification_plotter
+
+        p = classification_plotter(scene, field(), light=light, off_screen=off)
+    elif args.view == "heatmap":
+        from .viz.heatmap import heatmap_plotter
+
+        p = heatmap_plotter(scene, field(), off_screen=off)
+    elif args.view == "lightbuffer":
+        from .viz.lightbuffer_view import lightbuffer_plotter
+
+        p = lightbuffer_plotter(scene, light=light, point=point, lb_resolution=args.lb, off_screen=off)
+    elif args.view == "luxels":
+        from .viz.luxels_view import luxels_plotter
+
+        p = luxels_plotter(scene, light=light, point=point, lb_resolution=args.lb, off_screen=off)
+    elif args.view == "sampling":
+        from .viz.sampling import sampling_plotter
+
+        p = sampling_plotter(result(), light=light, off_screen=off)
+    else:
+        from .viz.render_view import render_plotter
+
+        p = render_plotter(scene, result=result(), field=field(), off_screen=off)
+    if off:
+        from .viz.common import save_screenshot
+
+        save_screenshot(p, args.output)
+        print(f"wrote {args.output}")
+    else:
+        p.show()
+    return 0
+
+
 def cmd_bench(args):
     from .api import warmup
     from .bench.occlusion import fresh_compile_seconds, machine_line
@@ -185,6 +245,17 @@ def build_parser():
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
     r.set_defaults(func=cmd_render)
+
+    v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render")
+    v.add_argument("scene", help="scene file (.toml)")
+    v.add_argument("--view", required=True, choices=VIEWS)
+    v.add_argument("--light", type=int, default=0, help="light index (default 0)")
+    v.add_argument("--point", nargs=3, metavar=("X", "Y", "Z"), help="receiver point for lightbuffer / luxels "
+                   "(default: a penumbra point)")
+    v.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    v.add_argument("--sampling", type=int, default=8, help="adaptive strip height S for sampling / render")
+    v.add_argument("-o", "--output", help="export the view as PNG (headless); without it, open a window")
+    v.set_defaults(func=cmd_view)
 
     b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density)")
     b.add_argument("what", choices=["occlusion", "render"])

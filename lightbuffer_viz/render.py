@@ -200,7 +200,7 @@ def render(scene, settings=None, log=None):
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
 
     t0 = time.perf_counter()
-    linear = _shade(scene, db, eye, occ)
+    linear = shade_surface(scene, db.position, db.normal, db.surface, eye, occ)
     if k > 1:
         linear = box_downsample(linear, k)
     t["shading"] = time.perf_counter() - t0
@@ -233,7 +233,24 @@ def warmup_render():
     return time.perf_counter() - t0
 
 
-def _shade(scene, db, eye, occ):
+def shade_surface(scene, position, normal, surface, eye, occ):
+    """Linear RGB of surface points under the scene's lights (Phong; :func:`engine.shading.shade`).
+
+    Parameters
+    ----------
+    scene : Scene
+    position, normal : (H, W, 3) float64
+        Points and their normals (any side; the side facing ``eye`` is shaded).
+    surface : (H, W) int
+        Mesh index of each point, -1 for background.
+    eye : (3,) float64
+    occ : (K, H, W) float64
+        Occlusion of each light at each point.
+
+    Returns
+    -------
+    (H, W, 3) float64 linear RGB.
+    """
     names = sorted(scene.materials)
     index = {name: i for i, name in enumerate(names)}
     mats = [scene.materials[name] for name in names]
@@ -241,7 +258,7 @@ def _shade(scene, db, eye, occ):
     ks = np.array([m.specular for m in mats], float)
     shin = np.array([m.shininess for m in mats], float)
     mesh_mat = np.array([index[m.material] for m in scene.meshes] + [-1], np.int32)
-    material = mesh_mat[db.surface]  # surface -1 -> last entry -> -1
+    material = mesh_mat[surface]  # surface -1 -> last entry -> -1
     lights = scene.lights
     centers = np.array([x.center for x in lights])
     ws = np.array([x.w for x in lights])
@@ -254,8 +271,8 @@ def _shade(scene, db, eye, occ):
         elif x.attenuation == "spot":
             params[i, 0] = np.cos(np.radians(x.spot_angle))
             params[i, 1] = np.cos(np.radians(x.spot_angle - x.spot_softness))
-    out = np.empty(db.position.shape)
-    shade(db.position, db.normal, material, eye, kd, ks, shin, centers, ws, rgb, kinds, params, occ,
+    out = np.empty(np.shape(position))
+    shade(position, normal, material, eye, kd, ks, shin, centers, ws, rgb, kinds, params, occ,
           np.asarray(scene.ambient, float), np.asarray(scene.background, float), out)
     return out
 

@@ -78,11 +78,11 @@ def _combined_plotter(scene, field, window_size, off_screen, title):
     mesh.set_active_scalars("occlusion_mean")
     p.add_mesh(mesh, scalars="occlusion_mean", cmap=CMAP, clim=(0.0, 1.0), smooth_shading=True,
                show_scalar_bar=False, name="receivers")
-    bar = (f"mean occlusion over the {n} lights   (0 = lit by all, 1 = umbra of all)" if n > 1
-           else "occlusion   (0 = lit, 1 = umbra)")
+    bar = (f"mean occlusion over the {n} lights (0 lit by all, 1 umbra of all)" if n > 1
+           else "occlusion (0 = lit, 1 = umbra)")
     p.add_scalar_bar(title=bar, n_labels=6, fmt="%.1f", color="black", vertical=False,
-                     position_x=0.12, position_y=0.04, width=0.76, height=0.06, title_font_size=16,
-                     label_font_size=14)
+                     position_x=0.12, position_y=0.04, width=0.76, height=0.06, title_font_size=14,
+                     label_font_size=12, unconstrained_font_size=True)
     head = title or (f"{scene.name}: combined occlusion of {n} light{'s' if n > 1 else ''}"
                      + (f", light buffer B = {b}" if b else ""))
     lights = "\n".join(

@@ -17,6 +17,7 @@ from ..fields import receiver_meshes
 from ..scene import AreaLight
 from ..scene.variants import scene_with_lights
 from .common import TEXT, light_luxels_polydata, light_outline_polydata, new_plotter
+from .sampling import hex_rgb, swatch_legend
 
 #: luxel colours (Okabe–Ito): visible = yellow (lit), hidden = blue (shadow), as in the state colours
 VISIBLE_COLOUR = "#F0E442"
@@ -26,17 +27,14 @@ OCCLUDER_COLOUR = "#D55E00"
 OCCLUDER_EDGE = "#5A1F00"
 OCCLUDER_OPACITY = 0.25
 PATTERNS = ("grid", "jittered")
-
-
-def _rgb(hex_colour):
-    h = hex_colour.lstrip("#")
-    return np.array([int(h[i:i + 2], 16) for i in (0, 2, 4)], np.uint8)
+#: size of a jittered luxel's square relative to the grid's (they would overlap at full size)
+JITTER_SQUARE = 0.55
 
 
 def luxel_colours(visible):
     """(L, 3) uint8 RGB of each luxel square: :data:`VISIBLE_COLOUR` or :data:`HIDDEN_COLOUR`."""
     visible = np.asarray(visible, bool)
-    return np.where(visible[:, None], _rgb(VISIBLE_COLOUR)[None], _rgb(HIDDEN_COLOUR)[None]).astype(np.uint8)
+    return np.where(visible[:, None], hex_rgb(VISIBLE_COLOUR)[None], hex_rgb(HIDDEN_COLOUR)[None]).astype(np.uint8)
 
 
 def pattern_twin(light, pattern):
@@ -91,6 +89,19 @@ def default_point(scene, light=0, max_edge=None):
     pts = np.vstack([m.vertices + offset * m.vertex_normals() for _, m in parts])
     occ = occlusion(scene, pts, light)
     return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+
+
+def cell_grid_polydata(light):
+    """The light's grid cells that hold a luxel, as quads in world space (drawn as a faint wireframe)."""
+    import pyvista as pv
+
+    (x0, y0), (dx, dy) = light.cell_origin, light.cell_size
+    jy, ix = np.nonzero(light.mask)
+    corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    xy = (np.stack([x0 + ix * dx, y0 + jy * dy], 1)[:, None] + corners[None] * np.array([dx, dy])).reshape(-1, 2)
+    pts = light.center + xy[:, :1] * light.u + xy[:, 1:] * light.v
+    n = len(ix)
+    return pv.PolyData(pts, np.hstack([np.full((n, 1), 4), np.arange(4 * n).reshape(n, 4)]).ravel())
 
 
 def occluder_polydata(light, polygons):
@@ -150,38 +161,48 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
         info = setup.explain(point)
         explanations.append(info)
         p.subplot(0, col)
-        p.set_background("white")
+        p.set_background("white", all_renderers=False)
 
+        lift = 1e-3 * half * twin.w  # toward the point (the camera): draw order along the view
+        cells = cell_grid_polydata(twin)
+        cells.points = cells.points - 2 * lift
+        p.add_mesh(cells, style="wireframe", color="#C8C8C8", line_width=1, lighting=False, name="cells")
         lux = light_luxels_polydata(twin, info.visible)
+        if pattern == "jittered":  # smaller squares, so each sample reads as a point inside its cell
+            c4 = np.repeat(twin.luxel_positions(), 4, axis=0)
+            lux.points = c4 + JITTER_SQUARE * (lux.points - c4)
         lux.cell_data["colour"] = luxel_colours(info.visible)
         p.add_mesh(lux, scalars="colour", rgb=True, lighting=False, show_scalar_bar=False, name="luxels")
-        p.add_mesh(light_outline_polydata(twin), color="#555555", line_width=2, lighting=False, name="outline")
+        outline = light_outline_polydata(twin)
+        outline.points = outline.points + lift
+        p.add_mesh(outline, color="#555555", line_width=2, lighting=False, name="outline")
         occ_pd = occluder_polydata(twin, info.polygons)
         if occ_pd.n_cells:
-            # drawn a hair toward the point so they sit over the luxels
-            lift = 1e-3 * half * twin.w
-            occ_pd.points = occ_pd.points + lift
-            p.add_mesh(occ_pd, color=OCCLUDER_COLOUR, opacity=OCCLUDER_OPACITY, lighting=False, name="occluders")
+            # fills behind the luxels (a hidden luxel stays its own colour), outlines over them
+            fills = occ_pd.copy()
+            fills.points = fills.points - lift
+            p.add_mesh(fills, color=OCCLUDER_COLOUR, opacity=OCCLUDER_OPACITY, lighting=False, name="occluders")
             edges = occ_pd.extract_all_edges()
             edges.points = edges.points + lift
-            p.add_mesh(edges, color=OCCLUDER_EDGE, line_width=1, lighting=False, name="occluder_edges")
+            p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False,
+                       name="occluder_edges")
 
         n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
         title = (f"{pattern} luxels: {n_vis} / {n_lux} visible, occlusion {info.occlusion:.3f}\n"
-                 f"light '{twin.name}' seen from point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n"
+                 f"light '{twin.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n"
                  f"{len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
                  f"{len(info.covering)} hid luxels")
         p.add_text(title, position="upper_left", font_size=11, color=TEXT, name="title")
-        p.add_legend([[f"visible luxel ({n_vis})", VISIBLE_COLOUR],
-                      [f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR],
-                      [f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR]],
-                     bcolor="white", border=True, loc="lower left", size=(0.46, 0.13), face="rectangle")
+        swatch_legend(p, [(f"visible luxel ({n_vis})", VISIBLE_COLOUR),
+                          (f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR),
+                          (f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR)],
+                      position=(0.01, 0.01), size=(0.62, 0.17))
 
         # 2-D view of the light plane from the point's side: u right, v up
         c = twin.center + mid[0] * twin.u + mid[1] * twin.v
         d = 4.0 * half
         p.camera_position = [tuple(c + d * twin.w), tuple(c), tuple(twin.v)]
         p.enable_parallel_projection()
-        p.camera.parallel_scale = 1.45 * half
+        p.camera.parallel_scale = 1.6 * half
         p.camera.clipping_range = (1e-3 * d, 10.0 * d)
     return p

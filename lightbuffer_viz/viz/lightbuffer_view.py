@@ -1,0 +1,291 @@
+"""Light-buffer view: how the light buffer answers one point (Fossum & Fussell §3.2, §4.1).
+
+Left: the light's window on its projection plane as the ``B x B`` grid of
+lb-regions, coloured by how many triangles each region lists; the point's
+neighbourhood bound (black rectangle), the regions whose lists were walked
+(outlined), the point's screen position (cross).  Right: the scene in 3-D
+with the triangles examined for the point (by what became of them), the
+point, the shadow frustum from the point to the light's outline and the
+light's luxels (visible from the point or hidden).
+
+Every number comes from :meth:`lightbuffer_viz.ShadowSetup.explain`; the
+view only draws it.
+"""
+
+import numpy as np
+
+from . import common
+
+#: what became of an examined triangle -> (role, label, colour): Okabe–Ito
+ROLES = ((0, "examined, culled (not projected)", "#56B4E9"),
+         (1, "projected, hid no new luxel", "#009E73"),
+         (2, "hid a luxel (covering)", "#D55E00"))
+CASTER_GREY = "#C8C8C8"
+VISITED = "#CC79A7"
+NEIGHBOURHOOD = "#000000"
+POINT = "#CC0000"
+LUXEL_LIT = "#FFD21F"
+LUXEL_HIDDEN = "#3A3A3A"
+
+
+def default_point(scene, light=0, max_edge=None):
+    """A receiver point in the penumbra of ``light``: occlusion nearest 1/2 (the engine decides).
+
+    The receivers' vertices (subdivided to ``max_edge``, default 1/60 of the
+    scene size, and offset along their normals like
+    :func:`lightbuffer_viz.fields.scene_field`) are given to
+    :func:`lightbuffer_viz.occlusion`; the first one whose occlusion is
+    closest to 0.5 is returned ((3,) float64).
+    """
+    from .. import config
+    from ..api import occlusion
+    from ..fields import receiver_meshes
+
+    max_edge = scene.size / 60.0 if max_edge is None else max_edge
+    parts = receiver_meshes(scene, max_edge)
+    if not parts:
+        raise ValueError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
+    off = config.RECEIVER_OFFSET * scene.size
+    pts = np.vstack([m.vertices + off * m.vertex_normals() for _, m in parts])
+    occ = occlusion(scene, pts, light)
+    return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+
+
+def regions_polydata(buffer, ix=None, iy=None):
+    """lb-regions ``ix[0]..ix[1]`` x ``iy[0]..iy[1]`` (inclusive; default all) on the screen (z = 0).
+
+    Quads with cell arrays ``list_length`` (from ``buffer.list_lengths``), ``ix``, ``iy``.
+    """
+    import pyvista as pv
+
+    x0, y0, rw, rh = (float(t) for t in buffer.window)
+    b = buffer.resolution
+    ix = (0, b - 1) if ix is None else ix
+    iy = (0, b - 1) if iy is None else iy
+    gx, gy = np.meshgrid(np.arange(ix[0], ix[1] + 1), np.arange(iy[0], iy[1] + 1))
+    pd = visited_polydata(buffer, np.column_stack([gx.ravel(), gy.ravel()]), z=0.0)
+    pd.cell_data["list_length"] = np.asarray(buffer.list_lengths)[gy.ravel(), gx.ravel()].astype(np.float64)
+    return pd
+
+
+def _rect(x0, y0, x1, y1, z=0.0):
+    import pyvista as pv
+
+    return pv.lines_from_points(np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z], [x0, y0, z]]))
+
+
+def visited_polydata(buffer, regions, z=1e-6):
+    """The walked regions as quads (cell array ``ix``, ``iy``) slightly above the grid."""
+    import pyvista as pv
+
+    x0, y0, rw, rh = (float(t) for t in buffer.window)
+    regions = np.asarray(regions, np.int64).reshape(-1, 2)
+    n = len(regions)
+    if n == 0:
+        return pv.PolyData()
+    lo = np.stack([x0 + regions[:, 0] * rw, y0 + regions[:, 1] * rh], 1)
+    corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) * [rw, rh]
+    pts2 = (lo[:, None, :] + corners[None]).reshape(-1, 2)
+    pts = np.column_stack([pts2, np.full(len(pts2), z)])
+    faces = np.hstack([np.full((n, 1), 4), np.arange(4 * n).reshape(n, 4)]).ravel()
+    pd = pv.PolyData(pts, faces)
+    pd.cell_data["ix"], pd.cell_data["iy"] = regions[:, 0], regions[:, 1]
+    return pd
+
+
+def triangles_polydata(tris, ids):
+    """(T, 3, 3) world triangles -> PolyData with cell array ``triangle_id``."""
+    import pyvista as pv
+
+    ids = np.asarray(ids, np.int64)
+    t = np.asarray(tris, float)[ids].reshape(-1, 3)
+    n = len(ids)
+    if n == 0:
+        return pv.PolyData()
+    pd = pv.PolyData(t, np.hstack([np.full((n, 1), 3), np.arange(3 * n).reshape(n, 3)]).ravel())
+    pd.cell_data["triangle_id"] = ids
+    return pd
+
+
+def zoom_range(buf, info, margin=0.15):
+    """Inclusive region ranges ``(ix0, ix1), (iy0, iy1)`` framing the busy regions (a quarter of the
+    longest list or more) and the point's neighbourhood, padded by ``margin``; the whole grid if none."""
+    b = buf.resolution
+    ll = np.asarray(buf.list_lengths)
+    iy, ix = np.nonzero(ll >= max(1.0, 0.25 * ll.max()))
+    if min(info.neighbourhood) >= 0:
+        ix = np.concatenate([ix, info.neighbourhood[:2]])
+        iy = np.concatenate([iy, info.neighbourhood[2:]])
+    if len(ix) == 0:
+        return (0, b - 1), (0, b - 1)
+    out = []
+    for lo, hi in ((ix.min(), ix.max()), (iy.min(), iy.max())):
+        pad = int(np.ceil(margin * (hi - lo + 1)))
+        out.append((int(max(0, lo - pad)), int(min(b - 1, hi + pad))))
+    return tuple(out)
+
+
+def _frame_left(p, buf, rx, ry):
+    x0, y0, rw, rh = (float(t) for t in buf.window)
+    lo = np.array([x0 + rx[0] * rw, y0 + ry[0] * rh])
+    hi = np.array([x0 + (rx[1] + 1) * rw, y0 + (ry[1] + 1) * rh])
+    c = 0.5 * (lo + hi)
+    p.camera.focal_point = (c[0], c[1], 0.0)
+    p.camera.position = (c[0], c[1], 10.0 * float(np.max(hi - lo)) + 1.0)
+    p.camera.up = (0.0, 1.0, 0.0)
+    p.reset_camera_clipping_range()
+    p.camera.parallel_scale = 0.5 * (hi[1] - lo[1]) * 1.75
+
+
+def _frustum_camera(p, scene, light, point, cand_tris):
+    """Look at the point and its candidate triangles from the scene camera's side, close enough
+    that the highlighted triangles read; the frustum's lines run off toward the light."""
+    up = np.asarray(scene.camera.up if scene.camera is not None else (0.0, 0.0, 1.0), float)
+    near = point if cand_tris is None else 0.5 * (point + cand_tris.reshape(-1, 3).mean(0))
+    reach = 0.0 if cand_tris is None else float(np.linalg.norm(cand_tris.reshape(-1, 3) - near, axis=1).max())
+    b = scene.bounds(with_lights=False)
+    reach = max(reach, 0.08 * float(np.linalg.norm(b[1] - b[0])))
+    if scene.camera is not None:
+        d = np.asarray(scene.camera.eye, float) - near
+    else:
+        d = np.array([1.0, -1.0, 0.8])
+    d = d / (np.linalg.norm(d) or 1.0)
+    p.camera_position = [tuple(near + 3.2 * reach * d), tuple(near), tuple(up)]
+    p.camera.view_angle = 45.0
+    p.reset_camera_clipping_range()
+
+
+def _cmap(colours):
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap(list(colours))
+
+
+def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 800)):
+    """A :class:`pyvista.Plotter` showing the light buffer of ``light`` answering one ``point``.
+
+    Parameters
+    ----------
+    scene : Scene
+    light : int or str
+    point : (3,) array_like, optional
+        World point; default :func:`default_point` (a receiver in the penumbra).
+    lb_resolution : int
+        ``B``.
+    off_screen : bool
+    window_size : (int, int)
+
+    Returns
+    -------
+    pyvista.Plotter
+        Viewport (0, 0): the lb-regions; (0, 1): the scene.  ``plotter.lbviz_explanation``
+        holds the :class:`~lightbuffer_viz.api.Explanation` drawn, ``plotter.lbviz_setup`` the setup.
+    """
+    import pyvista as pv
+
+    from ..api import ShadowSetup
+    from .classification import _draw_light, legend_actor, overview_camera
+
+    setup = ShadowSetup(scene, light, lb_resolution)
+    lt = setup.light
+    if point is None:
+        point = default_point(scene, light)
+    point = np.asarray(point, np.float64).reshape(3)
+    info = setup.explain(point)
+    buf = setup.buffer
+    b = buf.resolution
+    x0, y0, rw, rh = (float(t) for t in buf.window)
+
+    p = common.new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2), col_weights=[1, 1.15])
+    pv.set_new_attribute(p, "lbviz_explanation", info)
+    pv.set_new_attribute(p, "lbviz_setup", setup)
+
+    # ------------------------------------------------------------ left: the regions
+    p.subplot(0, 0)
+    p.set_background(common.BACKGROUND, all_renderers=False)
+    rx, ry = zoom_range(buf, info)
+    grid = regions_polydata(buf, rx, ry)
+    top = max(1.0, float(np.max(buf.list_lengths)))
+    p.add_mesh(grid, scalars="list_length", cmap="cividis", clim=(0.0, top), show_scalar_bar=False,
+               lighting=False, name="regions")
+    p.add_scalar_bar(title="triangles listed in each lb-region", n_labels=5, fmt="%.0f", color="black",
+                     vertical=False, position_x=0.1, position_y=0.02, width=0.8, height=0.09,
+                     title_font_size=14, label_font_size=12, unconstrained_font_size=True)
+    z = 2e-6
+    p.add_mesh(_rect(x0 + rx[0] * rw, y0 + ry[0] * rh, x0 + (rx[1] + 1) * rw, y0 + (ry[1] + 1) * rh, z),
+               color="#666666", line_width=1, lighting=False, name="window")
+    ix0, ix1, iy0, iy1 = info.neighbourhood
+    if min(info.neighbourhood) >= 0:
+        p.add_mesh(visited_polydata(buf, info.regions), style="wireframe", color=VISITED, line_width=3,
+                   lighting=False, name="visited")
+        p.add_mesh(_rect(x0 + ix0 * rw, y0 + iy0 * rh, x0 + (ix1 + 1) * rw, y0 + (iy1 + 1) * rh, 2 * z),
+                   color=NEIGHBOURHOOD, line_width=3, lighting=False, name="neighbourhood")
+    if np.all(np.isfinite(info.screen)):
+        sx, sy = (float(t) for t in info.screen)
+        arm = 0.8 * max(rw, rh)
+        cross = pv.PolyData(np.array([[sx - arm, sy, 3 * z], [sx + arm, sy, 3 * z],
+                                      [sx, sy - arm, 3 * z], [sx, sy + arm, 3 * z]]), lines=[2, 0, 1, 2, 2, 3])
+        p.add_mesh(cross, color=POINT, line_width=3, lighting=False, name="screen_point")
+    p.view_xy()
+    p.enable_parallel_projection()
+    _frame_left(p, buf, rx, ry)
+    p.add_text(f"light buffer of light {setup.light_index} '{lt.name}': {b} x {b} lb-regions on its window\n"
+               f"busiest regions {rx[0]}..{rx[1]} x {ry[0]}..{ry[1]} shown",
+               position="upper_left", font_size=10, color=common.TEXT, name="left_title")
+    p.add_actor(legend_actor([("neighbourhood bound", NEIGHBOURHOOD), ("regions walked", VISITED),
+                              ("the point", POINT)], position=(0.02, 0.12), size=(0.34, 0.1)),
+                name="left_legend")
+
+    # ------------------------------------------------------------ right: the scene
+    p.subplot(0, 1)
+    p.set_background("#F7F7F7", all_renderers=False)
+    cand = np.asarray(info.candidates, np.int64)
+    rest = np.setdiff1d(np.arange(len(setup.tris_world)), cand)
+    if len(rest):
+        p.add_mesh(triangles_polydata(setup.tris_world, rest), color=CASTER_GREY, opacity=0.55,
+                   name="casters")
+    others = [k for k, m in enumerate(scene.meshes) if not m.casts_shadows and m.n_faces]
+    if others:
+        p.add_mesh(common.scene_polydata(scene, others), color=CASTER_GREY, opacity=0.55, name="non_casters")
+    if len(cand):
+        cpd = triangles_polydata(setup.tris_world, cand)
+        role = np.zeros(len(cand))
+        role[np.isin(cand, info.scanned)] = 1
+        role[np.isin(cand, info.covering)] = 2
+        cpd.cell_data["role"] = role
+        p.add_mesh(cpd, scalars="role", cmap=_cmap(c for _, _, c in ROLES), clim=(-0.5, 2.5), n_colors=3,
+                   show_scalar_bar=False, name="candidates")  # examined triangles: exactly info.candidates
+    b = scene.bounds(with_lights=False)
+    radius = 0.006 * float(np.linalg.norm(b[1] - b[0]))  # of the geometry, not of the far lights
+    p.add_mesh(pv.Sphere(radius=radius, center=point), color=POINT, name="point")
+    outline = lt.outline_world(24)
+    rays = np.vstack([[point, q] for q in outline])
+    p.add_mesh(pv.PolyData(rays, lines=np.hstack([np.full((len(outline), 1), 2),
+                                                  np.arange(2 * len(outline)).reshape(-1, 2)]).ravel()),
+               color="#555555", line_width=1, lighting=False, name="frustum")
+    lux = common.light_luxels_polydata(lt, info.visible)
+    p.add_mesh(lux, scalars="visible", cmap=_cmap([LUXEL_HIDDEN, LUXEL_LIT]), clim=(-0.5, 1.5), n_colors=2,
+               show_scalar_bar=False, lighting=False, name="light_luxels")
+    p.add_mesh(common.light_outline_polydata(lt), color="#7A5C00", line_width=3, lighting=False,
+               name="light_outline")
+    # frame the triangles that were projected (a culled ground plane would dwarf them)
+    framed = info.scanned if len(info.scanned) else cand
+    _frustum_camera(p, scene, lt, point, setup.tris_world[framed] if len(framed) else None)
+    n_vis = int(np.count_nonzero(info.visible))
+    counts = (f"point ({point[0]:.3g}, {point[1]:.3g}, {point[2]:.3g}), screen ({info.screen[0]:.4f}, "
+              f"{info.screen[1]:.4f})\n"
+              f"lb-regions walked       {len(info.regions):6d}   (neighbourhood {ix0}..{ix1} x {iy0}..{iy1})\n"
+              f"candidate triangles     {len(cand):6d}   of {len(setup.tris_world):,}\n"
+              f"scan-converted          {len(info.scanned):6d}\n"
+              f"covering a luxel        {len(info.covering):6d}\n"
+              f"luxels visible          {n_vis:6d}   of {len(info.visible)}\n"
+              f"occlusion               {info.occlusion:8.3f}")
+    lines = counts.splitlines()
+    width = max(map(len, lines))
+    counts = "\n".join(line.ljust(width) for line in lines)  # equal lengths: columns survive right-justifying
+    p.add_text(counts, position="upper_right", font_size=max(8, round(11 * window_size[0] / 1400)), color=common.TEXT, font="courier", name="counts")
+    p.add_actor(legend_actor([(label, c) for _, label, c in ROLES]
+                             + [("luxel visible from the point", LUXEL_LIT), ("luxel hidden", LUXEL_HIDDEN)],
+                             position=(0.02, 0.02), size=(0.45, 0.2)), name="right_legend")
+    p.subplot(0, 0)
+    return p

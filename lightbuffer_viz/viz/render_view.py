@@ -1,0 +1,110 @@
+"""Render view: the soft-shadow image beside the 3-D scene shaded per vertex.
+
+Left: the rendered sRGB image (:func:`lightbuffer_viz.render.render`), one
+flat cell per pixel, exactly its bytes.  Right: the receivers in 3-D, each
+vertex coloured by the same Phong shading the renderer uses
+(:func:`lightbuffer_viz.engine.shading.shade` through
+``lightbuffer_viz.render.shade_surface``) with the vertex's occlusion from an
+occlusion field (:func:`lightbuffer_viz.fields.scene_field`), encoded with
+:func:`lightbuffer_viz.engine.shading.encode_srgb8`, drawn unlit so the
+colours are the computed ones.  The view only draws.
+"""
+
+
+import numpy as np
+
+from ..engine.shading import encode_srgb8
+from ..fields import scene_field
+from ..render import default_camera, render, shade_surface
+from .common import TEXT, apply_camera, light_outline_polydata, new_plotter, scene_polydata
+from .sampling import add_image
+
+
+def vertex_colours(scene, field, eye=None):
+    """(N, 3) uint8 sRGB of every vertex of ``field``: the renderer's shading with the field's occlusion.
+
+    Parameters
+    ----------
+    scene : Scene
+    field : pyvista.PolyData
+        From :func:`lightbuffer_viz.fields.scene_field` (point arrays
+        ``occlusion_<k>`` and ``Normals``, cell array ``mesh_id``).
+    eye : (3,) array_like, optional
+        Viewer position for the specular term (default: the scene's camera).
+
+    Returns
+    -------
+    (N, 3) uint8
+    """
+    cam = scene.camera or default_camera(scene)
+    eye = np.asarray(cam.eye if eye is None else eye, float)
+    n = field.n_points
+    pts = np.ascontiguousarray(np.asarray(field.points, float)).reshape(1, n, 3)
+    normals = np.ascontiguousarray(np.asarray(field.point_data["Normals"], float)).reshape(1, n, 3)
+    # each vertex's mesh, from the cells using it (a vertex belongs to one receiver mesh)
+    faces = np.asarray(field.regular_faces)
+    surface = np.full(n, -1, np.int32)
+    surface[faces.ravel()] = np.repeat(np.asarray(field.cell_data["mesh_id"], np.int32), faces.shape[1])
+    occ = np.stack([np.asarray(field.point_data[f"occlusion_{k}"], float) for k in range(len(scene.lights))])
+    linear = shade_surface(scene, pts, normals, surface.reshape(1, n), eye, occ.reshape(len(scene.lights), 1, n))
+    out = np.empty(linear.shape, np.uint8)
+    encode_srgb8(linear, out)
+    return out.reshape(n, 3)
+
+
+def render_plotter(scene, result=None, field=None, off_screen=True, window_size=(1400, 700)):
+    """Two viewports: the rendered soft-shadow image (left) and the scene in 3-D, shaded per vertex (right).
+
+    Parameters
+    ----------
+    scene : Scene
+    result : RenderResult, optional
+        Rendered if not given (``render(scene)``).
+    field : pyvista.PolyData, optional
+        Occlusion field; default ``scene_field(scene, max_edge=scene.size / 64)``
+        (receivers subdivided so the per-vertex shadows are not too coarse).
+    off_screen : bool
+    window_size : (int, int)
+
+    Returns
+    -------
+    pyvista.Plotter
+        Left viewport: actor ``image`` (cell array ``rgb`` = ``result.image``).
+        Right viewport: actor ``receivers`` (point array ``rgb``), ``casters``
+        (meshes that do not receive shadows, if any) and ``light_<k>`` outlines.
+    """
+    if result is None:
+        result = render(scene)
+    if field is None:
+        field, _ = scene_field(scene, max_edge=scene.size / 64)
+    p = new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2))
+
+    p.subplot(0, 0)
+    p.set_background("white", all_renderers=False)
+    add_image(p, result.image, name="image")
+    h, w = result.image.shape[:2]
+    s = result.settings
+    p.add_text(f"{result.scene_name}: rendered soft shadows ({w} x {h}, S = {s.sampling}, "
+               f"B = {s.lb_resolution}" + (f", {s.supersample}x{s.supersample} supersampled" if s.supersample > 1
+                                           else "") + ")\n"
+               f"{result.n_exact:,} exact occlusion evaluations",
+               position="upper_left", font_size=11, color=TEXT, name="title")
+
+    p.subplot(0, 1)
+    bg = np.empty((1, 1, 3), np.uint8)
+    encode_srgb8(np.asarray(scene.background, float).reshape(1, 1, 3), bg)
+    p.set_background(tuple(int(x) for x in bg[0, 0]), all_renderers=False)
+    mesh = field.copy()
+    mesh.point_data["rgb"] = vertex_colours(scene, field)
+    p.add_mesh(mesh, scalars="rgb", rgb=True, lighting=False, show_scalar_bar=False, name="receivers")
+    others = [k for k in range(len(scene.meshes)) if not scene.meshes[k].receives_shadows]
+    if others:
+        p.add_mesh(scene_polydata(scene, others), color="#B0B0B0", smooth_shading=True, name="casters")
+    for k, light in enumerate(scene.lights):
+        p.add_mesh(light_outline_polydata(light), color="#FFD000", line_width=3, lighting=False, name=f"light_{k}")
+    n_lux = ", ".join(f"'{x.name}' {x.n_luxels} luxels" for x in scene.lights)
+    p.add_text(f"3-D: the same shading per vertex ({field.n_points:,} receiver vertices)\n"
+               f"lights: {n_lux} (outlined in yellow; rotate to see)",
+               position="upper_left", font_size=11, color=TEXT, name="title")
+    apply_camera(p, scene)
+    return p

@@ -1,0 +1,219 @@
+"""Sampling view: which pixels the adaptive interpolation computed exactly, and by which pass (Figure 2).
+
+Over the rendered image, dimmed to a pale grey, every pixel whose
+occlusion was computed exactly is painted in the colour of the pass that
+computed it (:data:`lightbuffer_viz.engine.adaptive.PASS_NAMES`: row
+samples, row search, bisected rows, column search); interpolated pixels
+keep the dimmed image.  A legend counts the pixels of each pass, the title
+gives ``S``, the number of exact evaluations and their share of the shaded
+pixels.  The pass codes and counts are the render's own
+(:class:`lightbuffer_viz.render.RenderResult`); the view only draws.
+
+Also here: :func:`image_mesh` (an RGB image as a flat grid of pixel cells:
+no smoothing, one cell per pixel) and :func:`swatch_legend` (a legend with
+coloured swatches and black text), used by the other 2-D views.
+"""
+
+import numpy as np
+
+from ..engine.adaptive import PASS_INTERPOLATED, PASS_NAMES
+from .common import TEXT, new_plotter
+
+#: pass code -> colour (Okabe–Ito, colour-blind safe); code 0 (interpolated) shows the dimmed image
+PASS_COLOURS = {1: "#0072B2", 2: "#D55E00", 3: "#009E73", 4: "#CC79A7"}
+
+
+def hex_rgb(colour):
+    """``"#RRGGBB"`` -> (3,) uint8."""
+    h = colour.lstrip("#")
+    return np.array([int(h[i:i + 2], 16) for i in (0, 2, 4)], np.uint8)
+
+
+def image_mesh(rgb, origin=(0.0, 0.0)):
+    """(H, W, 3) uint8 image -> :class:`pyvista.ImageData` of H x W pixel cells with cell array ``rgb``.
+
+    Row 0 of the image is the top: pixel (r, c) is the cell spanning
+    ``x in [c, c + 1]``, ``y in [H - 1 - r, H - r]`` (plus ``origin``), so the
+    picture reads upright with the camera looking down -z, y up.  Cells are
+    flat-coloured: zooming shows individual pixels, never smoothed.
+    """
+    import pyvista as pv
+
+    rgb = np.asarray(rgb, np.uint8)
+    h, w = rgb.shape[:2]
+    grid = pv.ImageData(dimensions=(w + 1, h + 1, 1), origin=(origin[0], origin[1], 0.0))
+    grid.cell_data["rgb"] = np.ascontiguousarray(rgb[::-1].reshape(-1, 3))  # VTK cells: x fastest, y up
+    return grid
+
+
+def mesh_image(grid):
+    """Inverse of :func:`image_mesh`: the (H, W, 3) uint8 image a grid shows (top row first)."""
+    nx, ny = grid.dimensions[0] - 1, grid.dimensions[1] - 1
+    return np.asarray(grid.cell_data["rgb"]).reshape(ny, nx, 3)[::-1]
+
+
+def add_image(plotter, rgb, name="image", box=(0.02, 0.02, 0.98, 0.88)):
+    """Show ``rgb`` as flat pixels, unlit, framed, fitted into ``box`` of the viewport (:func:`fit_image_camera`)."""
+    grid = image_mesh(rgb)
+    plotter.add_mesh(grid, scalars="rgb", rgb=True, lighting=False, show_scalar_bar=False, name=name)
+    plotter.add_mesh(image_frame(*rgb.shape[:2]), color="#404040", line_width=1, lighting=False,
+                     name=f"{name}_frame")
+    fit_image_camera(plotter, rgb.shape[0], rgb.shape[1], box=box)
+    return grid
+
+
+def fit_image_camera(plotter, h, w, box=(0.0, 0.0, 1.0, 1.0), margin=1.0):
+    """Camera looking down -z at an ``h x w`` :func:`image_mesh`, parallel projection, y up.
+
+    The image is fitted (aspect kept, centred) into ``box = (x0, y0, x1, y1)``,
+    normalised coordinates of the current viewport, leaving the rest for
+    titles and legends; ``margin > 1`` leaves a border.
+    """
+    ren = plotter.renderer
+    vx0, vy0, vx1, vy1 = ren.GetViewport()
+    ww, wh = plotter.window_size
+    pw, ph = max(1.0, (vx1 - vx0) * ww), max(1.0, (vy1 - vy0) * wh)
+    bx0, by0, bx1, by1 = box
+    scale = margin * max(w / ((bx1 - bx0) * pw), h / ((by1 - by0) * ph))  # world units per screen pixel
+    cx = 0.5 * w - (0.5 * (bx0 + bx1) - 0.5) * pw * scale
+    cy = 0.5 * h - (0.5 * (by0 + by1) - 0.5) * ph * scale
+    d = 10.0 * max(h, w)
+    plotter.camera_position = [(cx, cy, d), (cx, cy, 0.0), (0.0, 1.0, 0.0)]
+    plotter.enable_parallel_projection()
+    plotter.camera.parallel_scale = 0.5 * ph * scale
+    plotter.camera.clipping_range = (0.5 * d, 2.0 * d)
+
+
+def image_frame(h, w):
+    """A thin rectangle around an ``h x w`` :func:`image_mesh` (its edge against a white window)."""
+    import pyvista as pv
+
+    pts = np.array([[0, 0, 0], [w, 0, 0], [w, h, 0], [0, h, 0], [0, 0, 0]], float)
+    return pv.lines_from_points(pts)
+
+
+def swatch_legend(plotter, entries, position=(0.02, 0.02), size=(0.3, 0.2), name="legend"):
+    """A legend box of (label, "#RRGGBB") entries: coloured squares, black text, white box with a border.
+
+    (PyVista's ``add_legend`` colours each label like its symbol, which makes
+    a yellow label unreadable on white.)  ``position`` / ``size``: normalised
+    viewport coordinates of the box's lower-left corner and extent.  Returns
+    the ``vtkLegendBoxActor``; its entries' strings are the labels.
+    """
+    import pyvista as pv
+    from vtkmodules.vtkRenderingAnnotation import vtkLegendBoxActor
+
+    lg = vtkLegendBoxActor()
+    lg.SetNumberOfEntries(len(entries))
+    sq = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    for i, (label, colour) in enumerate(entries):
+        sym = pv.PolyData(sq, np.array([4, 0, 1, 2, 3]))
+        sym.cell_data["rgb"] = hex_rgb(colour)[None]
+        lg.SetEntry(i, sym, label, (0.0, 0.0, 0.0))
+    lg.ScalarVisibilityOn()
+    lg.UseBackgroundOn()
+    lg.SetBackgroundColor(1.0, 1.0, 1.0)
+    lg.BorderOn()
+    lg.SetPadding(6)
+    lg.GetEntryTextProperty().SetColor(0.0, 0.0, 0.0)
+    lg.GetEntryTextProperty().BoldOff()
+    lg.GetEntryTextProperty().ShadowOff()
+    lg.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+    lg.GetPositionCoordinate().SetValue(*position)
+    lg.GetPosition2Coordinate().SetCoordinateSystemToNormalizedViewport()
+    lg.GetPosition2Coordinate().SetValue(*size)
+    plotter.add_actor(lg, name=name, reset_camera=False, pickable=False)
+    return lg
+
+
+def legend_labels(legend):
+    """The label strings of a :func:`swatch_legend` actor."""
+    return [legend.GetEntryString(i) for i in range(legend.GetNumberOfEntries())]
+
+
+def pass_image(result, light=0, crop=None, dim=0.45):
+    """(H', W', 3) uint8: the image dimmed, exactly computed pixels in their pass colour.
+
+    At the passes' (supersampled) resolution; ``crop = (row0, row1, col0, col1)``
+    selects a window (Python slice bounds) of it.
+    """
+    passes = np.asarray(result.passes[light])
+    h, w = passes.shape
+    img = np.asarray(result.image)
+    k = h // img.shape[0]
+    if k > 1:  # supersampled render: show each output pixel as its K x K samples
+        img = np.repeat(np.repeat(img, k, axis=0), k, axis=1)
+    grey = img.astype(float) @ np.array([0.2126, 0.7152, 0.0722])
+    pale = (1.0 - dim) * 255.0 + dim * grey  # a pale grey copy: the passes' colours stand out
+    out = np.repeat(np.rint(pale).astype(np.uint8)[..., None], 3, axis=2)
+    for code, colour in PASS_COLOURS.items():
+        out[passes == code] = hex_rgb(colour)
+    if crop is not None:
+        r0, r1, c0, c1 = crop
+        out = out[r0:r1, c0:c1]
+    return out
+
+
+def pass_counts(result, light=0, crop=None):
+    """Pixels of each pass code (``code -> count``), over the whole image or the ``crop`` window."""
+    passes = np.asarray(result.passes[light])
+    if crop is not None:
+        r0, r1, c0, c1 = crop
+        passes = passes[r0:r1, c0:c1]
+    return {code: int(np.count_nonzero(passes == code)) for code in range(len(PASS_NAMES))}
+
+
+def sampling_plotter(result, light=0, crop=None, off_screen=True, window_size=(1200, 800)):
+    """The render's image with the exactly computed pixels coloured by adaptive pass (the paper's Figure 2).
+
+    Parameters
+    ----------
+    result : RenderResult
+        From :func:`lightbuffer_viz.render.render`.
+    light : int
+        Light index (each light has its own samples).
+    crop : (row0, row1, col0, col1), optional
+        Show only this window of the (supersampled) pixel grid, one flat
+        square per pixel, to see individual samples.  Counts in the legend
+        are then those of the window.
+    off_screen : bool
+    window_size : (int, int)
+
+    Returns
+    -------
+    pyvista.Plotter
+        Actors ``image`` (cell array ``rgb``), ``legend`` (a vtkLegendBoxActor)
+        and ``title`` (upper-left text).
+    """
+    passes = np.asarray(result.passes[light])
+    img = pass_image(result, light, crop)
+    counts = pass_counts(result, light, crop)
+    p = new_plotter(off_screen=off_screen, window_size=window_size)
+    grid = image_mesh(img)
+    # a pixel grid where the pixels are drawn big enough (>= 10 screen pixels) to tell apart
+    box = (0.01, 0.01, 0.68, 0.88)
+    on_screen = min((box[2] - box[0]) * window_size[0] / img.shape[1],
+                    (box[3] - box[1]) * window_size[1] / img.shape[0])
+    fine = on_screen >= 10
+    p.add_mesh(grid, scalars="rgb", rgb=True, lighting=False, show_scalar_bar=False, name="image",
+               show_edges=fine, edge_color="#BBBBBB", line_width=1)
+    p.add_mesh(image_frame(*img.shape[:2]), color="#404040", line_width=1, lighting=False, name="image_frame")
+    fit_image_camera(p, img.shape[0], img.shape[1], box=box, margin=1.02)
+
+    s = result.settings.sampling
+    n_exact = int(result.evaluations[light])
+    shaded = int(np.count_nonzero(result.surface >= 0))
+    share = 100.0 * n_exact / max(1, shaded)
+    name = result.light_names[light] if light < len(result.light_names) else str(light)
+    where = "" if crop is None else f"   [rows {crop[0]}:{crop[1]}, columns {crop[2]}:{crop[3]}]"
+    h, w = passes.shape
+    title = (f"{result.scene_name}: adaptive sampling, light {light} '{name}', S = {s}{where}\n"
+             f"{n_exact:,} exact occlusion evaluations = {share:.1f}% of the {shaded:,} shaded pixels "
+             f"({w} x {h})\n"
+             f"coloured: pixels computed exactly, by pass;  pale grey: interpolated from them")
+    p.add_text(title, position="upper_left", font_size=12, color=TEXT, name="title")
+    entries = [(f"{PASS_NAMES[code]}: {counts[code]:,} px", colour) for code, colour in PASS_COLOURS.items()]
+    entries.append((f"{PASS_NAMES[PASS_INTERPOLATED]} or not shaded: {counts[PASS_INTERPOLATED]:,} px",
+                    "#D9D9D9"))
+    swatch_legend(p, entries, position=(0.695, 0.55), size=(0.295, 0.3))
+    return p

@@ -1,0 +1,197 @@
+"""Luxels, sampling and render views: image regression (pytest-pyvista) and the numbers behind each picture."""
+
+import dataclasses
+import re
+
+import numpy as np
+import pytest
+
+import lightbuffer_viz as lb
+from lightbuffer_viz.engine.adaptive import PASS_NAMES
+from lightbuffer_viz.render import RenderSettings, render
+from lightbuffer_viz.scene.variants import scene_with_lights
+from lightbuffer_viz.viz import luxels_view, render_view, sampling
+
+pytest.importorskip("pytest_pyvista")
+
+SCENE = "data/scenes/sphere_on_plane.toml"
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return lb.load_scene(SCENE)
+
+
+@pytest.fixture(scope="module")
+def small(scene):
+    return dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, width=96, height=96))
+
+
+@pytest.fixture(scope="module")
+def result(small):
+    return render(small, RenderSettings(sampling=8))
+
+
+def _title(renderer):
+    return renderer.actors["title"].GetText(2)
+
+
+# ----------------------------------------------------------------------------- luxels view
+def test_default_point_is_in_penumbra(scene):
+    pt = luxels_view.default_point(scene, 0)
+    occ = lb.occlusion(scene, [pt])[0]
+    assert 0.0 < occ < 1.0
+
+
+def test_pattern_twin_keeps_frame_and_grid(scene):
+    light = scene.lights[0]
+    twin = luxels_view.pattern_twin(light, "jittered")
+    assert twin.pattern == "jittered" and light.pattern == "grid"
+    for a in ("center", "u", "v", "w", "cell_origin", "cell_size", "mask"):
+        np.testing.assert_allclose(getattr(twin, a), getattr(light, a), atol=1e-12)
+    assert twin.radius == light.radius and twin.name == light.name
+    assert not np.allclose(twin.luxel_offsets(), light.luxel_offsets())  # the samples did move
+    assert luxels_view.pattern_twin(light, "grid") is light
+
+
+def test_luxels_view(scene, verify_image_cache):
+    point = luxels_view.default_point(scene, 0)
+    p = luxels_view.luxels_plotter(scene, 0, point=point, window_size=(1000, 500))
+    for col, pattern in enumerate(luxels_view.PATTERNS):
+        # the engine's own answer for this pattern, computed independently of the view
+        twin = luxels_view.pattern_twin(scene.lights[0], pattern)
+        setup = lb.ShadowSetup(scene_with_lights(scene, [twin]), 0, 64)
+        info = setup.explain(point)
+        assert twin.pattern == pattern
+        ren = p.renderers[col]
+        # luxel squares: one per luxel, coloured visible / hidden exactly as the engine says
+        lux = ren.actors["luxels"].mapper.dataset
+        assert lux.n_cells == info.visible.size
+        colours = np.asarray(lux.cell_data["colour"])
+        vis_rgb = sampling.hex_rgb(luxels_view.VISIBLE_COLOUR)
+        hid_rgb = sampling.hex_rgb(luxels_view.HIDDEN_COLOUR)
+        np.testing.assert_array_equal(np.all(colours == vis_rgb, axis=1), info.visible)
+        np.testing.assert_array_equal(np.all(colours == hid_rgb, axis=1), ~info.visible)
+        np.testing.assert_array_equal(np.asarray(lux.cell_data["visible"]).astype(bool), info.visible)
+        # the squares sit at the luxels of this pattern, on the light's plane
+        centres = np.asarray(lux.points).reshape(-1, 4, 3).mean(axis=1)
+        np.testing.assert_allclose(centres, twin.luxel_positions(), atol=1e-9 * scene.size)
+        # one drawn polygon per scanned triangle, at the engine's projected vertices
+        occ = ren.actors["occluders"].mapper.dataset
+        assert occ.n_cells == len(info.scanned) == len(info.polygons) > 0
+        first = info.polygons[0]
+        want = twin.center + first[:, :1] * twin.u + first[:, 1:] * twin.v
+        got = np.asarray(occ.get_cell(0).points)
+        np.testing.assert_allclose(got, want, atol=2e-3 * twin.radius)  # drawn a hair off the plane
+        # the title's numbers: the engine's visible count (by the light buffer's bulk path too)
+        m = re.search(r"^(\w+) luxels: (\d+) / (\d+) visible, occlusion ([0-9.]+)", _title(ren))
+        assert m, _title(ren)
+        assert m.group(1) == pattern
+        n_vis = int(np.count_nonzero(setup.visible([point])[0]))
+        assert int(m.group(2)) == n_vis == int(np.count_nonzero(info.visible))
+        assert int(m.group(3)) == twin.n_luxels
+        assert float(m.group(4)) == pytest.approx(lb.occlusion(scene_with_lights(scene, [twin]), [point])[0],
+                                                  abs=5e-4)
+        labels = sampling.legend_labels(ren.actors["legend"])
+        assert labels[0] == f"visible luxel ({n_vis})"
+        assert labels[2] == f"occluder projected from the point ({len(info.scanned)})"
+    p.show()
+
+
+# ----------------------------------------------------------------------------- sampling view
+def test_sampling_view(result, verify_image_cache):
+    p = sampling.sampling_plotter(result, 0, window_size=(900, 600))
+    passes = result.passes[0]
+    labels = sampling.legend_labels(p.renderer.actors["legend"])
+    assert len(labels) == len(PASS_NAMES)
+    counts = {}
+    for label in labels:
+        m = re.match(r"^(.+?)(?: or not shaded)?: ([0-9,]+) px$", label)
+        assert m, label
+        counts[PASS_NAMES.index(m.group(1))] = int(m.group(2).replace(",", ""))
+    for code in range(len(PASS_NAMES)):
+        assert counts[code] == np.count_nonzero(passes == code), PASS_NAMES[code]
+    assert sum(counts.values()) == passes.size
+    # every exactly computed pixel is painted in its pass's colour
+    img = sampling.mesh_image(p.renderer.actors["image"].mapper.dataset)
+    assert img.shape[:2] == passes.shape
+    for code, colour in sampling.PASS_COLOURS.items():
+        assert np.all(img[passes == code] == sampling.hex_rgb(colour))
+    title = _title(p.renderer)
+    assert "S = 8" in title
+    assert f"{result.evaluations[0]:,} exact occlusion evaluations" in title
+    share = 100 * result.evaluations[0] / np.count_nonzero(result.surface >= 0)
+    assert f"{share:.1f}%" in title
+    # the exact evaluations are the non-interpolated pixels (each computed once)
+    assert result.evaluations[0] == np.count_nonzero(passes != 0)
+    p.show()
+
+
+def test_sampling_view_crop(result, verify_image_cache):
+    crop = (30, 54, 40, 64)
+    p = sampling.sampling_plotter(result, 0, crop=crop, window_size=(900, 600))
+    grid = p.renderer.actors["image"].mapper.dataset
+    img = sampling.mesh_image(grid)
+    full = sampling.pass_image(result, 0)
+    np.testing.assert_array_equal(img, full[30:54, 40:64])  # nearest neighbour: the very pixels
+    assert grid.n_cells == 24 * 24
+    labels = sampling.legend_labels(p.renderer.actors["legend"])
+    want = np.count_nonzero(result.passes[0][30:54, 40:64] == 1)
+    assert labels[0] == f"{PASS_NAMES[1]}: {want:,} px"
+    p.show()
+
+
+def test_image_mesh_roundtrip():
+    rng = np.random.default_rng(0)
+    img = rng.integers(0, 256, (5, 7, 3), dtype=np.uint8)
+    grid = sampling.image_mesh(img)
+    np.testing.assert_array_equal(sampling.mesh_image(grid), img)
+    # top-left pixel is the cell at the top-left (x small, y large)
+    c = grid.cell_centers().points
+    top_left = np.argmin(c[:, 0] - c[:, 1])
+    np.testing.assert_array_equal(np.asarray(grid.cell_data["rgb"])[top_left], img[0, 0])
+
+
+# ----------------------------------------------------------------------------- render view
+def test_render_view(small, result, verify_image_cache):
+    from lightbuffer_viz.fields import scene_field
+
+    field, _ = scene_field(small, max_edge=small.size / 32)
+    p = render_view.render_plotter(small, result, field, window_size=(1000, 500))
+    left = p.renderers[0].actors["image"].mapper.dataset
+    np.testing.assert_array_equal(sampling.mesh_image(left), result.image)
+    right = p.renderers[1].actors["receivers"].mapper.dataset
+    rgb = np.asarray(right.point_data["rgb"])
+    assert rgb.dtype == np.uint8 and rgb.shape == (field.n_points, 3)
+    np.testing.assert_array_equal(rgb, render_view.vertex_colours(small, field))
+    # shadows: on the ground, umbra vertices are darker than lit ones facing the light the same way
+    state = np.asarray(field.point_data["state_0"])
+    ground = np.zeros(field.n_points, bool)
+    faces = np.asarray(field.regular_faces)
+    ground[faces[np.asarray(field.cell_data["mesh_id"]) == 0].ravel()] = True
+    lum = rgb.astype(float).mean(axis=1)
+    assert (ground & (state == 2)).any() and (ground & (state == 0)).any()
+    assert lum[ground & (state == 2)].max() < lum[ground & (state == 0)].min()
+    p.show()
+
+
+def test_vertex_colours_match_the_renderer(small):
+    """Per-vertex shading with zero occlusion equals the renderer's shading function on the same points."""
+    import pyvista as pv
+
+    from lightbuffer_viz.engine.shading import encode_srgb8
+    from lightbuffer_viz.render import shade_surface
+
+    pts = np.array([[1.0, 2.0, 0.0], [-2.0, -1.0, 0.0], [0.0, 0.0, 2.5]])
+    normals = np.array([[0, 0, 1.0], [0, 0, 1.0], [0, 0, 1.0]])
+    pd = pv.PolyData(pts, np.array([3, 0, 1, 2]))
+    pd.point_data["Normals"] = normals
+    pd.cell_data["mesh_id"] = np.array([1], np.int32)
+    pd.point_data["occlusion_0"] = np.array([0.0, 0.5, 1.0])
+    got = render_view.vertex_colours(small, pd)
+    lin = shade_surface(small, pts[None], normals[None], np.ones((1, 3), np.int32), np.asarray(small.camera.eye, float),
+                        np.array([[[0.0, 0.5, 1.0]]]))
+    want = np.empty(lin.shape, np.uint8)
+    encode_srgb8(lin, want)
+    np.testing.assert_array_equal(got, want[0])
+    assert got[0].sum() > got[1].sum() > got[2].sum()
