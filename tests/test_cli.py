@@ -96,3 +96,13 @@ def test_render_refuses_bad_settings_and_writes_nothing(tmp_path, capsys, flag, 
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err.startswith("lbviz: error:") and field in err and "sphere_on_plane.toml" in err
     assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize("view", ["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render"])
+def test_view_exports_every_view_headless(tmp_path, capsys, view):
+    out = tmp_path / f"{view}.png"
+    assert main(["view", str(SPHERE), "--view", view, "-o", str(out)]) == 0
+    img = iio.imread(out)
+    assert img.ndim == 3 and img.shape[0] >= 400 and img.shape[1] >= 600
+    assert img[..., :3].std() > 10  # a picture, not a blank window
+    assert f"wrote {out}" in capsys.readouterr().out
