@@ -57,7 +57,7 @@ class ShadowSetup:
         self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
         self.scale = scene.size
         self.tris_world, self.tri_mesh = scene.caster_triangles()
-        self.luxels = make_luxels(lt.mask, lt.samples, lt.cell_origin, lt.cell_size, lt.intensity,
+        self.luxels = make_luxels(lt.mask, lt.samples, lt.cell_origin, lt.cell_size, lt.weight_grid(),
                                   lt.pattern == "grid" or lt.grid == (1, 1),
                                   self.scale, config.BOUND_SLACK)
         t0 = time.perf_counter()
@@ -156,7 +156,7 @@ class ShadowSetup:
     def occlusion_from_visible(self, visible):
         """(N, L) bool -> (N,) float64 occlusion, summed in luxel order (same as the kernel)."""
         w = self.light.luxel_weights()
-        if self.light.intensity is None:
+        if self.light.weight_grid() is None:
             return 1.0 - visible.sum(axis=1) / visible.shape[1]
         s = np.zeros(len(visible))
         for k in range(visible.shape[1]):  # sequential, like occlusion_from_rows

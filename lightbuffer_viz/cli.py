@@ -8,6 +8,8 @@
     A soft-shadow image by adaptive interpolation, the per-pixel occlusion,
     state and sampling passes (``.npz``), a timing breakdown and, with
     ``--compare-exact``, the error against the exact image.
+``lbviz plan SCENE.toml [--json]``
+    The effects plan: per light and mesh, which stages run and why, and the estimated work.
 ``lbviz view SCENE.toml --view classification|heatmap|lightbuffer|luxels|sampling|render [-o out/view.png]``
     Any view, exported headless with ``-o`` or in an interactive window.
 ``lbviz bench occlusion [--scene S ...]``
@@ -122,6 +124,19 @@ def cmd_render(args):
         t_exact = sum(v for k, v in exact.timings.items() if k != "jit warm-up")
         print(f"  exact render took {t_exact:.3f} s ({t_exact / max(total, 1e-9):.1f}x this one)")
     print(f"wrote {out} and {out.with_suffix('.npz')}")
+    return 0
+
+
+def cmd_plan(args):
+    from .plan import make_plan
+    from .render import RenderSettings
+    from .scene.loader import load_scene
+
+    scene = load_scene(args.scene)
+    settings = RenderSettings(sampling=args.sampling, lb_resolution=args.lb,
+                              supersample=args.supersample).validated(args.scene)
+    plan = make_plan(scene, settings)
+    print(plan.to_json() if args.json else plan.to_table())
     return 0
 
 
@@ -245,6 +260,14 @@ def build_parser():
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
     r.set_defaults(func=cmd_render)
+
+    pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
+    pl.add_argument("scene", help="scene file (.toml)")
+    pl.add_argument("--json", action="store_true", help="print the plan as JSON")
+    pl.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION)
+    pl.add_argument("--sampling", type=int, default=8)
+    pl.add_argument("--supersample", type=int, default=1)
+    pl.set_defaults(func=cmd_plan)
 
     v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render")
     v.add_argument("scene", help="scene file (.toml)")

@@ -24,7 +24,7 @@ import numpy as np
 from . import config
 from .api import ShadowSetup, occlusion_state, warmup
 from .colour import box_downsample, ciede2000, light_rgb
-from .engine.adaptive import PASS_NAMES, adaptive_occlusion, surface_labels
+from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, surface_labels
 from .engine.depth_buffer import render_depth_buffer
 from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, encode_srgb8, shade
 from .errors import SceneError
@@ -87,6 +87,11 @@ class RenderResult:
         Exact occlusion evaluations per light.
     timings : dict
         Seconds per stage.
+    counters : list of dict
+        Per light: exact ``evaluations``, ``candidates`` examined by them,
+        pixels ``skipped_unlit``, ``luxels`` tested, ``light_buffer_triangles``.
+    plan : Plan
+        What the render computed and why.
     """
 
     image: np.ndarray
@@ -101,6 +106,8 @@ class RenderResult:
     settings: RenderSettings
     scene_name: str = ""
     light_names: list = field(default_factory=list)
+    counters: list = field(default_factory=list)
+    plan: object = None
 
     @property
     def n_exact(self):
@@ -125,7 +132,7 @@ def default_camera(scene):
     return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
 
 
-def render(scene, settings=None, log=None):
+def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
     """Render ``scene`` with soft shadows.
 
     Parameters
@@ -134,6 +141,12 @@ def render(scene, settings=None, log=None):
     settings : RenderSettings, optional
     log : callable, optional
         Receives one line per stage.
+    plan : Plan, optional
+        What to compute (default: :func:`lightbuffer_viz.plan.make_plan`);
+        hard-path lights are reduced to one luxel.
+    skip_unlit : bool
+        No occlusion work for points a light cannot light (behind it, facing
+        away): they are given occlusion 1.  The image is the same either way.
 
     Returns
     -------
@@ -148,6 +161,13 @@ def render(scene, settings=None, log=None):
     t["jit warm-up"] = time.perf_counter() - t0
     if settings.luxels is not None:
         scene = scene_with_luxels(scene, settings.luxels)
+    t0 = time.perf_counter()
+    if plan is None:
+        from .plan import make_plan
+
+        plan = make_plan(scene, settings, sample=500)
+    scene = plan.apply(scene)
+    t["plan"] = time.perf_counter() - t0
     cam = scene.camera or default_camera(scene)
     k = settings.supersample
     w, h = cam.width * k, cam.height * k
@@ -174,7 +194,7 @@ def render(scene, settings=None, log=None):
     n_lights = len(scene.lights)
     occ = np.zeros((n_lights, h, w))
     passes = np.zeros((n_lights, h, w), np.int8)
-    evaluations = []
+    evaluations, counters = [], []
     t["light buffers"] = 0.0
     t["occlusion (adaptive)"] = 0.0
     labels = np.empty((h, w), np.int32)
@@ -188,13 +208,18 @@ def render(scene, settings=None, log=None):
         # interpolation never crosses a change of surface, of the side seen (front / back face),
         # nor of facing toward this light (the attached-shadow boundary: a thin fin's far side
         # can sit between two lit samples)
-        surface_labels(surf_rx, n, points, f.center, labels)
-        ev = np.zeros(h, np.int64)
+        surface_labels(surf_rx, n, points, f.center, f.w, skip_unlit, labels)
+        ev = np.zeros((h, 2), np.int64)
         lbuf, lux, tol = setup.kernel_args
         adaptive_occlusion(points, frame, labels, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
                            setup.luxels.weighted, occ[li], passes[li], ev)
+        skipped = labels == SKIPPED
+        occ[li][skipped] = 1.0  # no light of this one reaches them, whatever lies in between
         t["occlusion (adaptive)"] += time.perf_counter() - t0
-        evaluations.append(int(ev.sum()))
+        evaluations.append(int(ev[:, 0].sum()))
+        counters.append({"evaluations": evaluations[-1], "candidates": int(ev[:, 1].sum()),
+                         "skipped_unlit": int(skipped.sum()), "luxels": setup.light.n_luxels,
+                         "light_buffer_triangles": len(setup.buffer.tri)})
         if log:
             log(f"light {li} {scene.lights[li].name!r}: {evaluations[-1]:,} exact evaluations "
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
@@ -210,7 +235,8 @@ def render(scene, settings=None, log=None):
     t["sRGB encode"] = time.perf_counter() - t0
     return RenderResult(image=image, linear=linear, occlusion=occ, state=occlusion_state(occ).reshape(occ.shape),
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
-                        settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights])
+                        settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights],
+                        counters=counters, plan=plan)
 
 
 _WARM = []

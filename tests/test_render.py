@@ -24,11 +24,19 @@ def test_sampling_1_equals_the_engines_exact_occlusion_at_every_pixel():
     res = render(scene, RenderSettings(sampling=1))
     shaded = res.surface >= 0
     assert shaded.mean() > 0.5
+    full = render(scene, RenderSettings(sampling=1), skip_unlit=False)
     for k in range(len(scene.lights)):
         exact = lb.ShadowSetup(scene, k, 64).occlusion(res.points[shaded])
-        assert np.array_equal(res.occlusion[k][shaded], exact)
-        assert np.all(res.passes[k][shaded] == PASS_ROW)
+        assert np.array_equal(full.occlusion[k][shaded], exact)
+        assert np.all(full.passes[k][shaded] == PASS_ROW)
+        # skipping the points this light cannot light changes only their occlusion (set to 1) ...
+        computed = res.passes[k] == PASS_ROW
+        assert np.array_equal(res.occlusion[k][computed], full.occlusion[k][computed])
+        assert np.all(res.occlusion[k][shaded & ~computed] == 1.0)
+        assert res.counters[k]["skipped_unlit"] == int((shaded & ~computed).sum()) > 0
+        assert res.counters[k]["evaluations"] + res.counters[k]["skipped_unlit"] == int(shaded.sum())
         assert np.all(res.occlusion[k][~shaded] == 0)
+    assert np.array_equal(res.image, full.image)  # ... and not one pixel of the picture
 
 
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])

@@ -106,7 +106,7 @@ def test_sampling_view(result, verify_image_cache):
     assert len(labels) == len(PASS_NAMES)
     counts = {}
     for label in labels:
-        m = re.match(r"^(.+?)(?: or not shaded)?: ([0-9,]+) px$", label)
+        m = re.match(r"^(.+?)(?:, unlit or background)?: ([0-9,]+) px$", label)
         assert m, label
         counts[PASS_NAMES.index(m.group(1))] = int(m.group(2).replace(",", ""))
     for code in range(len(PASS_NAMES)):

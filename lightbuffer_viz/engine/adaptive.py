@@ -47,6 +47,9 @@ PASS_NAMES = ("interpolated", "row samples", "row search", "bisected rows", "col
 
 STATE_LIT, STATE_PENUMBRA, STATE_UMBRA = 0, 1, 2
 
+#: surface label of a pixel left out because no light of this light can reach it (see surface_labels)
+SKIPPED = -3
+
 
 @njit(cache=True)
 def _state(o):
@@ -87,11 +90,12 @@ def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
     dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
     counter[0] += 1
     point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, counter[0], rows, stats, trace)
+    counter[1] += stats[1]  # candidate triangles examined, for the counters
     return rows_occlusion(rows, lux[0], weights, weighted, total)
 
 
 @njit(parallel=True, cache=True)
-def surface_labels(surface, normal, points, light_center, out):
+def surface_labels(surface, normal, points, light_center, light_w, skip_unlit, out):
     """Labels the interpolation must not cross, for one light.
 
     Parameters
@@ -102,9 +106,15 @@ def surface_labels(surface, normal, points, light_center, out):
         Unit normals already turned toward the eye.
     points : (H, W, 3) float64
         Shaded points.
-    light_center : (3,) float64
+    light_center, light_w : (3,) float64
+        The light's centre and light vector.
+    skip_unlit : bool
+        Mark -3 (not to be computed: unlit whatever the occlusion) the points
+        on or behind the light's plane and those whose normal faces away from
+        the light's centre — Phong shading gives them nothing from this light.
     out : (H, W) int32
-        ``2 * surface + (normal faces the light centre)``, -1 where ``surface < 0``.
+        ``2 * surface + (normal faces the light centre)``; -1 where
+        ``surface < 0``; -3 where skipped.
     """
     h, w = surface.shape
     for i in prange(h):
@@ -114,9 +124,14 @@ def surface_labels(surface, normal, points, light_center, out):
                 out[i, j] = -1
                 continue
             f = 0.0
+            d = 0.0
             for c in range(3):
                 f += normal[i, j, c] * (light_center[c] - points[i, j, c])
-            out[i, j] = 2 * s + (1 if f > 0.0 else 0)
+                d += light_w[c] * (points[i, j, c] - light_center[c])
+            if skip_unlit and (f <= 0.0 or d <= 0.0):
+                out[i, j] = SKIPPED
+            else:
+                out[i, j] = 2 * s + (1 if f > 0.0 else 0)
 
 
 @njit(cache=True)
@@ -302,15 +317,17 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
     passes : (H, W) int8
         Output: ``PASS_*`` code of each pixel computed exactly (0 =
         interpolated, and every pixel of ``surface < 0``).
-    evaluations : (H,) int64
-        Output: exact occlusion evaluations charged to each row.
+    evaluations : (H, 2) int64
+        Output per row: exact occlusion evaluations charged to it, and the
+        candidate triangles those evaluations examined.
     """
     h, w = surface.shape
     n_tri = lbuf[0].shape[0]
     gy = lux[0].shape[0]
     total = light_total(lux[0], weights, weighted)
     for r in range(h):
-        evaluations[r] = 0
+        evaluations[r, 0] = 0
+        evaluations[r, 1] = 0
         for c in range(w):
             passes[r, c] = PASS_INTERPOLATED
             occ[r, c] = 0.0
@@ -320,11 +337,12 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
     for kk in prange(n_bound):
         r = min(_scatter(np.int64(kk), n_bound) * step, h - 1)
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
-                np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
+                np.full(n_tri, -1, np.int64), np.zeros(2, np.int64), np.empty(gy, np.uint64),
                 np.empty(3, np.int64), no_trace())
         stack = np.empty((64, 2), np.int64)
-        evaluations[r] = _scan_row(r, step, PASS_ROW, points, surface, lbuf, lux, tol, weights, weighted,
-                                   total, work, occ, passes, stack)
+        evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, lbuf, lux, tol, weights, weighted,
+                                      total, work, occ, passes, stack)
+        evaluations[r, 1] = work[3][1]
     # phase 2: each strip's interior, independent of the other strips
     for kk in prange(n_bound - 1):
         r0 = _scatter(np.int64(kk), n_bound - 1) * step
@@ -332,7 +350,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         if r1 - r0 <= 1:
             continue
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
-                np.full(n_tri, -1, np.int64), np.zeros(1, np.int64), np.empty(gy, np.uint64),
+                np.full(n_tri, -1, np.int64), np.zeros(2, np.int64), np.empty(gy, np.uint64),
                 np.empty(3, np.int64), no_trace())
         stack = np.empty((64, 2), np.int64)
         scanned = np.zeros(r1 - r0 + 1, np.bool_)
@@ -341,7 +359,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         # where the bounding rows' orders of transitions differ, scan the row halfway between
         if r1 - r0 > 2 and not _same_order(r0, r1, surface, occ, passes):
             m = (r0 + r1) // 2
-            evaluations[m] += _scan_row(m, step, PASS_BISECT, points, surface, lbuf, lux, tol, weights,
+            evaluations[m, 0] += _scan_row(m, step, PASS_BISECT, points, surface, lbuf, lux, tol, weights,
                                         weighted, total, work, occ, passes, stack)
             scanned[m - r0] = True
         # the remaining rows, column by column between the scanned rows around them
@@ -351,6 +369,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
                 continue
             if r - above > 1:
                 for c in range(w):
-                    evaluations[above + 1] += _fill_column(c, above, r, points, surface, lbuf, lux, tol, weights,
-                                                           weighted, total, work, occ, passes, stack)
+                    evaluations[above + 1, 0] += _fill_column(c, above, r, points, surface, lbuf, lux, tol,
+                                                              weights, weighted, total, work, occ, passes, stack)
             above = r
+        evaluations[r0 + 1, 1] += work[3][1]

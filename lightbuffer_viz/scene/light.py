@@ -76,6 +76,8 @@ class AreaLight:
         Light-plane ``(x, y)`` of each cell's sample point.
     intensity : (gy, gx) float64 or None
         Relative luxel intensities (non-homogeneous light); None = uniform.
+    transmission : (gy, gx) float64 or None
+        Window transmission in [0, 1] per luxel; None = an open window.
     color : dict
         Appearance for renderers: ``"temperature"`` (K) or ``"illuminant"``
         (a CIE name), ``"power"`` (see :func:`lightbuffer_viz.colour.light_rgb`).
@@ -109,6 +111,7 @@ class AreaLight:
     attenuation: str = "none"  # one of ATTENUATIONS (shading only)
     spot_angle: float = 30.0  # outer half-angle of a spot, degrees
     spot_softness: float = 5.0  # degrees; inner half-angle = spot_angle - spot_softness
+    transmission: np.ndarray | None = None  # window transmission per luxel (gy, gx) in [0, 1]
 
     # ----------------------------------------------------------- constructors
     @classmethod
@@ -267,11 +270,37 @@ class AreaLight:
         xy = self.luxel_offsets()
         return self.center + xy[:, :1] * self.u + xy[:, 1:] * self.v
 
+    def weight_grid(self):
+        """(gy, gx) float64 luxel weights: intensity x window transmission; None when both are absent.
+
+        The paper's light passes "through a window which can represent a
+        transmission function over its surface": a transmission map weighs each
+        luxel like a non-homogeneous intensity does, and costs nothing where
+        neither is given (the luxels are simply counted).
+        """
+        if self.intensity is None and self.transmission is None:
+            return None
+        w = np.ones(self.mask.shape) if self.intensity is None else np.array(self.intensity, float)
+        if self.transmission is not None:
+            w = w * self.transmission
+        return w
+
     def luxel_weights(self):
-        """(L,) float64 relative intensity of each luxel (ones for a homogeneous light)."""
-        if self.intensity is None:
-            return np.ones(self.n_luxels)
-        return self.intensity[self.mask]
+        """(L,) float64 weight of each luxel in luxel order (ones for a homogeneous, open light)."""
+        w = self.weight_grid()
+        return np.ones(self.n_luxels) if w is None else w[self.mask]
+
+    def with_transmission(self, transmission, source="<arrays>", field="light.transmission"):
+        """The same light seen through a window: (gy, gx) transmission in [0, 1] per luxel."""
+        import dataclasses
+
+        t = real_array(transmission, source, field, self.mask.shape)
+        if np.any(t < 0) or np.any(t > 1):
+            raise SceneError(source, field, "transmission values must be in [0, 1]")
+        w = t if self.intensity is None else t * self.intensity
+        if not w[self.mask].sum() > 0:
+            raise SceneError(source, field, "the window lets no light through (transmission x intensity sums to 0)")
+        return dataclasses.replace(self, transmission=t)
 
     def spot_cosines(self):
         """``(cos outer, cos inner)`` half-angles of the spot cone (``spot_angle``, ``spot_angle - spot_softness``)."""

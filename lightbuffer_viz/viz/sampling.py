@@ -210,10 +210,10 @@ def sampling_plotter(result, light=0, crop=None, off_screen=True, window_size=(1
     title = (f"{result.scene_name}: adaptive sampling, light {light} '{name}', S = {s}{where}\n"
              f"{n_exact:,} exact occlusion evaluations = {share:.1f}% of the {shaded:,} shaded pixels "
              f"({w} x {h})\n"
-             f"coloured: pixels computed exactly, by pass;  pale grey: interpolated from them")
+             f"coloured: pixels computed exactly, by pass;  pale grey: interpolated, or facing away from the light")
     p.add_text(title, position="upper_left", font_size=12, color=TEXT, name="title")
     entries = [(f"{PASS_NAMES[code]}: {counts[code]:,} px", colour) for code, colour in PASS_COLOURS.items()]
-    entries.append((f"{PASS_NAMES[PASS_INTERPOLATED]} or not shaded: {counts[PASS_INTERPOLATED]:,} px",
+    entries.append((f"{PASS_NAMES[PASS_INTERPOLATED]}, unlit or background: {counts[PASS_INTERPOLATED]:,} px",
                     "#D9D9D9"))
     swatch_legend(p, entries, position=(0.695, 0.55), size=(0.295, 0.3))
     return p

@@ -1,0 +1,218 @@
+"""Which effects a scene calls for, and so which stages run — and why.
+
+A :class:`Plan` is made from a scene and the render settings before any
+work, and the renderer follows it (``render.render`` applies
+:meth:`Plan.apply` and the per-pixel skips).  It decides, per light:
+
+* **hard or soft**: a point light (one luxel), or an area light whose disk
+  spans less than one pixel from every point of the scene (the paper's
+  Figure 9 lights, "radii approximately one screen pixel in size"), takes the
+  hard-shadow path: one segment per point, no penumbra work;
+* **counting or weighting**: homogeneous, open lights count visible luxels
+  (popcount); a non-homogeneous intensity or a window transmission map makes
+  the kernel sum weights instead;
+* **attenuation**: evaluated only where the light sets one;
+* **unlit points**: points on or behind the light's plane, or whose normal
+  faces away from it, get no light whatever the occlusion, so no occlusion
+  work is done for them;
+
+and per mesh: whether it enters the light buffers (``casts_shadows``),
+whether its points get occlusion at all (``receives_shadows``), and whether
+its material has a specular term (the shading kernel skips the power
+otherwise).  The estimated work is points x lights x candidate triangles
+per point, the last measured on a small sample of receiver points.
+"""
+
+import json
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class LightPlan:
+    """The plan for one light."""
+
+    index: int
+    name: str
+    path: str                # "hard" (one segment per point) or "soft" (luxels)
+    luxels: int              # luxels the kernels will test (1 on the hard path)
+    counting: str            # "popcount" or "weighted"
+    transmission: bool       # a window transmission map is applied
+    attenuation: str         # "none", "inverse_square" or "spot"
+    candidates: float        # mean candidate triangles per point, measured on a sample
+    reasons: list = field(default_factory=list)
+
+
+@dataclass
+class MeshPlan:
+    """The plan for one mesh."""
+
+    index: int
+    name: str
+    triangles: int
+    casts: bool              # enters the light buffers
+    receives: bool           # gets occlusion (False: shaded as if lit)
+    specular: bool           # its material has a specular term
+    reasons: list = field(default_factory=list)
+
+
+@dataclass
+class Plan:
+    """What a render of ``scene`` will compute.
+
+    Attributes
+    ----------
+    lights, meshes : list
+        :class:`LightPlan` and :class:`MeshPlan` entries.
+    points : int
+        Points to shade (pixels x supersamples).
+    skip_unlit : bool
+        Points unlit by a light (behind it, facing away) get no occlusion work.
+    work : float
+        Estimated candidate-triangle tests: points x lights x candidates.
+    """
+
+    scene_name: str
+    lights: list
+    meshes: list
+    points: int
+    skip_unlit: bool = True
+    work: float = 0.0
+
+    def apply(self, scene):
+        """``scene`` as the kernels should see it: hard-path lights reduced to one luxel."""
+        from .scene.variants import scene_with_lights
+
+        lights = list(scene.lights)
+        changed = False
+        for lp in self.lights:
+            if lp.path == "hard" and scene.lights[lp.index].n_luxels > 1:
+                lights[lp.index] = _one_luxel(scene.lights[lp.index])
+                changed = True
+        return scene_with_lights(scene, lights) if changed else scene
+
+    def to_dict(self):
+        return asdict(self)
+
+    def to_json(self):
+        return json.dumps(self.to_dict(), indent=2)
+
+    def to_table(self):
+        """A readable multi-line table."""
+        lines = [f"plan for scene {self.scene_name!r}: {self.points:,} points to shade, "
+                 f"estimated work {self.work:,.0f} candidate-triangle tests"]
+        lines.append("")
+        lines.append(f"{'light':<18} {'path':<5} {'luxels':>6} {'counting':<9} {'window':<6} "
+                     f"{'attenuation':<14} {'cand./pt':>8}  why")
+        for lp in self.lights:
+            lines.append(f"{str(lp.index) + ' ' + lp.name:<18} {lp.path:<5} {lp.luxels:>6} {lp.counting:<9} "
+                         f"{'yes' if lp.transmission else 'no':<6} {lp.attenuation:<14} {lp.candidates:>8.1f}  "
+                         + "; ".join(lp.reasons))
+        lines.append("")
+        lines.append(f"{'mesh':<18} {'triangles':>9} {'casts':<6} {'receives':<9} {'specular':<9} why")
+        for mp in self.meshes:
+            lines.append(f"{str(mp.index) + ' ' + mp.name:<18} {mp.triangles:>9,} {'yes' if mp.casts else 'no':<6} "
+                         f"{'yes' if mp.receives else 'no':<9} {'yes' if mp.specular else 'no':<9} "
+                         + "; ".join(mp.reasons))
+        lines.append("")
+        lines.append("points on or behind a light's plane, or facing away from it, get no occlusion work"
+                     if self.skip_unlit else "every point gets occlusion work")
+        return "\n".join(lines)
+
+
+def _one_luxel(light):
+    """``light`` reduced to one luxel at its centre (the hard-shadow path)."""
+    import dataclasses
+
+    from .scene.light import AreaLight
+
+    point = AreaLight.point(light.center, light.center + light.w, name=light.name)
+    return dataclasses.replace(light, shape="disk", cell_origin=point.cell_origin, cell_size=point.cell_size,
+                               mask=point.mask, samples=point.samples, intensity=None, transmission=None,
+                               radius=0.0, outline=None)
+
+
+def light_angular_size(light, points):
+    """Largest angle (radians) the light's bounding rectangle subtends from any of ``points``."""
+    x0, x1, y0, y1 = light.extent
+    half = float(np.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))))
+    if half == 0.0 or len(points) == 0:
+        return 0.0
+    dist = np.linalg.norm(np.asarray(points) - light.center, axis=1)
+    return float(2.0 * np.arctan(half / max(dist.min(), 1e-300)))
+
+
+def make_plan(scene, settings=None, sample=2000, seed=0):
+    """Decide what a render of ``scene`` with ``settings`` (RenderSettings) computes.
+
+    Parameters
+    ----------
+    scene : Scene
+    settings : RenderSettings, optional
+    sample : int
+        Receiver points sampled to measure candidate triangles per point.
+    """
+    from .api import ShadowSetup
+    from .bench.occlusion import sample_receivers
+    from .render import RenderSettings, default_camera
+
+    settings = settings or RenderSettings()
+    cam = scene.camera or default_camera(scene)
+    k = settings.supersample
+    n_points = cam.width * cam.height * k * k
+    pixel_angle = np.radians(cam.fov) / (cam.height * k)
+    verts = np.vstack([m.vertices for m in scene.meshes if m.n_vertices])
+    pts = sample_receivers(scene, sample, seed) if scene.receivers() else np.zeros((0, 3))
+    lights = []
+    for i, light in enumerate(scene.lights):
+        reasons = []
+        size = light_angular_size(light, verts)
+        if light.n_luxels == 1:
+            path, luxels = "hard", 1
+            reasons.append("a point light (one luxel)")
+        elif size < pixel_angle:
+            path, luxels = "hard", 1
+            reasons.append(f"spans {np.degrees(size) * 3600:.0f}\" < one pixel ({np.degrees(pixel_angle) * 3600:.0f}\") "
+                           "from every point: hard shadows, one segment per point")
+        else:
+            path, luxels = "soft", light.n_luxels
+            reasons.append(f"spans up to {size / pixel_angle:.0f} pixels: penumbrae")
+        weighted = path == "soft" and light.weight_grid() is not None
+        counting = "weighted" if weighted else "popcount"
+        reasons.append("non-homogeneous or windowed: weighted sums" if weighted else "homogeneous: luxels counted")
+        transmission = path == "soft" and light.transmission is not None
+        if light.attenuation != "none":
+            reasons.append(f"attenuation {light.attenuation}")
+        cand = 0.0
+        if len(pts):
+            plan_scene = scene if path == "soft" else _with_light(scene, i, _one_luxel(light))
+            stats = ShadowSetup(plan_scene, i, settings.lb_resolution).rows(pts)[1]
+            cand = float(stats[:, 1].mean())
+        lights.append(LightPlan(i, light.name, path, luxels, counting, transmission, light.attenuation, cand,
+                                reasons))
+    meshes = []
+    for i, m in enumerate(scene.meshes):
+        mat = scene.materials[m.material]
+        specular = bool(np.any(np.asarray(mat.specular) > 0))
+        reasons = []
+        if not m.casts_shadows:
+            reasons.append("casts_shadows = false: never in a light buffer")
+        if not m.receives_shadows:
+            reasons.append("receives_shadows = false: shaded without occlusion")
+        if not specular:
+            reasons.append("no specular term: diffuse only")
+        meshes.append(MeshPlan(i, m.name, m.n_faces, m.casts_shadows, m.receives_shadows, specular, reasons))
+    work = float(n_points * sum(lp.candidates for lp in lights))
+    return Plan(scene.name, lights, meshes, n_points, True, work)
+
+
+def _with_light(scene, index, light):
+    from .scene.variants import scene_with_lights
+
+    lights = list(scene.lights)
+    lights[index] = light
+    return scene_with_lights(scene, lights)
+
+
+__all__ = ["LightPlan", "MeshPlan", "Plan", "light_angular_size", "make_plan"]
