@@ -66,3 +66,23 @@ def scene_with_radii(scene, radii):
 def scene_with_luxels(scene, g):
     """``scene`` with every light on a ``g x g`` luxel grid."""
     return scene_with_lights(scene, [with_luxels(light, g) for light in scene.lights])
+
+
+def scaled_scene(scene, scale=1.0, translate=(0.0, 0.0, 0.0)):
+    """``scene`` uniformly scaled about the origin, then translated (meshes, lights and camera).
+
+    The result is the same picture at another size and place: every answer
+    of the engine should be the same (tested on the hard cases at 1e-6,
+    1e6 and 1e6 away from the origin).
+    """
+    s = float(scale)
+    t = np.asarray(translate, float)
+    meshes = [m.transformed(scale=s, translate=t) for m in scene.meshes]
+    lights = [dataclasses.replace(
+        x, center=x.center * s + t, cell_origin=x.cell_origin * s, cell_size=x.cell_size * s, samples=x.samples * s,
+        radius=None if x.radius is None else x.radius * s, outline=None if x.outline is None else x.outline * s)
+        for x in scene.lights]
+    cam = scene.camera
+    if cam is not None:
+        cam = dataclasses.replace(cam, eye=tuple(np.asarray(cam.eye) * s + t), look_at=tuple(np.asarray(cam.look_at) * s + t))
+    return dataclasses.replace(scene, meshes=meshes, lights=lights, camera=cam)

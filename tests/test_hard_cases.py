@@ -1,0 +1,74 @@
+"""The shipped hard cases (data/hard/): light buffer == reference except documented ties, for every B,
+finite and in [0, 1], also scaled to 1e-6 / 1e6, moved 1e6 from the origin, and randomly perturbed."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import lightbuffer_viz as lb
+from lightbuffer_viz.bench.occlusion import sample_receivers
+from lightbuffer_viz.scene.variants import scaled_scene
+from tests.test_engine import compare
+
+HARD = Path(__file__).resolve().parent.parent / "data" / "hard"
+CASES = sorted(HARD.glob("*.toml"))
+
+
+def special_points(name, scene):
+    """Receivers placed where the case is hardest (on edges, at vertex depths, on row lines)."""
+    rng = np.random.default_rng(0)
+    y = rng.uniform(-1, 1, 60)
+    if name == "vertices_at_point_depth":     # on the ground itself, and at the occluders' own ground vertices
+        return np.vstack([np.c_[rng.uniform(-2, 2, (60, 2)), np.zeros(60)], [[0, 1, 0.0], [-1.5, -2, 0.0]]])
+    if name == "receivers_on_occluder_edge":  # exactly on the raised square's edge and on its surface
+        return np.vstack([np.c_[np.full(60, 0.4), y, np.ones(60)], np.c_[rng.uniform(-1, 0.4, 60), y, np.ones(60)]])
+    if name == "row_boundary":                # the occluder edge's shadow passes exactly through luxel rows
+        light = scene.lights[0]
+        rows = np.unique(light.luxel_positions()[:, 1])
+        return np.c_[np.linspace(-1, 1, len(rows)), -rows / 7.0, np.zeros(len(rows))]
+    return np.zeros((0, 3))
+
+
+def points_for(path, scene):
+    pts = np.vstack([sample_receivers(scene, 700, seed=3), special_points(path.stem, scene)])
+    return pts
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
+def test_hard_case_matches_reference_for_every_b(path):
+    scene = lb.load_scene(path)
+    assert scene.description  # each case says what it is
+    pts = points_for(path, scene)
+    results = [compare(scene, pts, f"hard: {path.stem}", light=k)[2] for k in range(len(scene.lights))]
+    if path.stem == "coincident_lights":
+        assert np.array_equal(results[0], results[1])
+
+
+@pytest.mark.parametrize("path", [HARD / "crossing_depth_plane.toml", HARD / "long_thin_light.toml",
+                                  HARD / "intersecting_occluders.toml"], ids=lambda p: p.stem)
+@pytest.mark.parametrize("scale, shift", [(1e-6, 0.0), (1e6, 0.0), (1.0, 1e6)], ids=["1e-6", "1e6", "far"])
+def test_hard_case_scaled_and_moved(path, scale, shift):
+    scene = lb.load_scene(path)
+    pts = points_for(path, scene)
+    unit = lb.ShadowSetup(scene, 0, 64).visible(pts)
+    moved = scaled_scene(scene, scale, (shift, -shift, shift))
+    fast, _, _ = compare(moved, pts * scale + np.array([shift, -shift, shift]), f"hard: {path.stem} x{scale:g} +{shift:g}")
+    assert np.count_nonzero(fast != unit) <= 0.001 * fast.size  # the same answers, up to ties
+
+
+@settings(max_examples=25, deadline=None)
+@given(case=st.sampled_from(CASES), seed=st.integers(0, 2**31), amount=st.floats(1e-9, 0.2))
+def test_hard_cases_randomly_perturbed(case, seed, amount):
+    """Random variations of each hard case: occluder vertices moved by up to ``amount``."""
+    import dataclasses
+
+    scene = lb.load_scene(case)
+    rng = np.random.default_rng(seed)
+    meshes = list(scene.meshes)
+    occ = meshes[1]
+    meshes[1] = dataclasses.replace(occ, vertices=occ.vertices + rng.uniform(-amount, amount, occ.vertices.shape),
+                                    normals=None)
+    varied = dataclasses.replace(scene, meshes=meshes)
+    compare(varied, points_for(case, scene)[::3], "hard cases, perturbed (hypothesis)", b_values=(1, 16, 64))
