@@ -70,7 +70,7 @@ class ShadowSetup:
         lb, lx = self.buffer, self.luxels
         #: the kernels' view of this light: see engine.occlusion.point_rows
         self.kernel_args = (
-            (lb.tri, lb.offsets, lb.items, lb.depth, lb.region_dmin, lb.window, lb.resolution, lb.d_min),
+            lb.kernel_tuple,
             (lx.rows, lx.samples, lx.lattice, lx.clip, lx.half, lx.grid),
             (self.scale, config.BOUND_SLACK, config.NEAR_PLANE, min_area),
         )

@@ -34,9 +34,8 @@ DEGENERATE_AREA = 1e-15
 #: reference may legitimately disagree.
 TIE_TOLERANCE = 1e-9
 
-#: Geometry must lie in front of each light's plane by at least this fraction
-#: of the scene diagonal (a light inside the scene needs several windows,
-#: which the engine refuses for now rather than answering wrongly).
+#: A light whose every vertex lies less than this fraction of the scene
+#: diagonal in front of its plane faces away from the scene and is refused.
 MIN_CASTER_DEPTH = 1e-9
 
 #: Default receiver offset along the surface normal, as a fraction of the

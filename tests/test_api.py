@@ -52,8 +52,6 @@ def test_bad_settings(scene, kwargs, match):
     (lambda: lb.Scene([], []), "meshes: the scene has no triangles"),
     (lambda: lb.Scene([plane(size=(2, 2))], [lb.AreaLight.disk((0, 0, 5), (0, 0, 9), 0.5)]),
      "faces away from the scene"),
-    (lambda: lb.Scene([plane(size=(20, 20))], [lb.AreaLight.disk((9, 0, 0.5), (0, 0, 0), 0.5)]),
-     "on or behind the light's plane"),
 ])
 def test_bad_arrays(build, match):
     with pytest.raises(lb.SceneError, match=match):

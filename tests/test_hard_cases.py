@@ -72,3 +72,27 @@ def test_hard_cases_randomly_perturbed(case, seed, amount):
                                     normals=None)
     varied = dataclasses.replace(scene, meshes=meshes)
     compare(varied, points_for(case, scene)[::3], "hard cases, perturbed (hypothesis)", b_values=(1, 16, 64))
+
+
+def test_a_lamp_inside_a_room_uses_the_near_window_and_stays_exact():
+    """Walls beside and a ceiling behind the light: one perspective window cannot hold them."""
+    scene = lb.load_scene(HARD.parent / "scenes" / "lamp_in_room.toml")
+    setup = lb.ShadowSetup(scene, 0, 64)
+    assert setup.buffer.d_split > 0 and len(setup.buffer.near_items) > 0
+    pts = sample_receivers(scene, 1500, seed=5)
+    _, _, occ = compare(scene, pts, "lamp in a room")
+    assert (occ == 0).any() and ((occ > 0) & (occ < 1)).any() and (occ == 1).any()
+    # a light far from its scene needs no near window
+    far = lb.ShadowSetup(lb.load_scene(HARD.parent / "scenes" / "paper_like.toml"), 0, 64).buffer
+    assert far.d_split == 0 and len(far.near_items) == 0
+
+
+def test_a_light_level_with_a_ground_plane_is_exact():
+    """The ground crosses the light's plane: its part behind the light is ignored, the rest near it
+    goes to the near window."""
+    from lightbuffer_viz.scene.primitives import box, plane
+
+    light = lb.AreaLight.disk((9, 0, 0.5), (0, 0, 0), 0.5, luxels=12)
+    scene = lb.Scene([plane(size=(20, 20), resolution=(6, 6)), box((2, 0, 0.5), (1, 3, 1))], [light])
+    pts = np.c_[np.random.default_rng(4).uniform(-9, 9, (1500, 2)), np.full(1500, 1e-3)]
+    compare(scene, pts, "light level with the ground")

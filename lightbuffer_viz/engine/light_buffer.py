@@ -54,7 +54,18 @@ class LightBuffer(NamedTuple):
     region_dmin : (B*B,) float64
         Smallest key in each region (``inf`` when empty).
     d_min : float
-        Smallest depth of any triangle (``inf`` when there is none).
+        Smallest depth of any triangle part in the window (``inf`` when none).
+    near_offsets, near_items, near_depth : arrays
+        The *near window* (CSR like the above): triangle parts closer to the
+        light's plane than ``d_split``, bucketed orthographically by their
+        light-plane ``(a, b)`` on a ``B x B`` grid, each cell sorted by depth.
+        Empty unless geometry comes near the light's plane (a lamp in a room).
+    near_grid : (5,) float64
+        ``(a0, b0, cell_width, cell_height, B)`` of the near window.
+    d_split : float
+        Depth below which geometry goes to the near window (0: none does).
+    near_dmin : float
+        Smallest depth in the near window (``inf`` when empty).
     """
 
     tri: np.ndarray
@@ -66,6 +77,19 @@ class LightBuffer(NamedTuple):
     depth: np.ndarray
     region_dmin: np.ndarray
     d_min: float
+    near_offsets: np.ndarray
+    near_items: np.ndarray
+    near_depth: np.ndarray
+    near_grid: np.ndarray
+    d_split: float
+    near_dmin: float
+
+    @property
+    def kernel_tuple(self):
+        """The tuple the kernels read (``lbuf`` of :func:`.occlusion.point_rows`)."""
+        return (self.tri, self.offsets, self.items, self.depth, self.region_dmin, self.window, self.resolution,
+                self.d_min, self.near_offsets, self.near_items, self.near_depth, self.near_grid, self.d_split,
+                self.near_dmin)
 
     @property
     def list_lengths(self):
@@ -100,13 +124,39 @@ def triangle_records(tri_local, light_clip):
     return rec
 
 
+#: Widest screen coordinate ``|a / d|`` the window is allowed (about 76 degrees off the light vector):
+#: geometry nearer the light's plane than ``lateral extent / WINDOW_LIMIT`` goes to the near window.
+WINDOW_LIMIT = 4.0
+
+
+def _clip_depth(poly, lo, hi):
+    """Clip a convex polygon (K, 3) of light-local points to ``lo <= d <= hi`` (exact, linear in d)."""
+    for bound, keep_above in ((lo, True), (hi, False)):
+        if bound is None or len(poly) == 0:
+            continue
+        out = []
+        n = len(poly)
+        for i in range(n):
+            a, b = poly[i], poly[(i + 1) % n]
+            fa = a[2] - bound if keep_above else bound - a[2]
+            fb = b[2] - bound if keep_above else bound - b[2]
+            if fa >= 0:
+                out.append(a)
+            if (fa >= 0) != (fb >= 0):
+                out.append(a + (fa / (fa - fb)) * (b - a))
+        poly = np.array(out) if out else np.zeros((0, 3))
+    return poly
+
+
 def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenerate_area):
-    """Bucket light-local triangles into a ``resolution x resolution`` light buffer.
+    """Bucket light-local triangles into a ``resolution x resolution`` light buffer (and near window).
 
     Parameters
     ----------
     tri_local : (T, 3, 3) float64
-        Caster triangles in light-local ``(a, b, d)``, every ``d > 0``.
+        Caster triangles in light-local ``(a, b, d)``.  Parts behind the
+        light's plane (``d <= 0``) can never cut a segment from a point in
+        front to a luxel, and are ignored.
     resolution : int
         ``B``, regions per side.
     light_clip : (4,) float64
@@ -117,35 +167,101 @@ def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenera
         Relative padding of window and region tests.
     degenerate_area : float
         Triangles with area below ``(degenerate_area * scale)**2`` are dropped.
+
+    Geometry beside the light, near its plane, would make the window (screen
+    ``a/d``) unbounded.  The paper proposes the faces of a cube of windows;
+    we split by depth instead: parts at ``d >= d_split`` go to the
+    perspective window, parts at ``d < d_split`` to an orthographic *near
+    window* on the light plane, where a point's candidates lie within the
+    luxels' rectangle stretched toward the point (see ``point_rows``).  Both
+    windows list the same triangle records, so a triangle in both is still
+    examined once per point, and exactness is unchanged.
     """
     t = np.asarray(tri_local, np.float64).reshape(-1, 3, 3)
     area2 = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
-    keep = np.nonzero(area2 > 2 * (degenerate_area * scale) ** 2)[0]
+    keep = np.nonzero((area2 > 2 * (degenerate_area * scale) ** 2) & (t[:, :, 2].max(axis=1) > 0))[0]
     t = t[keep]
     rec = triangle_records(t, light_clip)
-    wx0, wx1, wy0, wy1 = window(t, slack)
     b = int(resolution)
+    lateral = float(np.abs(t[:, :, :2]).max()) if len(t) else 0.0
+    d_split = lateral / WINDOW_LIMIT if len(t) and t[:, :, 2].min() < lateral / WINDOW_LIMIT else 0.0
+    # parts for the perspective window (d >= d_split), fanned into triangles that keep their record index
+    far_tris, far_owner, far_dmin, near_parts = [], [], [], []
+    for i, tri in enumerate(t):
+        dmin = tri[:, 2].min()
+        if d_split == 0.0 or dmin >= d_split:
+            far_tris.append(tri)
+            far_owner.append(i)
+            far_dmin.append(dmin)
+            continue
+        far = _clip_depth(tri, d_split, None)
+        for k in range(1, len(far) - 1):
+            far_tris.append(np.stack([far[0], far[k], far[k + 1]]))
+            far_owner.append(i)
+            far_dmin.append(d_split)
+        near = _clip_depth(tri, 0.0, d_split)
+        if len(near) >= 3:
+            near_parts.append((i, near))
+    far_tris = np.array(far_tris).reshape(-1, 3, 3)
+    far_owner = np.array(far_owner, np.int64)
+    far_dmin = np.array(far_dmin, np.float64)
+    wx0, wx1, wy0, wy1 = window(far_tris, slack)
     win = np.array([wx0, wy0, (wx1 - wx0) / b, (wy1 - wy0) / b])
-    scr = screen(t.reshape(-1, 3)).reshape(-1, 3, 2) if len(t) else np.zeros((0, 3, 2))
+    scr = screen(far_tris.reshape(-1, 3)).reshape(-1, 3, 2) if len(far_tris) else np.zeros((0, 3, 2))
     scr = np.ascontiguousarray(scr)
     counts = np.zeros(b * b, np.int64)
-    _bucket(scr, rec, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32), np.zeros(0), True)
+    _bucket(scr, far_owner, far_dmin, rec, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32),
+            np.zeros(0), True)
     offsets = np.zeros(b * b + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
     items = np.empty(offsets[-1], np.int32)
     depth = np.empty(len(items))
-    _bucket(scr, rec, b, win, slack, np.zeros(b * b, np.int64), offsets, items, depth, False)
+    _bucket(scr, far_owner, far_dmin, rec, b, win, slack, np.zeros(b * b, np.int64), offsets, items, depth, False)
     region_dmin = np.full(b * b, np.inf)
     _sort_regions(offsets, items, depth, region_dmin)
-    d_min = float(rec[:, 15].min()) if len(rec) else np.inf
-    return LightBuffer(rec, keep.astype(np.int64), b, win, offsets, items, depth, region_dmin, d_min)
+    d_min = float(far_dmin.min()) if len(far_dmin) else np.inf
+    near = _near_window(near_parts, b, slack)
+    return LightBuffer(rec, keep.astype(np.int64), b, win, offsets, items, depth, region_dmin, d_min, *near,
+                       float(d_split), float(min((p[:, 2].min() for _, p in near_parts), default=np.inf)))
+
+
+def _near_window(parts, b, slack):
+    """CSR of near parts ``[(record, (K, 3) polygon)]`` over an orthographic B x B grid of (a, b)."""
+    if not parts:
+        return (np.zeros(b * b + 1, np.int64), np.zeros(0, np.int32), np.zeros(0),
+                np.array([0.0, 0.0, 1.0, 1.0, float(b)]))
+    lo = np.min([p[:, :2].min(axis=0) for _, p in parts], axis=0)
+    hi = np.max([p[:, :2].max(axis=0) for _, p in parts], axis=0)
+    span = np.maximum(hi - lo, 1e-300)
+    lo, hi = lo - slack * span - 1e-300, hi + slack * span + 1e-300
+    cw, ch = (hi - lo) / b
+    cells = [[] for _ in range(b * b)]
+    for rec_index, p in parts:
+        jx0, jy0 = np.floor((p[:, :2].min(axis=0) - lo) / (cw, ch) - slack).astype(int)
+        jx1, jy1 = np.floor((p[:, :2].max(axis=0) - lo) / (cw, ch) + slack).astype(int)
+        key = max(0.0, float(p[:, 2].min()))
+        for jy in range(max(jy0, 0), min(jy1, b - 1) + 1):
+            for jx in range(max(jx0, 0), min(jx1, b - 1) + 1):
+                cells[jy * b + jx].append((key, rec_index))
+    offsets = np.zeros(b * b + 1, np.int64)
+    offsets[1:] = np.cumsum([len(c) for c in cells])
+    items = np.empty(offsets[-1], np.int32)
+    depth = np.empty(offsets[-1])
+    for r, c in enumerate(cells):
+        c.sort()
+        for k, (key, i) in enumerate(c):
+            items[offsets[r] + k] = i
+            depth[offsets[r] + k] = key
+    return offsets, items, depth, np.array([lo[0], lo[1], cw, ch, float(b)])
 
 
 @njit(cache=True)
-def _bucket(scr, rec, b, win, slack, counts, offsets, items, depth, count_only):
+def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, depth, count_only):
     """Count (``count_only``) or list the regions each screen triangle touches, with depth keys.
 
-    ``scr`` (T, 3, 2) float64 screen vertices, ``rec`` the (T, 16) records.
+    ``scr`` (P, 3, 2) float64 screen vertices of triangle parts, ``owner``
+    (P,) the record index of each part, ``part_dmin`` (P,) its smallest depth,
+    ``rec`` the (T, 16) records.
     A region is touched when it overlaps the triangle's bounding box and no
     triangle edge separates it (2-D separating axes), both with a tolerance
     of ``slack`` region sizes: conservative, so every touched region is
@@ -172,8 +288,8 @@ def _bucket(scr, rec, b, win, slack, counts, offsets, items, depth, count_only):
                 if count_only:
                     counts[r] += 1
                 else:
-                    items[fill[r]] = t
-                    depth[fill[r]] = _region_depth(rec, t, rx0, ry0, rw, rh, slack)
+                    items[fill[r]] = owner[t]
+                    depth[fill[r]] = _region_depth(rec, owner[t], part_dmin[t], rx0, ry0, rw, rh, slack)
                     fill[r] += 1
 
 
@@ -200,7 +316,7 @@ def _separated(scr, t, rx0, ry0, rw, rh, slack):
 
 
 @njit(cache=True)
-def _region_depth(rec, t, rx0, ry0, rw, rh, slack):
+def _region_depth(rec, t, dmin, rx0, ry0, rw, rh, slack):
     """A lower bound of the depth of triangle ``t`` wherever it projects into a region.
 
     The paper keys every list by the triangle's smallest depth.  Within one
@@ -212,7 +328,6 @@ def _region_depth(rec, t, rx0, ry0, rw, rh, slack):
     minimum, less ``slack``: still a lower bound, so walks stay exact, but
     lists stop sooner and far regions are skipped.
     """
-    dmin = rec[t, 15]
     dmax = max(rec[t, 2], rec[t, 5], rec[t, 8])
     na, nb, nd, o = rec[t, 9], rec[t, 10], rec[t, 11], rec[t, 12]
     best = np.inf

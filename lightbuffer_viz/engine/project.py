@@ -13,6 +13,8 @@ with plain linear interpolation along its edges.  We clip against
 
 * ``W >= near * d_p``: keep only what lies in front of the point's depth
   plane (the paper's "infinite planar regions" of Figure 6 never arise);
+* ``W <= d_p`` (``d >= 0``), only when a vertex lies behind the light's
+  plane: a segment to a luxel never goes there;
 * the four planes through ``p`` and the sides of the luxels' clip rectangle
   (``cx0 W <= X <= cx1 W``, ``cy0 W <= Y <= cy1 W``).
 
@@ -87,6 +89,7 @@ def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
     ox, oy, ow = buf[3], buf[4], buf[5]
     wmin = near * dp
     behind = 0
+    beyond = 0  # vertices behind the light's own plane (d < 0): a lamp inside the scene
     for k in range(3):
         ta, tb, td = tri[t, 3 * k], tri[t, 3 * k + 1], tri[t, 3 * k + 2]
         xs[k] = ta * dp - pa * td
@@ -94,7 +97,9 @@ def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
         ws[k] = dp - td
         if ws[k] < wmin:
             behind += 1
-    if behind == 3:
+        if td < 0.0:
+            beyond += 1
+    if behind == 3 or beyond == 3:
         return 0
     cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
     # quick reject: all three vertices outside one side plane
@@ -113,7 +118,7 @@ def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
                 out += 1
         if out == 3:
             return 0
-    if behind == 0:
+    if behind == 0 and beyond == 0:
         # the common case: the whole triangle is clearly in front of the point's depth plane, so
         # the divide is safe (|X/W| stays within (scene size / FRONT) of the clip rectangle) and
         # the side planes would only trim what the scan conversion clamps away anyway
@@ -129,6 +134,9 @@ def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
     n = 3
     if behind:
         n = _clip(xs, ys, ws, n, ox, oy, ow, 0.0, 0.0, 1.0, -wmin)
+        xs, ys, ws, ox, oy, ow = ox, oy, ow, xs, ys, ws
+    if beyond:  # keep d >= 0, i.e. W <= d_p: the segment to a luxel never goes behind the light
+        n = _clip(xs, ys, ws, n, ox, oy, ow, 0.0, 0.0, -1.0, dp)
         xs, ys, ws, ox, oy, ow = ox, oy, ow, xs, ys, ws
     n = _clip(xs, ys, ws, n, ox, oy, ow, 1.0, 0.0, -cx0, 0.0)
     n = _clip(ox, oy, ow, n, xs, ys, ws, -1.0, 0.0, cx1, 0.0)

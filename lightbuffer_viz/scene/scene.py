@@ -79,31 +79,19 @@ class Scene:
             self.check_light(k)
 
     def check_light(self, k):
-        """Refuse a light that faces away from the scene or has shadow casters behind its plane.
+        """Refuse a light that faces away from the whole scene (every vertex behind its plane).
 
-        All casting geometry must lie at depth ``d = (x - c) . w`` greater than
-        ``MIN_CASTER_DEPTH * size``: one window cannot hold geometry beside or
-        behind the light (that needs the paper's cube of windows).
+        Geometry beside or behind a light is fine (a lamp in a room): parts
+        behind its plane cannot shadow anything it lights, and parts near its
+        plane go to the light buffer's near window.
         """
         light = self.lights[k]
-        field = f"lights[{k}]"
         tol = config.MIN_CASTER_DEPTH * self.size
-        all_d = [(m, (m.vertices - light.center) @ light.w) for m in self.meshes if m.n_vertices]
-        if max(float(d.max()) for _, d in all_d) <= tol:
-            raise SceneError(self.source, f"{field}.aim",
+        depths = [float(((m.vertices - light.center) @ light.w).max()) for m in self.meshes if m.n_vertices]
+        if max(depths) <= tol:
+            raise SceneError(self.source, f"lights[{k}].aim",
                              f"light {light.name!r} faces away from the scene: every vertex is behind its plane; "
                              "aim it at the scene (e.g. aim = the scene centre)")
-        for m, d in all_d:
-            if not m.casts_shadows:
-                continue
-            used = np.unique(m.faces)
-            bad = used[d[used] <= tol]
-            if len(bad):
-                raise SceneError(self.source, field,
-                                 f"light {light.name!r}: mesh {m.name!r} has {len(bad)} vertex(es) on or behind the light's plane "
-                                 f"(smallest depth {float(d[used].min()):.4g}); one light window needs all "
-                                 "shadow-casting geometry in front of the light: move or re-aim the light, "
-                                 "or set casts_shadows = false on that mesh")
 
     # ----------------------------------------------------------------- queries
     @property
