@@ -11,9 +11,13 @@ light.
 
 Shaded points are the depth buffer's exact ray hits, offset along the
 normal turned toward the eye by ``config.RECEIVER_OFFSET`` times the scene
-size (the visible side of a two-sided surface is the one shaded).  The
-adaptive interpolation treats as separate surfaces the meshes and, per
-light, the sides of each mesh that face toward and away from the light.
+size (the visible side of a two-sided surface is the one shaded).  Where
+the triangle came from a B-spline patch (a mesh with ``uv``), the normal is
+the patch's exact one at the pixel's ``(u, v)`` — the vertices' ``(u, v)``
+interpolated with the depth buffer's barycentrics — as in the paper's Phong
+shading.  The adaptive interpolation treats as separate surfaces the meshes
+(each patch of a mesh its own surface) and, per light, the sides of each
+surface that face toward and away from the light.
 """
 
 import time
@@ -178,17 +182,19 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
     tri_surface = np.concatenate([np.full(m.n_faces, i, np.int32) for i, m in enumerate(scene.meshes)])
     db = render_depth_buffer(np.asarray(cam.eye, float), np.asarray(cam.look_at, float), np.asarray(cam.up, float),
                              float(cam.fov), w, h, tris, vnorm, tri_surface)
+    normal, tri_label = patch_normals(scene, db)
     t["depth buffer"] = time.perf_counter() - t0
 
     eye = np.asarray(cam.eye, float)
     hit = db.surface >= 0
-    n = db.normal.copy()
+    n = normal.copy()
     back = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0  # the back face is seen
     n[back] *= -1.0
     points = db.position + (config.RECEIVER_OFFSET * scene.size) * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
     # surfaces for the interpolation: the mesh and which of its faces is seen
-    surf_rx = np.where(hit & receives[db.surface], 2 * db.surface + back, -1).astype(np.int32)
+    label = tri_label[np.where(hit, db.tri, 0)] if len(tri_label) else db.surface
+    surf_rx = np.where(hit & receives[db.surface], 2 * label + back, -1).astype(np.int32)
     n_shaded = int(np.count_nonzero(surf_rx >= 0))
 
     n_lights = len(scene.lights)
@@ -225,7 +231,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
 
     t0 = time.perf_counter()
-    linear = shade_surface(scene, db.position, db.normal, db.surface, eye, occ)
+    linear = shade_surface(scene, db.position, normal, db.surface, eye, occ)
     if k > 1:
         linear = box_downsample(linear, k)
     t["shading"] = time.perf_counter() - t0
@@ -237,6 +243,59 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
                         settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights],
                         counters=counters, plan=plan)
+
+
+def patch_normals(scene, db):
+    """Per-pixel normals, exact from ``(u, v)`` on patches, and every triangle's surface label.
+
+    Parameters
+    ----------
+    scene : Scene
+    db : DepthBuffer
+        Of the triangles of ``scene.meshes`` in order.
+
+    Returns
+    -------
+    normal : (H, W, 3) float64
+        ``db.normal``, except at pixels whose triangle belongs to a patch mesh: there the unit
+        normal ``S_u x S_v`` of the patch at ``(u, v) = b0 uv0 + b1 uv1 + b2 uv2`` (falling back to
+        ``db.normal`` where the patch's tangents are parallel).
+    tri_label : (T,) int32
+        Surface label of each triangle for the interpolation: one per mesh, or one per patch of a
+        patch mesh (equal to the mesh index when no mesh has several patches).
+    """
+    from .engine.bspline import normals_of_many
+
+    labels, next_label = [], 0
+    corner_uv, tri_patch, nets = [], [], []
+    for m in scene.meshes:
+        if m.has_patches:
+            labels.append(next_label + m.patch)
+            next_label += len(m.patch_nets)
+            corner_uv.append(m.uv[m.faces])
+            tri_patch.append(m.patch + len(nets))
+            nets.extend(m.patch_nets)
+        else:
+            labels.append(np.full(m.n_faces, next_label, np.int64))
+            next_label += 1
+            corner_uv.append(np.zeros((m.n_faces, 3, 2)))
+            tri_patch.append(np.full(m.n_faces, -1, np.int64))
+    tri_label = np.concatenate(labels).astype(np.int32) if labels else np.zeros(0, np.int32)
+    if not nets:
+        return db.normal, tri_label
+    corner_uv, tri_patch = np.concatenate(corner_uv), np.concatenate(tri_patch)
+    hit = db.tri >= 0
+    tri = np.where(hit, db.tri, 0)
+    pix_patch = np.where(hit, tri_patch[tri], -1).reshape(-1)
+    b1, b2 = db.bary[..., 0:1], db.bary[..., 1:2]
+    cu = corner_uv[tri]  # (H, W, 3, 2)
+    uv = ((1.0 - b1 - b2) * cu[..., 0, :] + b1 * cu[..., 1, :] + b2 * cu[..., 2, :]).reshape(-1, 2)
+    points = np.ascontiguousarray(np.concatenate([net.reshape(-1, 3) for net in nets]))
+    shapes = np.array([net.shape[:2] for net in nets], np.int64)
+    starts = np.concatenate([[0], np.cumsum(shapes[:, 0] * shapes[:, 1])[:-1]]).astype(np.int64)
+    normal = np.ascontiguousarray(db.normal.reshape(-1, 3).copy())
+    normals_of_many(points, starts, shapes, pix_patch, np.ascontiguousarray(uv), normal)
+    return normal.reshape(db.normal.shape), tri_label
 
 
 _WARM = []
@@ -256,6 +315,12 @@ def warmup_render():
     scene = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],
                   [AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4)], camera=cam)
     render(scene, RenderSettings(sampling=2))
+    from .engine.bspline import normals_of_many  # the exact patch normals
+
+    g = np.linspace(0.0, 1.0, 4)
+    net = np.stack([*np.meshgrid(g, g, indexing="ij"), np.zeros((4, 4))], -1).reshape(-1, 3)
+    normals_of_many(net, np.zeros(1, np.int64), np.array([[4, 4]], np.int64), np.zeros(1, np.int64),
+                    np.full((1, 2), 0.5), np.zeros((1, 3)))
     return time.perf_counter() - t0
 
 

@@ -98,7 +98,8 @@ def test_render_refuses_bad_settings_and_writes_nothing(tmp_path, capsys, flag, 
     assert not out.exists() or not any(out.iterdir())
 
 
-@pytest.mark.parametrize("view", ["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render"])
+@pytest.mark.parametrize("view", ["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render",
+                                  "wireframe", "anaglyph"])
 def test_view_exports_every_view_headless(tmp_path, capsys, view):
     out = tmp_path / f"{view}.png"
     assert main(["view", str(SPHERE), "--view", view, "-o", str(out)]) == 0

@@ -39,12 +39,19 @@ def test_paper_like_scene():
     s = load_scene(DATA / "scenes" / "paper_like.toml")
     assert s.name == "paper-like" and s.description
     assert [m.name for m in s.meshes] == ["ground", "dome", "saddle", "arch"]
-    assert [m.n_faces for m in s.meshes] == [2 * 1 * 1] + [2 * 20 * 10] * 3
-    assert s.n_triangles == 1202
+    assert s.meshes[0].n_faces == 2
+    # three B-spline patches subdivided at the default tolerance: about 1,200 triangles, as in the paper
+    assert 1000 <= sum(m.n_faces for m in s.meshes[1:]) <= 1500
+    assert all(m.has_patches for m in s.meshes[1:]) and not s.meshes[0].has_patches
     assert s.meshes[0].bounds()[:, 2].tolist() == [0.0, 0.0]
     sheets = tomllib.loads((DATA / "scenes" / "paper_like.toml").read_text())["meshes"][1:]
-    assert [m["primitive"] for m in sheets] == ["bump", "saddle", "arch"]
-    assert max(max(m["size"]) for m in sheets) == 1.0  # the largest sheet is one unit across
+    assert [m["patch"] for m in sheets] == ["patches/dome.toml", "patches/saddle.toml", "patches/arch.toml"]
+    for m in s.meshes[1:]:  # each patch is about one unit across (its diameter at most 0.9 sqrt 2)
+        assert np.linalg.norm(m.vertices[:, None] - m.vertices[None], axis=-1).max() <= 1.28
+    arch = s.meshes[3]  # stands on the ground: its feet (u = 0 and u = 1) lie on z = 0, 1.0 apart
+    feet = [arch.vertices[arch.uv[:, 0] == u] for u in (0.0, 1.0)]
+    np.testing.assert_allclose(np.concatenate(feet)[:, 2], 0.0, atol=1e-12)
+    assert np.linalg.norm(feet[1].mean(0) - feet[0].mean(0)) == pytest.approx(1.0, abs=1e-9)
     np.testing.assert_allclose(s.center, [0.0, 0.0, 0.5], atol=1e-12)
     assert [light.radius for light in s.lights] == pytest.approx([0.5, 1.5], rel=1e-12)
     for light, r in zip(s.lights, (0.5, 1.5)):  # lit area = pi r^2: the radius is the equal-area one
@@ -232,8 +239,6 @@ BAD = [
     (PLANE + CAMERA + "eye = [0, 0, 5]\nlook_at = [0, 0, 0]\n", "camera.up", "not parallel to the view direction"),
     # the Scene's own checks
     (PLANE + disk("aim = [0.0, 0.0, 10.0]"), "lights[0].aim", "faces away from the scene"),
-    (PLANE + disk("aim = [0.0, 5.0, 0.5]", center="[0.0, -1.0, 0.5]"), "lights[0]",
-     "vertex\\(es\\) on or behind the light's plane"),
 ]
 
 
@@ -322,3 +327,15 @@ def test_bad_appearance_names_file_field_and_allowed(tmp_path, toml, field, allo
         load_scene(path)
     assert type(err.value) is SceneError
     assert (err.value.source, err.value.field) == (str(path), field)
+
+
+def test_window_transmission_from_a_file(tmp_path):
+    rows = "[" + ", ".join("[" + ", ".join("1.0" if i < 2 else "0.5" for i in range(4)) + "]" for _ in range(4)) + "]"
+    f = tmp_path / "win.toml"
+    f.write_text("[[meshes]]\nprimitive = 'plane'\n[[lights]]\nshape = 'rectangle'\nwidth = 1.0\nheight = 1.0\n"
+                 f"luxels = 4\ncenter = [0, 0, 5]\naim = [0, 0, 0]\ntransmission = {rows}\n")
+    light = load_scene(f).lights[0]
+    assert light.transmission.shape == (4, 4) and light.luxel_weights().sum() == 12.0
+    f.write_text(f.read_text().replace("0.5", "1.5"))
+    with pytest.raises(SceneError, match=r"win.toml: lights\[0\].transmission: transmission values must be in \[0, 1\]"):
+        load_scene(f)

@@ -20,12 +20,20 @@ Format (all tables but ``[[meshes]]`` optional)::
 
     [[meshes]]                   # at least one
     name = "ground"              # default "mesh<k>"
-    primitive = "plane"          # exactly one of primitive | file | pyvista_example
+    primitive = "plane"          # exactly one of primitive | file | pyvista_example | patch | control_points
     size = [8.0, 8.0]            # a primitive's parameters (see PRIMITIVES)
     # file = "../meshes/thing.ply"      read with pyvista.read, then its triangulated surface
     # pyvista_example = "airplane"      one of EXAMPLES (offline data only)
+    # patch = "patches/dome.toml"       a bicubic uniform B-spline patch file: a TOML file with
+    #                                   control_points (as below), optional tolerance and description
+    # control_points = [[[x, y, z], ...], ...]   an inline control net: m rows (along u) of
+    #                                   n points (along v), 4 <= m, n <= 256
+    tolerance = 0.012            # patch / control_points: flatness tolerance relative to the
+    #                              patch's size (its Bezier control points' box diagonal), 1e-5..1
+    #                              (default: the patch file's, else patches.DEFAULT_TOLERANCE = 0.012);
+    #                              see scene/patches.py
     scale = 1.0                  # number or 3 numbers, non-zero
-    rotate_deg = [0, 0, 90]      # file / pyvista_example (primitives that take it: a parameter)
+    rotate_deg = [0, 0, 90]      # file / pyvista_example / patch (primitives that take it: a parameter)
     translate = [0, 0, 0]
     material = "matte"           # default "default"
     casts_shadows = true
@@ -47,6 +55,7 @@ Format (all tables but ``[[meshes]]`` optional)::
     pattern = "grid"             # grid | jittered
     seed = 0
     intensity = [[1.0, ...], ...]        # (gy, gx) relative luxel intensities
+    transmission = [[1.0, ...], ...]     # (gy, gx) window transmission in [0, 1] per luxel
     color_temperature = 6500.0   # 1000..25000 K, a black body -> light.color["temperature"]
     illuminant = "D65"           # -> light.color["illuminant"]; not with color_temperature;
     #   a CIE 1931 2-degree illuminant of colour-science (A, D50, D65, FL2 ...; F1..F12 = FL1..FL12)
@@ -64,9 +73,11 @@ Format (all tables but ``[[meshes]]`` optional)::
     width = 768                  # pixels, 1..8192
     height = 768
 
-A mesh is built (primitive, file or example), then scaled, rotated (about
-x, then y, then z) and translated about the world origin
-(:meth:`Mesh.transformed`).
+A mesh is built (primitive, file, example or patch), then scaled, rotated
+(about x, then y, then z) and translated about the world origin
+(:meth:`Mesh.transformed`; a patch's control net is transformed with it).
+A patch is subdivided to its tolerance (:func:`.patches.tessellate`) into
+one mesh whose faces keep their patch id and vertices their ``(u, v)``.
 """
 
 import tomllib
@@ -78,6 +89,7 @@ import numpy as np
 from ..errors import SceneError
 from .light import ATTENUATIONS, AreaLight, load_mask
 from .mesh import Mesh
+from .patches import DEFAULT_TOLERANCE, check_tolerance, control_net, patch_mesh, read_patch_file
 from .primitives import PRIMITIVES
 from .scene import Camera, Material, Scene
 from .validate import boolean, choice, describe, integer, number, positive, real_array, text, vec3
@@ -96,11 +108,11 @@ MAX_RESOLUTION = 4096
 MAX_IMAGE_SIDE = 8192
 
 _TOP_KEYS = ("scene", "materials", "meshes", "lights", "camera")
-_MESH_SOURCES = ("primitive", "file", "pyvista_example")
-_MESH_COMMON = ("name", "material", "casts_shadows", "receives_shadows", "scale", "translate")
+_MESH_SOURCES = ("primitive", "file", "pyvista_example", "patch", "control_points")
+_MESH_COMMON = ("name", "material", "casts_shadows", "receives_shadows", "scale", "translate", "flip_normals")
 _LIGHT_COMMON = ("name", "shape", "center", "aim", "color_temperature", "illuminant", "power",
                  "attenuation", "spot_angle", "spot_softness")
-_LIGHT_AREA = ("up", "pattern", "seed", "intensity")
+_LIGHT_AREA = ("up", "pattern", "seed", "intensity", "transmission")
 #: shape -> (its keys besides the common ones, the keys it requires)
 _LIGHT_SHAPE_KEYS = {
     "disk": (("radius", "luxels"), ("radius",)),
@@ -110,7 +122,7 @@ _LIGHT_SHAPE_KEYS = {
     "point": ((), ()),
 }
 #: every key some mesh / light may have: a misspelt key is reported before anything else
-_ANY_MESH_KEY = set(_MESH_COMMON + _MESH_SOURCES + ("rotate_deg",)).union(*(p for _, p in PRIMITIVES.values()))
+_ANY_MESH_KEY = set(_MESH_COMMON + _MESH_SOURCES + ("rotate_deg", "tolerance")).union(*(p for _, p in PRIMITIVES.values()))
 _ANY_LIGHT_KEY = set(_LIGHT_COMMON + _LIGHT_AREA).union(*(own for own, _ in _LIGHT_SHAPE_KEYS.values()))
 #: primitive -> (number of ``size`` values, smallest ``resolution`` per axis; one entry = a single int)
 _PRIMITIVE_LIMITS = {
@@ -262,8 +274,9 @@ def _mesh(t, k, base, materials):
     t.allow(_ANY_MESH_KEY)
     given = [key for key in _MESH_SOURCES if key in t]
     if len(given) != 1:
-        raise SceneError(src, t.field, f"needs exactly one of {', '.join(_MESH_SOURCES)}; "
-                         f"got {', '.join(given) or 'none'}")
+        raise SceneError(src, t.field, f"needs exactly one of {', '.join(_MESH_SOURCES[:3])}; "
+                         f"got {', '.join(given) or 'none'} (or, for a B-spline patch, one of "
+                         f"{', '.join(_MESH_SOURCES[3:])})")
     kind = given[0]
     options = {"name": t.get("name", text, f"mesh{k}"),
                "material": t.get("material", text, "default"),
@@ -280,6 +293,15 @@ def _mesh(t, k, base, materials):
         t.allow(_MESH_COMMON + ("primitive",) + tuple(params))
         kwargs = {p: _PRIMITIVE_PARAMETERS[p](t.data[p], src, t.at(p), prim) for p in params if p in t}
         mesh = build(**kwargs, **options)
+    elif kind in ("patch", "control_points"):
+        t.allow(_MESH_COMMON + (kind, "rotate_deg", "tolerance"))
+        if kind == "patch":
+            net, tol = read_patch_file((base / t.get("patch", text)).resolve(), src, t.at("patch"))
+        else:
+            net, tol = control_net(t.data["control_points"], src, t.at("control_points")), None
+        tol = t.get("tolerance", check_tolerance, DEFAULT_TOLERANCE if tol is None else tol)
+        mesh = patch_mesh(net, tol, **options)
+        rotate = t.get("rotate_deg", vec3, rotate)
     else:
         t.allow(_MESH_COMMON + (kind, "rotate_deg"))
         if kind == "file":
@@ -290,8 +312,9 @@ def _mesh(t, k, base, materials):
                                                src, t.at("pyvista_example"))
         mesh = Mesh(vertices, faces, **options)
         rotate = t.get("rotate_deg", vec3, rotate)
-    return mesh.transformed(scale=t.get("scale", _scale, 1.0), rotate_deg=rotate,
+    mesh = mesh.transformed(scale=t.get("scale", _scale, 1.0), rotate_deg=rotate,
                             translate=t.get("translate", vec3, (0.0, 0.0, 0.0)))
+    return mesh.flipped() if t.get("flip_normals", boolean, False) else mesh
 
 
 def _light(t, k, base, centre):
@@ -310,7 +333,7 @@ def _light(t, k, base, centre):
     if shape == "point":
         light = AreaLight.point(center, aim, **where)
     else:
-        kwargs = {key: t.data[key] for key in own + _LIGHT_AREA if key in t}
+        kwargs = {key: t.data[key] for key in own + _LIGHT_AREA if key in t and key != "transmission"}
         if shape == "mask":
             kwargs["mask"] = load_mask(base / t.get("mask", text), src, t.at("mask"))
             light = AreaLight.from_mask(center, aim, **kwargs, **where)
@@ -324,6 +347,8 @@ def _light(t, k, base, centre):
         if key in t:
             light.color[name] = t.get(key, check, None, *args)
     _attenuation(t, light)
+    if "transmission" in t:
+        light = light.with_transmission(t.data["transmission"], src, t.at("transmission"))
     return light
 
 

@@ -25,6 +25,15 @@ class Mesh:
         Key into the scene's materials.
     casts_shadows, receives_shadows : bool
         Whether the mesh enters the light buffers / is shaded with occlusion.
+    uv : (V, 2) float64, optional
+        Parameters ``(u, v)`` in [0, 1] of each vertex on its patch (meshes made from
+        B-spline patches, :mod:`.patches`); None otherwise.
+    patch : (F,) int64, optional
+        Patch id of each face: an index into ``patch_nets``.  Given together with ``uv``
+        and ``patch_nets``.
+    patch_nets : tuple of (m, n, 3) float64, optional
+        The control nets of the mesh's patches, transformed with the mesh, so the exact
+        normal at any (u, v) of a face can be evaluated (:func:`.patches.patch_normals`).
 
     Examples
     --------
@@ -42,6 +51,9 @@ class Mesh:
     casts_shadows: bool = True
     receives_shadows: bool = True
     source: str = field(default="<arrays>", repr=False)
+    uv: np.ndarray | None = field(default=None, repr=False)
+    patch: np.ndarray | None = field(default=None, repr=False)
+    patch_nets: tuple | None = field(default=None, repr=False)
 
     def __post_init__(self):
         where = f"mesh {self.name!r}"
@@ -72,6 +84,36 @@ class Mesh:
             if np.any(length == 0):
                 raise SceneError(self.source, f"{where}.normals", "normals must be non-zero vectors")
             self.normals = n / length[:, None]
+        self._check_patches(where, nv)
+
+    def _check_patches(self, where, nv):
+        given = [self.uv is not None, self.patch is not None, self.patch_nets is not None]
+        if not any(given):
+            return
+        if not all(given):
+            raise SceneError(self.source, f"{where}.uv", "uv, patch and patch_nets go together: give all three or none")
+        self.uv = real_array(self.uv, self.source, f"{where}.uv", (nv, 2))
+        patch = np.asarray(self.patch)
+        if patch.shape != (len(self.faces),) or (patch.size and patch.dtype.kind not in "iu"):
+            raise SceneError(self.source, f"{where}.patch", f"expected ({len(self.faces)},) integer patch ids, "
+                             f"got shape {patch.shape} of {patch.dtype}")
+        self.patch = patch.astype(np.int64)
+        nets = tuple(real_array(n, self.source, f"{where}.patch_nets[{k}]", (None, None, 3))
+                     for k, n in enumerate(self.patch_nets))
+        for k, n in enumerate(nets):
+            if n.shape[0] < 4 or n.shape[1] < 4:
+                raise SceneError(self.source, f"{where}.patch_nets[{k}]", f"needs at least 4 x 4 points, got {n.shape[:2]}")
+        if self.patch.size and (self.patch.min() < 0 or self.patch.max() >= len(nets)):
+            raise SceneError(self.source, f"{where}.patch", f"patch ids must be 0..{len(nets) - 1}")
+        self.patch_nets = nets
+
+    @property
+    def has_patches(self):
+        """Whether the faces came from B-spline patches (``uv``, ``patch``, ``patch_nets`` set)."""
+        return self.patch_nets is not None
+
+    def _patch_fields(self):
+        return {"uv": self.uv, "patch": self.patch, "patch_nets": self.patch_nets}
 
     # ------------------------------------------------------------------ queries
     @property
@@ -119,6 +161,13 @@ class Mesh:
             return np.zeros((2, 3))
         return np.stack([self.vertices.min(axis=0), self.vertices.max(axis=0)])
 
+    def flipped(self):
+        """The same surface with its orientation reversed (faces wound the other way, normals negated)."""
+        import dataclasses
+
+        return dataclasses.replace(self, faces=self.faces[:, ::-1].copy(),
+                                   normals=None if self.normals is None else -self.normals)
+
     def transformed(self, scale=1.0, rotate_deg=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0)):
         """A copy scaled (scalar or per axis), rotated about x, then y, then z (degrees), then translated."""
         s = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,))
@@ -129,7 +178,17 @@ class Mesh:
             n = (self.normals / s) @ r.T
         flip = np.prod(np.sign(s)) < 0
         faces = self.faces[:, ::-1].copy() if flip else self.faces
-        return Mesh(v, faces, n, self.name, self.material, self.casts_shadows, self.receives_shadows, self.source)
+        extra = {}
+        if self.has_patches:  # a B-spline is affine invariant: transform its control points
+            t = np.asarray(translate, dtype=np.float64)
+            nets = tuple((net * s) @ r.T + t for net in self.patch_nets)
+            uv = self.uv
+            if flip:  # swap u and v so S_u x S_v keeps pointing to the side the reversed faces face
+                nets = tuple(np.ascontiguousarray(net.transpose(1, 0, 2)) for net in nets)
+                uv = uv[:, ::-1].copy()
+            extra = {"uv": uv, "patch": self.patch, "patch_nets": nets}
+        return Mesh(v, faces, n, self.name, self.material, self.casts_shadows, self.receives_shadows, self.source,
+                    **extra)
 
 
 def _rotation(deg):
@@ -146,11 +205,20 @@ def subdivide(mesh, levels):
 
     Vertex normals are interpolated and renormalised, so a curved mesh keeps
     smooth normals.  The surface itself is unchanged (new points lie on the
-    old flat triangles).
+    old flat triangles).  A mesh made of B-spline patches keeps them: new
+    vertices get the mean ``(u, v)`` of their edge (the affine map of the flat
+    triangle), the faces their parent's patch id, and every new vertex the
+    exact normal of its patch at its ``(u, v)``.
     """
     v = mesh.vertices
     f = mesh.faces
     n = mesh.vertex_normals()
+    uv, patch = mesh.uv, mesh.patch
+    if mesh.has_patches and int(levels) > 0:
+        from .patches import patch_normals
+
+        vpatch = np.zeros(len(v), np.int64)
+        vpatch[f.ravel()] = np.repeat(patch, 3)
     for _ in range(int(levels)):
         edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
         uniq, inverse = np.unique(edges, axis=0, return_inverse=True)
@@ -158,12 +226,21 @@ def subdivide(mesh, levels):
         v = np.vstack([v, 0.5 * (v[uniq[:, 0]] + v[uniq[:, 1]])])
         nm = n[uniq[:, 0]] + n[uniq[:, 1]]
         length = np.linalg.norm(nm, axis=1, keepdims=True)
-        n = np.vstack([n, nm / np.where(length > 0, length, 1)])
+        nm = nm / np.where(length > 0, length, 1)
+        if mesh.has_patches:
+            uv_mid = 0.5 * (uv[uniq[:, 0]] + uv[uniq[:, 1]])
+            p_mid = vpatch[uniq[:, 0]]
+            nm = patch_normals(mesh, uv_mid, p_mid)
+            uv = np.vstack([uv, uv_mid])
+            vpatch = np.concatenate([vpatch, p_mid])
+            patch = np.tile(patch, 4)
+        n = np.vstack([n, nm])
         a, b, c = f[:, 0], f[:, 1], f[:, 2]
         m01, m12, m20 = mid[:, 0], mid[:, 1], mid[:, 2]
         f = np.concatenate([np.stack([a, m01, m20], 1), np.stack([m01, b, m12], 1),
                             np.stack([m20, m12, c], 1), np.stack([m01, m12, m20], 1)])
-    return Mesh(v, f, n, mesh.name, mesh.material, mesh.casts_shadows, mesh.receives_shadows, mesh.source)
+    extra = {"uv": uv, "patch": patch, "patch_nets": mesh.patch_nets} if mesh.has_patches else {}
+    return Mesh(v, f, n, mesh.name, mesh.material, mesh.casts_shadows, mesh.receives_shadows, mesh.source, **extra)
 
 
 def levels_for_edge(mesh, max_edge):

@@ -1,8 +1,8 @@
 """Built-in primitives (what a scene file's ``primitive = "..."`` names).
 
 All return :class:`Mesh` with outward (or +normal-side) counter-clockwise faces.
-Curved "patches" (``bump``, ``saddle``, ``arch``) are parametric sheets used by
-the paper-like scene until the B-spline patches of issue 7 replace them.
+Curved sheets (``bump``, ``saddle``, ``arch``) are simple parametric surfaces;
+the paper-like scene uses bicubic B-spline patches instead (:mod:`.patches`).
 """
 
 import numpy as np

@@ -1,0 +1,109 @@
+"""Wireframes of the patch subdivision: flat (the paper's Figure 8) and red/blue anaglyph stereo (Figure 7).
+
+Both draw the triangles the scene's meshes were subdivided into (what the
+light buffers and the depth buffer use), nothing computed here: patches in
+their own colours, other meshes (the ground) in grey, optionally the
+patches' control nets.  The anaglyph uses VTK's stereo rendering
+(``plotter.enable_stereo_render()`` with ``SetStereoTypeToAnaglyph``), so it
+also renders off-screen.
+"""
+
+import numpy as np
+
+from .common import apply_camera, new_plotter
+
+#: Okabe–Ito colours for the patches, in mesh order (repeating).
+PATCH_COLOURS = ("#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9")
+
+
+def _mesh_polydata(mesh):
+    import pyvista as pv
+
+    return pv.PolyData(mesh.vertices, np.hstack([np.full((mesh.n_faces, 1), 3), mesh.faces]).ravel())
+
+
+def _net_polydata(net):
+    """The control net (m, n, 3) as a structured grid (its edges are the net's polygon lines)."""
+    import pyvista as pv
+
+    grid = pv.StructuredGrid(net[..., 0], net[..., 1], net[..., 2])
+    return grid.extract_all_edges()
+
+
+def _add_wireframe(p, scene, colours, ground, line_width, control_nets, surfaces):
+    n_patch = 0
+    for m in scene.meshes:
+        pd = _mesh_polydata(m)
+        if m.has_patches:
+            colour = colours[n_patch % len(colours)]
+            n_patch += 1
+            if surfaces:  # white faces hide the lines behind them; VTK offsets the edges drawn on them
+                p.add_mesh(pd, color="white", show_edges=True, edge_color=colour, line_width=line_width,
+                           lighting=False)
+            else:
+                p.add_mesh(pd, style="wireframe", color=colour, line_width=line_width, lighting=False)
+            if control_nets:
+                for net in m.patch_nets:
+                    p.add_mesh(_net_polydata(net), color=colour, opacity=0.35, line_width=1, lighting=False)
+        elif ground:
+            p.add_mesh(pd, style="wireframe", color=ground, line_width=1, lighting=False)
+    return n_patch
+
+
+
+def subdivision_wireframe(scene, off_screen=True, window_size=(1024, 768), control_nets=False, ground="#999999",
+                          line_width=1.5, zoom=1.0):
+    """The triangles of the scene's subdivided patches as a wireframe (the paper's Figure 8).
+
+    Parameters
+    ----------
+    scene : Scene
+    off_screen : bool
+        Render headless (export with :func:`~.common.save_screenshot`).
+    control_nets : bool
+        Also draw each patch's control net, faintly.
+    ground : str or None
+        Colour of the other meshes' edges (None hides them).
+    line_width : float
+    zoom : float
+
+    Returns
+    -------
+    pyvista.Plotter
+    """
+    p = new_plotter(off_screen, window_size)
+    n_patch = _add_wireframe(p, scene, PATCH_COLOURS, ground, line_width, control_nets, surfaces=True)
+    n_tri = sum(m.n_faces for m in scene.meshes if m.has_patches)
+    p.add_text(f"{scene.name}: {n_patch} B-spline patch(es) subdivided into {n_tri:,} triangles",
+               font_size=11, color="black")
+    k = 0
+    for m in scene.meshes:
+        if m.has_patches:
+            p.add_text(f"{m.name}: {m.n_faces:,} triangles", position=(10, 40 + 22 * k), font_size=10,
+                       color=PATCH_COLOURS[k % len(PATCH_COLOURS)])
+            k += 1
+    apply_camera(p, scene, zoom)
+    return p
+
+
+def anaglyph_wireframe(scene, off_screen=True, window_size=(1024, 768), ground="#777777", line_width=1.5,
+                       eye_angle=3.0, zoom=1.0):
+    """Red/blue anaglyph stereo of the subdivision wireframe (the paper's Figure 7).
+
+    Lines are drawn dark on white so each eye's image reads through its filter (red-cyan glasses,
+    red on the left eye).  ``eye_angle`` is VTK's camera eye angle (degrees) between the two views.
+
+    Returns
+    -------
+    pyvista.Plotter
+        With stereo rendering on (``ren_win.GetStereoRender()``) and the anaglyph stereo type.
+    """
+    p = new_plotter(off_screen, window_size)
+    _add_wireframe(p, scene, ("#202020",), ground, line_width, control_nets=False, surfaces=False)
+    apply_camera(p, scene, zoom)
+    p.camera.SetEyeAngle(float(eye_angle))
+    p.enable_stereo_render()
+    p.ren_win.SetStereoTypeToAnaglyph()
+    p.ren_win.SetAnaglyphColorMask(4, 3)  # left eye red, right eye green + blue (cyan)
+    p.ren_win.SetAnaglyphColorSaturation(0.0)
+    return p
