@@ -81,14 +81,16 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
     """
     tri, offsets, items, depth, region_dmin, window, b, d_min = lbuf[:8]
     n_offsets, n_items, n_depth, n_grid, d_split, n_dmin = lbuf[8:]
-    t_count = trace[6]
+    rows_mask, samples, lattice, clip, half, grid = lux
+    scale, slack, near, min_area = tol
+    buf, px, py, spans = scratch
+    t_regions, t_cand, t_scan, t_cover, t_poly, t_psize, t_count = trace
     tracing = t_count.shape[0] > 0
-    rows_mask = lux[0]
-    slack = tol[1]
-    half = lux[4]
     gy = rows_mask.shape[0]
+    gx = samples.shape[1]
     hx, hy = half[0], half[1]
     wx0, wy0, rw, rh = window[0], window[1], window[2], window[3]
+    cull_tol = slack * scale
     for j in range(gy):
         rows[j] = rows_mask[j]
     stats[0] = 0
@@ -98,122 +100,106 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
         for j in range(gy):
             rows[j] = 0
         return
-    if dp > d_min:
-        inv = 1.0 / d_min - 1.0 / dp
-        sx, sy = pa / dp, pb / dp
-        ex = hx * inv * (1.0 + slack) + slack * rw
-        ey = hy * inv * (1.0 + slack) + slack * rh
-        ix0 = max(int(np.floor((sx - ex - wx0) / rw)), 0)
-        ix1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
-        iy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
-        iy1 = min(int(np.floor((sy + ey - wy0) / rh)), b - 1)
-        if tracing:
-            t_count[4], t_count[5], t_count[6], t_count[7] = ix0, ix1, iy0, iy1
-        for iy in range(iy0, iy1 + 1):
-            ry0 = wy0 + iy * rh
-            dv = max(0.0, ry0 - sy, sy - (ry0 + rh))
-            for ix in range(ix0, ix1 + 1):
-                r = iy * b + ix
-                if region_dmin[r] >= dp:
-                    continue
-                rx0 = wx0 + ix * rw
-                du = max(0.0, rx0 - sx, sx - (rx0 + rw))
-                q = max(_ratio(du, hx, rw, slack), _ratio(dv, hy, rh, slack))
-                if q == np.inf:
-                    continue
-                limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
-                if region_dmin[r] > limit:
-                    continue
-                stats[0] += 1
-                if tracing and t_count[0] < trace[0].shape[0]:
-                    trace[0][t_count[0], 0], trace[0][t_count[0], 1] = ix, iy
-                    t_count[0] += 1
-                for k in range(offsets[r], offsets[r + 1]):
-                    if depth[k] > limit:
-                        break
-                    if _examine(items[k], pa, pb, dp, tri, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-                        return
-    # the near window: parts of triangles closer to the light's plane than d_split (a light inside the
+    sx, sy = pa / dp, pb / dp
+    # Two walks share one loop body: phase 0 the perspective window (steps 1-2 above), phase 1 the
+    # near window (parts of triangles closer to the light's plane than d_split: a light inside the
     # scene).  On a segment from the point to a luxel, a point at depth d < d_split lies, along u and v,
-    # between the luxel and the luxel moved toward the point by tau = d / dp: so only near cells over
+    # between the luxel and the luxel moved toward the point by tau = d / dp, so only near cells over
     # the luxels' rectangle stretched toward the point by tau_max = min(d_split, dp) / dp can hold one.
-    if n_items.shape[0] == 0 or not dp > n_dmin:
-        return
-    clip = lux[3]
-    top = min(d_split, dp)
-    tau = min(top / dp, 1.0)
-    qx0 = min(clip[0], clip[0] + tau * (pa - clip[0]))
-    qx1 = max(clip[1], clip[1] + tau * (pa - clip[1]))
-    qy0 = min(clip[2], clip[2] + tau * (pb - clip[2]))
-    qy1 = max(clip[3], clip[3] + tau * (pb - clip[3]))
-    gx0, gy0, cw, ch = n_grid[0], n_grid[1], n_grid[2], n_grid[3]
-    nb = int(n_grid[4])
-    jx0 = max(int(np.floor((qx0 - gx0) / cw - slack)), 0)
-    jx1 = min(int(np.floor((qx1 - gx0) / cw + slack)), nb - 1)
-    jy0 = max(int(np.floor((qy0 - gy0) / ch - slack)), 0)
-    jy1 = min(int(np.floor((qy1 - gy0) / ch + slack)), nb - 1)
-    limit = top * (1.0 + slack)
-    for jy in range(jy0, jy1 + 1):
-        for jx in range(jx0, jx1 + 1):
-            r = jy * nb + jx
-            for k in range(n_offsets[r], n_offsets[r + 1]):
-                if n_depth[k] > limit:
-                    break
-                if _examine(n_items[k], pa, pb, dp, tri, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-                    return
-
-
-@njit(cache=True)
-def _examine(t, pa, pb, dp, tri, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-    """Test candidate triangle record ``t`` once per point (the stamp): cull, project, scan convert.
-
-    Returns True when the light is now fully hidden.
-    """
-    if stamp[t] == stamp_id:
-        return False
-    stamp[t] = stamp_id
-    rows_mask, samples, lattice, clip, half, grid = lux
-    scale, slack, near, min_area = tol
-    buf, px, py, spans = scratch
-    t_regions, t_cand, t_scan, t_cover, t_poly, t_psize, t_count = trace
-    tracing = t_count.shape[0] > 0
-    gy = rows_mask.shape[0]
-    gx = samples.shape[1]
-    stats[1] += 1
-    if tracing and t_count[1] < t_cand.shape[0]:
-        t_cand[t_count[1]] = t
-        t_count[1] += 1
-    # plane-side culling: the point and the whole light rectangle strictly on one side
-    cull_tol = slack * scale
-    sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
-    if (sp > cull_tol and tri[t, 13] > cull_tol) or (sp < -cull_tol and tri[t, 14] < -cull_tol):
-        return False
-    m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py)
-    if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
-        return False
-    stats[2] += 1
-    before = 0
-    if tracing:
-        for j in range(gy):
-            before += popcount(rows[j])
-        if t_count[2] < t_scan.shape[0]:
-            t_scan[t_count[2]] = t
-            t_psize[t_count[2]] = m
-            for v in range(m):
-                t_poly[t_count[2], v, 0], t_poly[t_count[2], v, 1] = px[v], py[v]
-            t_count[2] += 1
-    if grid:
-        hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows, spans)
-    else:
-        hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
-    if tracing:
-        after = 0
-        for j in range(gy):
-            after += popcount(rows[j])
-        if after < before and t_count[3] < t_cover.shape[0]:
-            t_cover[t_count[3]] = t
-            t_count[3] += 1
-    return hidden
+    for phase in range(2):
+        if phase == 0:
+            if not dp > d_min:
+                continue
+            inv = 1.0 / d_min - 1.0 / dp
+            ex = hx * inv * (1.0 + slack) + slack * rw
+            ey = hy * inv * (1.0 + slack) + slack * rh
+            cx0 = max(int(np.floor((sx - ex - wx0) / rw)), 0)
+            cx1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
+            cy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
+            cy1 = min(int(np.floor((sy + ey - wy0) / rh)), b - 1)
+            nb = b
+            if tracing:
+                t_count[4], t_count[5], t_count[6], t_count[7] = cx0, cx1, cy0, cy1
+        else:
+            if n_items.shape[0] == 0 or not dp > n_dmin:
+                break
+            top = min(d_split, dp)
+            tau = min(top / dp, 1.0)
+            qx0 = min(clip[0], clip[0] + tau * (pa - clip[0]))
+            qx1 = max(clip[1], clip[1] + tau * (pa - clip[1]))
+            qy0 = min(clip[2], clip[2] + tau * (pb - clip[2]))
+            qy1 = max(clip[3], clip[3] + tau * (pb - clip[3]))
+            nb = int(n_grid[4])
+            cx0 = max(int(np.floor((qx0 - n_grid[0]) / n_grid[2] - slack)), 0)
+            cx1 = min(int(np.floor((qx1 - n_grid[0]) / n_grid[2] + slack)), nb - 1)
+            cy0 = max(int(np.floor((qy0 - n_grid[1]) / n_grid[3] - slack)), 0)
+            cy1 = min(int(np.floor((qy1 - n_grid[1]) / n_grid[3] + slack)), nb - 1)
+        for iy in range(cy0, cy1 + 1):
+            for ix in range(cx0, cx1 + 1):
+                r = iy * nb + ix
+                if phase == 0:
+                    if region_dmin[r] >= dp:
+                        continue
+                    ry0 = wy0 + iy * rh
+                    rx0 = wx0 + ix * rw
+                    dv = max(0.0, ry0 - sy, sy - (ry0 + rh))
+                    du = max(0.0, rx0 - sx, sx - (rx0 + rw))
+                    q = max(_ratio(du, hx, rw, slack), _ratio(dv, hy, rh, slack))
+                    if q == np.inf:
+                        continue
+                    limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
+                    if region_dmin[r] > limit:
+                        continue
+                    stats[0] += 1
+                    if tracing and t_count[0] < t_regions.shape[0]:
+                        t_regions[t_count[0], 0], t_regions[t_count[0], 1] = ix, iy
+                        t_count[0] += 1
+                    k0, k1 = offsets[r], offsets[r + 1]
+                else:
+                    limit = min(d_split, dp) * (1.0 + slack)
+                    k0, k1 = n_offsets[r], n_offsets[r + 1]
+                for k in range(k0, k1):
+                    if (depth[k] if phase == 0 else n_depth[k]) > limit:
+                        break
+                    t = items[k] if phase == 0 else n_items[k]
+                    if stamp[t] == stamp_id:
+                        continue
+                    stamp[t] = stamp_id
+                    stats[1] += 1
+                    if tracing and t_count[1] < t_cand.shape[0]:
+                        t_cand[t_count[1]] = t
+                        t_count[1] += 1
+                    # plane-side culling: the point and the whole light rectangle strictly on one side
+                    sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
+                    if (sp > cull_tol and tri[t, 13] > cull_tol) or (sp < -cull_tol and tri[t, 14] < -cull_tol):
+                        continue
+                    m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py)
+                    if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
+                        continue
+                    stats[2] += 1
+                    before = 0
+                    if tracing:
+                        for j in range(gy):
+                            before += popcount(rows[j])
+                        if t_count[2] < t_scan.shape[0]:
+                            t_scan[t_count[2]] = t
+                            t_psize[t_count[2]] = m
+                            for v in range(m):
+                                t_poly[t_count[2], v, 0], t_poly[t_count[2], v, 1] = px[v], py[v]
+                            t_count[2] += 1
+                    if grid:
+                        hidden = scan_convert_grid(px, py, m, lattice, gx, gy, rows, spans)
+                    else:
+                        hidden = scan_convert_samples(px, py, m, samples, lattice, gy, rows)
+                    if tracing:
+                        after = 0
+                        for j in range(gy):
+                            after += popcount(rows[j])
+                        if after < before and t_count[3] < t_cover.shape[0]:
+                            t_cover[t_count[3]] = t
+                            t_count[3] += 1
+                    if hidden:
+                        return
 
 
 @njit(parallel=True, cache=True)
