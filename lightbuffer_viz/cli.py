@@ -140,7 +140,7 @@ def cmd_plan(args):
     return 0
 
 
-VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "render")
+VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "render", "wireframe", "anaglyph")
 
 
 def cmd_view(args):
@@ -184,10 +184,18 @@ def cmd_view(args):
         from .viz.sampling import sampling_plotter
 
         p = sampling_plotter(result(), light=light, off_screen=off)
-    else:
+    elif args.view == "render":
         from .viz.render_view import render_plotter
 
         p = render_plotter(scene, result=result(), field=field(), off_screen=off)
+    elif args.view == "wireframe":
+        from .viz.wireframe import subdivision_wireframe
+
+        p = subdivision_wireframe(scene, off_screen=off)
+    else:
+        from .viz.wireframe import anaglyph_wireframe
+
+        p = anaglyph_wireframe(scene, off_screen=off)
     if off:
         from .viz.common import save_screenshot
 
@@ -234,6 +242,19 @@ def cmd_bench(args):
     return 0
 
 
+def cmd_study(args):
+    from .bench.study import run_study
+
+    scene = args.scene or str(DATA / "scenes" / "paper_like.toml")
+    t0 = time.perf_counter()
+    out = run_study(scene, args.output, quick=args.quick, with_embree=not args.no_embree,
+                    log=lambda s: print(s, file=sys.stderr))
+    for line in out["conclusions"]:
+        print("- " + line)
+    print(f"study took {time.perf_counter() - t0:.1f} s; wrote " + ", ".join(str(f) for f in out["files"]))
+    return 0
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="lbviz", description="Soft shadows from area lights with light buffers.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -269,7 +290,8 @@ def build_parser():
     pl.add_argument("--supersample", type=int, default=1)
     pl.set_defaults(func=cmd_plan)
 
-    v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render")
+    v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render, "
+                                    "wireframe, anaglyph")
     v.add_argument("scene", help="scene file (.toml)")
     v.add_argument("--view", required=True, choices=VIEWS)
     v.add_argument("--light", type=int, default=0, help="light index (default 0)")
@@ -292,6 +314,14 @@ def build_parser():
     b.add_argument("--no-embree", action="store_true")
     b.add_argument("-o", "--output", help="also write the tables (markdown) here")
     b.set_defaults(func=cmd_bench)
+
+    st = sub.add_parser("study", help="time against error: light size x S x B, luxel resolution, peers "
+                        "(report.md, results.csv, figures)")
+    st.add_argument("--quick", action="store_true", help="a small study (192 x 192, fewer S / B / G), under 2 min")
+    st.add_argument("--scene", help="scene file (default the paper-like scene)")
+    st.add_argument("--no-embree", action="store_true", help="skip Embree and Monte Carlo")
+    st.add_argument("-o", "--output", default="out/study", help="output folder (default out/study)")
+    st.set_defaults(func=cmd_study)
     return p
 
 
