@@ -56,7 +56,6 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     """
     import pyvista as pv
 
-    offset = config.RECEIVER_OFFSET * scene.size if offset is None else float(offset)
     parts = receiver_meshes(scene, max_edge)
     verts, faces, normals, mesh_id, base = [], [], [], [], 0
     for k, m in parts:
@@ -67,34 +66,13 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
         base += m.n_vertices
     v, f, n = np.vstack(verts), np.vstack(faces), np.vstack(normals)
     pd = pv.PolyData(v, np.hstack([np.full((len(f), 1), 3), f]).ravel())
-    pd.cell_data["mesh_id"] = np.concatenate(mesh_id)
     pd.point_data["Normals"] = n
-    points = v + offset * n
-    timings = {}
-    for li, light in enumerate(scene.lights):
-        t0 = time.perf_counter()
-        setup = ShadowSetup(scene, li, lb_resolution)
-        t1 = time.perf_counter()
-        rows, stats = setup.rows(points, progress)
-        occ = setup.occlusion_from_rows(rows)
-        t2 = time.perf_counter()
-        pd.point_data[f"occlusion_{li}"] = occ
-        pd.point_data[f"state_{li}"] = occlusion_state(occ)
-        timings[f"light_{li}_build_s"] = t1 - t0
-        timings[f"light_{li}_occlusion_s"] = t2 - t1
-        timings[f"light_{li}_mean_candidates"] = float(stats[:, 1].mean()) if len(stats) else 0.0
-        pd.field_data[f"light_{li}_name"] = [light.name]
-        pd.field_data[f"light_{li}_luxels"] = [light.n_luxels]
-    if len(scene.lights) == 1:
-        pd.point_data["occlusion"] = pd.point_data["occlusion_0"]
-        pd.point_data["state"] = pd.point_data["state_0"]
-    pd.field_data["scene"] = [scene.name]
-    pd.field_data["lb_resolution"] = [int(lb_resolution)]
-    pd.field_data["receiver_offset"] = [offset]
-    pd.field_data["max_edge"] = [np.nan if max_edge is None else float(max_edge)]
-    for key, val in timings.items():
-        pd.field_data[key] = [val]
-    return pd, timings
+    field = occlusion_field(pd, scene, lb_resolution, offset, progress=progress)
+    field.cell_data["mesh_id"] = np.concatenate(mesh_id)
+    field.field_data["max_edge"] = [np.nan if max_edge is None else float(max_edge)]
+    timings = {k: float(field.field_data[k][0]) for k in field.field_data.keys()
+               if k.startswith("light_") and k.endswith(("_build_s", "_occlusion_s", "_mean_candidates"))}
+    return field, timings
 
 
 # ---------------------------------------------------------------- fields on any mesh
@@ -172,6 +150,7 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
     for li, light in enumerate(scene.lights):
         t0 = time.perf_counter()
         setup = ShadowSetup(scene, li, lb_resolution)
+        t1 = time.perf_counter()
         if adaptive:
             occ, exact = adaptive_vertex_occlusion(setup, points, edges, spacing, progress)
             out.point_data[f"exact_{li}"] = exact.astype(np.uint8)
@@ -184,11 +163,15 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
                 out.field_data[f"light_{li}_state_differs"] = [
                     float(np.mean(occlusion_state(occ) != occlusion_state(full))) if len(err) else 0.0]
         else:
-            occ = setup.occlusion(points, progress)
+            rows, stats = setup.rows(points, progress)
+            occ = setup.occlusion_from_rows(rows)
+            out.field_data[f"light_{li}_mean_candidates"] = [float(stats[:, 1].mean()) if len(stats) else 0.0]
         out.point_data[f"occlusion_{li}"] = occ
         out.point_data[f"state_{li}"] = occlusion_state(occ)
-        out.field_data[f"light_{li}_seconds"] = [time.perf_counter() - t0]
+        out.field_data[f"light_{li}_build_s"] = [t1 - t0]
+        out.field_data[f"light_{li}_occlusion_s"] = [time.perf_counter() - t1]
         out.field_data[f"light_{li}_name"] = [light.name]
+        out.field_data[f"light_{li}_luxels"] = [light.n_luxels]
     if len(scene.lights) == 1:
         out.point_data["occlusion"] = out.point_data["occlusion_0"]
         out.point_data["state"] = out.point_data["state_0"]
