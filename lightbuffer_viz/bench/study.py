@@ -27,7 +27,6 @@ import dataclasses
 import io
 import math
 import os
-import platform
 import statistics
 import subprocess
 import sys

@@ -274,8 +274,8 @@ def patch_mesh(net, tolerance=DEFAULT_TOLERANCE, max_depth=MAX_DEPTH, **kw):
                 patch_nets=(net,), **kw)
 
 
-def patch_points(mesh, uv, patch):
-    """Surface positions (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,)."""
+def _patch_evaluate(mesh, uv, patch, which):
+    """Output ``which`` of ``engine.bspline.evaluate_points`` (0 position, 3 normal) per (uv, patch)."""
     from ..engine.bspline import evaluate_points
 
     uv = np.asarray(uv, np.float64).reshape(-1, 2)
@@ -283,21 +283,18 @@ def patch_points(mesh, uv, patch):
     out = np.empty((len(uv), 3))
     for q in np.unique(patch):
         sel = patch == q
-        out[sel] = evaluate_points(mesh.patch_nets[int(q)], uv[sel])[0]
+        out[sel] = evaluate_points(mesh.patch_nets[int(q)], uv[sel])[which]
     return out
+
+
+def patch_points(mesh, uv, patch):
+    """Surface positions (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,)."""
+    return _patch_evaluate(mesh, uv, patch, 0)
 
 
 def patch_normals(mesh, uv, patch):
     """Exact unit normals (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,)."""
-    from ..engine.bspline import evaluate_points
-
-    uv = np.asarray(uv, np.float64).reshape(-1, 2)
-    patch = np.asarray(patch).reshape(-1)
-    out = np.empty((len(uv), 3))
-    for q in np.unique(patch):
-        sel = patch == q
-        out[sel] = evaluate_points(mesh.patch_nets[int(q)], uv[sel])[3]
-    return out
+    return _patch_evaluate(mesh, uv, patch, 3)
 
 
 def read_patch_file(path, source, field):

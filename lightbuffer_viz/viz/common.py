@@ -81,6 +81,33 @@ def light_outline_polydata(light):
     return pv.lines_from_points(np.vstack([pts, pts[:1]]))
 
 
+def penumbra_point(scene, light=0, max_edge=None):
+    """A receiver point in the penumbra of ``light``: the receiver vertex whose occlusion is nearest 0.5.
+
+    Receivers are subdivided to edges of at most ``max_edge`` (default 1/64
+    of the scene size) and offset along their normals like
+    :func:`lightbuffer_viz.fields.scene_field`; the engine computes the
+    occlusion (:func:`lightbuffer_viz.occlusion`).  If no vertex is in
+    penumbra, the vertex nearest 0.5 is returned anyway.
+
+    Returns
+    -------
+    (3,) float64 world point.
+    """
+    from .. import config
+    from ..api import occlusion
+    from ..fields import receiver_meshes
+
+    max_edge = scene.size / 64 if max_edge is None else float(max_edge)
+    parts = receiver_meshes(scene, max_edge)
+    if not parts:
+        raise ValueError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
+    off = config.RECEIVER_OFFSET * scene.size
+    pts = np.vstack([m.vertices + off * m.vertex_normals() for _, m in parts])
+    occ = occlusion(scene, pts, light)
+    return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+
+
 def save_screenshot(plotter, path):
     """Render ``plotter`` to a PNG atomically (temporary file, then rename) and close it."""
     from ..io import atomic_path

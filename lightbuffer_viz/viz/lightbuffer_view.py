@@ -15,6 +15,7 @@ view only draws it.
 import numpy as np
 
 from . import common
+from .common import penumbra_point
 
 #: what became of an examined triangle -> (role, label, colour): Okabe–Ito
 ROLES = ((0, "examined, culled (not projected)", "#56B4E9"),
@@ -28,27 +29,8 @@ LUXEL_LIT = "#FFD21F"
 LUXEL_HIDDEN = "#3A3A3A"
 
 
-def default_point(scene, light=0, max_edge=None):
-    """A receiver point in the penumbra of ``light``: occlusion nearest 1/2 (the engine decides).
-
-    The receivers' vertices (subdivided to ``max_edge``, default 1/60 of the
-    scene size, and offset along their normals like
-    :func:`lightbuffer_viz.fields.scene_field`) are given to
-    :func:`lightbuffer_viz.occlusion`; the first one whose occlusion is
-    closest to 0.5 is returned ((3,) float64).
-    """
-    from .. import config
-    from ..api import occlusion
-    from ..fields import receiver_meshes
-
-    max_edge = scene.size / 60.0 if max_edge is None else max_edge
-    parts = receiver_meshes(scene, max_edge)
-    if not parts:
-        raise ValueError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
-    off = config.RECEIVER_OFFSET * scene.size
-    pts = np.vstack([m.vertices + off * m.vertex_normals() for _, m in parts])
-    occ = occlusion(scene, pts, light)
-    return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+#: a receiver point in the light's penumbra (shared with the other point views)
+default_point = penumbra_point
 
 
 def regions_polydata(buffer, ix=None, iy=None):
@@ -56,8 +38,6 @@ def regions_polydata(buffer, ix=None, iy=None):
 
     Quads with cell arrays ``list_length`` (from ``buffer.list_lengths``), ``ix``, ``iy``.
     """
-    import pyvista as pv
-
     x0, y0, rw, rh = (float(t) for t in buffer.window)
     b = buffer.resolution
     ix = (0, b - 1) if ix is None else ix
@@ -184,7 +164,7 @@ def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen
     import pyvista as pv
 
     from ..api import ShadowSetup
-    from .classification import _draw_light, legend_actor, overview_camera
+    from .classification import legend_actor
 
     setup = ShadowSetup(scene, light, lb_resolution)
     lt = setup.light

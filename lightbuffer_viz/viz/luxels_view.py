@@ -11,12 +11,10 @@ come from :meth:`lightbuffer_viz.ShadowSetup.explain`; the view only draws.
 
 import numpy as np
 
-from .. import config
-from ..api import ShadowSetup, occlusion
-from ..fields import receiver_meshes
+from ..api import ShadowSetup
 from ..scene import AreaLight
 from ..scene.variants import scene_with_lights
-from .common import TEXT, light_luxels_polydata, light_outline_polydata, new_plotter
+from .common import TEXT, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
 
 #: luxel colours (Okabe–Ito): visible = yellow (lit), hidden = blue (shadow), as in the state colours
@@ -68,27 +66,8 @@ def pattern_twin(light, pattern):
     return twin
 
 
-def default_point(scene, light=0, max_edge=None):
-    """A receiver point in the penumbra of ``light``: the receiver vertex whose occlusion is nearest 0.5.
-
-    Receivers are subdivided to edges of at most ``max_edge`` (default
-    1/64 of the scene size) and offset along their normals like
-    :func:`lightbuffer_viz.fields.scene_field`; the engine computes the
-    occlusion (:func:`lightbuffer_viz.occlusion`).  If no vertex is in
-    penumbra, the vertex nearest 0.5 is returned anyway.
-
-    Returns
-    -------
-    (3,) float64 world point.
-    """
-    max_edge = scene.size / 64 if max_edge is None else float(max_edge)
-    offset = config.RECEIVER_OFFSET * scene.size
-    parts = receiver_meshes(scene, max_edge)
-    if not parts:
-        raise ValueError(f"scene {scene.name!r} has no receiving mesh")
-    pts = np.vstack([m.vertices + offset * m.vertex_normals() for _, m in parts])
-    occ = occlusion(scene, pts, light)
-    return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+#: a receiver point in the light's penumbra (shared with the other point views)
+default_point = penumbra_point
 
 
 def cell_grid_polydata(light):
