@@ -97,13 +97,6 @@ class LightBuffer(NamedTuple):
         b = self.resolution
         return np.diff(self.offsets).reshape(b, b)
 
-    def region_of(self, sx, sy):
-        """(ix, iy) region containing screen point ``(sx, sy)`` (clamped to the window)."""
-        x0, y0, rw, rh = self.window
-        b = self.resolution
-        return (min(max(int(np.floor((sx - x0) / rw)), 0), b - 1),
-                min(max(int(np.floor((sy - y0) / rh)), 0), b - 1))
-
 
 def triangle_records(tri_local, light_clip):
     """(T, 3, 3) light-local triangles -> (T, 16) records (see module doc)."""

@@ -32,11 +32,6 @@ def to_light(points, frame):
     return (np.asarray(points, np.float64) - frame.center) @ frame.matrix
 
 
-def to_world(local, frame):
-    """Light-local ``(a, b, d)`` (..., 3) -> world points (..., 3)."""
-    return frame.center + np.asarray(local, np.float64) @ frame.matrix.T
-
-
 def screen(local):
     """Light-local (..., 3) with ``d > 0`` -> screen ``(a/d, b/d)`` (..., 2)."""
     return local[..., :2] / local[..., 2:3]
