@@ -12,6 +12,13 @@
     The effects plan: per light and mesh, which stages run and why, and the estimated work.
 ``lbviz view SCENE.toml --view classification|heatmap|lightbuffer|luxels|sampling|render [-o out/view.png]``
     Any view, exported headless with ``-o`` or in an interactive window.
+``lbviz gui [SCENE.toml]``
+    The desktop analysis window (``apps/gui``): controls, every view in a
+    tab, probe a point by right-clicking it, export views and fields.
+``lbviz teach [STEP ...] [-o out/teach/]``
+    The teaching demonstrations (``apps/teaching``): each step a picture
+    (and an animation where motion helps) with its caption; without ``-o``,
+    each step in an interactive window.
 ``lbviz bench occlusion [--scene S ...]``
     Brute force, light buffer at B = 1, 16, 64, 128, and Embree (when
     installed) on the same points and luxels.
@@ -255,6 +262,30 @@ def cmd_study(args):
     return 0
 
 
+def cmd_gui(args):
+    if args.scene is not None and not Path(args.scene).is_file():
+        raise LbvizError(f"{args.scene}: no such scene file")
+    from apps.gui import main as gui_main
+
+    return gui_main(args.scene)
+
+
+def cmd_teach(args):
+    from apps.teaching import STEPS, run_steps
+
+    numbers = [s.number for s in STEPS]
+    for n in args.steps:
+        if n not in numbers:
+            raise LbvizError(f"teach: step {n} does not exist; the steps are {numbers[0]}..{numbers[-1]}")
+    t0 = time.perf_counter()
+    files = run_steps(args.steps or None, out_dir=args.output,
+                      progress=lambda line: print("  " + line, file=sys.stderr))
+    if args.output:
+        print(f"wrote {len(files)} files to {args.output} in {time.perf_counter() - t0:.1f} s "
+              f"(captions in {Path(args.output) / 'README.md'})")
+    return 0
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="lbviz", description="Soft shadows from area lights with light buffers.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -322,6 +353,15 @@ def build_parser():
     st.add_argument("--no-embree", action="store_true", help="skip Embree and Monte Carlo")
     st.add_argument("-o", "--output", default="out/study", help="output folder (default out/study)")
     st.set_defaults(func=cmd_study)
+    g = sub.add_parser("gui", help="the desktop analysis window (Qt)")
+    g.add_argument("scene", nargs="?", help="scene file to open (.toml); File > Open scene... opens others")
+    g.set_defaults(func=cmd_gui)
+
+    t = sub.add_parser("teach", help="the method step by step: pictures, animations and captions")
+    t.add_argument("steps", nargs="*", type=int, metavar="STEP", help="step numbers (default: all)")
+    t.add_argument("-o", "--output", help="write PNG / GIF files and README.md here (e.g. out/teach/); "
+                   "without it, show each step in a window")
+    t.set_defaults(func=cmd_teach)
     return p
 
 

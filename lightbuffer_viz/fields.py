@@ -35,7 +35,7 @@ def receiver_meshes(scene, max_edge=None):
 
 
 def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None, offset=None,
-                progress=None):
+                progress=None, adaptive=False, compare=False):
     """Occlusion of every light at every receiver vertex, as a PyVista PolyData.
 
     Parameters
@@ -49,10 +49,15 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
         Normal offset of the receiver points (scene units).
     progress : callable, optional
         ``progress(k)`` after each chunk of ``k`` point evaluations.
+    adaptive, compare : bool
+        As for :func:`occlusion_field`.
 
     Returns
     -------
     pyvista.PolyData
+        The field (see :func:`occlusion_field`), with cell array ``mesh_id``.
+    timings : dict
+        ``light_<k>_build_s``, ``light_<k>_occlusion_s`` (and ``light_<k>_mean_candidates`` when not adaptive).
     """
     import pyvista as pv
 
@@ -67,7 +72,7 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     v, f, n = np.vstack(verts), np.vstack(faces), np.vstack(normals)
     pd = pv.PolyData(v, np.hstack([np.full((len(f), 1), 3), f]).ravel())
     pd.point_data["Normals"] = n
-    field = occlusion_field(pd, scene, lb_resolution, offset, progress=progress)
+    field = occlusion_field(pd, scene, lb_resolution, offset, adaptive=adaptive, compare=compare, progress=progress)
     field.cell_data["mesh_id"] = np.concatenate(mesh_id)
     field.field_data["max_edge"] = [np.nan if max_edge is None else float(max_edge)]
     timings = {k: float(field.field_data[k][0]) for k in field.field_data.keys()

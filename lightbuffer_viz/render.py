@@ -136,7 +136,7 @@ def default_camera(scene):
     return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
 
 
-def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
+def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=None):
     """Render ``scene`` with soft shadows.
 
     Parameters
@@ -151,6 +151,10 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
     skip_unlit : bool
         No occlusion work for points a light cannot light (behind it, facing
         away): they are given occlusion 1.  The image is the same either way.
+    progress : callable, optional
+        ``progress(fraction, stage)`` after each stage (fraction of the
+        render done, 0..1).  An exception it raises stops the render there
+        (the GUI cancels this way).
 
     Returns
     -------
@@ -160,6 +164,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
     if not scene.lights:
         raise SceneError(scene.source, "lights", "rendering needs at least one light")
     t = {}
+    tell = progress or (lambda fraction, stage: None)
     t0 = time.perf_counter()
     warmup_render()
     t["jit warm-up"] = time.perf_counter() - t0
@@ -172,6 +177,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
         plan = make_plan(scene, settings, sample=500)
     scene = plan.apply(scene)
     t["plan"] = time.perf_counter() - t0
+    tell(0.05, "plan")
     cam = scene.camera or default_camera(scene)
     k = settings.supersample
     w, h = cam.width * k, cam.height * k
@@ -184,6 +190,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
                              float(cam.fov), w, h, tris, vnorm, tri_surface)
     normal, tri_label = patch_normals(scene, db)
     t["depth buffer"] = time.perf_counter() - t0
+    tell(0.15, "depth buffer")
 
     eye = np.asarray(cam.eye, float)
     hit = db.surface >= 0
@@ -229,16 +236,19 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True):
         if log:
             log(f"light {li} {scene.lights[li].name!r}: {evaluations[-1]:,} exact evaluations "
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
+        tell(0.15 + 0.75 * (li + 1) / n_lights, f"occlusion of light {li}")
 
     t0 = time.perf_counter()
     linear = shade_surface(scene, db.position, normal, db.surface, eye, occ)
     if k > 1:
         linear = box_downsample(linear, k)
     t["shading"] = time.perf_counter() - t0
+    tell(0.97, "shading")
     t0 = time.perf_counter()
     image = np.empty(linear.shape, np.uint8)
     encode_srgb8(linear, image)
     t["sRGB encode"] = time.perf_counter() - t0
+    tell(1.0, "sRGB encode")
     return RenderResult(image=image, linear=linear, occlusion=occ, state=occlusion_state(occ).reshape(occ.shape),
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
                         settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights],

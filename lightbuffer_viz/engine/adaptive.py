@@ -51,7 +51,7 @@ STATE_LIT, STATE_PENUMBRA, STATE_UMBRA = 0, 1, 2
 SKIPPED = -3
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _state(o):
     if o <= 0.0:
         return STATE_LIT
@@ -60,7 +60,7 @@ def _state(o):
     return STATE_PENUMBRA
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _label(surface, occ):
     """(surface, state) as one integer; background (surface < 0) is -1."""
     if surface < 0:
@@ -68,13 +68,13 @@ def _label(surface, occ):
     return surface * 3 + _state(occ)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _known(r, c, surface, passes):
     """A pixel's label is known: background (free) or computed exactly."""
     return surface[r, c] < 0 or passes[r, c] != 0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
     """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, stamp, counter, rows, stats, trace).
 
@@ -94,7 +94,7 @@ def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
     return rows_occlusion(rows, lux[0], weights, weighted, total)
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def surface_labels(surface, normal, points, light_center, light_w, skip_unlit, out):
     """Labels the interpolation must not cross, for one light.
 
@@ -134,7 +134,7 @@ def surface_labels(surface, normal, points, light_center, light_w, skip_unlit, o
                 out[i, j] = 2 * s + (1 if f > 0.0 else 0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, weighted, total, work,
               occ, passes, stack):
     """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
@@ -196,7 +196,7 @@ def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, we
     return n_eval
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _fill_column(c, ra, rb, points, surface, lbuf, lux, tol, weights, weighted, total, work, occ, passes, stack):
     """Fill column ``c`` strictly between scanned rows ``ra`` and ``rb``.
 
@@ -240,7 +240,7 @@ def _fill_column(c, ra, rb, points, surface, lbuf, lux, tol, weights, weighted, 
     return n_eval
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _next_label(r, c, last, surface, occ, passes):
     """From column ``c`` of scanned row ``r``: the next known label differing from ``last``.
 
@@ -258,7 +258,7 @@ def _next_label(r, c, last, surface, occ, passes):
     return -3, c
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _same_order(r0, r1, surface, occ, passes):
     """True when scanned rows r0 and r1 have the same order of (surface, state) transitions."""
     c0, c1 = 0, 0
@@ -272,7 +272,7 @@ def _same_order(r0, r1, surface, occ, passes):
             return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _scatter(k, n):
     """A permutation of 0..n-1 that spreads neighbouring k far apart.
 
@@ -293,7 +293,7 @@ def _scatter(k, n):
     return (k * p) % n
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations):
     """Occlusion of one light at every pixel by adaptive strips of ``step`` rows.
 

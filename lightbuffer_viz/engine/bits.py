@@ -22,13 +22,13 @@ def _ctpop(typingctx, x):
     return sig, codegen
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def popcount(x):
     """Number of set bits of a uint64."""
     return _ctpop(np.uint64(x))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def span_mask(i0, i1):
     """uint64 with bits ``i0..i1`` (inclusive) set; ``0 <= i0 <= i1 <= 63``."""
     n = i1 - i0 + 1

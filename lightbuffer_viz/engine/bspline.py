@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _basis(a, out, dout):
     a2 = a * a
     a3 = a2 * a
@@ -37,7 +37,7 @@ def _basis(a, out, dout):
     dout[3] = 0.5 * a2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _span(u, spans):
     """Span index and local parameter of the normalised parameter ``u`` (clamped to [0, 1])."""
     if u < 0.0:
@@ -51,7 +51,7 @@ def _span(u, spans):
     return i, s - i
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _eval_one(pts, start, m, n, u, v, p, su, sv):
     """Position ``p``, tangents ``su``, ``sv`` (each (3,)) at (u, v) of the (m, n) net stored
     row-major in ``pts[start:start + m * n]`` ((K, 3) float64)."""
@@ -82,7 +82,7 @@ def _eval_one(pts, start, m, n, u, v, p, su, sv):
         sv[c] *= n - 3
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _unit_cross(a, b, out):
     x = a[1] * b[2] - a[2] * b[1]
     y = a[2] * b[0] - a[0] * b[2]
@@ -119,14 +119,14 @@ def evaluate_points(net, uv):
     return tuple(out)
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def _evaluate(pts, m, n, uv, position, du, dv, normal):
     for k in prange(uv.shape[0]):
         _eval_one(pts, 0, m, n, uv[k, 0], uv[k, 1], position[k], du[k], dv[k])
         _unit_cross(du[k], dv[k], normal[k])
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def normals_of_many(points, starts, shapes, patch, uv, normal):
     """Unit normals at (u, v) on several surfaces (the renderer's per-pixel normals).
 

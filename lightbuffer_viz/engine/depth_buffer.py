@@ -285,7 +285,7 @@ def _triangle_records(tris, eye, f, r, u, tan_half, aspect, w, h, near, scale):
     return np.ascontiguousarray(rec), idx.astype(np.int32)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _project_boxes(cam, kx, ky, w, h, z_clip, pad, out):
     """Clip each camera-space triangle to ``z >= z_clip`` and bound its projection in pixels.
 
@@ -349,7 +349,7 @@ def _project_boxes(cam, kx, ky, w, h, z_clip, pad, out):
         out[t, 4] = min(out[t, 4], h - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _bin(rec, tile, ntx, counts, offsets, items, count_only):
     """Count (``count_only``) or list the tiles each record's pixel box overlaps.
 
@@ -387,7 +387,7 @@ def _tile_order(n):
     return (np.arange(n, dtype=np.int64) * stride) % max(n, 1)
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def _cast(rays, eye, rec, orig, normals, tri_surface, offsets, items, order, tile, ntx, near, slack,
           out_tri, out_bary, out_pos, out_normal, out_depth, out_surface):
     """Nearest hit of every pixel centre's ray among its tile's triangles.
@@ -485,7 +485,7 @@ def _cast(rays, eye, rec, orig, normals, tri_surface, offsets, items, order, til
                 out_normal[j, i, 2] = nz
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def _count_runs(surface, counts):
     """``counts`` (H,) int64: number of maximal equal-surface runs in each row of ``surface`` (H, W) int32."""
     h, w = surface.shape
@@ -497,7 +497,7 @@ def _count_runs(surface, counts):
         counts[j] = c
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def _fill_runs(surface, offsets, runs):
     """Fill ``runs`` (R, 3) int32 ``[start, stop, surface]`` row by row at ``offsets`` (H + 1,) int64."""
     h, w = surface.shape

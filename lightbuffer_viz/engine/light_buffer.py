@@ -248,7 +248,7 @@ def _near_window(parts, b, slack):
     return offsets, items, depth, np.array([lo[0], lo[1], cw, ch, float(b)])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, depth, count_only):
     """Count (``count_only``) or list the regions each screen triangle touches, with depth keys.
 
@@ -286,7 +286,7 @@ def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, d
                     fill[r] += 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _separated(scr, t, rx0, ry0, rw, rh, slack):
     """True when one edge line of screen triangle ``t`` has the whole region box outside."""
     for e in range(3):
@@ -308,7 +308,7 @@ def _separated(scr, t, rx0, ry0, rw, rh, slack):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _region_depth(rec, t, dmin, rx0, ry0, rw, rh, slack):
     """A lower bound of the depth of triangle ``t`` wherever it projects into a region.
 
@@ -339,7 +339,7 @@ def _region_depth(rec, t, dmin, rx0, ry0, rw, rh, slack):
     return key - slack * key
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _sort_regions(offsets, items, depth, region_dmin):
     """Sort each region's items by their depth key (stable); record each region's smallest key."""
     for r in range(offsets.shape[0] - 1):

@@ -33,14 +33,14 @@ from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 TASK = 64
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def no_trace():
     """The empty trace: :func:`point_rows` records nothing (the fast path)."""
     return (np.zeros((0, 2), np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
             np.zeros((0, 16, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
     """Visible luxel bits of one point (the method above, steps 1–4).
 
@@ -202,7 +202,7 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
                         return
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def lightbuffer_visibility(points, lbuf, lux, tol, out_rows, out_stats):
     """Visible luxel bit rows of every point, in parallel over points.
 
@@ -230,7 +230,7 @@ def lightbuffer_visibility(points, lbuf, lux, tol, out_rows, out_stats):
                        out_rows[n], out_stats[n], trace)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def trace_point(point, lbuf, lux, tol, rows, stats, trace):
     """:func:`point_rows` of one light-local point with a trace (see there), for explanations."""
     stamp = np.full(lbuf[0].shape[0], -1, np.int64)
@@ -238,7 +238,7 @@ def trace_point(point, lbuf, lux, tol, rows, stats, trace):
     point_rows(point[0], point[1], point[2], lbuf, lux, tol, scratch, stamp, 0, rows, stats, trace)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _ratio(delta, h, region, slack):
     """``delta / h`` of the depth-limit formula, conservative; ``inf`` when no luxel reaches."""
     delta = max(0.0, delta - slack * region)
@@ -249,7 +249,7 @@ def _ratio(delta, h, region, slack):
     return delta / h
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def rows_occlusion(rows, rows_mask, weights, weighted, total):
     """Occlusion of one point from its visible bits; ``total`` = luxel count or weight sum.
 
@@ -270,7 +270,7 @@ def rows_occlusion(rows, rows_mask, weights, weighted, total):
     return 1.0 - c / total
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def light_total(rows_mask, weights, weighted):
     """Luxel count (homogeneous) or intensity sum in luxel order (weighted): the occlusion denominator."""
     if not weighted:
@@ -286,7 +286,7 @@ def light_total(rows_mask, weights, weighted):
     return t
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def occlusion_from_rows(rows, rows_mask, weights, weighted, out):
     """Occlusion ``1 - visible / all`` (counts, or intensity-weighted sums).
 

@@ -38,7 +38,7 @@ MAX_POLY = 16
 FRONT = 1e-3
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _clip(xs, ys, ws, n, ox, oy, ow, ka, kb, kc, k0):
     """Sutherland–Hodgman: keep ``ka X + kb Y + kc W + k0 >= 0``; returns the new vertex count."""
     m = 0
@@ -58,7 +58,7 @@ def _clip(xs, ys, ws, n, ox, oy, ow, ka, kb, kc, k0):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
     """Project triangle record ``t`` from point ``(pa, pb, dp)`` onto the light plane.
 

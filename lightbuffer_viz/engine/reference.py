@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def reference_visibility(points, luxels, tris, light_center, light_w, out):
     """Visibility of every (point, luxel) pair.
 

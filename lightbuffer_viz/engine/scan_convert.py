@@ -15,7 +15,7 @@ from numba import njit
 from .bits import ONE, span_mask
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def polygon_area(px, py, n):
     """Signed area of polygon ``px[:n], py[:n]`` (counter-clockwise positive)."""
     a = 0.0
@@ -25,7 +25,7 @@ def polygon_area(px, py, n):
     return 0.5 * a
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def scan_convert_grid(px, py, n, lattice, gx, gy, rows, spans):
     """Clear the bits of cell-centre luxels covered by convex polygon ``px[:n], py[:n]``.
 
@@ -103,19 +103,19 @@ def scan_convert_grid(px, py, n, lattice, gx, gy, rows, spans):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _first(v, origin, step, g):
     """Smallest cell index whose centre is >= v (clamped to -1 .. g + 1 before the int conversion)."""
     return int(math.ceil(min(max((v - origin) / step - 0.5, -1.0), g + 1.0)))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _last(v, origin, step, g):
     """Largest cell index whose centre is <= v (clamped to -1 .. g + 1 before the int conversion)."""
     return int(math.floor(min(max((v - origin) / step - 0.5, -1.0), g + 1.0)))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def scan_convert_samples(px, py, n, samples, lattice, gy, rows):
     """Like :func:`scan_convert_grid` for arbitrary (jittered) samples ``(gy, gx, 2)``.
 

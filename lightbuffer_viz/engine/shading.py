@@ -45,7 +45,7 @@ from numba import njit, prange
 ATT_NONE, ATT_INVERSE_SQUARE, ATT_SPOT = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def attenuation(kind, params, center, w, p):
     """Attenuation factor of one light at one point (see the module docstring).
 
@@ -84,7 +84,7 @@ def attenuation(kind, params, center, w, p):
     return 1.0
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def shade(position, normal, material, eye, kd, ks, shininess, light_center, light_w, light_rgb,
           att_kind, att_params, occlusion, ambient, background, out):
     """Phong shading of every pixel with per-light attenuation and occlusion, in parallel over rows.
@@ -172,7 +172,7 @@ def shade(position, normal, material, eye, kd, ks, shininess, light_center, ligh
             out[i, j, 2] = b
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def encode_srgb8(linear, out):
     """8-bit sRGB of a linear-RGB image: clip to [0, 1], IEC 61966-2-1 encoding, round.
 

@@ -52,6 +52,40 @@ def with_luxels(light, g):
     raise SceneError("<arrays>", f"light {light.name!r}.luxels", f"cannot regrid a {light.shape} light")
 
 
+def with_pattern(light, pattern):
+    """The same light with luxels placed by another pattern (``"grid"`` or ``"jittered"``)."""
+    if light.is_point or pattern == light.pattern:
+        return light
+    light = dataclasses.replace(light, pattern=pattern)
+    if light.shape in ("disk", "mask") and light.radius is not None:
+        return with_radius(light, light.radius)
+    if light.shape == "rectangle":
+        x0, x1, y0, y1 = light.extent
+        built = AreaLight.rectangle(light.center, light.center + light.w, x1 - x0, y1 - y0,
+                                    luxels=list(light.grid), pattern=pattern, seed=light.seed, up=light.v)
+        return _rebuilt(light, built)
+    if light.shape == "polygon":
+        built = AreaLight.polygon(light.center, light.center + light.w, light.outline, luxels=list(light.grid),
+                                  pattern=pattern, seed=light.seed, up=light.v)
+        return _rebuilt(light, built)
+    raise SceneError("<arrays>", f"light {light.name!r}.pattern", f"cannot re-place a {light.shape} light's luxels")
+
+
+def light_variant(light, radius=None, luxels=None, pattern=None):
+    """``light`` with any of: another luxel ``pattern``, a ``luxels x luxels`` grid, another ``radius``.
+
+    None keeps the light's own.  Applied in that order, so a mask light given
+    ``luxels`` becomes a disk of its equal-area radius first.
+    """
+    if pattern is not None:
+        light = with_pattern(light, pattern)
+    if luxels is not None and (light.shape == "mask" or tuple(light.grid) != (luxels, luxels)):
+        light = with_luxels(light, luxels)
+    if radius is not None and (light.radius is None or not np.isclose(radius, light.radius, rtol=1e-12)):
+        light = with_radius(light, radius)
+    return light
+
+
 def scene_with_lights(scene, lights):
     """A copy of ``scene`` with other lights (re-checked against the geometry)."""
     return dataclasses.replace(scene, lights=list(lights))

@@ -126,7 +126,11 @@ def overview_camera(p, scene, light):
     p.camera.zoom(1.3)
 
 
-def classification_plotter(scene, field, light=0, off_screen=True, window_size=(1200, 900)):
+#: subplot layout of the view (the GUI makes its embedded plotter with it)
+LAYOUT = {"shape": (1, 2), "col_weights": [2.2, 1]}
+
+
+def classification_plotter(scene, field, light=0, off_screen=True, window_size=(1200, 900), plotter=None):
     """A :class:`pyvista.Plotter`: receivers lit / penumbra / umbra for one light of ``scene``.
 
     Parameters
@@ -149,8 +153,7 @@ def classification_plotter(scene, field, light=0, off_screen=True, window_size=(
     lt = scene.lights[k]
     if f"state_{k}" not in field.point_data:
         raise KeyError(f"the field has no state_{k}: was it computed for this scene?")
-    p = common.new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2),
-                           col_weights=[2.2, 1])
+    p = common.new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
     b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
     size = f"radius {lt.radius:g}" if lt.radius is not None else lt.shape
 

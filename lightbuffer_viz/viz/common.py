@@ -17,8 +17,24 @@ BACKGROUND = "white"
 TEXT = "black"
 
 
-def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), **kw):
-    """A :class:`pyvista.Plotter` ready for headless export (``off_screen``) or an interactive window."""
+def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), plotter=None, **kw):
+    """A :class:`pyvista.Plotter` ready for headless export (``off_screen``) or an interactive window.
+
+    With ``plotter`` (an existing plotter of the same ``shape``, e.g. a
+    ``pyvistaqt.QtInteractor`` in the desktop GUI), that plotter is cleared
+    and returned instead, so every view can draw into an embedded widget;
+    ``off_screen``, ``window_size`` and ``kw`` are then ignored.
+    """
+    if plotter is not None:
+        if tuple(plotter.shape) != tuple(shape):
+            raise ValueError(f"this view needs a plotter of shape {tuple(shape)}, got {tuple(plotter.shape)}")
+        plotter.clear()
+        plotter.enable_lightkit()  # clear() removed the lights
+        for r in plotter.renderers:
+            r.reset_camera()
+        plotter.subplot(0, 0)
+        plotter.set_background(BACKGROUND)
+        return plotter
     if off_screen:
         ensure_offscreen()
     import pyvista as pv
@@ -26,6 +42,21 @@ def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), **kw):
     p = pv.Plotter(off_screen=off_screen, window_size=list(window_size), shape=shape, border=False, **kw)
     p.set_background(BACKGROUND)
     return p
+
+
+def attach(plotter, name, value):
+    """Keep ``value`` on ``plotter`` as attribute ``name`` (what the view drew, for tests and the GUI).
+
+    PyVista refuses new attributes unless set through ``set_new_attribute``,
+    which in turn cannot set them on a Qt plotter (``pyvistaqt.QtInteractor``);
+    there the instance dictionary takes it.
+    """
+    import pyvista as pv
+
+    try:
+        pv.set_new_attribute(plotter, name, value)
+    except TypeError:
+        plotter.__dict__[name] = value
 
 
 def apply_camera(plotter, scene, zoom=1.0):

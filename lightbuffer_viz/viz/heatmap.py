@@ -10,7 +10,13 @@ from .common import apply_camera as _camera
 from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)
 
 
-def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, title=None, combined=False):
+def layout(scene, combined=False):
+    """Subplot layout of the view for ``scene`` (one panel per light, or one combined panel)."""
+    return {"shape": (1, 1 if combined else max(1, len(scene.lights)))}
+
+
+def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, title=None, combined=False,
+                    plotter=None):
     """A :class:`pyvista.Plotter` showing ``occlusion_<k>`` of ``field`` for every light of ``scene``.
 
     Parameters
@@ -26,16 +32,17 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
         One panel of the mean occlusion over the lights, weighted equally
         (``1 - mean visibility``; point array ``occlusion_mean``) instead of
         one panel per light.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (of shape :func:`layout`; cleared first) instead of a new one.
     """
     if combined:
-        return _combined_plotter(scene, field, window_size, off_screen, title)
-    ensure_offscreen()
-    import pyvista as pv
+        return _combined_plotter(scene, field, window_size, off_screen, title, plotter)
+    from .common import new_plotter
 
     n = max(1, len(scene.lights))
     w, h = window_size
-    p = pv.Plotter(shape=(1, n), off_screen=off_screen, window_size=(w if n > 1 else w // 2, h),
-                   border=False)
+    p = new_plotter(off_screen=off_screen, window_size=(w if n > 1 else w // 2, h), plotter=plotter,
+                    **layout(scene))
     b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
     for k, light in enumerate(scene.lights):
         p.subplot(0, k)
@@ -65,11 +72,11 @@ def mean_occlusion(scene, field):
     return np.mean([np.asarray(field.point_data[f"occlusion_{k}"], np.float64) for k in range(n)], axis=0)
 
 
-def _combined_plotter(scene, field, window_size, off_screen, title):
+def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None):
     from .common import new_plotter
 
     w, h = window_size
-    p = new_plotter(off_screen=off_screen, window_size=(w // 2 if w > h else w, h))
+    p = new_plotter(off_screen=off_screen, window_size=(w // 2 if w > h else w, h), plotter=plotter)
     n = len(scene.lights)
     b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
     mesh = field.copy()

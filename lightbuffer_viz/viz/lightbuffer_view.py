@@ -141,7 +141,12 @@ def _cmap(colours):
     return ListedColormap(list(colours))
 
 
-def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 800)):
+#: subplot layout of the view (the GUI makes its embedded plotter with it)
+LAYOUT = {"shape": (1, 2), "col_weights": [1, 1.15]}
+
+
+def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 800),
+                        plotter=None):
     """A :class:`pyvista.Plotter` showing the light buffer of ``light`` answering one ``point``.
 
     Parameters
@@ -176,9 +181,9 @@ def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen
     b = buf.resolution
     x0, y0, rw, rh = (float(t) for t in buf.window)
 
-    p = common.new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2), col_weights=[1, 1.15])
-    pv.set_new_attribute(p, "lbviz_explanation", info)
-    pv.set_new_attribute(p, "lbviz_setup", setup)
+    p = common.new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
+    common.attach(p, "lbviz_explanation", info)
+    common.attach(p, "lbviz_setup", setup)
 
     # ------------------------------------------------------------ left: the regions
     p.subplot(0, 0)

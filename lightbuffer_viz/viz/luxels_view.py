@@ -14,7 +14,7 @@ import numpy as np
 from ..api import ShadowSetup
 from ..scene import AreaLight
 from ..scene.variants import scene_with_lights
-from .common import TEXT, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
+from .common import TEXT, attach, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
 
 #: luxel colours (Okabe–Ito): visible = yellow (lit), hidden = blue (shadow), as in the state colours
@@ -99,7 +99,12 @@ def occluder_polydata(light, polygons):
     return pv.PolyData(pts, np.concatenate(faces).astype(np.int64))
 
 
-def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 700)):
+#: subplot layout of the view (the GUI makes its embedded plotter with it)
+LAYOUT = {"shape": (1, 2)}
+
+
+def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 700),
+                   plotter=None):
     """Two viewports: ``light`` with ``pattern="grid"`` and with ``pattern="jittered"``, seen from ``point``.
 
     Parameters
@@ -124,11 +129,11 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
     base = scene.light(light)
     index = scene.lights.index(base)
     point = default_point(scene, index) if point is None else np.asarray(point, float).reshape(3)
-    p = new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2))
+    p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
     import pyvista as pv
 
     explanations = []
-    pv.set_new_attribute(p, "explanations", explanations)
+    attach(p, "explanations", explanations)
     x0, x1, y0, y1 = base.extent
     half = 0.5 * max(x1 - x0, y1 - y0)
     mid = 0.5 * np.array([x0 + x1, y0 + y1])

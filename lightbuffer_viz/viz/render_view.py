@@ -52,7 +52,11 @@ def vertex_colours(scene, field, eye=None):
     return out.reshape(n, 3)
 
 
-def render_plotter(scene, result=None, field=None, off_screen=True, window_size=(1400, 700)):
+#: subplot layout of the view (the GUI makes its embedded plotter with it)
+LAYOUT = {"shape": (1, 2)}
+
+
+def render_plotter(scene, result=None, field=None, off_screen=True, window_size=(1400, 700), plotter=None):
     """Two viewports: the rendered soft-shadow image (left) and the scene in 3-D, shaded per vertex (right).
 
     Parameters
@@ -77,7 +81,7 @@ def render_plotter(scene, result=None, field=None, off_screen=True, window_size=
         result = render(scene)
     if field is None:
         field, _ = scene_field(scene, max_edge=scene.size / 64)
-    p = new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 2))
+    p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
 
     p.subplot(0, 0)
     p.set_background("white", all_renderers=False)

@@ -163,7 +163,7 @@ def pass_counts(result, light=0, crop=None):
     return {code: int(np.count_nonzero(passes == code)) for code in range(len(PASS_NAMES))}
 
 
-def sampling_plotter(result, light=0, crop=None, off_screen=True, window_size=(1200, 800)):
+def sampling_plotter(result, light=0, crop=None, off_screen=True, window_size=(1200, 800), plotter=None):
     """The render's image with the exactly computed pixels coloured by adaptive pass (the paper's Figure 2).
 
     Parameters
@@ -188,7 +188,7 @@ def sampling_plotter(result, light=0, crop=None, off_screen=True, window_size=(1
     passes = np.asarray(result.passes[light])
     img = pass_image(result, light, crop)
     counts = pass_counts(result, light, crop)
-    p = new_plotter(off_screen=off_screen, window_size=window_size)
+    p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter)
     grid = image_mesh(img)
     # a pixel grid where the pixels are drawn big enough (>= 10 screen pixels) to tell apart
     box = (0.01, 0.01, 0.68, 0.88)

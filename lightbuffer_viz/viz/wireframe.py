@@ -52,7 +52,7 @@ def _add_wireframe(p, scene, colours, ground, line_width, control_nets, surfaces
 
 
 def subdivision_wireframe(scene, off_screen=True, window_size=(1024, 768), control_nets=False, ground="#999999",
-                          line_width=1.5, zoom=1.0):
+                          line_width=1.5, zoom=1.0, plotter=None):
     """The triangles of the scene's subdivided patches as a wireframe (the paper's Figure 8).
 
     Parameters
@@ -66,12 +66,14 @@ def subdivision_wireframe(scene, off_screen=True, window_size=(1024, 768), contr
         Colour of the other meshes' edges (None hides them).
     line_width : float
     zoom : float
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (cleared first) instead of a new one.
 
     Returns
     -------
     pyvista.Plotter
     """
-    p = new_plotter(off_screen, window_size)
+    p = new_plotter(off_screen, window_size, plotter=plotter)
     n_patch = _add_wireframe(p, scene, PATCH_COLOURS, ground, line_width, control_nets, surfaces=True)
     n_tri = sum(m.n_faces for m in scene.meshes if m.has_patches)
     p.add_text(f"{scene.name}: {n_patch} B-spline patch(es) subdivided into {n_tri:,} triangles",

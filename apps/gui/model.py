@@ -1,0 +1,294 @@
+"""What the GUI computes, without Qt: settings -> scene variant -> render + fields (+ exact comparison).
+
+The window (:mod:`.window`) only edits a :class:`Settings`, hands
+:func:`compute` to the worker thread (:mod:`.worker`) and draws the
+:class:`Results` with the views of :mod:`lightbuffer_viz.viz`.  Keeping
+this part free of Qt lets it be tested and reused on its own.
+"""
+
+import dataclasses
+import time
+
+import numpy as np
+
+from lightbuffer_viz import config
+from lightbuffer_viz.api import ShadowSetup, occlusion_state
+from lightbuffer_viz.scene.variants import light_variant, scene_with_lights
+
+MODES = ("adaptive", "exact")
+#: luxel grids offered for a light (None = the light's own grid, e.g. the paper's 100-luxel mask)
+LUXEL_CHOICES = (None, 4, 8, 16, 32, 64)
+
+
+class Cancelled(Exception):
+    """Raised inside a computation whose job was cancelled (by the progress callback)."""
+
+
+@dataclasses.dataclass
+class LightControls:
+    """The GUI's overrides of one light: None keeps the scene's value."""
+
+    radius: float | None = None
+    luxels: int | None = None
+    pattern: str | None = None
+
+
+@dataclasses.dataclass
+class Settings:
+    """Everything the controls set.
+
+    Attributes
+    ----------
+    light : int
+        The light the per-light views show (and the light controls edit).
+    lights : dict
+        Light index -> :class:`LightControls`.
+    lb_resolution : int
+        ``B``, lb-regions per side of every light buffer.
+    sampling : int
+        ``S``, the adaptive strip height (used in ``"adaptive"`` mode).
+    supersample : int
+        ``K`` x ``K`` samples per pixel.
+    mode : str
+        ``"adaptive"`` (adaptive interpolation of the image and of the
+        fields) or ``"exact"`` (every pixel and every vertex exact).
+    compare : bool
+        Also compute everything exactly and report the error.
+    field_detail : int
+        Receivers are subdivided to edges of at most (mesh diagonal /
+        ``field_detail``) for the fields.
+    """
+
+    light: int = 0
+    lights: dict = dataclasses.field(default_factory=dict)
+    lb_resolution: int = config.DEFAULT_LB_RESOLUTION
+    sampling: int = 8
+    supersample: int = 1
+    mode: str = "adaptive"
+    compare: bool = False
+    field_detail: int = 200
+
+    def light_controls(self, k):
+        """The overrides of light ``k`` (created empty on first use)."""
+        return self.lights.setdefault(k, LightControls())
+
+    def copy(self):
+        """A deep copy (the worker keeps its own while the controls change)."""
+        return dataclasses.replace(self, lights={k: dataclasses.replace(v) for k, v in self.lights.items()})
+
+    def render_settings(self, exact=False):
+        """The :class:`lightbuffer_viz.render.RenderSettings` of these settings (or of the exact run)."""
+        from lightbuffer_viz.render import RenderSettings
+
+        s = 1 if exact or self.mode == "exact" else self.sampling
+        return RenderSettings(sampling=s, lb_resolution=self.lb_resolution, supersample=self.supersample)
+
+
+def derived_scene(base, settings):
+    """``base`` with each light's overrides applied (a new Scene; ``base`` is not changed)."""
+    if not settings.lights:
+        return base
+    lights = []
+    for k, light in enumerate(base.lights):
+        c = settings.lights.get(k)
+        if c is not None and not light.is_point:
+            light = light_variant(light, radius=c.radius, luxels=c.luxels, pattern=c.pattern)
+        lights.append(light)
+    return scene_with_lights(base, lights)
+
+
+@dataclasses.dataclass
+class Results:
+    """One run of :func:`compute`.
+
+    Attributes
+    ----------
+    scene : Scene
+        The scene as computed (with the light overrides).
+    settings : Settings
+        A copy of the settings it was computed with.
+    render : RenderResult
+    field : pyvista.PolyData
+        Occlusion fields on the receivers (``occlusion_<k>``, ``state_<k>``).
+    timings : dict
+        Stage -> seconds, in order (render stages prefixed ``render:``).
+    exact_render : RenderResult or None
+        With ``compare``: the exact render (S = 1).
+    image_error : dict or None
+        With ``compare``: :func:`lightbuffer_viz.render.compare` of the render against the exact one.
+    field_error : dict or None
+        With ``compare`` in adaptive mode: per light, max / RMS error and share of vertices whose
+        state differs from the all-exact field.
+    """
+
+    scene: object
+    settings: Settings
+    render: object
+    field: object
+    timings: dict
+    exact_render: object = None
+    image_error: dict | None = None
+    field_error: dict | None = None
+
+    def summary(self):
+        """The status area's text: timing breakdown, counts and (when compared) errors."""
+        r, s = self.render, self.settings
+        h, w = r.image.shape[:2]
+        lines = [f"{self.scene.name}: {w} x {h} px, {len(self.scene.lights)} light(s), "
+                 f"{self.scene.n_triangles:,} triangles; mode {s.mode}"
+                 + (f", S = {s.sampling}" if s.mode == "adaptive" else "")
+                 + f", B = {s.lb_resolution}, K = {s.supersample}", "timing (s):"]
+        total = 0.0
+        for stage, sec in self.timings.items():
+            lines.append(f"  {stage:<30} {sec:8.3f}")
+            if stage != "render: jit warm-up" and not stage.startswith("exact") and stage != "compare":
+                total += sec
+        lines.append(f"  {'total (this run, after JIT)':<30} {total:8.3f}")
+        shaded = int((r.surface >= 0).sum())
+        lines.append(f"exact occlusion evaluations: {r.n_exact:,} of {shaded * len(self.scene.lights):,} "
+                     f"pixel x light ({100 * r.n_exact / max(1, shaded * len(self.scene.lights)):.1f}%)")
+        for k, light in enumerate(self.scene.lights):
+            st = np.asarray(self.field.point_data[f"state_{k}"])
+            lines.append(f"  light {k} {light.name!r}: {light.n_luxels} luxels; receivers lit "
+                         f"{100 * (st == 0).mean():.1f}%, penumbra {100 * (st == 1).mean():.1f}%, "
+                         f"umbra {100 * (st == 2).mean():.1f}% of {len(st):,} vertices")
+        if self.image_error is not None:
+            e = self.image_error
+            t_exact = sum(v for k, v in self.exact_render.timings.items() if k != "jit warm-up")
+            lines += ["error against the exact result:",
+                      f"  image: occlusion max {e['max_occlusion_error']:.4f}, RMS {e['rms_occlusion_error']:.5f}; "
+                      f"state differs {100 * e['state_differs_share']:.3f}% of pixels; "
+                      f"lit<->umbra swaps {e['lit_umbra_swaps']}",
+                      f"  CIEDE2000 mean {e['de2000_mean']:.3f}, p95 {e['de2000_p95']:.3f}, max {e['de2000_max']:.2f}",
+                      f"  the exact render took {t_exact:.3f} s"]
+            for k, fe in enumerate(self.field_error or []):
+                lines.append(f"  field, light {k}: max {fe['max']:.4f}, RMS {fe['rms']:.5f}, state differs "
+                             f"{100 * fe['state_differs']:.3f}% of vertices ({fe['exact_share'] * 100:.1f}% "
+                             "computed exactly)")
+        return "\n".join(lines)
+
+
+def compute(base, settings, progress=None):
+    """Render the scene and its receiver fields under ``settings`` (run on the worker thread).
+
+    Parameters
+    ----------
+    base : Scene
+        The scene as loaded.
+    settings : Settings
+    progress : callable, optional
+        ``progress(fraction, stage)``; it may raise (e.g. :class:`Cancelled`)
+        to stop the computation between stages or chunks of points.
+
+    Returns
+    -------
+    Results
+    """
+    from lightbuffer_viz.fields import scene_field
+    from lightbuffer_viz.render import compare, render
+
+    settings = settings.copy()
+    tell = progress or (lambda fraction, stage: None)
+    timings = {}
+    t0 = time.perf_counter()
+    scene = derived_scene(base, settings)
+    timings["scene variant"] = time.perf_counter() - t0
+    adaptive = settings.mode == "adaptive"
+    weights = {"render": 1.0, "field": 1.0, "exact": 1.5 if settings.compare else 0.0}
+    total = sum(weights.values())
+    done = [0.0]
+
+    def stage(name):
+        start = done[0]
+
+        def report(fraction, what):
+            tell((start + weights[name] * min(1.0, fraction)) / total, f"{name}: {what}")
+        done[0] += weights[name]
+        return report
+
+    rep = stage("render")
+    res = render(scene, settings.render_settings(), progress=rep)
+    timings.update({f"render: {k}": v for k, v in res.timings.items()})
+
+    rep = stage("field")
+    b = scene.bounds(with_lights=False)
+    max_edge = float(np.linalg.norm(b[1] - b[0])) / settings.field_detail
+    n_points = [0]
+    from lightbuffer_viz.fields import receiver_meshes
+
+    expected = max(1, sum(m.n_vertices for _, m in receiver_meshes(scene, max_edge)) * len(scene.lights))
+
+    def field_progress(k):
+        n_points[0] += k
+        rep(n_points[0] / expected, f"{n_points[0]:,} points")
+
+    t0 = time.perf_counter()
+    rep(0.0, "receivers")
+    field, _ = scene_field(scene, settings.lb_resolution, max_edge=max_edge, progress=field_progress,
+                           adaptive=adaptive, compare=settings.compare and adaptive)
+    timings["field (receiver vertices)"] = time.perf_counter() - t0
+
+    out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings)
+    if settings.compare:
+        rep = stage("exact")
+        t0 = time.perf_counter()
+        out.exact_render = res if not adaptive else render(scene, settings.render_settings(exact=True),
+                                                           progress=rep)
+        timings["exact render"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        out.image_error = compare(res, out.exact_render)
+        if adaptive:
+            out.field_error = [{
+                "max": float(field.field_data[f"light_{k}_max_error"][0]),
+                "rms": float(field.field_data[f"light_{k}_rms_error"][0]),
+                "state_differs": float(field.field_data[f"light_{k}_state_differs"][0]),
+                "exact_share": float(np.mean(np.asarray(field.point_data[f"exact_{k}"]))),
+            } for k in range(len(scene.lights))]
+        timings["compare"] = time.perf_counter() - t0
+    tell(1.0, "done")
+    return out
+
+
+@dataclasses.dataclass
+class Probe:
+    """One probed point: where, and what the engine did there (:meth:`ShadowSetup.explain`)."""
+
+    point: np.ndarray
+    light: int
+    explanation: object
+
+    @property
+    def state(self):
+        return ("lit", "penumbra", "umbra")[int(occlusion_state(np.array([self.explanation.occlusion]))[0])]
+
+    def text(self, scene):
+        e = self.explanation
+        p = self.point
+        lt = scene.lights[self.light]
+        return (f"point ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}), light {self.light} {lt.name!r}\n"
+                f"occlusion {e.occlusion:.3f} ({self.state}): {int(e.visible.sum())} of {len(e.visible)} "
+                f"luxels visible\n{len(e.regions)} lb-regions walked, {len(e.candidates)} candidate triangles, "
+                f"{len(e.scanned)} projected, {len(e.covering)} hide luxels")
+
+
+def probe(scene, settings, point):
+    """:class:`Probe` of ``point`` for the selected light (cheap: one light buffer and one walk)."""
+    point = np.asarray(point, float).reshape(3)
+    setup = ShadowSetup(scene, settings.light, settings.lb_resolution)
+    return Probe(point=point, light=settings.light, explanation=setup.explain(point))
+
+
+def surface_point(scene, position, normal, eye):
+    """A picked surface position made a receiver point: offset along the normal toward the eye.
+
+    Same offset as the fields and the renderer (``config.RECEIVER_OFFSET``
+    times the scene size), on the side of the surface that was seen.
+    """
+    position, n = np.asarray(position, float), np.asarray(normal, float)
+    nn = np.linalg.norm(n)
+    if nn == 0:
+        return position
+    n = n / nn
+    if np.dot(n, np.asarray(eye, float) - position) < 0:
+        n = -n
+    return position + config.RECEIVER_OFFSET * scene.size * n
