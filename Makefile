@@ -1,12 +1,16 @@
 # Everything sets itself up: Debian libraries for headless VTK and OpenMP, a .venv, the package.
 #   make demo   the paper-like scene: soft-shadow render + occlusion fields and heatmap, into out/
-#   make test   the test suite
+#   make test   the test suite (on a virtual X screen: the GUI tests open real windows)
 #   make bench  the occlusion benchmark (installs the optional Embree peer)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-# libegl1 + libgl1-mesa-dri: VTK's headless EGL render window; libgomp1: Numba's OpenMP threads
-SYSDEPS := libegl1 libgl1-mesa-dri libgomp1
+# libegl1 + libgl1-mesa-dri: VTK's headless EGL render window; libgomp1: Numba's OpenMP threads;
+# xvfb + xauth + the libxcb/xkb/dbus/fontconfig libraries: Qt's X11 platform, for the GUI tests on a virtual screen
+SYSDEPS := libegl1 libgl1-mesa-dri libgomp1 xvfb xauth libxcb-icccm4 libxcb-keysyms1 libxcb-image0 \
+  libxcb-render-util0 libxcb-shape0 libxcb-xkb1 libxcb-cursor0 libxkbcommon-x11-0 libdbus-1-3 libfontconfig1
+# the test suite runs on a virtual X screen, so the GUI's Qt windows open for real
+XVFB   := xvfb-run -a -s "-screen 0 1600x1200x24"
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: demo test bench setup sysdeps clean
@@ -34,7 +38,7 @@ demo: setup
 	$(BIN)/lbviz field data/scenes/paper_like.toml -o out/field.vtp
 
 test: setup
-	$(BIN)/python -m pytest -q
+	$(XVFB) $(BIN)/python -m pytest -q
 
 bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench occlusion --scene data/scenes/paper_like.toml --scene data/scenes/sphere_on_plane.toml \

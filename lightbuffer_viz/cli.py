@@ -265,9 +265,14 @@ def cmd_study(args):
 def cmd_gui(args):
     if args.scene is not None and not Path(args.scene).is_file():
         raise LbvizError(f"{args.scene}: no such scene file")
+    if args.screenshot is not None:
+        if Path(args.screenshot).suffix.lower() != ".png":
+            raise LbvizError(f"{args.screenshot}: the screenshot must be a .png file")
+        if args.scene is None:
+            raise LbvizError("gui --screenshot needs a scene file")
     from apps.gui import main as gui_main
 
-    return gui_main(args.scene)
+    return gui_main(args.scene, screenshot=args.screenshot, view=args.view)
 
 
 def cmd_teach(args):
@@ -355,6 +360,9 @@ def build_parser():
     st.set_defaults(func=cmd_study)
     g = sub.add_parser("gui", help="the desktop analysis window (Qt)")
     g.add_argument("scene", nargs="?", help="scene file to open (.toml); File > Open scene... opens others")
+    g.add_argument("--screenshot", metavar="PNG", help="save a picture of the window after the first run, then quit")
+    g.add_argument("--view", choices=["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render",
+                                      "wireframe"], help="the tab shown (with --screenshot)")
     g.set_defaults(func=cmd_gui)
 
     t = sub.add_parser("teach", help="the method step by step: pictures, animations and captions")

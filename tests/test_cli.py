@@ -107,3 +107,16 @@ def test_view_exports_every_view_headless(tmp_path, capsys, view):
     assert img.ndim == 3 and img.shape[0] >= 400 and img.shape[1] >= 600
     assert img[..., :3].std() > 10  # a picture, not a blank window
     assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_gui_without_a_display_says_so(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["gui", str(DATA / "scenes" / "sphere_on_plane.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "no display" in err and "xvfb-run" in err
+
+
+def test_gui_refuses_a_missing_scene_file(capsys):
+    assert main(["gui", "no/such/scene.toml"]) == 2
+    assert "no/such/scene.toml: no such scene file" in capsys.readouterr().err

@@ -16,8 +16,13 @@ def display_available():
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def main(scene_path=None):
-    """Open the analysis window (optionally on ``scene_path``) and run Qt's event loop; returns the exit code."""
+def main(scene_path=None, screenshot=None, view=None):
+    """Open the analysis window (optionally on ``scene_path``) and run Qt's event loop; returns the exit code.
+
+    With ``screenshot`` (a .png path), the window shows tab ``view`` (default
+    the first) once the first run is drawn, saves a picture of the whole
+    window there and quits: for documentation and for checking a set-up.
+    """
     if not display_available():
         print("lbviz gui: error: no display (DISPLAY is not set). Run it on a desktop, or under a virtual "
               "screen: xvfb-run -a lbviz gui ...", file=sys.stderr)
@@ -30,4 +35,34 @@ def main(scene_path=None):
     app.setApplicationName("lbviz")
     win = Window(scene_path)
     win.show()
+    if screenshot is not None:
+        from PySide6 import QtCore
+
+        status = {"code": 1}
+
+        def shoot():
+            from lightbuffer_viz.io import atomic_path
+
+            if view is not None:
+                win.tabs.setCurrentWidget(win.view_tabs[view])
+            for _ in range(5):
+                app.processEvents()
+            with atomic_path(screenshot) as tmp:
+                if not win.grab().save(str(tmp)):
+                    raise OSError(f"{screenshot}: could not write the screenshot")
+            status["code"] = 0
+            print(f"wrote {screenshot}")
+            win.close()
+
+        def failed(*_):
+            msg = win.error_box.text() if win.error_box is not None else "the run failed"
+            print(f"lbviz gui: error: {msg}", file=sys.stderr)
+            win.close()
+
+        win.computed.connect(lambda: QtCore.QTimer.singleShot(200, shoot))
+        win.runner.failed.connect(lambda *_: QtCore.QTimer.singleShot(0, failed))
+        if win.base_scene is None:
+            QtCore.QTimer.singleShot(0, failed)
+        app.exec()
+        return status["code"]
     return app.exec()

@@ -50,10 +50,16 @@ class Settings:
     supersample : int
         ``K`` x ``K`` samples per pixel.
     mode : str
-        ``"adaptive"`` (adaptive interpolation of the image and of the
-        fields) or ``"exact"`` (every pixel and every vertex exact).
+        The image: ``"adaptive"`` (adaptive interpolation along strips) or
+        ``"exact"`` (every pixel exact).
+    field_mode : str
+        The receiver fields: ``"exact"`` (every vertex) or ``"adaptive"``
+        (mesh-space: exact along state changes and in penumbrae,
+        interpolated inside lit and umbra regions).  On meshes of this size
+        the exact field is usually the faster (the interpolation's KD-tree
+        costs more than the kernel); the status area shows both times.
     compare : bool
-        Also compute everything exactly and report the error.
+        Also compute the adaptive results exactly and report the error.
     field_detail : int
         Receivers are subdivided to edges of at most (mesh diagonal /
         ``field_detail``) for the fields.
@@ -65,6 +71,7 @@ class Settings:
     sampling: int = 8
     supersample: int = 1
     mode: str = "adaptive"
+    field_mode: str = "exact"
     compare: bool = False
     field_detail: int = 200
 
@@ -137,7 +144,7 @@ class Results:
         lines = [f"{self.scene.name}: {w} x {h} px, {len(self.scene.lights)} light(s), "
                  f"{self.scene.n_triangles:,} triangles; mode {s.mode}"
                  + (f", S = {s.sampling}" if s.mode == "adaptive" else "")
-                 + f", B = {s.lb_resolution}, K = {s.supersample}", "timing (s):"]
+                 + f", B = {s.lb_resolution}, K = {s.supersample}; fields {s.field_mode}", "timing (s):"]
         total = 0.0
         for stage, sec in self.timings.items():
             lines.append(f"  {stage:<30} {sec:8.3f}")
@@ -194,6 +201,7 @@ def compute(base, settings, progress=None):
     scene = derived_scene(base, settings)
     timings["scene variant"] = time.perf_counter() - t0
     adaptive = settings.mode == "adaptive"
+    field_adaptive = settings.field_mode == "adaptive"
     weights = {"render": 1.0, "field": 1.0, "exact": 1.5 if settings.compare else 0.0}
     total = sum(weights.values())
     done = [0.0]
@@ -225,7 +233,7 @@ def compute(base, settings, progress=None):
     t0 = time.perf_counter()
     rep(0.0, "receivers")
     field, _ = scene_field(scene, settings.lb_resolution, max_edge=max_edge, progress=field_progress,
-                           adaptive=adaptive, compare=settings.compare and adaptive)
+                           adaptive=field_adaptive, compare=settings.compare and field_adaptive)
     timings["field (receiver vertices)"] = time.perf_counter() - t0
 
     out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings)
@@ -237,7 +245,7 @@ def compute(base, settings, progress=None):
         timings["exact render"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         out.image_error = compare(res, out.exact_render)
-        if adaptive:
+        if field_adaptive:
             out.field_error = [{
                 "max": float(field.field_data[f"light_{k}_max_error"][0]),
                 "rms": float(field.field_data[f"light_{k}_rms_error"][0]),

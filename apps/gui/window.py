@@ -166,14 +166,19 @@ class Window(QtWidgets.QMainWindow):
         self.lb.setToolTip("light-buffer granularity B: lb-regions per side (speed only, never the result)")
         self.mode = QtWidgets.QComboBox()
         self.mode.addItems(model.MODES)
-        self.mode.setToolTip("adaptive: exact only where shadows change; exact: every pixel and vertex")
+        self.mode.setToolTip("the image: adaptive (exact only where shadows change) or exact at every pixel")
+        self.field_mode = QtWidgets.QComboBox()
+        self.field_mode.addItems(model.MODES[::-1])
+        self.field_mode.setToolTip("receiver fields: exact at every vertex, or mesh-adaptive (exact along state "
+                                   "changes and in penumbrae, interpolated inside lit and umbra regions)")
         self.sampling = QtWidgets.QSpinBox(minimum=1, maximum=64)
         self.sampling.setToolTip("sampling density: the adaptive strip height S in pixels (1 = exact)")
         self.supersample = QtWidgets.QSpinBox(minimum=1, maximum=4)
         self.supersample.setToolTip("supersampling K: K x K samples per pixel")
         self.compare = QtWidgets.QCheckBox("report the error against the exact result")
         f.addRow("granularity B", self.lb)
-        f.addRow("mode", self.mode)
+        f.addRow("image", self.mode)
+        f.addRow("fields", self.field_mode)
         f.addRow("sampling S", self.sampling)
         f.addRow("supersample K", self.supersample)
         f.addRow(self.compare)
@@ -206,7 +211,8 @@ class Window(QtWidgets.QMainWindow):
 
         for widget, sig in ((self.radius, "valueChanged"), (self.luxels, "currentIndexChanged"),
                             (self.pattern, "currentIndexChanged"), (self.lb, "valueChanged"),
-                            (self.mode, "currentIndexChanged"), (self.sampling, "valueChanged"),
+                            (self.mode, "currentIndexChanged"), (self.field_mode, "currentIndexChanged"),
+                            (self.sampling, "valueChanged"),
                             (self.supersample, "valueChanged"), (self.compare, "toggled")):
             getattr(widget, sig).connect(self._controls_changed)
         self.light_combo.currentIndexChanged.connect(self._light_changed)
@@ -271,7 +277,9 @@ class Window(QtWidgets.QMainWindow):
         self.base_scene, self.scene_path = scene, str(path)
         self.settings = model.Settings(lb_resolution=self.lb.value() or config.DEFAULT_LB_RESOLUTION,
                                        sampling=self.sampling.value() or 8, supersample=self.supersample.value() or 1,
-                                       mode=self.mode.currentText() or "adaptive", compare=self.compare.isChecked())
+                                       mode=self.mode.currentText() or "adaptive",
+                                       field_mode=self.field_mode.currentText() or "exact",
+                                       compare=self.compare.isChecked())
         self.results, self.probe, self._tree = None, None, None
         self.setWindowTitle(f"lbviz — {scene.name} ({Path(path).name})")
         cam = scene.camera
@@ -292,12 +300,13 @@ class Window(QtWidgets.QMainWindow):
 
     def _fill_controls(self):
         """Show the settings (and the selected light's values) in the controls, without triggering a run."""
-        widgets = (self.light_combo, self.radius, self.luxels, self.pattern, self.lb, self.mode, self.sampling,
-                   self.supersample, self.compare)
+        widgets = (self.light_combo, self.radius, self.luxels, self.pattern, self.lb, self.mode, self.field_mode,
+                   self.sampling, self.supersample, self.compare)
         blockers = [QtCore.QSignalBlocker(x) for x in widgets]
         s = self.settings
         self.lb.setValue(s.lb_resolution)
         self.mode.setCurrentText(s.mode)
+        self.field_mode.setCurrentText(s.field_mode)
         self.sampling.setValue(s.sampling)
         self.sampling.setEnabled(s.mode == "adaptive")
         self.supersample.setValue(s.supersample)
@@ -332,6 +341,7 @@ class Window(QtWidgets.QMainWindow):
         s = self.settings
         s.lb_resolution = self.lb.value()
         s.mode = self.mode.currentText()
+        s.field_mode = self.field_mode.currentText()
         s.sampling = self.sampling.value()
         s.supersample = self.supersample.value()
         s.compare = self.compare.isChecked()
@@ -389,8 +399,6 @@ class Window(QtWidgets.QMainWindow):
     def _set_busy(self, busy):
         self.cancel_button.setEnabled(busy)
         self.cancel_action.setEnabled(busy)
-        if not busy:
-            self.progress.setValue(0)
 
     def _on_progress(self, job, fraction, stage):
         if job == self.job:
@@ -401,6 +409,7 @@ class Window(QtWidgets.QMainWindow):
         if job == self.job:
             self.job = None
             self._set_busy(False)
+            self.progress.setValue(0)
             self.stage.setText("cancelled")
             self.statusBar().showMessage("run cancelled", 5000)
 
@@ -409,6 +418,7 @@ class Window(QtWidgets.QMainWindow):
             return
         self.job = None
         self._set_busy(False)
+        self.progress.setValue(0)
         self.stage.setText("failed")
         self.show_error("The run failed", message, details)
 
@@ -419,6 +429,7 @@ class Window(QtWidgets.QMainWindow):
         self._set_busy(False)
         self.results = results
         self._tree = None
+        self.progress.setValue(self.progress.maximum())
         self.stage.setText("done")
         if self.probe is None or self.probe.light != self.settings.light:
             self._default_probe()
@@ -456,7 +467,8 @@ class Window(QtWidgets.QMainWindow):
         s = self.settings.copy()
         s.lb_resolution = self.results.settings.lb_resolution
         self.probe = model.probe(scene, s, point)
-        self.probe_label.setText(self.probe.text(scene))
+        self.probe_label.setText(self.probe.text(scene) + "\n(right-click a surface in the Classification, "
+                                 "Heatmap or Render tab to probe another point)")
         if draw:
             for key in ("lightbuffer", "luxels"):
                 self.view_tabs[key].dirty = True
