@@ -136,7 +136,12 @@ def default_camera(scene):
     return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
 
 
-def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=None):
+#: the adaptive kernel runs on bands of about this many rows (whole strips), so a render reports
+#: progress and can be stopped between bands; the result is the same as in one call (tested)
+BAND_ROWS = 128
+
+
+def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=None, band_rows=None):
     """Render ``scene`` with soft shadows.
 
     Parameters
@@ -154,7 +159,10 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     progress : callable, optional
         ``progress(fraction, stage)`` after each stage (fraction of the
         render done, 0..1).  An exception it raises stops the render there
-        (the GUI cancels this way).
+        (the GUI cancels this way), also between bands of rows.
+    band_rows : int, optional
+        Rows per band of the adaptive kernel, rounded up to whole strips
+        (default :data:`BAND_ROWS`; 0 = the whole image in one call).
 
     Returns
     -------
@@ -224,8 +232,13 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
         surface_labels(surf_rx, n, points, f.center, f.w, skip_unlit, labels)
         ev = np.zeros((h, 2), np.int64)
         lbuf, lux, tol = setup.kernel_args
-        adaptive_occlusion(points, frame, labels, settings.sampling, lbuf, lux, tol, setup.luxels.weights,
-                           setup.luxels.weighted, occ[li], passes[li], ev)
+        step = settings.sampling
+        band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
+        for a in range(0, max(1, h - 1), band):
+            b = min(a + band, h - 1)  # the band's rows a .. b; its last row is the next band's first
+            adaptive_occlusion(points, frame, labels, step, lbuf, lux, tol, setup.luxels.weights,
+                               setup.luxels.weighted, occ[li], passes[li], ev, a, b, a > 0)
+            tell(0.15 + 0.75 * (li + (b + 1) / h) / n_lights, f"occlusion of light {li}: {b + 1} of {h} rows")
         skipped = labels == SKIPPED
         occ[li][skipped] = 1.0  # no light of this one reaches them, whatever lies in between
         t["occlusion (adaptive)"] += time.perf_counter() - t0
@@ -236,7 +249,6 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
         if log:
             log(f"light {li} {scene.lights[li].name!r}: {evaluations[-1]:,} exact evaluations "
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
-        tell(0.15 + 0.75 * (li + 1) / n_lights, f"occlusion of light {li}")
 
     t0 = time.perf_counter()
     linear = shade_surface(scene, db.position, normal, db.surface, eye, occ)

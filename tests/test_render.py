@@ -75,3 +75,23 @@ def test_supersampling_averages_in_linear_light():
     assert three.image.shape == one.image.shape and three.occlusion.shape[1:] == (120, 120)
     # mean linear radiance of the two agrees closely (same scene, finer sampling)
     assert abs(three.linear.mean() - one.linear.mean()) < 0.02
+
+
+@pytest.mark.parametrize("sampling", [1, 3, 8])
+def test_bands_of_rows_give_the_same_image_as_one_call(sampling):
+    """The renderer runs the adaptive kernel in bands of rows (progress, cancel): same pixels, same work."""
+    scene = lb.load_scene(SCENES[[p.stem for p in SCENES].index("paper_like")])
+    cam = scene.camera
+    import dataclasses
+
+    scene = dataclasses.replace(scene, camera=dataclasses.replace(cam, width=200, height=203))  # odd last band
+    whole = render(scene, RenderSettings(sampling=sampling), band_rows=0)
+    for rows in (1, 17, 64):
+        seen = []
+        banded = render(scene, RenderSettings(sampling=sampling), band_rows=rows,
+                        progress=lambda f, stage: seen.append(f))
+        assert np.array_equal(banded.occlusion, whole.occlusion)
+        assert np.array_equal(banded.passes, whole.passes)
+        assert banded.evaluations == whole.evaluations and banded.counters == whole.counters
+        assert seen == sorted(seen) and seen[-1] == 1.0
+        assert len(seen) > 2 * 203 // 64  # progress within each light's occlusion, not only per stage

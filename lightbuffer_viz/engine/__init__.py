@@ -8,5 +8,7 @@ One module per step of the method: :mod:`.light_space` (§3.1),
 
 Every kernel is ``@njit(cache=True, nogil=True)``: it releases the GIL, so
 a computation on a worker thread (the desktop GUI's) leaves the UI thread
-free to repaint and to take a Cancel.
+free to repaint and to take a Cancel.  (The ``parallel=True`` kernels let
+go of it in their parallel regions anyway — measured; ``nogil`` matters
+for the serial ones: light-buffer build, depth-buffer binning.)
 """

@@ -294,8 +294,17 @@ def _scatter(k, n):
 
 
 @njit(parallel=True, cache=True, nogil=True)
-def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations):
-    """Occlusion of one light at every pixel by adaptive strips of ``step`` rows.
+def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations,
+                       row_first, row_last, first_row_done):
+    """Occlusion of one light at the pixels of rows ``row_first .. row_last`` by adaptive strips of ``step`` rows.
+
+    The whole image is one call with rows ``0 .. H-1``.  It may also be done
+    in bands of whole strips, one call per band (``row_first`` a multiple of
+    ``step``; ``row_last`` too, or ``H - 1``), with the same result: a band
+    after the first shares its first row with the band before, computed
+    there, and passes ``first_row_done=True`` to keep it.  (Row sampling
+    looks at the rows above and below for surface changes, so the arrays are
+    always the whole image.)
 
     Parameters
     ----------
@@ -320,22 +329,28 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
     evaluations : (H, 2) int64
         Output per row: exact occlusion evaluations charged to it, and the
         candidate triangles those evaluations examined.
+    row_first, row_last : int
+        The band's first and last rows (inclusive).
+    first_row_done : bool
+        Row ``row_first`` is already computed (by the band before): keep it.
     """
     h, w = surface.shape
     n_tri = lbuf[0].shape[0]
     gy = lux[0].shape[0]
     total = light_total(lux[0], weights, weighted)
-    for r in range(h):
+    for r in range(row_first + 1 if first_row_done else row_first, row_last + 1):
         evaluations[r, 0] = 0
         evaluations[r, 1] = 0
         for c in range(w):
             passes[r, c] = PASS_INTERPOLATED
             occ[r, c] = 0.0
-    n_bound = (h - 1 + step - 1) // step + 1  # rows 0, S, 2S, ... and the last row
+    n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
     # phase 1: the strips' first and last rows, independent of each other.  (Each task's work
     # tuple for _exact is built inline: built by a helper function it measured 25% slower.)
     for kk in prange(n_bound):
-        r = min(_scatter(np.int64(kk), n_bound) * step, h - 1)
+        r = min(row_first + _scatter(np.int64(kk), n_bound) * step, row_last)
+        if first_row_done and r == row_first:
+            continue
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
                 np.full(n_tri, -1, np.int64), np.zeros(2, np.int64), np.empty(gy, np.uint64),
                 np.empty(3, np.int64), no_trace())
@@ -345,8 +360,8 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         evaluations[r, 1] = work[3][1]
     # phase 2: each strip's interior, independent of the other strips
     for kk in prange(n_bound - 1):
-        r0 = _scatter(np.int64(kk), n_bound - 1) * step
-        r1 = min(r0 + step, h - 1)
+        r0 = row_first + _scatter(np.int64(kk), n_bound - 1) * step
+        r1 = min(r0 + step, row_last)
         if r1 - r0 <= 1:
             continue
         work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
