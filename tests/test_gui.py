@@ -315,7 +315,7 @@ def test_long_run_stays_responsive_and_cancels(qtbot, window):
     before = window.results
     window.auto.setChecked(False)
     window.mode.setCurrentText("exact")
-    window.supersample.setValue(2)  # about 10 s of exact occlusion on this machine
+    window.supersample.setValue(2)  # about 20 s of exact occlusion on this machine
     ticks = []
     timer = QtCore.QTimer(interval=20)
     timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
@@ -333,7 +333,10 @@ def test_long_run_stays_responsive_and_cancels(qtbot, window):
     assert window.progress.value() == 0
     assert window.results is before
     timer.stop()
-    qtbot.waitUntil(lambda: not window.runner.busy(), timeout=60_000)  # the job stops at its next stage
+    t_cancel = time.perf_counter()
+    qtbot.waitUntil(lambda: not window.runner.busy(), timeout=60_000)
+    # the job itself stopped at its next band of rows, long before its ~20 s of work were done
+    assert time.perf_counter() - t_cancel < 5.0
     assert window.results is before  # its result was dropped
     # and the next run works
     window.supersample.setValue(1)

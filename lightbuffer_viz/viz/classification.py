@@ -143,6 +143,8 @@ def classification_plotter(scene, field, light=0, off_screen=True, window_size=(
     off_screen : bool
         True renders headless (export / tests); False opens a window on ``show()``.
     window_size : (int, int)
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 
     Returns
     -------

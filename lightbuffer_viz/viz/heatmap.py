@@ -3,8 +3,6 @@ or (``combined=True``) one panel of the occlusion averaged over the lights."""
 
 import numpy as np
 
-from . import ensure_offscreen
-
 from .common import OCCLUSION_CMAP as CMAP
 from .common import apply_camera as _camera
 from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)

@@ -159,6 +159,8 @@ def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen
         ``B``.
     off_screen : bool
     window_size : (int, int)
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 
     Returns
     -------

@@ -117,6 +117,8 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
         ``B`` of the light buffers.
     off_screen : bool
     window_size : (int, int)
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 
     Returns
     -------
@@ -130,8 +132,6 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
     index = scene.lights.index(base)
     point = default_point(scene, index) if point is None else np.asarray(point, float).reshape(3)
     p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
-    import pyvista as pv
-
     explanations = []
     attach(p, "explanations", explanations)
     x0, x1, y0, y1 = base.extent

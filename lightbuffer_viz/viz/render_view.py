@@ -69,6 +69,8 @@ def render_plotter(scene, result=None, field=None, off_screen=True, window_size=
         (receivers subdivided so the per-vertex shadows are not too coarse).
     off_screen : bool
     window_size : (int, int)
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 
     Returns
     -------

@@ -178,6 +178,8 @@ def sampling_plotter(result, light=0, crop=None, off_screen=True, window_size=(1
         are then those of the window.
     off_screen : bool
     window_size : (int, int)
+    plotter : pyvista.Plotter, optional
+        Draw into this one-panel plotter (cleared first), e.g. the GUI's embedded one.
 
     Returns
     -------
