@@ -248,6 +248,29 @@ def test_right_click_probes_a_point(qtbot, window):
     assert np.array_equal(np.sort(info.candidates), np.sort(probe.explanation.candidates))
 
 
+def test_right_click_on_a_rendered_pixel_probes_its_surface_point(qtbot, window):
+    open_and_wait(qtbot, window, SPHERE)
+    window.tabs.setCurrentWidget(window.view_tabs["render"])
+    settle(qtbot)
+    res = window.results.render
+    h, w = res.image.shape[:2]
+    # a pixel in the middle of the shaded ground, left of the image centre
+    rr, cc = int(0.8 * h), int(0.3 * w)
+    assert res.surface[rr, cc] >= 0
+    # the image panel shows pixel (r, c) as the cell x in [c, c+1], y in [h-1-r, h-r] (image_mesh)
+    tab = window.view_tabs["render"]
+    pos = _display_xy(tab.plotter, (0, 0), (cc + 0.5, h - 1 - rr + 0.5, 0.0))
+    with qtbot.waitSignal(window.probed, timeout=10_000):
+        qtbot.mouseClick(tab.plotter.interactor, QtCore.Qt.MouseButton.RightButton, pos=pos)
+    # the probe is the shaded point of a pixel, within two of the one aimed at (the 768-pixel image is
+    # shown smaller than that on screen, and the click lands on a whole screen pixel)
+    d = np.linalg.norm(res.points - window.probe.point, axis=-1)
+    r, c = np.unravel_index(np.argmin(d), d.shape)
+    assert d[r, c] == 0.0 and abs(r - rr) <= 2 and abs(c - cc) <= 2
+    setup = ShadowSetup(window.results.scene, 0, window.results.settings.lb_resolution)
+    assert window.probe.explanation.occlusion == pytest.approx(float(setup.occlusion(window.probe.point[None])[0]))
+
+
 def test_exports_view_and_fields(qtbot, window, tmp_path, monkeypatch):
     import imageio.v3 as iio
     import pyvista as pv

@@ -7,7 +7,7 @@ thread (:class:`~.worker.Runner`), cancelling the job before it; its
 :mod:`lightbuffer_viz.viz` into one embedded ``pyvistaqt.QtInteractor``
 per tab (only the visible tab is drawn; the others when shown).  A
 right-click on a surface in the classification, heatmap or render tab
-probes that point: the light-buffer and luxel tabs then show its
+(or on a pixel of the rendered or sampling image) probes that point: the light-buffer and luxel tabs then show its
 neighbourhood, candidates and luxels, and the status area the engine's
 numbers for it.  Errors (a bad scene file, a failed run) open a dialog with
 the loader's message; the window never closes on them.
@@ -27,8 +27,9 @@ from .worker import Runner
 #: tab key -> title; drawn by Window._draw_view
 VIEWS = (("classification", "Classification"), ("heatmap", "Heatmap"), ("lightbuffer", "Light buffer"),
          ("luxels", "Luxels"), ("sampling", "Sampling"), ("render", "Render"), ("wireframe", "Patches"))
-#: tabs whose 3-D panels take a right-click probe, and the subplots that show the probe marker
-PICKABLE = {"classification": [(0, 0)], "heatmap": None, "render": [(0, 1)]}
+#: tabs that take a right-click probe (on a 3-D surface, or on a pixel of the rendered / sampling image),
+#: and the 3-D subplots that show the probe marker (None: all)
+PICKABLE = {"classification": [(0, 0)], "heatmap": None, "render": [(0, 1)], "sampling": []}
 PROBE_COLOUR = "#009E73"  # Okabe–Ito bluish green: apart from the lit / penumbra / umbra colours and the materials
 FIELD_FILTER = "VTK PolyData (*.vtp);;NumPy arrays (*.npz);;CSV table (*.csv)"
 
@@ -203,7 +204,8 @@ class Window(QtWidgets.QMainWindow):
 
         g = QtWidgets.QGroupBox("Probe point")
         v = QtWidgets.QVBoxLayout(g)
-        self.probe_label = QtWidgets.QLabel("Right-click a surface in the Classification, Heatmap or Render tab.")
+        self.probe_label = QtWidgets.QLabel("Right-click a surface in the Classification, Heatmap or Render tab, "
+                                            "or a pixel of the rendered or sampling image.")
         self.probe_label.setWordWrap(True)
         v.addWidget(self.probe_label)
         col.addWidget(g)
@@ -467,8 +469,8 @@ class Window(QtWidgets.QMainWindow):
         s = self.settings.copy()
         s.lb_resolution = self.results.settings.lb_resolution
         self.probe = model.probe(scene, s, point)
-        self.probe_label.setText(self.probe.text(scene) + "\n(right-click a surface in the Classification, "
-                                 "Heatmap or Render tab to probe another point)")
+        self.probe_label.setText(self.probe.text(scene) + "\n(right-click a surface or a rendered pixel to "
+                                 "probe another point)")
         if draw:
             for key in ("lightbuffer", "luxels"):
                 self.view_tabs[key].dirty = True
@@ -491,6 +493,10 @@ class Window(QtWidgets.QMainWindow):
         if not picker.Pick(x, y, 0, ren) or picker.GetCellId() < 0:
             self.statusBar().showMessage("no surface under the mouse", 4000)
             return
+        data = picker.GetDataSet()
+        if isinstance(data, vtk.vtkImageData) and data.GetCellData().GetArray("rgb") is not None:
+            self._probe_pixel(data, picker.GetCellId())
+            return
         pos = np.array(picker.GetPickPosition())
         point = model.surface_point(self.results.scene, pos, picker.GetPickNormal(),
                                     ren.GetActiveCamera().GetPosition())
@@ -502,6 +508,25 @@ class Window(QtWidgets.QMainWindow):
             return
         self.set_probe(point)
 
+    def _probe_pixel(self, grid, cell):
+        """Probe the surface point seen at a pixel of an image view (the render, or the sampling passes)."""
+        nx, ny = grid.GetDimensions()[0] - 1, grid.GetDimensions()[1] - 1
+        render = self.results.render
+        h, w = render.points.shape[:2]  # supersampled resolution
+        if h % ny or w % nx or h // ny != w // nx:
+            self.statusBar().showMessage("this image is not the render's", 4000)
+            return
+        k = h // ny
+        row, col = ny - 1 - cell // nx, cell % nx  # image_mesh: cells x fastest, y up
+        r, c = row * k + k // 2, col * k + k // 2
+        if render.surface[r, c] < 0:
+            self.statusBar().showMessage("background: no surface at this pixel", 4000)
+            return
+        if not self.results.scene.meshes[render.surface[r, c]].receives_shadows:
+            self.statusBar().showMessage("this surface receives no shadows", 4000)
+            return
+        self.set_probe(render.points[r, c])
+
     def _draw_marker(self, tab):
         if tab.plotter is None or self.probe is None or tab.dirty:
             return
@@ -509,7 +534,9 @@ class Window(QtWidgets.QMainWindow):
 
         b = self.results.scene.bounds(with_lights=False)
         r = 0.005 * float(np.linalg.norm(b[1] - b[0]))
-        subplots = PICKABLE[tab.key] or [(0, k) for k in range(tab.plotter.shape[1])]
+        subplots = PICKABLE[tab.key]
+        if subplots is None:
+            subplots = [(0, k) for k in range(tab.plotter.shape[1])]
         for sp in subplots:
             tab.plotter.subplot(*sp)
             tab.plotter.add_mesh(pv.Sphere(radius=r, center=self.probe.point), color=PROBE_COLOUR,
