@@ -120,3 +120,14 @@ def test_gui_without_a_display_says_so(monkeypatch, capsys):
 def test_gui_refuses_a_missing_scene_file(capsys):
     assert main(["gui", "no/such/scene.toml"]) == 2
     assert "no/such/scene.toml: no such scene file" in capsys.readouterr().err
+
+
+def test_teach_writes_a_step_and_refuses_unknown_ones(tmp_path, capsys):
+    out = tmp_path / "teach"
+    assert main(["teach", "7", "-o", str(out)]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["07_scan_conversion.gif", "07_scan_conversion.png", "07_scan_conversion.txt", "README.md"]
+    assert iio.imread(out / "07_scan_conversion.png").shape[0] > 300
+    assert "Scan conversion" in (out / "README.md").read_text()
+    assert main(["teach", "12", "-o", str(out)]) == 2
+    assert "step 12 does not exist" in capsys.readouterr().err

@@ -351,15 +351,15 @@ def test_long_run_stays_responsive_and_cancels(qtbot, window):
     n = sum(1 for t in ticks if t >= t0)
     assert n >= 10, f"the UI thread ran its timer only {n} times in 1 s during a run"
     assert window.job is not None
+    job = window.job
     qtbot.mouseClick(window.cancel_button, QtCore.Qt.MouseButton.LeftButton)
     assert window.stage.text() == "cancelled" and not window.cancel_button.isEnabled()
     assert window.progress.value() == 0
     assert window.results is before
     timer.stop()
-    t_cancel = time.perf_counter()
     qtbot.waitUntil(lambda: not window.runner.busy(), timeout=60_000)
-    # the job itself stopped at its next band of rows, long before its ~20 s of work were done
-    assert time.perf_counter() - t_cancel < 5.0
+    # the job itself stopped at its next band of rows, well before the end of its work
+    assert window.runner.stopped_at[job] < 0.9
     assert window.results is before  # its result was dropped
     # and the next run works
     window.supersample.setValue(1)

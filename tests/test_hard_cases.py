@@ -96,3 +96,27 @@ def test_a_light_level_with_a_ground_plane_is_exact():
     scene = lb.Scene([plane(size=(20, 20), resolution=(6, 6)), box((2, 0, 0.5), (1, 3, 1))], [light])
     pts = np.c_[np.random.default_rng(4).uniform(-9, 9, (1500, 2)), np.full(1500, 1e-3)]
     compare(scene, pts, "light level with the ground")
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
+def test_fields_and_renders_of_every_hard_case(path):
+    """What the CLI and the GUI do with a scene works on every hard case: subdivided receiver fields
+    (vertices of zero-area triangles have no normal) equal the reference, and an S = 4 render is finite."""
+    from lightbuffer_viz.api import ShadowSetup
+    from lightbuffer_viz.fields import scene_field
+    from lightbuffer_viz.render import RenderSettings, render
+
+    scene = lb.load_scene(path)
+    b = scene.bounds(with_lights=False)
+    field, _ = scene_field(scene, 16, max_edge=float(np.linalg.norm(b[1] - b[0])) / 40)
+    pts = np.asarray(field.points) + float(field.field_data["receiver_offset"][0]) * np.asarray(field.point_data["Normals"])
+    pick = np.random.default_rng(1).choice(len(pts), min(300, len(pts)), replace=False)
+    for k in range(len(scene.lights)):
+        occ = np.asarray(field.point_data[f"occlusion_{k}"])[pick]
+        setup = ShadowSetup(scene, k, 16)
+        ref = setup.occlusion_from_visible(setup.reference_visible(pts[pick]))
+        n = scene.lights[k].n_luxels
+        assert np.abs(occ - ref).max() <= 1.0 / n + 1e-12  # a luxel at most, on a tie
+        assert np.mean(np.abs(occ - ref) > 1e-12) < 0.02
+    res = render(scene, RenderSettings(sampling=4, lb_resolution=16))
+    assert np.isfinite(res.linear).all() and ((res.occlusion >= 0) & (res.occlusion <= 1)).all()

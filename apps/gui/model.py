@@ -62,7 +62,12 @@ class Settings:
         Also compute the adaptive results exactly and report the error.
     field_detail : int
         Receivers are subdivided to edges of at most (mesh diagonal /
-        ``field_detail``) for the fields.
+        ``field_detail``) for the fields, coarser if that would make more
+        than ``field_faces`` triangles.
+    field_faces : int
+        Budget of receiver triangles: the 3-D views are rendered in software
+        on machines without a GPU, where a million triangles take a second
+        per frame.
     """
 
     light: int = 0
@@ -74,6 +79,7 @@ class Settings:
     field_mode: str = "exact"
     compare: bool = False
     field_detail: int = 200
+    field_faces: int = 300_000
 
     def light_controls(self, k):
         """The overrides of light ``k`` (created empty on first use)."""
@@ -89,6 +95,22 @@ class Settings:
 
         s = 1 if exact or self.mode == "exact" else self.sampling
         return RenderSettings(sampling=s, lb_resolution=self.lb_resolution, supersample=self.supersample)
+
+
+def field_max_edge(scene, settings):
+    """Receiver edge length for the fields: mesh diagonal / ``field_detail``, doubled until the
+    subdivided receivers have at most ``field_faces`` triangles (each subdivision level makes 4)."""
+    from lightbuffer_viz.scene.mesh import levels_for_edge
+
+    b = scene.bounds(with_lights=False)
+    max_edge = float(np.linalg.norm(b[1] - b[0])) / settings.field_detail
+    meshes = [scene.meshes[k] for k in scene.receivers()]
+    for _ in range(32):
+        faces = sum(m.n_faces * 4 ** levels_for_edge(m, max_edge) for m in meshes if m.n_faces)
+        if faces <= settings.field_faces:
+            break
+        max_edge *= 2.0
+    return max_edge
 
 
 def derived_scene(base, settings):
@@ -219,8 +241,7 @@ def compute(base, settings, progress=None):
     timings.update({f"render: {k}": v for k, v in res.timings.items()})
 
     rep = stage("field")
-    b = scene.bounds(with_lights=False)
-    max_edge = float(np.linalg.norm(b[1] - b[0])) / settings.field_detail
+    max_edge = field_max_edge(scene, settings)
     n_points = [0]
     from lightbuffer_viz.fields import receiver_meshes
 

@@ -58,6 +58,7 @@ class ViewTab(QtWidgets.QWidget):
         if self.plotter is None or self.layout_kw != layout_kw:
             self.close_plotter()
             self.plotter = QtInteractor(self, auto_update=False, border=False, **layout_kw)
+            self.plotter.suppress_rendering = True  # the caller draws, then renders once
             self.layout_kw = layout_kw
             self._box.addWidget(self.plotter.interactor)
         self.message.hide()
@@ -422,6 +423,9 @@ class Window(QtWidgets.QMainWindow):
         self._set_busy(False)
         self.progress.setValue(0)
         self.stage.setText("failed")
+        for tab in self.view_tabs.values():
+            if self.results is None:
+                tab.show_message(f"The run failed:\n{message}")
         self.show_error("The run failed", message, details)
 
     def _on_finished(self, job, results):
@@ -502,8 +506,7 @@ class Window(QtWidgets.QMainWindow):
                                     ren.GetActiveCamera().GetPosition())
         pts, tree = self._receiver_points()
         dist, _ = tree.query(point)
-        b = self.results.scene.bounds(with_lights=False)
-        if dist > 2.0 * float(np.linalg.norm(b[1] - b[0])) / self.results.settings.field_detail:
+        if dist > 2.0 * model.field_max_edge(self.results.scene, self.results.settings):
             self.statusBar().showMessage("not a receiving surface (a light or a mesh that receives no shadows)", 4000)
             return
         self.set_probe(point)
@@ -571,6 +574,8 @@ class Window(QtWidgets.QMainWindow):
         point = None if self.probe is None else self.probe.point
         b = r.settings.lb_resolution
         QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.CursorShape.WaitCursor)
+        if tab.plotter is not None:
+            tab.plotter.suppress_rendering = True  # one frame at the end, not one per actor added
         try:
             if key == "classification":
                 classification.classification_plotter(scene, r.field, light=k,
@@ -591,6 +596,7 @@ class Window(QtWidgets.QMainWindow):
             elif key == "wireframe":
                 wireframe.subdivision_wireframe(scene, plotter=tab.plotter_for({"shape": (1, 1)}))
             tab.dirty = False
+            tab.plotter.suppress_rendering = False
             if key in PICKABLE:
                 if not getattr(tab.plotter, "_lbviz_picking", False):
                     tab.plotter.iren.add_observer("RightButtonPressEvent", lambda *_: self._on_right_click(tab))
@@ -600,6 +606,8 @@ class Window(QtWidgets.QMainWindow):
         except Exception as e:  # a view that cannot draw says why in its tab; the window stays
             tab.show_message(f"This view cannot be drawn for this scene:\n{type(e).__name__}: {e}")
         finally:
+            if tab.plotter is not None:
+                tab.plotter.suppress_rendering = False
             QtWidgets.QApplication.restoreOverrideCursor()
 
     # ------------------------------------------------------------------ export

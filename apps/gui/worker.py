@@ -19,6 +19,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 from PySide6 import QtCore
 
+from lightbuffer_viz.errors import LbvizError
+
 from .model import Cancelled
 
 
@@ -44,6 +46,8 @@ class Runner(QtCore.QObject):
         self._ids = itertools.count(1)
         self._cancel = {}  # job id -> threading.Event
         self._lock = threading.Lock()
+        #: job id -> fraction of its work done when a cancel stopped it (for tests and the curious)
+        self.stopped_at = {}
 
     def submit(self, fn):
         """Queue ``fn(progress)``; returns the job id.  ``progress(fraction, stage)`` may raise Cancelled."""
@@ -54,6 +58,7 @@ class Runner(QtCore.QObject):
 
         def progress(fraction, stage):
             if flag.is_set():
+                self.stopped_at[job] = float(fraction)
                 raise Cancelled
             self.progress.emit(job, float(fraction), str(stage))
 
@@ -71,8 +76,8 @@ class Runner(QtCore.QObject):
             pass
         except Exception as e:  # shown in a dialog; the UI stays up
             if not flag.is_set():
-                self.failed.emit(job, f"{type(e).__name__}: {e}" if not str(e).startswith(type(e).__name__)
-                                 else str(e), traceback.format_exc())
+                message = str(e) if isinstance(e, LbvizError) else f"{type(e).__name__}: {e}"
+                self.failed.emit(job, message, traceback.format_exc())
         finally:
             with self._lock:
                 self._cancel.pop(job, None)

@@ -208,7 +208,9 @@ def subdivide(mesh, levels):
     old flat triangles).  A mesh made of B-spline patches keeps them: new
     vertices get the mean ``(u, v)`` of their edge (the affine map of the flat
     triangle), the faces their parent's patch id, and every new vertex the
-    exact normal of its patch at its ``(u, v)``.
+    exact normal of its patch at its ``(u, v)``.  Where some vertex has no
+    normal (it belongs only to zero-area triangles), the result's normals
+    are computed from its own triangles instead.
     """
     v = mesh.vertices
     f = mesh.faces
@@ -240,6 +242,10 @@ def subdivide(mesh, levels):
         f = np.concatenate([np.stack([a, m01, m20], 1), np.stack([m01, b, m12], 1),
                             np.stack([m20, m12, c], 1), np.stack([m01, m12, m20], 1)])
     extra = {"uv": uv, "patch": patch, "patch_nets": mesh.patch_nets} if mesh.has_patches else {}
+    if not np.all(np.linalg.norm(n, axis=1) > 0):
+        # vertices of zero-area triangles only have no normal to interpolate: let the new mesh
+        # compute its own (area-weighted; still zero there, which the Mesh allows when computed)
+        n = None
     return Mesh(v, f, n, mesh.name, mesh.material, mesh.casts_shadows, mesh.receives_shadows, mesh.source, **extra)
 
 

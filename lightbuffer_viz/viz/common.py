@@ -45,7 +45,7 @@ def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), plotter=
 
 
 def attach(plotter, name, value):
-    """Keep ``value`` on ``plotter`` as attribute ``name`` (what the view drew, for tests and the GUI).
+    """Keep ``value`` on ``plotter`` as attribute ``name`` (what the view drew, for tests and the GUI), new or not.
 
     PyVista refuses new attributes unless set through ``set_new_attribute``,
     which in turn cannot set them on a Qt plotter (``pyvistaqt.QtInteractor``);
@@ -53,6 +53,9 @@ def attach(plotter, name, value):
     """
     import pyvista as pv
 
+    if hasattr(plotter, name):  # drawn into before: replace it
+        setattr(plotter, name, value)
+        return
     try:
         pv.set_new_attribute(plotter, name, value)
     except TypeError:

@@ -1,0 +1,248 @@
+"""Teaching demonstrations (apps.teaching): every step renders headless, and its numbers are the engine's.
+
+One module-scoped fixture renders all nine steps into a temporary folder; the tests check the
+files (PNG / GIF decode, sizes, not blank, README links) and compare the numbers behind a few
+pictures with independent computations: brute-force ray tests (engine.reference), the projection
+formula, the exact S = 1 render.
+"""
+
+import re
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyvista")
+iio = pytest.importorskip("imageio.v3")
+
+from apps.teaching import STEPS, run_steps, step  # noqa: E402
+from lightbuffer_viz.engine.light_space import screen, to_light  # noqa: E402
+from lightbuffer_viz.engine.reference import reference_visibility  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory):
+    """All steps written once into a temporary folder: (folder, written paths, progress lines)."""
+    out = tmp_path_factory.mktemp("teach")
+    lines = []
+    paths = run_steps(out_dir=out, progress=lines.append)
+    return out, paths, lines
+
+
+def _blockers(setup, points):
+    """Per point: the caster triangles that, alone, hide at least one luxel from it (brute force, one at a time)."""
+    pts = np.ascontiguousarray(np.asarray(points, float).reshape(-1, 3))
+    lux = setup.light.luxel_positions()
+    out = np.empty((len(pts), len(lux)), bool)
+    hit = [[] for _ in pts]
+    for t in range(len(setup.tris_world)):
+        reference_visibility(pts, lux, setup.tris_world[t:t + 1], setup.frame.center, setup.frame.w, out)
+        for k in np.nonzero(~out.all(axis=1))[0]:
+            hit[k].append(t)
+    return hit
+
+
+# ------------------------------------------------------------------ the interface and the files
+def test_steps_interface():
+    """STEPS: numbers 1..9 in order, unique file-safe slugs, titles and captions."""
+    assert [s.number for s in STEPS] == list(range(1, 10))
+    assert len({s.slug for s in STEPS}) == 9
+    for s in STEPS:
+        assert s.title and s.caption and re.fullmatch(r"[a-z0-9_]+", s.slug)
+
+
+def test_written_files(made):
+    """Every PNG decodes, is big enough and not blank; GIFs have several different frames and stay small."""
+    out, paths, lines = made
+    assert len(lines) == 9 and all(f"step {k}/9" in line for k, line in zip(range(1, 10), lines))
+    assert all(p.exists() for p in paths) and (out / "README.md") in paths
+    total = 0
+    for s in STEPS:
+        png = out / f"{s.stem}.png"
+        img = iio.imread(png)
+        assert img.ndim == 3 and img.shape[1] >= 800 and img.shape[0] >= 500, png.name
+        rgb = img[..., :3].reshape(-1, 3)
+        assert len(np.unique(rgb[:: max(1, len(rgb) // 200_000)], axis=0)) > 50, f"{png.name} looks blank"
+        assert rgb.std() > 20, png.name
+        total += png.stat().st_size
+        gif = out / f"{s.stem}.gif"
+        assert gif.exists() == s.animated, gif.name
+        if s.animated:
+            frames = iio.imread(gif, index=None)
+            assert frames.shape[0] > 1 and frames.shape[0] <= 40, gif.name
+            assert frames.shape[2] <= 800, gif.name
+            assert any(np.abs(frames[0].astype(int) - f.astype(int)).mean() > 1 for f in frames[1:]), gif.name
+            assert gif.stat().st_size < 3_000_000, gif.name
+            total += gif.stat().st_size
+    assert total < 8_000_000
+
+
+def test_readme(made):
+    """README.md names every step with its filled caption (2-4 sentences) and links existing files."""
+    out, _, _ = made
+    text = (out / "README.md").read_text()
+    for s in STEPS:
+        assert s.title in text
+        assert s.caption in text  # the caption filled with this run's numbers
+        assert "{" not in s.caption and s.caption != s.summary
+        assert 2 <= len(re.findall(r"[.!?](\s|$)", s.caption)) <= 5, s.caption
+    links = re.findall(r"\]\(([^)]+)\)", text)
+    assert len(links) >= 9
+    for link in links:
+        assert (out / link).exists(), link
+
+
+# ------------------------------------------------------------------ the numbers are the engine's, and right
+def test_step1_point_light_has_no_penumbra(made):
+    """The point-light render has no penumbra pixel; the disk-light render has a real penumbra."""
+    d = step(1).data
+    hard, soft = d["hard"], d["soft"]
+    shaded = hard.surface >= 0
+    assert not np.any(hard.state[0][shaded] == 1)
+    assert np.count_nonzero(soft.state[0][shaded] == 1) > 0.02 * shaded.sum()
+
+
+def test_step2_screen_position(made):
+    """The example vertex's screen position is (a/d, b/d), inside the window, which holds every vertex."""
+    d = step(2).data
+    loc, s = d["local"], d["screen"]
+    assert np.allclose(s, loc[:2] / loc[2])
+    x0, x1, y0, y1 = d["geometry"]["rect"]
+    assert x0 < s[0] < x1 and y0 < s[1] < y1
+    # the window holds every caster vertex
+    scr = screen(to_light(d["setup"].tris_world.reshape(-1, 3), d["setup"].frame))
+    assert scr[:, 0].min() >= x0 and scr[:, 0].max() <= x1 and scr[:, 1].min() >= y0 and scr[:, 1].max() <= y1
+
+
+def test_step3_list_sorted_and_touching(made):
+    """The region's list is sorted by its keys and every listed triangle's projection reaches the region."""
+    d = step(3).data
+    setup, (ix, iy), lst = d["setup"], d["region"], d["list"]
+    assert np.all(np.diff(lst["key"]) >= 0)
+    assert np.all(lst["key"] <= lst["dmax"] + 1e-9)  # a lower bound of the depth inside the region
+    b = setup.buffer
+    x0, y0, rw, rh = b.window
+    scr = screen(to_light(setup.tris_world[lst["tri"]].reshape(-1, 3), setup.frame)).reshape(-1, 3, 2)
+    lo, hi = scr.min(axis=1), scr.max(axis=1)
+    rx0, ry0 = x0 + ix * rw, y0 + iy * rh
+    assert np.all(lo[:, 0] <= rx0 + rw + 1e-9) and np.all(hi[:, 0] >= rx0 - 1e-9)
+    assert np.all(lo[:, 1] <= ry0 + rh + 1e-9) and np.all(hi[:, 1] >= ry0 - 1e-9)
+    assert step(3).made.values["entries"] == int(np.asarray(b.list_lengths).sum())
+
+
+def test_step4_neighbourhood_holds_every_real_blocker(made):
+    """Every triangle that brute force finds hiding a luxel is a candidate, and reaches the neighbourhood."""
+    d = step(4).data
+    setup = d["setup"]
+    b = setup.buffer
+    x0, y0, rw, rh = b.window
+    points = [d["point"]] + list(d["frame_points"])
+    for point, blockers in zip(points, _blockers(setup, points)):
+        info = setup.explain(point)
+        assert set(blockers) <= set(int(t) for t in info.candidates)
+        if not blockers:
+            continue
+        ix0, ix1, iy0, iy1 = info.neighbourhood
+        scr = screen(to_light(setup.tris_world[blockers].reshape(-1, 3), setup.frame)).reshape(-1, 3, 2)
+        lo, hi = scr.min(axis=1), scr.max(axis=1)
+        assert np.all(hi[:, 0] >= x0 + ix0 * rw) and np.all(lo[:, 0] <= x0 + (ix1 + 1) * rw)
+        assert np.all(hi[:, 1] >= y0 + iy0 * rh) and np.all(lo[:, 1] <= y0 + (iy1 + 1) * rh)
+    nb = d["numbers"]
+    assert np.allclose(nb["extent"], setup.luxels.half * (1 / b.d_min - 1 / nb["local"][2]))
+    # the occlusion drawn is the brute-force one
+    ref = setup.reference_visible(np.asarray(d["point"])[None])[0]
+    assert np.array_equal(ref, nb["info"].visible)
+
+
+def test_step5_projection_and_figure5(made):
+    """The engine's projected vertices follow q = p + (t - p) d_p / (d_p - d_t); Figure 5's t' matches the paper."""
+    ex = step(5).data["example"]
+    p, loc = ex["p"], ex["local"]
+    want = p[:2] + (loc[:, :2] - p[:2]) * (p[2] / (p[2] - loc[:, 2]))[:, None]
+    assert ex["polygon"].shape == (3, 2)
+    assert np.allclose(ex["polygon"], want, rtol=1e-12, atol=1e-12)
+    assert np.allclose(ex["t_measured"], ex["t_paper"], atol=1e-9)
+    assert abs(ex["t_measured"][len(ex["t"]) // 2] - 0.5) > 0.05  # visibly non-linear
+
+
+def test_step6_clipping_stays_finite_and_exact(made):
+    """Across the sweep the clipped polygon is finite and inside the light's rectangle; visibility = brute force."""
+    d = step(6).data
+    ex = d["example"]
+    assert ex["W"][2] < 0  # the vertex really is behind the point's depth plane
+    for s in d["sweep"]:
+        e = s["ex"]
+        poly, clip = e["polygon"], e["setup"].luxels.clip
+        assert np.all(np.isfinite(poly))
+        assert np.array_equal(e["info"].visible, e["reference"]), s["z"]
+        if e["W"][2] < 0:
+            assert len(poly) >= 3
+            assert poly[:, 0].min() >= clip[0] and poly[:, 0].max() <= clip[1]
+            assert poly[:, 1].min() >= clip[2] and poly[:, 1].max() <= clip[3]
+    assert 0 < ex["info"].occlusion < 1
+
+
+def test_step7_count_equals_brute_force(made):
+    """The counted visible luxels (popcount of the scanned rows) are exactly the brute-force visible luxels."""
+    d = step(7).data
+    sc, ref, info, setup = d["scan"], d["reference"], d["info"], d["setup"]
+    assert len(info.polygons) >= 2
+    assert sc["n_visible"] == int(ref.sum()) == int(info.visible.sum())
+    assert np.array_equal(sc["visible"], ref)
+    assert sc["popcount"].sum() == sc["n_visible"]
+    assert info.occlusion == pytest.approx(1 - sc["n_visible"] / sc["n_luxels"])
+    assert step(7).made.values["differ"] == 0
+    # the union of the per-polygon masks, ANDed out of the light, is the final row
+    union = np.bitwise_or.reduce(sc["masks"], axis=0)
+    assert np.array_equal(sc["light"] & ~union, sc["after"][-1])
+    # a second brute-force check on the same point, through the api
+    assert setup.occlusion_from_visible(ref[None])[0] == pytest.approx(info.occlusion)
+
+
+def test_step8_exact_pixels_are_exact(made):
+    """Pixels marked as computed exactly at S = 8 carry exactly the S = 1 occlusion, and they are few."""
+    d = step(8).data
+    res, exact = d["result"], d["exact"]
+    computed = res.passes[0] != 0
+    assert computed.sum() > 0 and computed.sum() < 0.5 * (res.surface >= 0).sum()
+    assert np.array_equal(res.occlusion[0][computed], exact.occlusion[0][computed])
+
+
+def test_step9_live_measurement(made):
+    """S = 1 has no error for any B; B never changes the error (speed is the benchmarks' business, not a test's)."""
+    d = step(9).data
+    rows = {(r["S"], r["B"]): r for r in d["rows"]}
+    assert rows[(1, 64)]["rms_occlusion_error"] == 0.0
+    assert rows[(1, 16)]["rms_occlusion_error"] == 0.0  # B changes the time only, never the image
+    assert rows[(16, 64)]["rms_occlusion_error"] == rows[(16, 16)]["rms_occlusion_error"]
+    assert all(r["seconds"] > 0 for r in rows.values())
+
+
+# ------------------------------------------------------------------ without -o: windows, one after another
+def test_without_out_dir_each_step_opens_windows(monkeypatch, capsys):
+    """run_steps(out_dir=None) shows the picture, plays the animation and opens the 3-D scene (no files).
+
+    ``plt.show`` and ``Plotter.show`` are replaced by recorders (a real window would wait to be closed);
+    what would be shown is checked instead: window titles, the animation's frames, the 3-D plotter.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyvista as pv
+
+    shown, scenes = [], []
+
+    def fake_show(*_a, **_k):
+        for n in plt.get_fignums():
+            fig = plt.figure(n)
+            fig.canvas.draw()  # what a window would paint first (and the animation's first frame)
+            shown.append((fig.canvas.manager.get_window_title(), fig.axes[0].images[0].get_array().shape))
+        plt.close("all")
+
+    monkeypatch.setattr(plt, "show", fake_show)
+    monkeypatch.setattr(pv.Plotter, "show", lambda self, *a, **k: scenes.append(self))
+    assert run_steps([2], out_dir=None) == []
+    titles = [t for t, _ in shown]
+    assert any("step 2 (picture)" in t for t in titles) and any("step 2 (animation)" in t for t in titles)
+    assert len(scenes) == 1  # step 2 has a 3-D scene to turn around
+    assert "Step 2: " + step(2).title in capsys.readouterr().out
