@@ -61,7 +61,12 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     """
     import pyvista as pv
 
+    from .errors import SceneError
+
     parts = receiver_meshes(scene, max_edge)
+    if not parts:
+        raise SceneError(scene.source, "meshes", "no mesh receives shadows (receives_shadows = false on all): "
+                         "a field needs at least one receiving mesh")
     verts, faces, normals, mesh_id, base = [], [], [], [], 0
     for k, m in parts:
         verts.append(m.vertices)

@@ -131,3 +131,14 @@ def test_teach_writes_a_step_and_refuses_unknown_ones(tmp_path, capsys):
     assert "Scan conversion" in (out / "README.md").read_text()
     assert main(["teach", "12", "-o", str(out)]) == 2
     assert "step 12 does not exist" in capsys.readouterr().err
+
+
+def test_field_of_a_scene_without_receivers_is_one_clear_line(tmp_path, capsys):
+    text = (DATA / "scenes" / "sphere_on_plane.toml").read_text()
+    scene = tmp_path / "none.toml"
+    scene.write_text(text.replace("resolution = [1, 1]\n", "resolution = [1, 1]\nreceives_shadows = false\n")
+                     .replace("resolution = [48, 24]\n", "resolution = [48, 24]\nreceives_shadows = false\n"))
+    out = tmp_path / "f.vtp"
+    assert main(["field", str(scene), "-o", str(out)]) == 2
+    assert f"{scene}: meshes: no mesh receives shadows" in capsys.readouterr().err
+    assert not out.exists()

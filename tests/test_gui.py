@@ -401,3 +401,20 @@ def test_lbviz_gui_command_starts_and_stays_up(tmp_path):
             proc.send_signal(signal.SIGTERM)
             proc.wait(timeout=30)
     assert "Traceback" not in log.read_text()
+
+
+def test_a_scene_without_receivers_says_so_in_its_tabs(qtbot, window, tmp_path):
+    text = SPHERE.read_text()
+    scene_file = tmp_path / "no_receivers.toml"
+    scene_file.write_text(text.replace('resolution = [1, 1]\n', 'resolution = [1, 1]\nreceives_shadows = false\n')
+                          .replace('resolution = [48, 24]\n', 'resolution = [48, 24]\nreceives_shadows = false\n'))
+    open_and_wait(qtbot, window, scene_file)
+    assert window.results.field is None and window.probe is None
+    assert "nothing to probe" in window.probe_label.text()
+    tab = window.view_tabs["classification"]
+    assert tab.message.isVisible() and "receives shadows" in tab.message.text()
+    # the render still shows, without shadows: no exact work was done
+    assert window.results.render.n_exact == 0
+    window.tabs.setCurrentWidget(window.view_tabs["sampling"])
+    settle(qtbot)
+    assert not window.view_tabs["sampling"].message.isVisible()

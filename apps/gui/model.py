@@ -137,8 +137,9 @@ class Results:
     settings : Settings
         A copy of the settings it was computed with.
     render : RenderResult
-    field : pyvista.PolyData
-        Occlusion fields on the receivers (``occlusion_<k>``, ``state_<k>``).
+    field : pyvista.PolyData or None
+        Occlusion fields on the receivers (``occlusion_<k>``, ``state_<k>``); None when no mesh
+        receives shadows.
     timings : dict
         Stage -> seconds, in order (render stages prefixed ``render:``).
     exact_render : RenderResult or None
@@ -176,7 +177,7 @@ class Results:
         shaded = int((r.surface >= 0).sum())
         lines.append(f"exact occlusion evaluations: {r.n_exact:,} of {shaded * len(self.scene.lights):,} "
                      f"pixel x light ({100 * r.n_exact / max(1, shaded * len(self.scene.lights)):.1f}%)")
-        for k, light in enumerate(self.scene.lights):
+        for k, light in enumerate(self.scene.lights if self.field is not None else []):
             st = np.asarray(self.field.point_data[f"state_{k}"])
             lines.append(f"  light {k} {light.name!r}: {light.n_luxels} luxels; receivers lit "
                          f"{100 * (st == 0).mean():.1f}%, penumbra {100 * (st == 1).mean():.1f}%, "
@@ -253,8 +254,10 @@ def compute(base, settings, progress=None):
 
     t0 = time.perf_counter()
     rep(0.0, "receivers")
-    field, _ = scene_field(scene, settings.lb_resolution, max_edge=max_edge, progress=field_progress,
-                           adaptive=field_adaptive, compare=settings.compare and field_adaptive)
+    field = None
+    if scene.receivers():
+        field, _ = scene_field(scene, settings.lb_resolution, max_edge=max_edge, progress=field_progress,
+                               adaptive=field_adaptive, compare=settings.compare and field_adaptive)
     timings["field (receiver vertices)"] = time.perf_counter() - t0
 
     out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings)
@@ -266,7 +269,7 @@ def compute(base, settings, progress=None):
         timings["exact render"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         out.image_error = compare(res, out.exact_render)
-        if field_adaptive:
+        if field_adaptive and field is not None:
             out.field_error = [{
                 "max": float(field.field_data[f"light_{k}_max_error"][0]),
                 "rms": float(field.field_data[f"light_{k}_rms_error"][0]),

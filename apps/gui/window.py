@@ -461,6 +461,10 @@ class Window(QtWidgets.QMainWindow):
 
     def _default_probe(self):
         """Probe the receiver vertex whose occlusion of the selected light is nearest 0.5 (a penumbra point)."""
+        if self.results.field is None or self.results.field.n_points == 0:
+            self.probe = None
+            self.probe_label.setText("No mesh receives shadows in this scene: nothing to probe.")
+            return
         pts, _ = self._receiver_points()
         occ = np.asarray(self.results.field.point_data[f"occlusion_{self.settings.light}"])
         self.set_probe(pts[int(np.argmin(np.abs(occ - 0.5)))], draw=False)
@@ -572,6 +576,11 @@ class Window(QtWidgets.QMainWindow):
             return
         scene, k, key = r.scene, self.settings.light, tab.key
         point = None if self.probe is None else self.probe.point
+        if r.field is None and key in ("classification", "heatmap", "render", "lightbuffer", "luxels"):
+            tab.show_message("No mesh of this scene receives shadows (receives_shadows = false on all), so there "
+                             "are no fields and no point to probe: see the Sampling tab and the status area.")
+            tab.dirty = False
+            return
         b = r.settings.lb_resolution
         QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.CursorShape.WaitCursor)
         if tab.plotter is not None:
