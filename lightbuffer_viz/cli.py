@@ -58,9 +58,9 @@ def cmd_field(args):
     max_edge = args.max_edge if args.max_edge is not None else mesh_diag / 300
     bar = None
     t0 = time.perf_counter()
-    from .fields import receiver_meshes
+    from .fields import receiver_count
 
-    n_pts = sum(m.n_vertices for _, m in receiver_meshes(scene, max_edge)) * len(scene.lights)
+    n_pts = receiver_count(scene, max_edge) * len(scene.lights)
     bar = _progress(n_pts, "occlusion")
     field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update)
     bar.close()
@@ -276,12 +276,8 @@ def cmd_gui(args):
 
 
 def cmd_teach(args):
-    from apps.teaching import STEPS, run_steps
+    from apps.teaching import run_steps
 
-    numbers = [s.number for s in STEPS]
-    for n in args.steps:
-        if n not in numbers:
-            raise LbvizError(f"teach: step {n} does not exist; the steps are {numbers[0]}..{numbers[-1]}")
     t0 = time.perf_counter()
     files = run_steps(args.steps or None, out_dir=args.output,
                       progress=lambda line: print("  " + line, file=sys.stderr))
@@ -361,8 +357,8 @@ def build_parser():
     g = sub.add_parser("gui", help="the desktop analysis window (Qt)")
     g.add_argument("scene", nargs="?", help="scene file to open (.toml); File > Open scene... opens others")
     g.add_argument("--screenshot", metavar="PNG", help="save a picture of the window after the first run, then quit")
-    g.add_argument("--view", choices=["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render",
-                                      "wireframe"], help="the tab shown (with --screenshot)")
+    g.add_argument("--view", choices=[x for x in VIEWS if x != "anaglyph"],  # a tab per view, but the anaglyph
+                   help="the tab shown (with --screenshot)")
     g.set_defaults(func=cmd_gui)
 
     t = sub.add_parser("teach", help="the method step by step: pictures, animations and captions")

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import config
 from .api import ShadowSetup, occlusion_state
-from .scene.mesh import levels_for_edge, subdivide
+from .scene.mesh import levels_for_edge, subdivide, subdivided_counts
 
 
 def receiver_meshes(scene, max_edge=None):
@@ -32,6 +32,12 @@ def receiver_meshes(scene, max_edge=None):
             m = subdivide(m, levels_for_edge(m, max_edge))
         out.append((k, m))
     return out
+
+
+def receiver_count(scene, max_edge=None):
+    """Number of receiver vertices :func:`receiver_meshes` gives, counted without subdividing (progress bars)."""
+    return sum(subdivided_counts(m, levels_for_edge(m, max_edge) if max_edge is not None and m.n_faces else 0)[0]
+               for m in (scene.meshes[k] for k in scene.receivers()))
 
 
 def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None, offset=None,

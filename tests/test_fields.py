@@ -76,3 +76,15 @@ def test_accessor_is_registered_by_entry_point_without_importing_the_package():
             "print(sorted(k for k in f.point_data.keys() if k.startswith(('occ', 'state'))))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "['occlusion', 'occlusion_0', 'state', 'state_0']" in out.stdout
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parent.parent / "data").glob("*/*.toml")),
+                         ids=lambda p: p.stem)
+def test_receiver_count_equals_the_subdivided_receivers(path):
+    """Progress bars count receivers without subdividing: the count equals what subdivision makes."""
+    from lightbuffer_viz.fields import receiver_count, receiver_meshes
+
+    scene = lb.load_scene(path)
+    b = scene.bounds(with_lights=False)
+    for max_edge in (None, float(np.linalg.norm(b[1] - b[0])) / 60):
+        assert receiver_count(scene, max_edge) == sum(m.n_vertices for _, m in receiver_meshes(scene, max_edge))

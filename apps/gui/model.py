@@ -244,9 +244,9 @@ def compute(base, settings, progress=None):
     rep = stage("field")
     max_edge = field_max_edge(scene, settings)
     n_points = [0]
-    from lightbuffer_viz.fields import receiver_meshes
+    from lightbuffer_viz.fields import receiver_count
 
-    expected = max(1, sum(m.n_vertices for _, m in receiver_meshes(scene, max_edge)) * len(scene.lights))
+    expected = max(1, receiver_count(scene, max_edge) * len(scene.lights))
 
     def field_progress(k):
         n_points[0] += k

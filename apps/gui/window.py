@@ -278,11 +278,10 @@ class Window(QtWidgets.QMainWindow):
             return False
         self.cancel()
         self.base_scene, self.scene_path = scene, str(path)
-        self.settings = model.Settings(lb_resolution=self.lb.value() or config.DEFAULT_LB_RESOLUTION,
-                                       sampling=self.sampling.value() or 8, supersample=self.supersample.value() or 1,
-                                       mode=self.mode.currentText() or "adaptive",
-                                       field_mode=self.field_mode.currentText() or "exact",
-                                       compare=self.compare.isChecked())
+        # a new scene keeps the method settings; the light overrides start afresh
+        self.settings = model.Settings(lb_resolution=self.lb.value(), sampling=self.sampling.value(),
+                                       supersample=self.supersample.value(), mode=self.mode.currentText(),
+                                       field_mode=self.field_mode.currentText(), compare=self.compare.isChecked())
         self.results, self.probe, self._tree = None, None, None
         self.setWindowTitle(f"lbviz — {scene.name} ({Path(path).name})")
         cam = scene.camera

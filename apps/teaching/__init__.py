@@ -131,11 +131,13 @@ STEPS = (
 
 
 def step(number):
-    """The :class:`Step` with this number (1..9)."""
+    """The :class:`Step` with this number (1..9); an unknown number is a clear LbvizError (a ValueError)."""
+    from lightbuffer_viz.errors import LbvizError
+
     for s in STEPS:
         if s.number == int(number):
             return s
-    raise ValueError(f"no teaching step {number!r}; steps are 1..{len(STEPS)}")
+    raise LbvizError(f"teach: step {number} does not exist; the steps are 1..{len(STEPS)}")
 
 
 def _chosen(steps):

@@ -249,6 +249,21 @@ def subdivide(mesh, levels):
     return Mesh(v, f, n, mesh.name, mesh.material, mesh.casts_shadows, mesh.receives_shadows, mesh.source, **extra)
 
 
+def subdivided_counts(mesh, levels):
+    """(vertices, faces) of ``subdivide(mesh, levels)``, counted without subdividing.
+
+    Each level adds one vertex per edge and splits every face in four: every
+    edge into two and three new edges inside each face.
+    """
+    f = mesh.faces
+    edges = len(np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1), axis=0)) \
+        if len(f) else 0
+    v, e, n = mesh.n_vertices, edges, len(f)
+    for _ in range(int(levels)):
+        v, e, n = v + e, 2 * e + 3 * n, 4 * n
+    return v, n
+
+
 def levels_for_edge(mesh, max_edge):
     """Smallest number of :func:`subdivide` levels that brings every edge to ``<= max_edge``."""
     t = mesh.triangles()

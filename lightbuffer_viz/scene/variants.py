@@ -34,22 +34,30 @@ def with_radius(light, radius):
     return _rebuilt(light, built)
 
 
+def _flat_rebuilt(light, luxels):
+    """A rectangle or polygon light rebuilt on ``luxels`` (g or [gx, gy]) with its own pattern; else None."""
+    if light.shape == "rectangle":
+        x0, x1, y0, y1 = light.extent
+        built = AreaLight.rectangle(light.center, light.center + light.w, x1 - x0, y1 - y0, luxels=luxels,
+                                    pattern=light.pattern, seed=light.seed, up=light.v)
+    elif light.shape == "polygon":
+        built = AreaLight.polygon(light.center, light.center + light.w, light.outline, luxels=luxels,
+                                  pattern=light.pattern, seed=light.seed, up=light.v)
+    else:
+        return None
+    return _rebuilt(light, built)
+
+
 def with_luxels(light, g):
     """The same light on a ``g x g`` grid; a mask light becomes a disk of its equal-area radius."""
     if light.shape in ("disk", "mask") and light.radius is not None:
         built = AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=g,
                                pattern=light.pattern, seed=light.seed, up=light.v)
         return _rebuilt(light, built)
-    if light.shape == "rectangle":
-        x0, x1, y0, y1 = light.extent
-        built = AreaLight.rectangle(light.center, light.center + light.w, x1 - x0, y1 - y0, luxels=g,
-                                    pattern=light.pattern, seed=light.seed, up=light.v)
-        return _rebuilt(light, built)
-    if light.shape == "polygon":
-        built = AreaLight.polygon(light.center, light.center + light.w, light.outline, luxels=g,
-                                  pattern=light.pattern, seed=light.seed, up=light.v)
-        return _rebuilt(light, built)
-    raise SceneError("<arrays>", f"light {light.name!r}.luxels", f"cannot regrid a {light.shape} light")
+    built = _flat_rebuilt(light, g)
+    if built is None:
+        raise SceneError("<arrays>", f"light {light.name!r}.luxels", f"cannot regrid a {light.shape} light")
+    return built
 
 
 def with_pattern(light, pattern):
@@ -59,16 +67,10 @@ def with_pattern(light, pattern):
     light = dataclasses.replace(light, pattern=pattern)
     if light.shape in ("disk", "mask") and light.radius is not None:
         return with_radius(light, light.radius)
-    if light.shape == "rectangle":
-        x0, x1, y0, y1 = light.extent
-        built = AreaLight.rectangle(light.center, light.center + light.w, x1 - x0, y1 - y0,
-                                    luxels=list(light.grid), pattern=pattern, seed=light.seed, up=light.v)
-        return _rebuilt(light, built)
-    if light.shape == "polygon":
-        built = AreaLight.polygon(light.center, light.center + light.w, light.outline, luxels=list(light.grid),
-                                  pattern=pattern, seed=light.seed, up=light.v)
-        return _rebuilt(light, built)
-    raise SceneError("<arrays>", f"light {light.name!r}.pattern", f"cannot re-place a {light.shape} light's luxels")
+    built = _flat_rebuilt(light, list(light.grid))
+    if built is None:
+        raise SceneError("<arrays>", f"light {light.name!r}.pattern", f"cannot re-place a {light.shape} light's luxels")
+    return built
 
 
 def light_variant(light, radius=None, luxels=None, pattern=None):
