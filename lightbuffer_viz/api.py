@@ -12,12 +12,14 @@ shadow itself through rounding.
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import config
+from .engine import hierarchy_occlusion as ho
 from .engine.bits import rows_to_bool
+from .engine.hierarchy import build_hierarchy
 from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
@@ -28,11 +30,13 @@ from .errors import SceneError
 from .scene.validate import integer, real_array
 
 METHODS = ("lightbuffer", "reference")
+#: the exact engines: the cluster hierarchy (default; docs/design.md §9) and the paper's light buffer
+ENGINES = ("clusters", "lightbuffer")
 STATE_NAMES = ("lit", "penumbra", "umbra")
 
 
 class ShadowSetup:
-    """One light of a scene prepared for occlusion queries: its frame, luxels and light buffer.
+    """One light of a scene prepared for occlusion queries: its frame, luxels and acceleration structure.
 
     Parameters
     ----------
@@ -40,19 +44,31 @@ class ShadowSetup:
     light : int or str
         Light index or name.
     lb_resolution : int
-        ``B``: lb-regions per side, 1..256 (speed only, never the result).
+        ``B``: lb-regions per side of the paper's light buffer, 1..256 (speed
+        only, never the result; used by ``engine="lightbuffer"`` and the views
+        of the light buffer).
+    engine : {"clusters", "lightbuffer"}
+        ``"clusters"`` (default): the cluster hierarchy, whose cost grows with
+        the shadow's silhouette rather than the tessellation
+        (:mod:`lightbuffer_viz.engine.hierarchy_occlusion`).  ``"lightbuffer"``:
+        the paper's per-triangle walk through lb-regions
+        (:mod:`lightbuffer_viz.engine.occlusion`).  Both compute the same
+        predicate; they can differ only at ties.
 
     Attributes
     ----------
     build_seconds : float
-        Time to build the light buffer (after JIT compilation).
+        Time to build the engine's structure (after JIT compilation).
     """
 
-    def __init__(self, scene, light=0, lb_resolution=config.DEFAULT_LB_RESOLUTION):
+    def __init__(self, scene, light=0, lb_resolution=config.DEFAULT_LB_RESOLUTION, engine="clusters"):
         self.scene = scene
         self.light_index = light
         self.light = scene.light(light)
         self.lb_resolution = integer(lb_resolution, scene.source, "lb_resolution", 1, config.MAX_LB_RESOLUTION)
+        if engine not in ENGINES:
+            raise SceneError(scene.source, "engine", f"must be one of {', '.join(map(repr, ENGINES))}; got {engine!r}")
+        self.engine = engine
         lt = self.light
         self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
         self.scale = scene.size
@@ -60,37 +76,67 @@ class ShadowSetup:
         self.luxels = make_luxels(lt.mask, lt.samples, lt.cell_origin, lt.cell_size, lt.weight_grid(),
                                   lt.pattern == "grid" or lt.grid == (1, 1),
                                   self.scale, config.BOUND_SLACK)
-        t0 = time.perf_counter()
-        self.buffer = build_light_buffer(to_light(self.tris_world, self.frame), self.lb_resolution,
-                                         self.luxels.clip, self.scale, config.BOUND_SLACK,
-                                         config.DEGENERATE_AREA)
-        self.build_seconds = time.perf_counter() - t0
         c = self.luxels.clip
         min_area = config.MIN_PROJECTED_AREA * (c[1] - c[0]) * (c[3] - c[2])
-        lb, lx = self.buffer, self.luxels
-        #: the kernels' view of this light: see engine.occlusion.point_rows
-        self.kernel_args = (
-            lb.kernel_tuple,
-            (lx.rows, lx.samples, lx.lattice, lx.clip, lx.half, lx.grid),
-            (self.scale, config.BOUND_SLACK, config.NEAR_PLANE, min_area),
-        )
+        self.tolerances = ho.Tolerances(float(self.scale), config.BOUND_SLACK, config.NEAR_PLANE, float(min_area))
+        self._buffer = None
+        self.hierarchy = None
+        t0 = time.perf_counter()
+        if engine == "clusters":
+            self.hierarchy = build_hierarchy(self._tris_local(), self.luxels.clip, self.scale,
+                                             config.DEGENERATE_AREA)
+            self.kernel_args = (self.hierarchy, self.luxels, self.tolerances)
+        else:
+            lb, lx = self.buffer, self.luxels
+            #: the kernels' view of this light: see engine.occlusion.point_rows
+            self.kernel_args = (lb.kernel_tuple, (lx.rows, lx.samples, lx.lattice, lx.clip, lx.half, lx.grid),
+                                tuple(self.tolerances))
+        self.build_seconds = time.perf_counter() - t0
+
+    def _tris_local(self):
+        return to_light(self.tris_world, self.frame)
+
+    @property
+    def buffer(self):
+        """The paper's light buffer of this light (built on first use; the views of the method draw it)."""
+        if self._buffer is None:
+            self._buffer = build_light_buffer(self._tris_local(), self.lb_resolution, self.luxels.clip,
+                                              self.scale, config.BOUND_SLACK, config.DEGENERATE_AREA)
+        return self._buffer
+
+    @property
+    def n_triangles(self):
+        """Caster triangles in the engine's structure (degenerate and wholly-behind-the-light ones left out)."""
+        return len(self.hierarchy.tri) if self.hierarchy is not None else len(self.buffer.tri)
+
+    @property
+    def nbytes(self):
+        """Bytes of the engine's structure (beyond the scene's meshes)."""
+        if self.hierarchy is not None:
+            return self.hierarchy.nbytes
+        b = self.buffer
+        return int(sum(getattr(b, f).nbytes for f in ("tri", "tri_index", "offsets", "items", "depth",
+                                                       "region_dmin", "near_offsets", "near_items", "near_depth")))
 
     # ------------------------------------------------------------------ kernels
     def rows(self, points, progress=None):
-        """Visible luxel bit rows ``(N, gy) uint64`` and stats ``(N, 3) int64``.
+        """Visible luxel bit rows ``(N, gy) uint64`` and stats ``(N, 3 or 5) int64``.
 
-        Stats columns: lb-regions visited, candidate triangles examined,
-        triangles scan-converted.  ``progress(k)`` is called after each chunk
-        of ``k`` points.
+        Stats columns: nodes (clusters engine) or lb-regions (light buffer)
+        visited, candidate triangles examined, triangles scan-converted; the
+        clusters engine adds clusters filled and boundary edges filled.
+        ``progress(k)`` is called after each chunk of ``k`` points.
         """
         pts = _points(points, self.scene.source)
         local = np.ascontiguousarray(to_light(pts, self.frame))
         gy = len(self.luxels.rows)
         out_rows = np.empty((len(pts), gy), np.uint64)
-        out_stats = np.empty((len(pts), 3), np.int64)
+        clusters = self.engine == "clusters"
+        out_stats = np.empty((len(pts), ho.N_STATS if clusters else 3), np.int64)
+        kernel = ho.hierarchy_visibility if clusters else lightbuffer_visibility
         for s in range(0, len(pts), config.POINT_CHUNK):
             e = min(s + config.POINT_CHUNK, len(pts))
-            lightbuffer_visibility(local[s:e], *self.kernel_args, out_rows[s:e], out_stats[s:e])
+            kernel(local[s:e], *self.kernel_args, out_rows[s:e], out_stats[s:e])
             if progress is not None:
                 progress(e - s)
         return out_rows, out_stats
@@ -110,35 +156,63 @@ class ShadowSetup:
         return rows_to_bool(self.rows(points)[0], self.light.mask)
 
     def explain(self, point):
-        """What the light buffer did for one world point: regions, candidates, projections.
+        """What the engine did for one world point: what it examined, filled, projected and hid.
 
         Returns
         -------
         Explanation
             Triangle indices refer to :attr:`tris_world` (mesh of each:
             :attr:`tri_mesh`).  The numbers are the engine's own, recorded
-            during the same walk that computes the point's visibility.
+            during the same walk that computes the point's visibility: the
+            hierarchy's nodes and filled clusters (``engine="clusters"``) or
+            the light buffer's regions (``engine="lightbuffer"``).
         """
         p = _points(np.reshape(point, (1, 3)), self.scene.source)[0]
-        local = to_light(p, self.frame)
-        lb = self.buffer
-        n_tri, n_reg = len(lb.tri), lb.resolution ** 2
-        trace = (np.zeros((n_reg, 2), np.int64), np.zeros(n_tri, np.int64), np.zeros(n_tri, np.int64),
-                 np.zeros(n_tri, np.int64), np.zeros((n_tri, MAX_POLY, 2)), np.zeros(n_tri, np.int64),
-                 np.full(8, -1, np.int64))
-        trace[6][:4] = 0
+        local = np.ascontiguousarray(to_light(p, self.frame))
         rows = np.empty(len(self.luxels.rows), np.uint64)
-        stats = np.zeros(3, np.int64)
-        trace_point(np.ascontiguousarray(local), *self.kernel_args, rows, stats, trace)
-        regions, cand, scan, cover, polys, sizes, counts = trace
-        nr, nc, ns, nv = (int(x) for x in counts[:4])
+        screen = local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan)
+        if self.engine == "clusters":
+            h = self.hierarchy
+            trace = ho.new_trace(h.n_nodes, len(h.tri))
+            stats = np.zeros(ho.N_STATS, np.int64)
+            ho.trace_visibility(local, *self.kernel_args, rows, stats, trace)
+            nn, nc, ns, nv, nk = (int(x) for x in trace.counts)
+            clusters = trace.clusters[:nk].copy()
+            index = h.tri_index
+            extra = dict(
+                nodes=trace.nodes[:nn].copy(), clusters=clusters, cluster_hid=trace.cluster_hid[:nk].astype(bool),
+                cluster_triangles=[index[h.span[k, 0]:h.span[k, 1]] for k in clusters],
+                cluster_outlines=[self._outline(k, local) for k in clusters],
+                regions=np.zeros((0, 2), np.int64), neighbourhood=(-1, -1, -1, -1))
+            cand, scan, cover, polys, sizes = trace.candidates, trace.scanned, trace.covering, trace.polygons, \
+                trace.sizes
+        else:
+            lb = self.buffer
+            index = lb.tri_index
+            n_tri, n_reg = len(lb.tri), lb.resolution ** 2
+            trace = (np.zeros((n_reg, 2), np.int64), np.zeros(n_tri, np.int64), np.zeros(n_tri, np.int64),
+                     np.zeros(n_tri, np.int64), np.zeros((n_tri, MAX_POLY, 2)), np.zeros(n_tri, np.int64),
+                     np.full(8, -1, np.int64))
+            trace[6][:4] = 0
+            stats = np.zeros(3, np.int64)
+            trace_point(local, *self.kernel_args, rows, stats, trace)
+            regions, cand, scan, cover, polys, sizes, counts = trace
+            nr, nc, ns, nv = (int(x) for x in counts[:4])
+            extra = dict(regions=regions[:nr].copy(), neighbourhood=tuple(int(x) for x in counts[4:8]))
         occ = self.occlusion_from_rows(rows[None])[0]
         return Explanation(
-            point=p, screen=local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan),
-            regions=regions[:nr].copy(), neighbourhood=tuple(int(x) for x in counts[4:8]),
-            candidates=lb.tri_index[cand[:nc]], scanned=lb.tri_index[scan[:ns]],
-            covering=lb.tri_index[cover[:nv]], polygons=[polys[k, :sizes[k]].copy() for k in range(ns)],
-            visible=rows_to_bool(rows[None], self.light.mask)[0], occlusion=float(occ))
+            point=p, screen=screen, engine=self.engine, stats=stats.copy(),
+            candidates=index[cand[:nc]], scanned=index[scan[:ns]],
+            covering=index[cover[:nv]], polygons=[polys[k, :sizes[k]].copy() for k in range(ns)],
+            visible=rows_to_bool(rows[None], self.light.mask)[0], occlusion=float(occ), **extra)
+
+    def _outline(self, node, local):
+        """(E, 2, 2) light-plane images, from light-local ``local``, of a cluster's boundary edges."""
+        h = self.hierarchy
+        pa, pb, dp = local
+        v = h.vert[h.edges[h.edge_offsets[node]:h.edge_offsets[node + 1]]]  # (E, 2, 3)
+        w = dp - v[..., 2]
+        return np.stack([(v[..., 0] * dp - pa * v[..., 2]) / w, (v[..., 1] * dp - pb * v[..., 2]) / w], -1)
 
     def reference_visible(self, points, progress=None):
         """(N, L) bool luxel visibility by brute force (every triangle, every luxel)."""
@@ -169,7 +243,7 @@ class ShadowSetup:
 
 @dataclass
 class Explanation:
-    """One point's walk through a light buffer (:meth:`ShadowSetup.explain`).
+    """One point's walk through an engine (:meth:`ShadowSetup.explain`).
 
     Attributes
     ----------
@@ -177,21 +251,38 @@ class Explanation:
         The world point.
     screen : (2,) float64
         Its position on the light's screen ``(a/d, b/d)`` (NaN behind the light).
+    engine : str
+        ``"clusters"`` or ``"lightbuffer"``.
+    stats : (5,) or (3,) int64
+        The kernel's counters for this point (see :meth:`ShadowSetup.rows`).
     regions : (R, 2) int64
-        ``(ix, iy)`` of the lb-regions whose lists were walked.
+        ``(ix, iy)`` of the lb-regions whose lists were walked (light buffer; empty for clusters).
     neighbourhood : tuple
         ``(ix0, ix1, iy0, iy1)``: the neighbourhood bound's region range
-        (-1s when the point needs no walk: behind the light or nearer than
-        every triangle).
+        (-1s when the point needs no walk, and for the clusters engine).
     candidates, scanned, covering : (N,) int64
-        Caster triangles examined; of those, projected and scan-converted;
-        of those, the ones that hid at least one luxel still visible then.
+        Caster triangles examined one by one (the light buffer's candidates,
+        the hierarchy's leaf triangles); of those, projected and
+        scan-converted; of those, the ones that hid at least one luxel still
+        visible then.
     polygons : list of (m, 2) float64
         The projections of ``scanned`` from the point onto the light plane
         (``x, y`` along the light's ``u, v``, scene units), same order.
     visible : (L,) bool
         Luxel visibility in luxel order.
     occlusion : float
+    nodes : (K, 2) int64
+        Clusters engine: every node visited, in order, and what was done with
+        it (``engine.hierarchy_occlusion.NODE_*``; names in ``NODE_OUTCOMES``).
+    clusters : (C,) int64
+        Nodes filled as one polygon by their boundary's winding number.
+    cluster_hid : (C,) bool
+        Whether each fill hid a luxel still visible then.
+    cluster_triangles : list of (n,) int64
+        Caster triangles of each filled cluster.
+    cluster_outlines : list of (E, 2, 2) float64
+        Each filled cluster's boundary edges projected onto the light plane
+        (the polygon whose nonzero winding number was filled).
     """
 
     point: np.ndarray
@@ -204,6 +295,19 @@ class Explanation:
     polygons: list
     visible: np.ndarray
     occlusion: float
+    engine: str = "lightbuffer"
+    stats: np.ndarray = None
+    nodes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.int64))
+    clusters: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    cluster_hid: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+    cluster_triangles: list = field(default_factory=list)
+    cluster_outlines: list = field(default_factory=list)
+
+    @property
+    def hiding(self):
+        """(n,) int64 caster triangles that hid a luxel: covering leaf triangles and the hiding clusters'."""
+        parts = [self.covering] + [t for t, hid in zip(self.cluster_triangles, self.cluster_hid) if hid]
+        return np.unique(np.concatenate(parts)).astype(np.int64) if parts else self.covering
 
 
 def occlusion(scene, points, light=0, method="lightbuffer", lb_resolution=config.DEFAULT_LB_RESOLUTION):

@@ -231,12 +231,12 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
         # can sit between two lit samples)
         surface_labels(surf_rx, n, points, f.center, f.w, skip_unlit, labels)
         ev = np.zeros((h, 2), np.int64)
-        lbuf, lux, tol = setup.kernel_args
+        hier, lux, tol = setup.kernel_args
         step = settings.sampling
         band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
         for a in range(0, max(1, h - 1), band):
             b = min(a + band, h - 1)  # the band's rows a .. b; its last row is the next band's first
-            adaptive_occlusion(points, frame, labels, step, lbuf, lux, tol, setup.luxels.weights,
+            adaptive_occlusion(points, frame, labels, step, hier, lux, tol, setup.luxels.weights,
                                setup.luxels.weighted, occ[li], passes[li], ev, a, b, a > 0)
             tell(0.15 + 0.75 * (li + (b + 1) / h) / n_lights, f"occlusion of light {li}: {b + 1} of {h} rows")
         skipped = labels == SKIPPED
@@ -245,7 +245,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
         evaluations.append(int(ev[:, 0].sum()))
         counters.append({"evaluations": evaluations[-1], "candidates": int(ev[:, 1].sum()),
                          "skipped_unlit": int(skipped.sum()), "luxels": setup.light.n_luxels,
-                         "light_buffer_triangles": len(setup.buffer.tri)})
+                         "light_buffer_triangles": setup.n_triangles})
         if log:
             log(f"light {li} {scene.lights[li].name!r}: {evaluations[-1]:,} exact evaluations "
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")

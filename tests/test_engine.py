@@ -197,33 +197,49 @@ def test_random_scenes_match_reference_and_are_independent_of_b(case):
 
 
 # ------------------------------------------------------------------ explanations
-def test_explain_reports_the_walk_that_computes_the_result():
-    """explain(): same visibility as the kernel; every triangle that can hide a luxel was a candidate;
-    the covering triangles alone hide exactly what the whole scene hides."""
+@pytest.mark.parametrize("engine", ["clusters", "lightbuffer"])
+def test_explain_reports_the_walk_that_computes_the_result(engine):
+    """explain(): same visibility as the kernel; every triangle that can hide a luxel was examined (or lies
+    in a filled cluster, or in a node whose footprint held only hidden luxels); the triangles that hid a
+    luxel alone hide exactly what the whole scene hides."""
+    from lightbuffer_viz.engine.hierarchy_occlusion import NODE_HIDDEN
     from tests.naive import segment_hits
 
     scene = lb.load_scene(Path(__file__).resolve().parent.parent / "data" / "scenes" / "sphere_on_plane.toml")
-    setup = lb.ShadowSetup(scene, 0, 64)
+    setup = lb.ShadowSetup(scene, 0, 64, engine=engine)
     lux = setup.light.luxel_positions()
     rng = np.random.default_rng(8)
     pts = np.c_[rng.uniform(-3, 3, (60, 2)), np.full(60, 1e-3)]
     occ = setup.occlusion(pts)
     assert (occ > 0).any() and ((occ > 0) & (occ < 1)).any()
+    filled_somewhere = 0
     for p, o in zip(pts, occ):
         info = setup.explain(p)
+        assert info.engine == engine
         assert info.occlusion == o
         assert np.array_equal(info.visible, setup.visible(p[None])[0])
         hits = segment_hits(p, lux, setup.tris_world)                 # (L, T) brute force
         occluders = np.nonzero(hits.any(axis=0))[0]
+        examined = set(info.candidates.tolist())
+        for tris in info.cluster_triangles:
+            examined |= set(tris.tolist())
+        if engine == "clusters":
+            h = setup.hierarchy
+            for node in info.nodes[info.nodes[:, 1] == NODE_HIDDEN, 0]:
+                examined |= set(h.tri_index[h.span[node, 0]:h.span[node, 1]].tolist())
         if o < 1:  # (an umbra point's walk stops once every luxel is hidden)
-            assert set(occluders) <= set(info.candidates.tolist())    # the neighbourhood bound is conservative
+            assert set(occluders) <= examined                          # the culling is conservative
         assert set(info.covering) <= set(info.scanned) <= set(info.candidates)
         assert len(info.polygons) == len(info.scanned)
-        if len(info.covering):
-            only = hits[:, info.covering].any(axis=1)
-            assert np.array_equal(~only, info.visible)                # the covering set explains the shadow
+        assert len(info.cluster_outlines) == len(info.clusters) == len(info.cluster_triangles)
+        filled_somewhere += len(info.clusters)
+        if len(info.hiding):
+            only = hits[:, info.hiding].any(axis=1)
+            assert np.array_equal(~only, info.visible)                # the hiding set explains the shadow
         assert len(set(map(tuple, info.regions))) == len(info.regions)
         ix0, ix1, iy0, iy1 = info.neighbourhood
         if len(info.regions):
             assert info.regions[:, 0].min() >= ix0 and info.regions[:, 0].max() <= ix1
             assert info.regions[:, 1].min() >= iy0 and info.regions[:, 1].max() <= iy1
+    if engine == "clusters":
+        assert filled_somewhere > 0  # the sphere's facing clusters were filled as polygons

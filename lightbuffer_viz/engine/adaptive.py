@@ -34,8 +34,8 @@ that produced each exact value is recorded for the sampling view.
 import numpy as np
 from numba import njit, prange
 
-from .occlusion import light_total, no_trace, point_rows, rows_occlusion
-from .project import MAX_POLY
+from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, point_visibility
+from .occlusion import light_total, rows_occlusion
 
 #: pass codes of the ``passes`` output
 PASS_INTERPOLATED = 0  #: not computed exactly: interpolated
@@ -75,13 +75,13 @@ def _known(r, c, surface, passes):
 
 
 @njit(cache=True, nogil=True)
-def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
-    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, stamp, counter, rows, stats, trace).
+def _exact(points, r, c, hier, lux, tol, weights, weighted, total, work):
+    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, counter, rows, stats, trace).
 
     The pixel's world point is taken to light-local coordinates here, so
     only the pixels evaluated exactly pay for it.
     """
-    frame, scratch, stamp, counter, rows, stats, trace = work
+    frame, scratch, counter, rows, stats, trace = work
     x0 = points[r, c, 0] - frame[0, 0]
     x1 = points[r, c, 1] - frame[0, 1]
     x2 = points[r, c, 2] - frame[0, 2]
@@ -89,9 +89,9 @@ def _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work):
     pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
     dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
     counter[0] += 1
-    point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, counter[0], rows, stats, trace)
-    counter[1] += stats[1]  # candidate triangles examined, for the counters
-    return rows_occlusion(rows, lux[0], weights, weighted, total)
+    point_visibility(pa, pb, dp, hier, lux, tol, scratch, rows, stats, trace)
+    counter[1] += stats[STAT_TRIANGLES]  # candidate triangles examined, for the counters
+    return rows_occlusion(rows, lux.rows, weights, weighted, total)
 
 
 @njit(parallel=True, cache=True, nogil=True)
@@ -135,7 +135,7 @@ def surface_labels(surface, normal, points, light_center, light_w, skip_unlit, o
 
 
 @njit(cache=True, nogil=True)
-def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, weighted, total, work,
+def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, weighted, total, work,
               occ, passes, stack):
     """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
     w = surface.shape[1]
@@ -154,7 +154,7 @@ def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, we
             mark = True
         if not mark or surface[r, c] < 0:  # background: nothing to compute, its label is free
             continue
-        occ[r, c] = _exact(points, r, c, lbuf, lux, tol, weights, weighted, total, work)
+        occ[r, c] = _exact(points, r, c, hier, lux, tol, weights, weighted, total, work)
         passes[r, c] = sample_pass
         n_eval += 1
     # 2. binary search between neighbouring samples of different state (same surface by construction)
@@ -172,7 +172,7 @@ def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, we
                 if hi - lo <= 1:
                     continue
                 m = (lo + hi) // 2
-                occ[r, m] = _exact(points, r, m, lbuf, lux, tol, weights, weighted, total, work)
+                occ[r, m] = _exact(points, r, m, hier, lux, tol, weights, weighted, total, work)
                 passes[r, m] = PASS_SEARCH
                 n_eval += 1
                 lab = _label(surface[r, m], occ[r, m])
@@ -197,7 +197,7 @@ def _scan_row(r, step, sample_pass, points, surface, lbuf, lux, tol, weights, we
 
 
 @njit(cache=True, nogil=True)
-def _fill_column(c, ra, rb, points, surface, lbuf, lux, tol, weights, weighted, total, work, occ, passes, stack):
+def _fill_column(c, ra, rb, points, surface, hier, lux, tol, weights, weighted, total, work, occ, passes, stack):
     """Fill column ``c`` strictly between scanned rows ``ra`` and ``rb``.
 
     Where the two ends differ in label, or a pixel between them lies on
@@ -230,7 +230,7 @@ def _fill_column(c, ra, rb, points, surface, lbuf, lux, tol, weights, weighted, 
             continue
         m = (lo + hi) // 2
         if surface[m, c] >= 0:
-            occ[m, c] = _exact(points, m, c, lbuf, lux, tol, weights, weighted, total, work)
+            occ[m, c] = _exact(points, m, c, hier, lux, tol, weights, weighted, total, work)
             passes[m, c] = PASS_COLUMN
             n_eval += 1
         stack[top, 0], stack[top, 1] = lo, m
@@ -294,7 +294,7 @@ def _scatter(k, n):
 
 
 @njit(parallel=True, cache=True, nogil=True)
-def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, weighted, occ, passes, evaluations,
+def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
                        row_first, row_last, first_row_done):
     """Occlusion of one light at the pixels of rows ``row_first .. row_last`` by adaptive strips of ``step`` rows.
 
@@ -317,8 +317,8 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         (background, or a surface that receives no shadows): occlusion 0.
     step : int
         ``S`` >= 1, the strip height and sample spacing in pixels.
-    lbuf, lux, tol : tuple
-        The light, as for :func:`.occlusion.point_rows`.
+    hier, lux, tol : Hierarchy, Luxels, Tolerances
+        The light, as for :func:`.hierarchy_occlusion.point_visibility`.
     weights : (gy, gx) float64
     weighted : bool
     occ : (H, W) float64
@@ -335,9 +335,8 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         Row ``row_first`` is already computed (by the band before): keep it.
     """
     h, w = surface.shape
-    n_tri = lbuf[0].shape[0]
-    gy = lux[0].shape[0]
-    total = light_total(lux[0], weights, weighted)
+    gy = lux.rows.shape[0]
+    total = light_total(lux.rows, weights, weighted)
     for r in range(row_first + 1 if first_row_done else row_first, row_last + 1):
         evaluations[r, 0] = 0
         evaluations[r, 1] = 0
@@ -351,22 +350,20 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         r = min(row_first + _scatter(np.int64(kk), n_bound) * step, row_last)
         if first_row_done and r == row_first:
             continue
-        work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
-                np.full(n_tri, -1, np.int64), np.zeros(2, np.int64), np.empty(gy, np.uint64),
-                np.empty(3, np.int64), no_trace())
+        work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
+                np.empty(N_STATS, np.int64), no_trace())
         stack = np.empty((64, 2), np.int64)
-        evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, lbuf, lux, tol, weights, weighted,
+        evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, hier, lux, tol, weights, weighted,
                                       total, work, occ, passes, stack)
-        evaluations[r, 1] = work[3][1]
+        evaluations[r, 1] = work[2][1]
     # phase 2: each strip's interior, independent of the other strips
     for kk in prange(n_bound - 1):
         r0 = row_first + _scatter(np.int64(kk), n_bound - 1) * step
         r1 = min(r0 + step, row_last)
         if r1 - r0 <= 1:
             continue
-        work = (frame, (np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64))),
-                np.full(n_tri, -1, np.int64), np.zeros(2, np.int64), np.empty(gy, np.uint64),
-                np.empty(3, np.int64), no_trace())
+        work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
+                np.empty(N_STATS, np.int64), no_trace())
         stack = np.empty((64, 2), np.int64)
         scanned = np.zeros(r1 - r0 + 1, np.bool_)
         scanned[0] = True
@@ -374,7 +371,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
         # where the bounding rows' orders of transitions differ, scan the row halfway between
         if r1 - r0 > 2 and not _same_order(r0, r1, surface, occ, passes):
             m = (r0 + r1) // 2
-            evaluations[m, 0] += _scan_row(m, step, PASS_BISECT, points, surface, lbuf, lux, tol, weights,
+            evaluations[m, 0] += _scan_row(m, step, PASS_BISECT, points, surface, hier, lux, tol, weights,
                                         weighted, total, work, occ, passes, stack)
             scanned[m - r0] = True
         # the remaining rows, column by column between the scanned rows around them
@@ -384,7 +381,7 @@ def adaptive_occlusion(points, frame, surface, step, lbuf, lux, tol, weights, we
                 continue
             if r - above > 1:
                 for c in range(w):
-                    evaluations[above + 1, 0] += _fill_column(c, above, r, points, surface, lbuf, lux, tol,
+                    evaluations[above + 1, 0] += _fill_column(c, above, r, points, surface, hier, lux, tol,
                                                               weights, weighted, total, work, occ, passes, stack)
             above = r
-        evaluations[r0 + 1, 1] += work[3][1]
+        evaluations[r0 + 1, 1] += work[2][1]

@@ -24,7 +24,7 @@ cache line pair:
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .light_space import screen, window
 
@@ -100,21 +100,36 @@ class LightBuffer(NamedTuple):
 
 def triangle_records(tri_local, light_clip):
     """(T, 3, 3) light-local triangles -> (T, 16) records (see module doc)."""
-    t = np.asarray(tri_local, np.float64)
+    t = np.ascontiguousarray(tri_local, np.float64).reshape(-1, 3, 3)
     rec = np.empty((len(t), 16))
-    rec[:, :9] = t.reshape(-1, 9)
-    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    length = np.linalg.norm(n, axis=1)
-    n = n / np.where(length > 0, length, 1.0)[:, None]
-    rec[:, 9:12] = n
-    rec[:, 12] = np.einsum("ij,ij->i", n, t[:, 0])
-    cx0, cx1, cy0, cy1 = light_clip
-    corners = np.array([[cx0, cy0], [cx1, cy0], [cx0, cy1], [cx1, cy1]])
-    sd = n[:, :2] @ corners.T - rec[:, 12:13]
-    rec[:, 13] = sd.min(axis=1)
-    rec[:, 14] = sd.max(axis=1)
-    rec[:, 15] = t[:, :, 2].min(axis=1)
+    _records(t, np.asarray(light_clip, np.float64), rec)
     return rec
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _records(t, clip, rec):
+    for i in prange(t.shape[0]):
+        for v in range(3):
+            for k in range(3):
+                rec[i, 3 * v + k] = t[i, v, k]
+        e10, e11, e12 = t[i, 1, 0] - t[i, 0, 0], t[i, 1, 1] - t[i, 0, 1], t[i, 1, 2] - t[i, 0, 2]
+        e20, e21, e22 = t[i, 2, 0] - t[i, 0, 0], t[i, 2, 1] - t[i, 0, 1], t[i, 2, 2] - t[i, 0, 2]
+        na = e11 * e22 - e12 * e21
+        nb = e12 * e20 - e10 * e22
+        nd = e10 * e21 - e11 * e20
+        length = np.sqrt(na * na + nb * nb + nd * nd)
+        if length > 0.0:
+            na, nb, nd = na / length, nb / length, nd / length
+        rec[i, 9], rec[i, 10], rec[i, 11] = na, nb, nd
+        o = na * t[i, 0, 0] + nb * t[i, 0, 1] + nd * t[i, 0, 2]
+        rec[i, 12] = o
+        lo, hi = np.inf, -np.inf
+        for cx in (clip[0], clip[1]):
+            for cy in (clip[2], clip[3]):
+                sd = na * cx + nb * cy - o
+                lo, hi = min(lo, sd), max(hi, sd)
+        rec[i, 13], rec[i, 14] = lo, hi
+        rec[i, 15] = min(t[i, 0, 2], t[i, 1, 2], t[i, 2, 2])
 
 
 #: Widest screen coordinate ``|a / d|`` the window is allowed (about 76 degrees off the light vector):

@@ -1,0 +1,158 @@
+"""Nonzero-rule fill of a cluster's projected boundary into luxel bit rows (docs/design.md §9).
+
+A cluster's boundary is a set of directed edges (a 1-cycle: every vertex has
+as many edges in as out).  Seen from the shaded point ``p`` every vertex at
+depth ``0 < d < d_p`` lands on the light plane at ``((a d_p - a_p d) / (d_p - d),
+(b d_p - b_p d) / (d_p - d))``.  A luxel is covered iff the winding number of
+the projected cycle around it is nonzero.
+
+Per luxel row the winding number is a prefix sum: an edge crossing the row's
+centre line at ``x`` upward adds ``+1`` to every luxel right of ``x``,
+downward ``-1`` (half-open in ``y``, so an edge chain through a vertex on the
+line is counted once).  Each edge adds one entry to a difference array;
+one pass over the touched rows turns the sums into masks.  Cost: one
+projection per edge end plus the rows an edge spans; edges that cross no
+luxel row (most, on a fine mesh) cost two divisions.
+"""
+
+import numpy as np
+from numba import njit
+
+from .bits import ONE
+
+
+@njit(cache=True, nogil=True)
+def _project_y(h_vert, v, pb, dp, y0, dy):
+    """Row-index coordinate ``(y - y0) / dy - 0.5`` of vertex ``v``'s projection, and ``1 / W``."""
+    d = h_vert[v, 2]
+    inv_w = 1.0 / (dp - d)
+    y = (h_vert[v, 1] * dp - pb * d) * inv_w
+    return (y - y0) / dy - 0.5, inv_w
+
+
+@njit(cache=True, nogil=True)
+def fill_grid(vert, edges, e0, e1, pa, pb, dp, lattice, gx, gy, rows, wind):
+    """Clear the bits of cell-centre luxels with a nonzero winding number of edges ``e0:e1``.
+
+    Parameters
+    ----------
+    vert : (V, 3) float64
+        Light-local vertices (scene units); every one used has ``0 < d < dp``.
+    edges : (E, 2) int32
+        Directed edges (vertex indices).
+    pa, pb, dp : float
+        Light-local point.
+    lattice : (4,) float64
+        ``(x0, y0, dx, dy)`` of the luxel grid.
+    rows : (gy,) uint64
+        Visible bits, updated in place.
+    wind : (gy, gx + 1) int32
+        Scratch, all zero on entry and on return.
+
+    Returns
+    -------
+    (bool, bool)
+        Every luxel is now hidden; some luxel visible before was hidden.
+    """
+    x0, y0, dx, dy = lattice[0], lattice[1], lattice[2], lattice[3]
+    jlo, jhi = gy, -1
+    for e in range(e0, e1):
+        va, vb = edges[e, 0], edges[e, 1]
+        ya, ia = _project_y(vert, va, pb, dp, y0, dy)
+        yb, ib = _project_y(vert, vb, pb, dp, y0, dy)
+        if ya == yb:
+            continue
+        lo, hi = min(ya, yb), max(ya, yb)
+        # rows j with lo <= j < hi
+        j0 = int(np.ceil(max(lo, -1.0)))
+        j1 = int(np.ceil(min(hi, gy + 1.0))) - 1
+        j0 = max(j0, 0)
+        j1 = min(j1, gy - 1)
+        if j0 > j1:
+            continue
+        xa = ((vert[va, 0] * dp - pa * vert[va, 2]) * ia - x0) / dx - 0.5
+        xb = ((vert[vb, 0] * dp - pa * vert[vb, 2]) * ib - x0) / dx - 0.5
+        sign = 1 if yb > ya else -1
+        slope = (xb - xa) / (yb - ya)
+        for j in range(j0, j1 + 1):
+            x = xa + (j - ya) * slope
+            # luxels i > x are right of the crossing
+            if x >= gx - 1.0:
+                continue
+            k = 0 if x < 0.0 else int(np.floor(x)) + 1
+            wind[j, k] += sign
+        jlo = min(jlo, j0)
+        jhi = max(jhi, j1)
+    changed = False
+    for j in range(jlo, jhi + 1):
+        acc = 0
+        mask = np.uint64(0)
+        for i in range(gx):
+            acc += wind[j, i]
+            wind[j, i] = 0
+            if acc != 0:
+                mask |= ONE << np.uint64(i)
+        wind[j, gx] = 0
+        if rows[j] & mask:
+            changed = True
+            rows[j] &= ~mask
+    if not changed:
+        return False, False
+    for j in range(gy):
+        if rows[j] != 0:
+            return False, True
+    return True, True
+
+
+@njit(cache=True, nogil=True)
+def fill_samples(vert, edges, e0, e1, pa, pb, dp, samples, lattice, gy, rows, wind):
+    """:func:`fill_grid` for arbitrary (jittered) samples ``(gy, gx, 2)``, each inside its cell.
+
+    ``wind`` is (gy, gx + 1) int32 scratch (zero on entry and return): the
+    winding number of each sample, accumulated edge by edge over the samples
+    of the rows whose cell band the edge spans.
+    """
+    y0, dy = lattice[1], lattice[3]
+    gx = samples.shape[1]
+    jlo, jhi = gy, -1
+    for e in range(e0, e1):
+        va, vb = edges[e, 0], edges[e, 1]
+        da, db = vert[va, 2], vert[vb, 2]
+        ia, ib = 1.0 / (dp - da), 1.0 / (dp - db)
+        ya = (vert[va, 1] * dp - pb * da) * ia
+        yb = (vert[vb, 1] * dp - pb * db) * ib
+        if ya == yb:
+            continue
+        lo, hi = min(ya, yb), max(ya, yb)
+        j0 = max(int(np.floor(min(max((lo - y0) / dy, -2.0), gy + 2.0))) - 1, 0)
+        j1 = min(int(np.floor(min(max((hi - y0) / dy, -2.0), gy + 2.0))) + 1, gy - 1)
+        if j0 > j1:
+            continue
+        xa = (vert[va, 0] * dp - pa * da) * ia
+        xb = (vert[vb, 0] * dp - pa * db) * ib
+        sign = 1 if yb > ya else -1
+        slope = (xb - xa) / (yb - ya)
+        for j in range(j0, j1 + 1):
+            for i in range(gx):
+                sy = samples[j, i, 1]
+                if (ya <= sy) != (yb <= sy):
+                    if xa + (sy - ya) * slope < samples[j, i, 0]:
+                        wind[j, i] += sign
+        jlo = min(jlo, j0)
+        jhi = max(jhi, j1)
+    changed = False
+    for j in range(jlo, jhi + 1):
+        mask = np.uint64(0)
+        for i in range(gx):
+            if wind[j, i] != 0:
+                mask |= ONE << np.uint64(i)
+            wind[j, i] = 0
+        if rows[j] & mask:
+            changed = True
+            rows[j] &= ~mask
+    if not changed:
+        return False, False
+    for j in range(gy):
+        if rows[j] != 0:
+            return False, True
+    return True, True
