@@ -19,7 +19,7 @@ import numpy as np
 from . import config
 from .engine import hierarchy_occlusion as ho
 from .engine.bits import rows_to_bool
-from .engine.hierarchy import build_hierarchy
+from .engine.hierarchy import build_topology, for_light
 from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
@@ -83,8 +83,7 @@ class ShadowSetup:
         self.hierarchy = None
         t0 = time.perf_counter()
         if engine == "clusters":
-            self.hierarchy = build_hierarchy(self._tris_local(), self.luxels.clip, self.scale,
-                                             config.DEGENERATE_AREA)
+            self.hierarchy = for_light(scene_topology(scene), self.frame, self.luxels.clip)
             self.kernel_args = (self.hierarchy, self.luxels, self.tolerances)
         else:
             lb, lx = self.buffer, self.luxels
@@ -210,7 +209,8 @@ class ShadowSetup:
         """(E, 2, 2) light-plane images, from light-local ``local``, of a cluster's boundary edges."""
         h = self.hierarchy
         pa, pb, dp = local
-        v = h.vert[h.edges[h.edge_offsets[node]:h.edge_offsets[node + 1]]]  # (E, 2, 3)
+        k = h.cluster[node]
+        v = h.vert[h.edges[h.edge_offsets[k]:h.edge_offsets[k + 1]]]  # (E, 2, 3)
         w = dp - v[..., 2]
         return np.stack([(v[..., 0] * dp - pa * v[..., 2]) / w, (v[..., 1] * dp - pb * v[..., 2]) / w], -1)
 
@@ -239,6 +239,21 @@ class ShadowSetup:
         for x in w:
             total += x
         return 1.0 - s / total
+
+
+def scene_topology(scene):
+    """The scene's light-independent cluster tree (:func:`.engine.hierarchy.build_topology`), built once.
+
+    Kept on the scene object, keyed by its caster meshes (the same mesh
+    objects give the same tree), so every light and every ShadowSetup of a
+    scene shares one build.
+    """
+    key = tuple((id(m), id(m.vertices), id(m.faces)) for m in scene.meshes if m.casts_shadows and m.n_faces)
+    cache = scene.__dict__.setdefault("_cluster_topology", {})
+    if key not in cache:
+        cache.clear()
+        cache[key] = build_topology(*scene.caster_mesh(), scene.size, config.DEGENERATE_AREA)
+    return cache[key]
 
 
 @dataclass

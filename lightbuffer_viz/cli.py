@@ -20,8 +20,12 @@
     (and an animation where motion helps) with its caption; without ``-o``,
     each step in an interactive window.
 ``lbviz bench occlusion [--scene S ...]``
-    Brute force, light buffer at B = 1, 16, 64, 128, and Embree (when
-    installed) on the same points and luxels.
+    Brute force, the cluster hierarchy, the light buffer at B = 1, 16, 64,
+    128, and Embree (when installed) on the same points and luxels, for
+    every light of each scene.
+``lbviz bench scale [--family F ...] [--tier 20k|300k|1.3M|5M ...]``
+    The same on meshes of 2e4 to 1.3e6 triangles (sphere, city, terrain,
+    PyVista's nut): build, query, memory, growth exponents, point lights.
 """
 
 import argparse
@@ -218,6 +222,8 @@ def cmd_bench(args):
     from .bench.occlusion import fresh_compile_seconds, machine_line
     from .scene.loader import load_scene
 
+    if args.what == "scale":
+        return cmd_bench_scale(args)
     scenes = [load_scene(path) for path in args.scene or [str(DATA / "scenes" / "paper_like.toml")]]
     compile_s = fresh_compile_seconds()
     cache_s = warmup()
@@ -229,10 +235,13 @@ def cmd_bench(args):
         if args.what == "occlusion":
             from .bench.occlusion import format_table, run_bench
 
-            res = run_bench(scene, args.points, args.ref_points, args.repeats, args.light,
-                            with_embree=not args.no_embree, seed=args.seed,
-                            log=lambda s: print(s, file=sys.stderr))
-            tables.append(format_table(res))
+            for light in range(len(scene.lights)) if args.light is None else [args.light]:
+                res = run_bench(scene, args.points, args.ref_points, args.repeats, light,
+                                with_embree=not args.no_embree, seed=args.seed,
+                                log=lambda s: print(s, file=sys.stderr))
+                tables.append(format_table(res))
+                if light != (len(scene.lights) - 1 if args.light is None else args.light):
+                    print(tables[-1] + "\n")
         else:
             from .bench.render import format_table, run_bench
 
@@ -246,6 +255,32 @@ def cmd_bench(args):
 
         with atomic_path(args.output) as tmp:
             tmp.write_text("\n\n".join(tables) + "\n\n" + footer + "\n")
+    return 0
+
+
+def cmd_bench_scale(args):
+    from .bench.scale import format_scale, run_scale
+    from .bench.scale_scenes import FAMILIES, TIERS
+
+    families = args.family or list(FAMILIES)
+    tiers = args.tier or ["20k", "300k", "1.3M"]
+    for f in families:
+        if f not in FAMILIES:
+            raise LbvizError(f"bench scale: --family {f!r}: must be one of {', '.join(FAMILIES)}")
+    for t in tiers:
+        if t not in TIERS:
+            raise LbvizError(f"bench scale: --tier {t!r}: must be one of {', '.join(TIERS)}")
+    res = run_scale(families, tiers, n_points=args.points if args.points != 100_000 else 20_000,
+                    repeats=args.repeats if args.repeats != 5 else 3, with_embree=not args.no_embree,
+                    with_lightbuffer=not args.no_lightbuffer, point_light_tier=tiers[min(1, len(tiers) - 1)],
+                    log=lambda s: print(s, file=sys.stderr))
+    text = format_scale(res)
+    print(text)
+    if args.output:
+        from .io import atomic_path
+
+        with atomic_path(args.output) as tmp:
+            tmp.write_text(text + "\n")
     return 0
 
 
@@ -334,14 +369,20 @@ def build_parser():
     v.add_argument("-o", "--output", help="export the view as PNG (headless); without it, open a window")
     v.set_defaults(func=cmd_view)
 
-    b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density)")
-    b.add_argument("what", choices=["occlusion", "render"])
+    b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density), "
+                       "scale (meshes of 2e4 .. 1.3e6 triangles)")
+    b.add_argument("what", choices=["occlusion", "render", "scale"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene)")
     b.add_argument("--points", type=int, default=100_000)
     b.add_argument("--ref-points", type=int, default=None,
                    help="run the brute-force reference on only this many points (default: all)")
     b.add_argument("--repeats", type=int, default=5)
-    b.add_argument("--light", type=int, default=0)
+    b.add_argument("--light", type=int, default=None, help="occlusion: one light (default: each light in turn)")
+    b.add_argument("--family", action="append", help="scale: scene family (repeatable; default all: sphere, "
+                   "city, terrain, nut)")
+    b.add_argument("--tier", action="append", help="scale: size (repeatable; 20k, 300k, 1.3M, 5M; "
+                   "default the first three)")
+    b.add_argument("--no-lightbuffer", action="store_true", help="scale: leave the paper's light buffer out")
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--no-embree", action="store_true")
     b.add_argument("-o", "--output", help="also write the tables (markdown) here")

@@ -114,8 +114,16 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
     rows.append(dict(method="brute force (reference)", points=n_ref, seconds=ref_t, cpu=ref_cpu,
                      candidates=len(setup.tris_world), agreement=1.0))
 
+    c = ShadowSetup(scene, light, engine="clusters")
+    t, cpu, (r, stats) = _median_time(lambda: c.rows(pts), repeats)
+    vis = c.visible(pts[:n_ref])
+    rows.append(dict(method="cluster hierarchy", points=n_points, seconds=t, cpu=cpu,
+                     candidates=float(stats[:, 1].mean() + stats[:, 3].mean()), scanned=float(stats[:, 2].mean()),
+                     agreement=float(np.mean(vis == ref)), build_s=c.build_seconds))
+    log(f"  cluster hierarchy: {t:.3f} s")
+
     for b in b_values:
-        s = ShadowSetup(scene, light, b)
+        s = ShadowSetup(scene, light, b, engine="lightbuffer")
         t, cpu, (r, stats) = _median_time(lambda: s.rows(pts), repeats)
         vis = s.visible(pts[:n_ref])
         rows.append(dict(method=f"light buffer B={b}", points=n_points, seconds=t, cpu=cpu,
@@ -135,7 +143,7 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
     for row in rows:
         row["points_per_s"] = row["points"] / row["seconds"]
         row["luxel_tests_per_s"] = row["points"] * n_lux / row["seconds"]
-    return dict(scene=scene.name, n_points=n_points, n_ref=n_ref, n_luxels=n_lux,
+    return dict(scene=scene.name, light=light, n_points=n_points, n_ref=n_ref, n_luxels=n_lux,
                 n_triangles=len(setup.tris_world), rows=rows,
                 total_s=time.perf_counter() - t0, machine=machine_line())
 
@@ -157,11 +165,12 @@ def _layer_ready():
 def format_table(result):
     """Markdown table of one scene's result."""
     ref_rate = result["rows"][0]["points_per_s"]
-    lines = [f"**{result['scene']}** — {result['n_points']:,} receiver points, {result['n_luxels']} luxels, "
+    lines = [f"**{result['scene']}**, light {result.get('light', 0)} — {result['n_points']:,} receiver points, "
+             f"{result['n_luxels']} luxels, "
              f"{result['n_triangles']:,} triangles; reference on {result['n_ref']:,} points",
              "",
              "| method | median s | CPU/wall | points/s | luxel tests/s | speed-up vs brute force "
-             "| mean candidates / point | agreement with reference |",
+             "| mean candidates / point | agreement with reference |",  # clusters: leaf triangles + clusters
              "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for r in result["rows"]:
         cand = "—" if r["candidates"] != r["candidates"] else f"{r['candidates']:,.1f}"

@@ -1,14 +1,16 @@
 """The cluster hierarchy: a bounding-volume tree of facing clusters in light space (docs/design.md §9).
 
 The scaling engine's data structure, built once per light.  Triangles are
-ordered along a Morton (Z-order) curve of their centroids in light-local
+ordered along a Morton (Z-order) curve of their centroids in world
 coordinates; every node of the tree is a contiguous range of that order,
 split where the Morton codes first differ (Karras 2012), so a node is a
 spatially compact patch of surface.
 
 Each node stores
 
-* its light-local bounding box (for depth, frustum and coverage culling),
+* its light-local bounding box (for depth, frustum and coverage culling)
+  and its world-space box (for testing the segments to the last few
+  visible luxels),
 * for nodes of at least ``min_cluster`` triangles whose normals lie in a cone
   narrower than a half-space: the cone (axis, half-angle) and the node's
   **boundary**: the directed edges of its triangles whose twin (the same edge
@@ -34,6 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from .light_buffer import triangle_records
+from .light_space import to_light
 
 #: most triangles in a leaf
 LEAF_SIZE = 4
@@ -46,8 +49,51 @@ MIN_CLUSTER = 8
 MAX_EDGES_PER_TRIANGLE = 1.5
 
 
+class Topology(NamedTuple):
+    """The light-independent part of a hierarchy: tree, world boxes, normal cones, boundaries.
+
+    Built once per scene (:func:`build_topology`) and shared by its lights.
+
+    Attributes
+    ----------
+    order : (T,) int64
+        Caster triangle of each position in leaf order (degenerate ones left out).
+    vert : (V, 3) float64
+        World vertices welded by exact position; ``corner`` (T, 3) int32 indexes them.
+    corner : (T, 3) int32
+    child : (N, 2) int32
+        Children of each node; ``-1, -1`` for a leaf.  Node 0 is the root.
+    span : (N, 2) int32
+        First and one-past-last position of each node.
+    wbox : (N, 6) float32
+        World box ``x_min, x_max, y_min, y_max, z_min, z_max`` of each node,
+        rounded outward.
+    cluster : (N,) int32
+        Index of the node's cluster record, or -1 when the node is no cluster.
+    cone : (C, 9) float64
+        Per cluster: unit normal-cone axis (world), ``cos`` and ``sin`` of its
+        half-angle, the centre (3) and radius of a sphere around the node (world).
+    edge_offsets : (C + 1,) int64
+        Cluster ``k``'s boundary edges are ``edges[edge_offsets[k]:edge_offsets[k+1]]``.
+    edges : (E, 2) int32
+        Directed boundary edges (indices into ``vert``), each in its
+        triangle's vertex order.
+    """
+
+    order: np.ndarray
+    vert: np.ndarray
+    corner: np.ndarray
+    child: np.ndarray
+    span: np.ndarray
+    wbox: np.ndarray
+    cluster: np.ndarray
+    cone: np.ndarray
+    edge_offsets: np.ndarray
+    edges: np.ndarray
+
+
 class Hierarchy(NamedTuple):
-    """A built cluster hierarchy (arrays read-only by convention).  Node 0 is the root.
+    """A light's cluster hierarchy: the scene's :class:`Topology` plus this light's records and boxes.
 
     Attributes
     ----------
@@ -56,36 +102,36 @@ class Hierarchy(NamedTuple):
     tri_index : (T,) int64
         Index of each record in the caster array it was built from.
     vert : (V, 3) float64
-        Light-local vertices the boundary edges refer to (welded by position).
-    box : (N, 6) float64
-        ``a_min, a_max, b_min, b_max, d_min, d_max`` of each node (scene units).
-    child : (N, 2) int32
-        Children of each node; ``-1, -1`` for a leaf.
-    span : (N, 2) int32
-        First and one-past-last record of each node.
-    cone : (N, 5) float64
-        Unit normal-cone axis ``(na, nb, nd)``, ``cos``, ``sin`` of its
-        half-angle; ``cos = -2`` when the node is not a cluster.
-    edge_offsets : (N + 1,) int64
-        Node ``k``'s boundary edges are ``edges[edge_offsets[k]:edge_offsets[k+1]]``.
-    edges : (E, 2) int32
-        Directed boundary edges (vertex indices into ``vert``), each in its
-        triangle's vertex order.
+        Light-local vertices the boundary edges refer to.
+    box : (N, 6) float32
+        ``a_min, a_max, b_min, b_max, d_min, d_max`` of each node (scene
+        units), rounded outward.
+    wbox : (N, 6) float32
+        The same node's world box (tight where the light-local one is not:
+        walls and edges aligned with the world axes), for the frustum planes
+        and the segment tests.
+    frame : (4, 3) float64
+        The light's centre and ``u, v, w`` axes (rows): light-local to world.
+    child, span, cluster, cone, edge_offsets, edges :
+        As in :class:`Topology`.
     """
 
     tri: np.ndarray
     tri_index: np.ndarray
     vert: np.ndarray
     box: np.ndarray
+    wbox: np.ndarray
+    frame: np.ndarray
     child: np.ndarray
     span: np.ndarray
+    cluster: np.ndarray
     cone: np.ndarray
     edge_offsets: np.ndarray
     edges: np.ndarray
 
     @property
     def n_nodes(self):
-        return len(self.box)
+        return len(self.child)
 
     @property
     def nbytes(self):
@@ -93,59 +139,150 @@ class Hierarchy(NamedTuple):
         return int(sum(a.nbytes for a in self))
 
 
-def build_hierarchy(tri_local, light_clip, scale, degenerate_area, leaf_size=LEAF_SIZE,
-                    min_cluster=MIN_CLUSTER):
-    """Build the cluster hierarchy of light-local triangles.
+def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE, min_cluster=MIN_CLUSTER):
+    """The light-independent tree of caster triangles (see :class:`Topology`).
 
     Parameters
     ----------
-    tri_local : (T, 3, 3) float64
-        Caster triangles in light-local ``(a, b, d)``.  Triangles wholly
-        behind the light's plane (``d <= 0``) cannot cut a segment from a point
-        in front to a luxel and are left out, as are degenerate ones.
-    light_clip : (4,) float64
-        The luxels' clip rectangle (for the records' culling bounds).
+    vertices : (V, 3) float64
+        World vertices of the caster meshes (scene units).
+    faces : (T, 3) int
+        Vertex indices of each caster triangle, in caster order.
+        Vertices at the same position are welded, so unwelded meshes still
+        share their edges.  Degenerate triangles (area below
+        ``(degenerate_area * scale)**2``) are left out.
     scale : float
         Scene size (scene units).
-    degenerate_area : float
-        Triangles with area below ``(degenerate_area * scale)**2`` are dropped.
     leaf_size, min_cluster : int
         Tree shape (speed only: results never depend on them).
     """
-    t = np.ascontiguousarray(np.asarray(tri_local, np.float64).reshape(-1, 3, 3))
-    area2 = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
-    keep = np.nonzero((area2 > 2 * (degenerate_area * scale) ** 2) & (t[:, :, 2].max(axis=1) > 0))[0]
-    t = t[keep]
-    n = len(t)
-    if n == 0:
-        vert = np.zeros((0, 3))
-        return Hierarchy(np.zeros((0, 16)), keep.astype(np.int64), vert, np.full((1, 6), np.nan),
-                         np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 5), -2.0),
-                         np.zeros(2, np.int64), np.zeros((0, 2), np.int32))
-    vert, corner = _weld(t)
-    codes = _morton_codes(t)
+    vertices = np.ascontiguousarray(np.asarray(vertices, np.float64).reshape(-1, 3) + 0.0)  # -0.0 -> 0.0
+    faces = np.ascontiguousarray(np.asarray(faces, np.int64).reshape(-1, 3))
+    vert, remap = _weld(vertices)
+    w = _corners(vert, remap[faces])
+    keep = np.nonzero(_areas2(w) > 2 * (degenerate_area * scale) ** 2)[0]
+    if len(keep) == 0:
+        return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
+                        np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 6), np.nan, np.float32),
+                        np.full(1, -1, np.int32), np.zeros((0, 9)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32))
+    codes = _morton_codes(w, keep)
     order = np.argsort(codes, kind="stable")
-    codes, t, corner, keep = codes[order], t[order], corner[order], keep[order]
+    codes = codes[order]
+    order = keep[order].astype(np.int64)
+    corner = np.ascontiguousarray(remap[faces[order]].astype(np.int32))
+    ws = _corners(vert, corner)
     twin = _twins(corner, len(vert))
-    rec = triangle_records(t, light_clip)
-    box, child, span, n_nodes = _build_tree(codes, t, int(max(1, leaf_size)))
-    box, child, span = box[:n_nodes], child[:n_nodes], span[:n_nodes]
-    cone = np.full((n_nodes, 5), -2.0)
+    child, span, n_nodes = _build_tree(codes, int(max(1, leaf_size)))
+    child, span = child[:n_nodes], span[:n_nodes]
+    wbox = _outward32(_node_boxes(child, span, ws))
+    cone = np.full((n_nodes, 9), -2.0)
     counts = np.zeros(n_nodes, np.int64)
-    _cones_and_counts(span, rec, twin, int(min_cluster), MAX_EDGES_PER_TRIANGLE, cone, counts)
-    edge_offsets = np.zeros(n_nodes + 1, np.int64)
-    np.cumsum(counts, out=edge_offsets[1:])
+    _cones_and_counts(span, _unit_normals(ws), wbox, twin, int(min_cluster), MAX_EDGES_PER_TRIANGLE, cone, counts)
+    is_cluster = cone[:, 3] >= -1.0
+    cluster = np.full(n_nodes, -1, np.int32)
+    cluster[is_cluster] = np.arange(int(is_cluster.sum()), dtype=np.int32)
+    edge_offsets = np.zeros(int(is_cluster.sum()) + 1, np.int64)
+    np.cumsum(counts[is_cluster], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
-    _fill_edges(span, cone, twin, corner, edge_offsets, edges)
-    return Hierarchy(rec, keep.astype(np.int64), vert, box, child, span, cone, edge_offsets, edges)
+    _fill_edges(span, cluster, twin, corner, edge_offsets, edges)
+    return Topology(order, vert, corner, child, span, wbox, cluster, np.ascontiguousarray(cone[is_cluster]),
+                    edge_offsets, edges)
 
 
-def _weld(t):
-    """Vertices welded by exact position: (V, 3) unique vertices and (T, 3) int32 corner indices."""
-    flat = np.ascontiguousarray(t.reshape(-1, 3) + 0.0)  # + 0.0 turns -0.0 into 0.0
+def for_light(topology, frame, light_clip):
+    """The :class:`Hierarchy` of one light from a scene's :class:`Topology`.
+
+    Parameters
+    ----------
+    topology : Topology
+    frame : LightFrame
+        The light's centre and axes (:mod:`.light_space`).
+    light_clip : (4,) float64
+        The luxels' clip rectangle (for the records' culling bounds).
+    """
+    top = topology
+    fr = np.ascontiguousarray(np.stack([frame.center, frame.u, frame.v, frame.w]).astype(np.float64))
+    vert = np.ascontiguousarray(to_light(top.vert, frame))
+    t = _corners(vert, top.corner)
+    rec = triangle_records(t, light_clip)
+    box = _outward32(_node_boxes(top.child, top.span, t))
+    return Hierarchy(rec, top.order, vert, box, top.wbox, fr, top.child, top.span, top.cluster, top.cone,
+                     top.edge_offsets, top.edges)
+
+
+def build_hierarchy(tri_world, frame, light_clip, scale, degenerate_area, leaf_size=LEAF_SIZE,
+                    min_cluster=MIN_CLUSTER):
+    """:func:`build_topology` then :func:`for_light`: the hierarchy of one light from (T, 3, 3) world triangles."""
+    t = np.asarray(tri_world, np.float64).reshape(-1, 3, 3)
+    faces = np.arange(3 * len(t)).reshape(-1, 3)
+    return for_light(build_topology(t.reshape(-1, 3), faces, scale, degenerate_area, leaf_size, min_cluster),
+                     frame, light_clip)
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _outward32(box):
+    """(N, 6) float64 [lo, hi, lo, hi, lo, hi] -> float32 rounded outward (still bounds every point)."""
+    out = np.empty(box.shape, np.float32)
+    for n in prange(box.shape[0]):
+        for k in range(6):
+            x = np.float32(box[n, k])
+            if k % 2 == 0 and np.float64(x) > box[n, k]:
+                x = np.nextafter(x, np.float32(-np.inf))
+            elif k % 2 == 1 and np.float64(x) < box[n, k]:
+                x = np.nextafter(x, np.float32(np.inf))
+            out[n, k] = x
+    return out
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _unit_normals(w):
+    """(T, 3) unit normals of (T, 3, 3) triangles (0 for degenerate ones)."""
+    out = np.empty((w.shape[0], 3))
+    for i in prange(w.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = _unit_normal(w, i)
+    return out
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _areas2(w):
+    """(T,) twice the area of each (T, 3, 3) triangle."""
+    out = np.empty(w.shape[0])
+    for i in prange(w.shape[0]):
+        e10, e11, e12 = w[i, 1, 0] - w[i, 0, 0], w[i, 1, 1] - w[i, 0, 1], w[i, 1, 2] - w[i, 0, 2]
+        e20, e21, e22 = w[i, 2, 0] - w[i, 0, 0], w[i, 2, 1] - w[i, 0, 1], w[i, 2, 2] - w[i, 0, 2]
+        na, nb, nd = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+        out[i] = np.sqrt(na * na + nb * nb + nd * nd)
+    return out
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _gather(w, order):
+    """(n, 3, 3) triangles ``w[order]``."""
+    out = np.empty((order.shape[0], 3, 3))
+    for i in prange(order.shape[0]):
+        for v in range(3):
+            for k in range(3):
+                out[i, v, k] = w[order[i], v, k]
+    return out
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _corners(vert, corner):
+    """(T, 3, 3) triangles from vertices (V, 3) and corner indices (T, 3)."""
+    out = np.empty((corner.shape[0], 3, 3))
+    for i in prange(corner.shape[0]):
+        for v in range(3):
+            for k in range(3):
+                out[i, v, k] = vert[corner[i, v], k]
+    return out
+
+
+def _weld(points):
+    """Points welded by exact position: (V, 3) unique points and (M,) int64 index of each point's unique one."""
+    flat = np.ascontiguousarray(points.reshape(-1, 3) + 0.0)  # + 0.0 turns -0.0 into 0.0
     size = 1 << int(np.ceil(np.log2(2 * len(flat) + 2)))
     first, inverse, n_vert = _hash_weld(flat.view(np.uint64), size)
-    return np.ascontiguousarray(flat[first[:n_vert]]), inverse.reshape(-1, 3)
+    return np.ascontiguousarray(flat[first[:n_vert]]), inverse.astype(np.int64)
 
 
 @njit(cache=True, nogil=True)
@@ -177,17 +314,34 @@ def _hash_weld(bits, size):
     return first, inverse, n
 
 
-def _morton_codes(t):
-    """(T,) uint64 Morton codes of the triangles' centroids in their bounding box."""
-    lo = t.reshape(-1, 3).min(axis=0)
-    hi = t.reshape(-1, 3).max(axis=0)
-    return _interleave(t, lo, np.maximum(hi - lo, 1e-300))
+def _morton_codes(t, keep):
+    """(T,) uint64 size-extended Morton codes of the triangles' centroids in their bounding box.
+
+    Bit 60 is clear for triangles spanning half the scene or more,
+    so the few large ones (a ground plane's two) sit in a subtree of their
+    own instead of inflating the boxes of every node above the small ones
+    near them; the low 60 bits interleave 20 bits per axis.
+    """
+    lo, hi = _bounds(t, keep)
+    return _interleave(t, keep, lo, np.maximum(hi - lo, 1e-300))
+
+
+@njit(cache=True, nogil=True)
+def _bounds(t, keep):
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for i in keep:
+        for v in range(3):
+            for k in range(3):
+                lo[k] = min(lo[k], t[i, v, k])
+                hi[k] = max(hi[k], t[i, v, k])
+    return lo, hi
 
 
 @njit(cache=True, nogil=True)
 def _spread(x):
-    """Spread the low 21 bits of x so that two zero bits follow each."""
-    x &= np.uint64(0x1FFFFF)
+    """Spread the low 20 bits of x so that two zero bits follow each."""
+    x &= np.uint64(0xFFFFF)
     x = (x | (x << np.uint64(32))) & np.uint64(0x1F00000000FFFF)
     x = (x | (x << np.uint64(16))) & np.uint64(0x1F0000FF0000FF)
     x = (x | (x << np.uint64(8))) & np.uint64(0x100F00F00F00F00F)
@@ -197,17 +351,22 @@ def _spread(x):
 
 
 @njit(parallel=True, cache=True, nogil=True)
-def _interleave(t, lo, span):
-    """(T,) uint64 63-bit Morton codes of the centroids of (T, 3, 3) triangles in the box ``lo + [0, span]``."""
-    out = np.empty(t.shape[0], np.uint64)
-    top = float((1 << 21) - 1)
-    for i in prange(t.shape[0]):
+def _interleave(t, keep, lo, span):
+    """(n,) uint64 codes (see :func:`_morton_codes`) of triangles ``t[keep]`` in the box ``lo + [0, span]``."""
+    out = np.empty(keep.shape[0], np.uint64)
+    top = float((1 << 20) - 1)
+    size = max(span[0], span[1], span[2])
+    for n in prange(keep.shape[0]):
+        i = keep[n]
         code = np.uint64(0)
+        extent = 0.0
         for k in range(3):
             c = (t[i, 0, k] + t[i, 1, k] + t[i, 2, k]) / 3.0
             q = np.uint64(min(max((c - lo[k]) / span[k], 0.0), 1.0) * top)
             code |= _spread(q) << np.uint64(2 - k)
-        out[i] = code
+            extent = max(extent, max(t[i, 0, k], t[i, 1, k], t[i, 2, k]) - min(t[i, 0, k], t[i, 1, k], t[i, 2, k]))
+        # spanning half the scene or more: first, in a subtree of their own
+        out[n] = code if extent >= 0.5 * size else (np.uint64(1) << np.uint64(60)) | code
     return out
 
 
@@ -257,11 +416,10 @@ def _twins(corner, n_vert):
 
 
 @njit(cache=True, nogil=True)
-def _build_tree(codes, t, leaf_size):
-    """Top-down split of the Morton-sorted range; boxes bottom-up.  Returns (box, child, span, n_nodes)."""
+def _build_tree(codes, leaf_size):
+    """Top-down split of the Morton-sorted range.  Returns (child, span, n_nodes); children follow parents."""
     n = codes.shape[0]
     cap = 2 * n + 1
-    box = np.empty((cap, 6))
     child = np.full((cap, 2), -1, np.int32)
     span = np.empty((cap, 2), np.int32)
     stack = np.empty(256, np.int64)
@@ -296,6 +454,14 @@ def _build_tree(codes, t, leaf_size):
             span[c, 0], span[c, 1] = (s, split) if side == 0 else (split, e)
             top += 1
             stack[top] = c
+    return child, span, n_nodes
+
+
+@njit(cache=True, nogil=True)
+def _node_boxes(child, span, t):
+    """(N, 6) axis-aligned boxes of the nodes over triangles ``t`` (T, 3, 3), bottom-up."""
+    n_nodes = child.shape[0]
+    box = np.empty((n_nodes, 6))
     for node in range(n_nodes - 1, -1, -1):  # children have larger indices than their parent
         if child[node, 0] < 0:
             for k in range(3):
@@ -311,7 +477,7 @@ def _build_tree(codes, t, leaf_size):
             for k in range(3):
                 box[node, 2 * k] = min(box[l, 2 * k], box[r, 2 * k])
                 box[node, 2 * k + 1] = max(box[l, 2 * k + 1], box[r, 2 * k + 1])
-    return box, child, span, n_nodes
+    return box
 
 
 @njit(cache=True, nogil=True)
@@ -325,24 +491,24 @@ def _clz(x):
 
 
 @njit(parallel=True, cache=True, nogil=True)
-def _cones_and_counts(span, rec, twin, min_cluster, max_edges, cone, counts):
-    """Normal cones and boundary-edge counts of the nodes that become clusters (others keep cos = -2)."""
+def _cones_and_counts(span, normals, wbox, twin, min_cluster, max_edges, cone, counts):
+    """Normal cones (world) and boundary-edge counts of the nodes that become clusters (others keep cos = -2)."""
     for node in prange(span.shape[0]):
         s, e = span[node, 0], span[node, 1]
         if e - s < min_cluster:
             continue
         ax, ay, az = 0.0, 0.0, 0.0
         for i in range(s, e):
-            ax += rec[i, 9]
-            ay += rec[i, 10]
-            az += rec[i, 11]
+            ax += normals[i, 0]
+            ay += normals[i, 1]
+            az += normals[i, 2]
         length = np.sqrt(ax * ax + ay * ay + az * az)
         if not length > 0.0:
             continue
         ax, ay, az = ax / length, ay / length, az / length
         cmin = 1.0
         for i in range(s, e):
-            cmin = min(cmin, ax * rec[i, 9] + ay * rec[i, 10] + az * rec[i, 11])
+            cmin = min(cmin, ax * normals[i, 0] + ay * normals[i, 1] + az * normals[i, 2])
         if not cmin > 1e-6:
             continue  # normals spread over a half-space or more: no point faces all of them one way
         count = 0
@@ -358,20 +524,39 @@ def _cones_and_counts(span, rec, twin, min_cluster, max_edges, cone, counts):
         cone[node, 0], cone[node, 1], cone[node, 2] = ax, ay, az
         cone[node, 3] = c
         cone[node, 4] = np.sqrt(max(0.0, 1.0 - c * c))
+        # a sphere around the node's (outward-rounded) world box, its radius enlarged against rounding
+        cx = 0.5 * (float(wbox[node, 0]) + float(wbox[node, 1]))
+        cy = 0.5 * (float(wbox[node, 2]) + float(wbox[node, 3]))
+        cz = 0.5 * (float(wbox[node, 4]) + float(wbox[node, 5]))
+        ex, ey, ez = float(wbox[node, 1]) - cx, float(wbox[node, 3]) - cy, float(wbox[node, 5]) - cz
+        cone[node, 5], cone[node, 6], cone[node, 7] = cx, cy, cz
+        cone[node, 8] = np.sqrt(ex * ex + ey * ey + ez * ez) * (1.0 + 1e-12)
         counts[node] = count
 
 
+@njit(cache=True, nogil=True)
+def _unit_normal(w, i):
+    e10, e11, e12 = w[i, 1, 0] - w[i, 0, 0], w[i, 1, 1] - w[i, 0, 1], w[i, 1, 2] - w[i, 0, 2]
+    e20, e21, e22 = w[i, 2, 0] - w[i, 0, 0], w[i, 2, 1] - w[i, 0, 1], w[i, 2, 2] - w[i, 0, 2]
+    na, nb, nd = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+    length = np.sqrt(na * na + nb * nb + nd * nd)
+    if length > 0.0:
+        return na / length, nb / length, nd / length
+    return 0.0, 0.0, 0.0
+
+
 @njit(parallel=True, cache=True, nogil=True)
-def _fill_edges(span, cone, twin, corner, edge_offsets, edges):
+def _fill_edges(span, cluster, twin, corner, edge_offsets, edges):
     for node in prange(span.shape[0]):
-        if cone[node, 3] < -1.0:
+        k = cluster[node]
+        if k < 0:
             continue
         s, e = span[node, 0], span[node, 1]
-        m = edge_offsets[node]
+        m = edge_offsets[k]
         for i in range(s, e):
-            for k in range(3):
-                tw = twin[i, k]
+            for j in range(3):
+                tw = twin[i, j]
                 if tw < s or tw >= e:
-                    edges[m, 0] = corner[i, k]
-                    edges[m, 1] = corner[i, (k + 1) % 3]
+                    edges[m, 0] = corner[i, j]
+                    edges[m, 1] = corner[i, (j + 1) % 3]
                     m += 1

@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from .bits import popcount, span_mask
+from .bits import ALL, popcount, span_mask
 from .project import FRONT, MAX_POLY, project_from_point
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 from .winding import fill_grid, fill_samples
@@ -54,8 +54,13 @@ NODE_HIDDEN = 2     #: its footprint holds only luxels already hidden
 NODE_FILLED = 3     #: filled as one cluster by its boundary's winding number
 NODE_OPENED = 4     #: split into its children
 NODE_LEAF = 5       #: a leaf: its triangles examined one by one
+NODE_MISSED = 6     #: no segment to a luxel still visible meets its box
 NODE_OUTCOMES = ("behind the point", "outside the light", "only hidden luxels", "filled as a cluster",
-                 "opened", "leaf: triangles examined")
+                 "opened", "leaf: triangles examined", "missed by every live segment")
+
+#: a node whose footprint holds at most this many luxels still visible has its box tested against each
+#: of their segments (slab test) before it is opened
+RAY_TEST = 4
 
 
 class Tolerances(NamedTuple):
@@ -79,6 +84,7 @@ class Work(NamedTuple):
     spans: np.ndarray    # (2, 64) float64: scan conversion spans
     wind: np.ndarray     # (64, 65) int32: winding numbers, zero between uses
     stack: np.ndarray    # (STACK,) int64: nodes to visit
+    planes: np.ndarray   # (4, 4) float64: the point's frustum side planes in world coordinates
 
 
 class Trace(NamedTuple):
@@ -109,7 +115,7 @@ class Trace(NamedTuple):
 def new_work():
     """Fresh scratch for one thread."""
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
-                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64))
+                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)))
 
 
 @njit(cache=True, nogil=True)
@@ -156,32 +162,124 @@ def _footprint_cells(lo, hi, origin, step, g, grid, pad):
 
 
 @njit(cache=True, nogil=True)
-def _facing(h, node, pa, pb, dp, tol):
-    """+1 (-1) when the point is provably strictly in front of (behind) every triangle of ``node``, else 0.
+def _segments_meet_box(h, node, px, py, pz, rows, m, j0, j1, samples, pad):
+    """Whether the segment from the world point ``(px, py, pz)`` to some luxel still visible (bits ``m`` of
+    rows ``j0..j1``) meets the node's world box padded by ``pad``: slab test on ``p + t (L - p)``, ``0 <= t <= 1``.
+    """
+    fr = h.frame
+    lo_x, hi_x = h.wbox[node, 0] - pad, h.wbox[node, 1] + pad
+    lo_y, hi_y = h.wbox[node, 2] - pad, h.wbox[node, 3] + pad
+    lo_z, hi_z = h.wbox[node, 4] - pad, h.wbox[node, 5] + pad
+    for j in range(j0, j1 + 1):
+        r = rows[j] & m
+        while r:
+            i = _lowest_bit(r)
+            r &= r - np.uint64(1)
+            sx, sy = samples[j, i, 0], samples[j, i, 1]
+            t0, t1 = 0.0, 1.0
+            for k in range(3):
+                start = px if k == 0 else (py if k == 1 else pz)
+                lo = lo_x if k == 0 else (lo_y if k == 1 else lo_z)
+                hi = hi_x if k == 0 else (hi_y if k == 1 else hi_z)
+                delta = fr[0, k] + sx * fr[1, k] + sy * fr[2, k] - start
+                if delta != 0.0:
+                    ta, tb = (lo - start) / delta, (hi - start) / delta
+                    t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
+                elif start < lo or start > hi:
+                    t0 = 2.0
+                if t0 > t1:
+                    break
+            if t0 <= t1:
+                return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def _frustum_planes(fr, wx, wy, wz, clip, planes):
+    """(4, 4) world planes ``n . x + o >= 0`` through the point and each side of the luxels' rectangle,
+    facing into the frustum; each ``n`` is scaled to unit length."""
+    for side in range(4):
+        # the side's two corners, counter-clockwise around the rectangle in (u, v)
+        if side == 0:
+            xa, ya, xb, yb = clip[0], clip[2], clip[1], clip[2]
+        elif side == 1:
+            xa, ya, xb, yb = clip[1], clip[2], clip[1], clip[3]
+        elif side == 2:
+            xa, ya, xb, yb = clip[1], clip[3], clip[0], clip[3]
+        else:
+            xa, ya, xb, yb = clip[0], clip[3], clip[0], clip[2]
+        ax = fr[0, 0] + xa * fr[1, 0] + ya * fr[2, 0] - wx
+        ay = fr[0, 1] + xa * fr[1, 1] + ya * fr[2, 1] - wy
+        az = fr[0, 2] + xa * fr[1, 2] + ya * fr[2, 2] - wz
+        bx = fr[0, 0] + xb * fr[1, 0] + yb * fr[2, 0] - wx
+        by = fr[0, 1] + xb * fr[1, 1] + yb * fr[2, 1] - wy
+        bz = fr[0, 2] + xb * fr[1, 2] + yb * fr[2, 2] - wz
+        nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        # the rectangle's centre must be inside
+        cx = fr[0, 0] + 0.5 * (clip[0] + clip[1]) * fr[1, 0] + 0.5 * (clip[2] + clip[3]) * fr[2, 0] - wx
+        cy = fr[0, 1] + 0.5 * (clip[0] + clip[1]) * fr[1, 1] + 0.5 * (clip[2] + clip[3]) * fr[2, 1] - wy
+        cz = fr[0, 2] + 0.5 * (clip[0] + clip[1]) * fr[1, 2] + 0.5 * (clip[2] + clip[3]) * fr[2, 2] - wz
+        if nx * cx + ny * cy + nz * cz < 0.0:
+            nx, ny, nz = -nx, -ny, -nz
+        length = np.sqrt(nx * nx + ny * ny + nz * nz)
+        if not length > 0.0:
+            planes[side, 0], planes[side, 1], planes[side, 2], planes[side, 3] = 0.0, 0.0, 0.0, 1.0
+            continue
+        nx, ny, nz = nx / length, ny / length, nz / length
+        planes[side, 0], planes[side, 1], planes[side, 2] = nx, ny, nz
+        planes[side, 3] = -(nx * wx + ny * wy + nz * wz)
+
+
+@njit(cache=True, nogil=True)
+def _outside_planes(wbox, node, planes, pad):
+    """True when the node's world box lies wholly outside one of the frustum's side planes (by more than ``pad``)."""
+    for k in range(4):
+        nx, ny, nz, o = planes[k, 0], planes[k, 1], planes[k, 2], planes[k, 3]
+        best = o + (wbox[node, 1] if nx > 0.0 else wbox[node, 0]) * nx \
+            + (wbox[node, 3] if ny > 0.0 else wbox[node, 2]) * ny \
+            + (wbox[node, 5] if nz > 0.0 else wbox[node, 4]) * nz
+        if best < -pad:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def _box_distance2(wbox, node, x, y, z):
+    """Squared distance from a world point to a node's world box (0 inside)."""
+    dx = max(wbox[node, 0] - x, 0.0, x - wbox[node, 1])
+    dy = max(wbox[node, 2] - y, 0.0, y - wbox[node, 3])
+    dz = max(wbox[node, 4] - z, 0.0, z - wbox[node, 5])
+    return dx * dx + dy * dy + dz * dz
+
+
+@njit(cache=True, nogil=True)
+def _lowest_bit(r):
+    """Index of the lowest set bit of a nonzero uint64."""
+    return popcount((r & (~r + np.uint64(1))) - np.uint64(1))
+
+
+@njit(cache=True, nogil=True)
+def _facing(cone, k, wx, wy, wz, tol):
+    """+1 (-1) when the world point is provably strictly in front of (behind) every triangle of cluster ``k``,
+    else 0.
 
     With the normal cone (axis ``n``, half-angle ``α``) and the sphere around
-    the node's box (centre ``c``, radius ``r``), ``v = p - c`` at angle ``θ``
-    from ``n``: every triangle's ``n_t · (p - x) >= |v| cos(θ + α) - r`` and
+    the node (centre ``c``, radius ``r``), ``v = p - c`` at angle ``θ`` from
+    ``n``: every triangle's ``n_t · (p - x) >= |v| cos(θ + α) - r`` and
     ``<= |v| cos(θ - α) + r``.
     """
-    bx = h.box
-    ca, sa = h.cone[node, 3], h.cone[node, 4]
-    cx = 0.5 * (bx[node, 0] + bx[node, 1])
-    cy = 0.5 * (bx[node, 2] + bx[node, 3])
-    cz = 0.5 * (bx[node, 4] + bx[node, 5])
-    ex, ey, ez = bx[node, 1] - cx, bx[node, 3] - cy, bx[node, 5] - cz
-    r = np.sqrt(ex * ex + ey * ey + ez * ez)
-    vx, vy, vz = pa - cx, pb - cy, dp - cz
-    length = np.sqrt(vx * vx + vy * vy + vz * vz)
-    if not length > r:
+    ca, sa = cone[k, 3], cone[k, 4]
+    vx, vy, vz = wx - cone[k, 5], wy - cone[k, 6], wz - cone[k, 7]
+    r = cone[k, 8]
+    length2 = vx * vx + vy * vy + vz * vz
+    if not length2 > r * r:
         return 0
-    ct = (h.cone[node, 0] * vx + h.cone[node, 1] * vy + h.cone[node, 2] * vz) / length
-    ct = min(max(ct, -1.0), 1.0)
-    st = np.sqrt(max(0.0, 1.0 - ct * ct))
-    margin = (r + tol.slack * tol.scale) / length + 1e-12
-    if ct * ca - st * sa > margin:
+    along = cone[k, 0] * vx + cone[k, 1] * vy + cone[k, 2] * vz
+    across = np.sqrt(max(0.0, length2 - along * along))
+    margin = r + tol.slack * tol.scale + 1e-12 * np.sqrt(length2)
+    if along * ca - across * sa > margin:
         return 1
-    if -(ct * ca + st * sa) > margin:
+    if -(along * ca + across * sa) > margin:
         return -1
     return 0
 
@@ -235,6 +333,13 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     pad_y = slack * (abs(clip[3] - clip[2]) + scale)
     cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
     plane_tol = slack * scale * dp * 4.0
+    fr = h.frame  # the point in world coordinates, for the segment tests against world boxes
+    wx = fr[0, 0] + pa * fr[1, 0] + pb * fr[2, 0] + dp * fr[3, 0]
+    wy = fr[0, 1] + pa * fr[1, 1] + pb * fr[2, 1] + dp * fr[3, 1]
+    wz = fr[0, 2] + pa * fr[1, 2] + pb * fr[2, 2] + dp * fr[3, 2]
+    planes = work.planes
+    _frustum_planes(fr, wx, wy, wz, clip, planes)
+    wpad = 4.0 * slack * scale
     stack = work.stack
     top = 0
     stack[0] = 0
@@ -242,18 +347,26 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
         node = stack[top]
         top -= 1
         stats[STAT_NODES] += 1
-        a0, a1, b0, b1, d0, d1 = bx[node, 0], bx[node, 1], bx[node, 2], bx[node, 3], bx[node, 4], bx[node, 5]
+        a0, a1, b0, b1 = float(bx[node, 0]), float(bx[node, 1]), float(bx[node, 2]), float(bx[node, 3])
+        d0, d1 = float(bx[node, 4]), float(bx[node, 5])
         if d0 >= dp:
             if tracing:
                 _record_node(trace, node, NODE_BEHIND)
             continue
+        if _outside_planes(h.wbox, node, planes, wpad):
+            if tracing:
+                _record_node(trace, node, NODE_OUTSIDE)
+            continue
         if d1 < front:
             # footprint of the box's part in front of the light plane
+            # the image of (a, d) is linear in a and monotone in d (increasing where a > a_p), so each
+            # extreme is at a known corner; two divisions serve all four
             e0 = max(d0, 0.0)
-            qa0 = min(_image(a0, e0, pa, dp), _image(a0, d1, pa, dp))
-            qa1 = max(_image(a1, e0, pa, dp), _image(a1, d1, pa, dp))
-            qb0 = min(_image(b0, e0, pb, dp), _image(b0, d1, pb, dp))
-            qb1 = max(_image(b1, e0, pb, dp), _image(b1, d1, pb, dp))
+            i_near, i_far = 1.0 / (dp - e0), 1.0 / (dp - d1)
+            qa0 = (a0 * dp - pa * e0) * i_near if a0 >= pa else (a0 * dp - pa * d1) * i_far
+            qa1 = (a1 * dp - pa * d1) * i_far if a1 >= pa else (a1 * dp - pa * e0) * i_near
+            qb0 = (b0 * dp - pb * e0) * i_near if b0 >= pb else (b0 * dp - pb * d1) * i_far
+            qb1 = (b1 * dp - pb * d1) * i_far if b1 >= pb else (b1 * dp - pb * e0) * i_near
             i0, i1 = _footprint_cells(qa0, qa1, x0, dx, gx, grid, pad_x)
             j0, j1 = _footprint_cells(qb0, qb1, y0, dy, gy, grid, pad_y)
             if i0 > i1 or j0 > j1:
@@ -261,14 +374,19 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
             m = span_mask(i0, i1)
-            live = False
+            live = 0
             for j in range(j0, j1 + 1):
-                if rows[j] & m:
-                    live = True
-                    break
-            if not live:
+                live += popcount(rows[j] & m)
+            if live == 0:
                 if tracing:
                     _record_node(trace, node, NODE_HIDDEN)
+                continue
+            # few luxels still visible under the footprint: test their segments against the box itself
+            # (the footprint is only the box's bounding rectangle; a fine mesh's small nodes sit between rays)
+            if live <= RAY_TEST and not _segments_meet_box(h, node, wx, wy, wz, rows, m, j0, j1, lux.samples,
+                                                            cull_tol):
+                if tracing:
+                    _record_node(trace, node, NODE_MISSED)
                 continue
         else:
             # side planes through p and the luxels' rectangle: f(a, d) >= 0 inside
@@ -279,9 +397,18 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
+            live = 0
+            for j in range(gy):
+                live += popcount(rows[j])
+            if live <= RAY_TEST and not _segments_meet_box(h, node, wx, wy, wz, rows, ALL, 0, gy - 1,
+                                                            lux.samples, cull_tol):
+                if tracing:
+                    _record_node(trace, node, NODE_MISSED)
+                continue
         # a cluster wholly between the light and the point's depth plane, facing the point one way
-        if h.cone[node, 3] >= -1.0 and d0 > 0.0 and d1 < front and _facing(h, node, pa, pb, dp, tol) != 0:
-            e_0, e_1 = h.edge_offsets[node], h.edge_offsets[node + 1]
+        k = h.cluster[node]
+        if k >= 0 and d0 > 0.0 and d1 < front and _facing(h.cone, k, wx, wy, wz, tol) != 0:
+            e_0, e_1 = h.edge_offsets[k], h.edge_offsets[k + 1]
             stats[STAT_CLUSTERS] += 1
             stats[STAT_EDGES] += e_1 - e_0
             if grid:
@@ -303,7 +430,8 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
         if left >= 0:
             if tracing:
                 _record_node(trace, node, NODE_OPENED)
-            # the child reaching nearer the point goes on top: its footprint is larger
+            # the child nearer the point goes on top: its footprint on the light is larger, so what it
+            # hides lets the coverage test skip more of the rest
             if bx[left, 5] >= bx[right, 5]:
                 left, right = right, left
             if top + 2 >= STACK:

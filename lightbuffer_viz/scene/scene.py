@@ -129,6 +129,19 @@ class Scene:
             return np.zeros((0, 3, 3)), np.zeros(0, np.int32)
         return np.concatenate(tris), np.concatenate(ids)
 
+    def caster_mesh(self):
+        """The casting meshes as one: (V, 3) float64 vertices and (T, 3) int64 faces, triangles in
+        :meth:`caster_triangles` order."""
+        verts, faces, base = [], [], 0
+        for m in self.meshes:
+            if m.casts_shadows and m.n_faces:
+                verts.append(m.vertices)
+                faces.append(np.asarray(m.faces, np.int64) + base)
+                base += m.n_vertices
+        if not verts:
+            return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+        return np.concatenate(verts), np.concatenate(faces)
+
     def receivers(self):
         """Indices of the meshes that receive shadows."""
         return [k for k, m in enumerate(self.meshes) if m.receives_shadows]

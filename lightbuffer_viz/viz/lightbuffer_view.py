@@ -8,8 +8,9 @@ with the triangles examined for the point (by what became of them), the
 point, the shadow frustum from the point to the light's outline and the
 light's luxels (visible from the point or hidden).
 
-Every number comes from :meth:`lightbuffer_viz.ShadowSetup.explain`; the
-view only draws it.
+Every number comes from :meth:`lightbuffer_viz.ShadowSetup.explain` of the
+light-buffer engine (``engine="lightbuffer"``: the paper's walk through
+lb-regions, whatever the library's default engine is); the view only draws it.
 """
 
 import numpy as np
@@ -166,14 +167,15 @@ def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen
     -------
     pyvista.Plotter
         Viewport (0, 0): the lb-regions; (0, 1): the scene.  ``plotter.lbviz_explanation``
-        holds the :class:`~lightbuffer_viz.api.Explanation` drawn, ``plotter.lbviz_setup`` the setup.
+        holds the :class:`~lightbuffer_viz.api.Explanation` drawn (of the light-buffer engine),
+        ``plotter.lbviz_setup`` the setup (``engine="lightbuffer"``).
     """
     import pyvista as pv
 
     from ..api import ShadowSetup
     from .classification import legend_actor
 
-    setup = ShadowSetup(scene, light, lb_resolution)
+    setup = ShadowSetup(scene, light, lb_resolution, engine="lightbuffer")  # the walk this view draws
     lt = setup.light
     if point is None:
         point = default_point(scene, light)

@@ -3,10 +3,18 @@
 Each viewport is the light's plane seen from the point (camera on the
 point's side of the light, looking back along the light vector, parallel
 projection, ``u`` to the right and ``v`` up): every luxel as a square,
-coloured visible / hidden, and every caster triangle the light buffer
-scan-converted for that point, projected from the point onto the light's
-plane, as a translucent polygon with an outline.  All numbers and polygons
-come from :meth:`lightbuffer_viz.ShadowSetup.explain`; the view only draws.
+coloured visible / hidden, and what the engine projected from the point onto
+the light's plane to hide them:
+
+* ``engine="clusters"`` (the default): the outline of every cluster the
+  hierarchy filled as one polygon (its boundary edges, whose nonzero winding
+  number was filled) as lines, and every leaf triangle it projected one by
+  one as a translucent polygon with an outline;
+* ``engine="lightbuffer"``: every caster triangle the light buffer
+  scan-converted, as a translucent polygon with an outline.
+
+All numbers, outlines and polygons come from
+:meth:`lightbuffer_viz.ShadowSetup.explain` of that engine; the view only draws.
 """
 
 import numpy as np
@@ -24,6 +32,9 @@ HIDDEN_COLOUR = "#0072B2"
 OCCLUDER_COLOUR = "#D55E00"
 OCCLUDER_EDGE = "#5A1F00"
 OCCLUDER_OPACITY = 0.25
+#: the filled clusters' projected boundaries (clusters engine): Okabe–Ito reddish purple, drawn over everything
+CLUSTER_COLOUR = "#CC79A7"
+CLUSTER_LEGEND = "cluster outline (filled by winding number)"
 PATTERNS = ("grid", "jittered")
 #: size of a jittered luxel's square relative to the grid's (they would overlap at full size)
 JITTER_SQUARE = 0.55
@@ -99,12 +110,43 @@ def occluder_polydata(light, polygons):
     return pv.PolyData(pts, np.concatenate(faces).astype(np.int64))
 
 
+def outline_polydata(light, outlines):
+    """Projected boundary edges (list of (E, 2, 2) light-plane segments, one array per cluster) as line cells
+    in world space; cell array ``cluster`` holds the index of each segment's cluster in ``outlines``."""
+    import pyvista as pv
+
+    outlines = [np.asarray(o, float).reshape(-1, 2, 2) for o in outlines]
+    n = sum(len(o) for o in outlines)
+    if n == 0:
+        return pv.PolyData()
+    xy = np.vstack([o.reshape(-1, 2) for o in outlines])
+    pts = light.center + xy[:, :1] * light.u + xy[:, 1:] * light.v
+    lines = np.hstack([np.full((n, 1), 2), np.arange(2 * n).reshape(n, 2)]).ravel()
+    pd = pv.PolyData(pts, lines=lines)
+    pd.cell_data["cluster"] = np.repeat(np.arange(len(outlines)), [len(o) for o in outlines]).astype(np.int64)
+    return pd
+
+
+def title_text(pattern, light, point, info):
+    """The viewport's title: visible count and occlusion, the light and point, and what the engine projected."""
+    n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
+    head = (f"{pattern} luxels: {n_vis} / {n_lux} visible, occlusion {info.occlusion:.3f}\n"
+            f"light '{light.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
+    if info.engine == "clusters":
+        n_edges = sum(len(o) for o in info.cluster_outlines)
+        return (head + f"clusters engine: {len(info.candidates)} leaf triangles, {len(info.scanned)} projected, "
+                f"{len(info.clusters)} clusters filled ({n_edges} edges)\n"
+                f"hid luxels: {len(info.covering)} leaf triangles, {int(np.count_nonzero(info.cluster_hid))} clusters")
+    return head + (f"light buffer: {len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
+                   f"{len(info.covering)} hid luxels")
+
+
 #: subplot layout of the view (the GUI makes its embedded plotter with it)
 LAYOUT = {"shape": (1, 2)}
 
 
 def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 700),
-                   plotter=None):
+                   plotter=None, engine="clusters"):
     """Two viewports: ``light`` with ``pattern="grid"`` and with ``pattern="jittered"``, seen from ``point``.
 
     Parameters
@@ -114,19 +156,23 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
     point : (3,) array_like, optional
         World point (default :func:`default_point`: a penumbra point of the light on a receiver).
     lb_resolution : int
-        ``B`` of the light buffers.
+        ``B`` of the light buffers (``engine="lightbuffer"``).
     off_screen : bool
     window_size : (int, int)
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
+    engine : {"clusters", "lightbuffer"}
+        The exact engine whose walk is drawn (:class:`~lightbuffer_viz.api.ShadowSetup`).
 
     Returns
     -------
     pyvista.Plotter
         Per viewport, actors named ``luxels`` (cell RGB = luxel colours),
-        ``occluders`` (one polygon cell per scanned triangle), ``occluder_edges``
-        and ``outline``; the title is the upper-left text.  ``plotter.explanations``
-        holds the two :class:`~lightbuffer_viz.api.Explanation` objects (grid, jittered).
+        ``occluders`` (one polygon cell per scanned triangle), ``occluder_edges``,
+        ``cluster_outlines`` (clusters engine, when a cluster was filled: one line
+        cell per projected boundary edge, cell array ``cluster``) and ``outline``;
+        the title is the upper-left text.  ``plotter.explanations`` holds the two
+        :class:`~lightbuffer_viz.api.Explanation` objects (grid, jittered).
     """
     base = scene.light(light)
     index = scene.lights.index(base)
@@ -141,7 +187,7 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
         twin = pattern_twin(base, pattern)
         lights = list(scene.lights)
         lights[index] = twin
-        setup = ShadowSetup(scene_with_lights(scene, lights), index, lb_resolution)
+        setup = ShadowSetup(scene_with_lights(scene, lights), index, lb_resolution, engine=engine)
         info = setup.explain(point)
         explanations.append(info)
         p.subplot(0, col)
@@ -171,22 +217,29 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
             p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False,
                        name="occluder_edges")
 
+        if info.engine == "clusters" and len(info.clusters):
+            lines = outline_polydata(twin, info.cluster_outlines)
+            lines.points = lines.points + 2 * lift  # over the occluders' outlines
+            p.add_mesh(lines, color=CLUSTER_COLOUR, line_width=3, lighting=False, name="cluster_outlines")
+
         n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
-        title = (f"{pattern} luxels: {n_vis} / {n_lux} visible, occlusion {info.occlusion:.3f}\n"
-                 f"light '{twin.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n"
-                 f"{len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
-                 f"{len(info.covering)} hid luxels")
-        p.add_text(title, position="upper_left", font_size=11, color=TEXT, name="title")
-        swatch_legend(p, [(f"visible luxel ({n_vis})", VISIBLE_COLOUR),
-                          (f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR),
-                          (f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR)],
-                      position=(0.01, 0.01), size=(0.62, 0.17))
+        p.add_text(title_text(pattern, twin, point, info), position="upper_left", font_size=11, color=TEXT,
+                   name="title")
+        entries = [(f"visible luxel ({n_vis})", VISIBLE_COLOUR), (f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR)]
+        if info.engine == "clusters":
+            entries += [(f"{CLUSTER_LEGEND} ({len(info.clusters)})", CLUSTER_COLOUR),
+                        (f"leaf triangle projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR)]
+        else:
+            entries.append((f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR))
+        swatch_legend(p, entries, position=(0.01, 0.01), size=(0.62, 0.055 * len(entries) + 0.005))
 
         # 2-D view of the light plane from the point's side: u right, v up
-        c = twin.center + mid[0] * twin.u + mid[1] * twin.v
+        # (the clusters engine's longer title and legend: the light a little smaller and higher between them)
+        roomy = info.engine == "clusters"
+        c = twin.center + mid[0] * twin.u + (mid[1] - (0.22 * half if roomy else 0.0)) * twin.v
         d = 4.0 * half
         p.camera_position = [tuple(c + d * twin.w), tuple(c), tuple(twin.v)]
         p.enable_parallel_projection()
-        p.camera.parallel_scale = 1.6 * half
+        p.camera.parallel_scale = (1.75 if roomy else 1.6) * half
         p.camera.clipping_range = (1e-3 * d, 10.0 * d)
     return p

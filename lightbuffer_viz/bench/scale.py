@@ -1,0 +1,241 @@
+"""``lbviz bench scale``: exact occlusion on meshes of 2e4 .. 1.3e6 (5e6) triangles, every method side by side.
+
+For each scene family (:mod:`.scale_scenes`) and size, on the same receiver
+points and the same luxels, in one process:
+
+* the cluster hierarchy (``engine="clusters"``, the default engine),
+* the paper's light buffer (``engine="lightbuffer"``, B = 64), on a subset of
+  the points when the mesh is large (its cost per point grows with the mesh),
+* Embree occlusion rays to the same luxels (the optional ``embreex`` peer),
+* brute force on a small subset: the yardstick of every method's agreement.
+
+Reported per row: build time, median query time over ``repeats`` runs after
+a warm-up run, points/s, what each point examined (nodes, leaf triangles,
+clusters filled, boundary edges; candidate triangles for the light buffer),
+the structure's bytes per triangle and the process's peak memory growth
+during the build, the ratio to Embree, the agreement with brute force; per
+family, the growth exponent of time per point against triangles.
+"""
+
+import threading
+import time
+
+import numpy as np
+
+from ..api import ShadowSetup, warmup
+from .occlusion import _median_time, embree_available, machine_line, sample_receivers
+from .scale_scenes import FAMILIES, TIERS, scale_scene
+
+
+class PeakMemory:
+    """Peak resident memory growth (bytes) of this process while the ``with`` block runs (sampled every 2 ms)."""
+
+    def __enter__(self):
+        self.base = self.peak = _rss()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+        self._thread.start()
+        return self
+
+    def _watch(self):
+        while not self._stop.wait(0.002):
+            self.peak = max(self.peak, _rss())
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        self.peak = max(self.peak, _rss())
+        self.grown = self.peak - self.base
+        return False
+
+
+def _rss():
+    try:
+        with open("/proc/self/statm") as f:
+            import os
+
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        return 0
+
+
+def _embree(tris, points, luxels):
+    """(build seconds, run(), peak bytes): Embree scene and occlusion rays from every point to every luxel."""
+    from embreex import rtcore_scene as rtcs
+    from embreex.mesh_construction import TriangleMesh
+
+    with PeakMemory() as mem:
+        t0 = time.perf_counter()
+        scene = rtcs.EmbreeScene()
+        TriangleMesh(scene, tris.astype(np.float32))
+        origins = np.repeat(points, len(luxels), axis=0).astype(np.float32)
+        dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, len(luxels), axis=0)).astype(np.float32)
+        tfar = np.ones(len(origins), np.float32)
+        scene.run(origins[:1], dirs[:1], dists=tfar[:1], query="OCCLUDED")  # Embree builds its BVH lazily
+        build = time.perf_counter() - t0
+
+    def run():
+        return (np.asarray(scene.run(origins, dirs, dists=tfar, query="OCCLUDED")) == -1).reshape(len(points), -1)
+
+    return build, run, mem.grown
+
+
+def auto_ref_points(n_tri, n_lux, budget=4e9, lo=16, hi=2000):
+    """Points for brute force: about ``budget`` segment-triangle tests, within ``lo .. hi``."""
+    return int(min(hi, max(lo, budget / max(1, n_tri * n_lux))))
+
+
+def run_case(scene, n_points=20_000, lb_points=None, ref_points=None, repeats=3, with_embree=True,
+             with_lightbuffer=True, seed=0, log=print):
+    """One scene: every method on the same points; returns a dict of rows (see module doc)."""
+    pts = sample_receivers(scene, n_points, seed)
+    tris, _ = scene.caster_triangles()
+    n_tri = len(tris)
+    rows = []
+
+    with PeakMemory() as mem:
+        setup = ShadowSetup(scene, 0, engine="clusters")
+    lux = setup.light.luxel_positions()
+    n_ref = ref_points if ref_points is not None else auto_ref_points(n_tri, len(lux))
+    n_ref = min(n_ref, n_points)
+    log(f"{scene.name}: {n_tri:,} triangles, {len(lux)} luxels; brute force on {n_ref} points ...")
+    t0 = time.perf_counter()
+    ref = setup.reference_visible(pts[:n_ref])
+    ref_s = time.perf_counter() - t0
+    rows.append(dict(method="brute force (reference)", points=n_ref, build_s=0.0, seconds=ref_s, cpu=float("nan"),
+                     examined="every triangle", agreement=1.0, bytes_per_tri=0.0, peak_mb=0.0))
+
+    t, cpu, (r, stats) = _median_time(lambda: setup.rows(pts), repeats)
+    vis = setup.visible(pts[:n_ref])
+    m = stats.mean(axis=0)
+    rows.append(dict(method="clusters", points=n_points, build_s=setup.build_seconds, seconds=t, cpu=cpu,
+                     examined=f"{m[0]:,.0f} nodes, {m[1]:,.1f} tris, {m[3]:,.1f} clusters / {m[4]:,.0f} edges",
+                     agreement=float(np.mean(vis == ref)), bytes_per_tri=setup.nbytes / max(1, setup.n_triangles),
+                     peak_mb=mem.grown / 1e6, stats=m))
+    log(f"  clusters: build {setup.build_seconds:.3f} s, query {t:.3f} s")
+    clusters_vis = None
+
+    if with_lightbuffer:
+        n_lb = n_points if lb_points is None else min(lb_points, n_points)
+        with PeakMemory() as mem:
+            t0 = time.perf_counter()
+            lbs = ShadowSetup(scene, 0, 64, engine="lightbuffer")
+            build = time.perf_counter() - t0
+        t, cpu, (r, stats) = _median_time(lambda: lbs.rows(pts[:n_lb]), repeats)
+        vis = lbs.visible(pts[:n_ref])
+        rows.append(dict(method="light buffer B=64", points=n_lb, build_s=build, seconds=t, cpu=cpu,
+                         examined=f"{stats[:, 1].mean():,.1f} candidate tris",
+                         agreement=float(np.mean(vis == ref)), bytes_per_tri=lbs.nbytes / max(1, lbs.n_triangles),
+                         peak_mb=mem.grown / 1e6))
+        log(f"  light buffer: build {build:.3f} s, query {t:.3f} s on {n_lb:,} points")
+        del lbs
+
+    if with_embree and embree_available():
+        build, run, grown = _embree(tris, pts, lux)
+        t, cpu, vis = _median_time(run, repeats)
+        clusters_vis = setup.visible(pts)
+        rows.append(dict(method="Embree rays (float32)", points=n_points, build_s=build, seconds=t, cpu=cpu,
+                         examined=f"{len(lux)} rays", agreement=float(np.mean(vis[:n_ref] == ref)),
+                         bytes_per_tri=float("nan"), peak_mb=grown / 1e6,
+                         vs_clusters=float(np.mean(vis == clusters_vis))))
+        log(f"  Embree: build {build:.3f} s, query {t:.3f} s")
+    for row in rows:
+        row["points_per_s"] = row["points"] / row["seconds"] if row["seconds"] > 0 else float("nan")
+        row["us_per_point"] = 1e6 / row["points_per_s"]
+    return dict(scene=scene.name, n_triangles=n_tri, n_luxels=len(lux), n_points=n_points, n_ref=n_ref, rows=rows)
+
+
+def run_point_light(scene, n_points=100_000, repeats=3, log=print):
+    """Hard shadows: the clusters engine against Embree's one ray per point, on the same points."""
+    from ..scene import AreaLight
+
+    light = scene.lights[0]
+    point = AreaLight.point(light.center, light.center + light.w, name="point")
+    hard = type(scene)(scene.meshes, [point], name=scene.name)
+    pts = sample_receivers(hard, n_points, 1)
+    setup = ShadowSetup(hard, 0, engine="clusters")
+    t, cpu, (r, _) = _median_time(lambda: setup.rows(pts), repeats)
+    out = dict(scene=scene.name, n_points=n_points, clusters_s=t)
+    if embree_available():
+        tris, _ = hard.caster_triangles()
+        _, run, _ = _embree(tris, pts, point.luxel_positions())
+        te, _, vis = _median_time(run, repeats)
+        out.update(embree_s=te, agreement=float(np.mean(vis == setup.visible(pts))))
+    log(f"  point light: clusters {t:.3f} s, Embree {out.get('embree_s', float('nan')):.3f} s")
+    return out
+
+
+def growth_exponent(cases, method):
+    """Least-squares slope of log(seconds per point) against log(triangles) over a family's sizes."""
+    xs, ys = [], []
+    for c in cases:
+        for r in c["rows"]:
+            if r["method"] == method:
+                xs.append(np.log(c["n_triangles"]))
+                ys.append(np.log(r["seconds"] / r["points"]))
+    if len(xs) < 2:
+        return float("nan")
+    return float(np.polyfit(xs, ys, 1)[0])
+
+
+def run_scale(families=FAMILIES, tiers=("20k", "300k", "1.3M"), n_points=20_000, lb_budget=2e8, repeats=3,
+              with_embree=True, with_lightbuffer=True, point_light_tier="300k", log=print):
+    """Every family at every tier; returns ``{"families": {name: [case, ...]}, "point_lights": [...], ...}``."""
+    t_jit = warmup()
+    result = dict(families={}, point_lights=[], jit_s=t_jit, machine=machine_line(), repeats=repeats)
+    for fam in families:
+        cases = []
+        for tier in tiers:
+            scene = scale_scene(fam, TIERS[tier])
+            # the light buffer's cost per point grows with the mesh: give it a budget of candidate tests
+            n_tri = sum(m.n_faces for m in scene.meshes)
+            lb_points = int(min(n_points, max(500, lb_budget / max(1.0, n_tri ** 0.75))))
+            case = run_case(scene, n_points, lb_points, None, repeats, with_embree, with_lightbuffer, log=log)
+            case["tier"] = tier
+            cases.append(case)
+            if tier == point_light_tier:
+                result["point_lights"].append(run_point_light(scene, repeats=repeats, log=log))
+        result["families"][fam] = cases
+    return result
+
+
+def format_scale(result):
+    """Markdown: one table per family, the growth exponents, the point-light comparison."""
+    out = []
+    for fam, cases in result["families"].items():
+        out += [f"**{fam}** — receivers: 20,000 points (light buffer: a subset on large meshes, brute force: the "
+                f"first points), one disk light of 208 luxels", "",
+                "| triangles | method | build s | query s | points | µs / point | CPU/wall | examined per point "
+                "| bytes / triangle | peak MB | vs Embree | agreement |",
+                "|---:|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|"]
+        for c in cases:
+            emb = next((r for r in c["rows"] if r["method"].startswith("Embree")), None)
+            for r in c["rows"]:
+                ratio = "—"
+                if emb is not None and r["method"] != "brute force (reference)":
+                    ratio = f"{emb['us_per_point'] / r['us_per_point']:.2f}x"
+                bpt = "—" if not r["bytes_per_tri"] == r["bytes_per_tri"] or r["bytes_per_tri"] == 0 \
+                    else f"{r['bytes_per_tri']:.0f}"
+                cpu = "—" if r["cpu"] != r["cpu"] else f"{r['cpu']:.1f}"
+                out.append(f"| {c['n_triangles']:,} | {r['method']} | {r['build_s']:.3f} | {r['seconds']:.3f} | "
+                           f"{r['points']:,} | {r['us_per_point']:.2f} | {cpu} | {r['examined']} | {bpt} | "
+                           f"{r['peak_mb']:.0f} | {ratio} | {100 * r['agreement']:.4f}% |")
+        methods = [r["method"] for r in cases[0]["rows"] if r["method"] != "brute force (reference)"]
+        exps = ", ".join(f"{m} {growth_exponent(cases, m):+.2f}" for m in methods)
+        out += ["", f"Growth exponent of time per point against triangles ({cases[0]['n_triangles']:,} → "
+                f"{cases[-1]['n_triangles']:,}): {exps}.", ""]
+    if result["point_lights"]:
+        out += ["**Point lights** (hard shadows, 100,000 points: one segment per point)", "",
+                "| scene | clusters s | Embree s (one ray per point) | clusters vs Embree | agreement |",
+                "|---|---:|---:|---:|---:|"]
+        for p in result["point_lights"]:
+            e = p.get("embree_s", float("nan"))
+            out.append(f"| {p['scene']} | {p['clusters_s']:.3f} | {e:.3f} | {e / p['clusters_s']:.2f}x | "
+                       f"{100 * p.get('agreement', float('nan')):.4f}% |")
+        out.append("")
+    out.append(f"Machine: {result['machine']}; medians of {result['repeats']} runs after a warm-up run; "
+               f"JIT compile / cache load before the runs: {result['jit_s']:.2f} s.")
+    return "\n".join(out)
+
+
+__all__ = ["run_scale", "run_case", "format_scale", "growth_exponent"]
