@@ -241,19 +241,29 @@ class ShadowSetup:
         return 1.0 - s / total
 
 
+#: the last few cluster topologies built, newest last: (caster meshes, key, Topology)
+_TOPOLOGIES = []
+_TOPOLOGIES_KEPT = 2
+
+
 def scene_topology(scene):
     """The scene's light-independent cluster tree (:func:`.engine.hierarchy.build_topology`), built once.
 
-    Kept on the scene object, keyed by its caster meshes (the same mesh
-    objects give the same tree), so every light and every ShadowSetup of a
-    scene shares one build.
+    Kept for the last few sets of caster meshes, keyed by the mesh objects and
+    their vertex and face arrays, so every light of a scene, every ShadowSetup
+    and every scene made from the same meshes (a plan, a GUI variant with other
+    lights) shares one build.  Meshes are treated as immutable: a mesh whose
+    arrays are modified in place must be replaced by a new Mesh.
     """
-    key = tuple((id(m), id(m.vertices), id(m.faces)) for m in scene.meshes if m.casts_shadows and m.n_faces)
-    cache = scene.__dict__.setdefault("_cluster_topology", {})
-    if key not in cache:
-        cache.clear()
-        cache[key] = build_topology(*scene.caster_mesh(), scene.size, config.DEGENERATE_AREA)
-    return cache[key]
+    casters = [m for m in scene.meshes if m.casts_shadows and m.n_faces]
+    key = (scene.size,) + tuple((id(m), id(m.vertices), id(m.faces)) for m in casters)  # size: the tolerances
+    for kept, k, top in _TOPOLOGIES:
+        if k == key:
+            return top
+    top = build_topology(*scene.caster_mesh(), scene.size, config.DEGENERATE_AREA)
+    _TOPOLOGIES.append((casters, key, top))  # holding the meshes keeps their ids from being reused
+    del _TOPOLOGIES[:-_TOPOLOGIES_KEPT]
+    return top
 
 
 @dataclass
@@ -374,19 +384,21 @@ def occlusion_state(occ):
     return np.where(occ <= 0.0, 0, np.where(occ >= 1.0, 2, 1)).astype(np.int8)
 
 
-def warmup():
-    """Compile (or load from cache) every kernel on a tiny scene; returns the seconds it took."""
+def warmup(engines=ENGINES, reference=True):
+    """Compile (or load from cache) the kernels of ``engines`` (and the brute-force reference) on a tiny
+    scene; returns the seconds it took.  Patterns and weights are runtime values of one specialisation,
+    so one light compiles every path."""
     from .scene import AreaLight, Scene
     from .scene.primitives import plane
 
     t0 = time.perf_counter()
-    for pattern in ("grid", "jittered"):
-        light = AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4, pattern=pattern)
-        scene = Scene([plane(center=(0, 0, 1), size=(1, 1))], [light])
-        setup = ShadowSetup(scene, 0, 2)
-        pts = np.array([[0.0, 0, 0], [0.3, 0, 0]])
-        setup.occlusion(pts)
-        setup.reference_visible(pts)
+    light = AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4)
+    scene = Scene([plane(center=(0, 0, 1), size=(1, 1))], [light])
+    pts = np.array([[0.0, 0, 0], [0.3, 0, 0]])
+    for engine in engines:
+        ShadowSetup(scene, 0, 2, engine=engine).occlusion(pts)
+    if reference:
+        ShadowSetup(scene, 0, 2, engine=engines[0] if engines else "clusters").reference_visible(pts)
     return time.perf_counter() - t0
 
 

@@ -57,7 +57,7 @@ def cmd_field(args):
     if out.suffix.lower() != ".vtp":
         raise LbvizError(f"{out}: the output must be a .vtp file")
     png = Path(args.png) if args.png else out.with_suffix(".png")
-    t_compile = warmup()
+    t_compile = warmup(engines=("clusters",), reference=False)  # what a field computes
     mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
     max_edge = args.max_edge if args.max_edge is not None else mesh_diag / 300
     bar = None

@@ -1,7 +1,7 @@
 """Colour: light colours, sRGB encoding, image differences (all through colour-science).
 
 Images are computed in linear sRGB (Rec. 709 primaries, D65 white) and
-encoded to sRGB once, at output (DESIGN.md, Conventions).  The colour
+encoded to sRGB once, at output (docs/design.md §8).  The colour
 mathematics is colour-science's (``import colour``); this module is glue:
 
 * :func:`light_rgb` — a light's linear RGB from a colour temperature (a

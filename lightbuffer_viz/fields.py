@@ -199,7 +199,7 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
 
 
 def adaptive_vertex_occlusion(setup, points, edges, spacing, progress=None):
-    """Mesh-space adaptive evaluation (the image method's idea on a mesh; DESIGN.md §7).
+    """Mesh-space adaptive evaluation (the image method's idea on a mesh; docs/design.md §7).
 
     1. Exact occlusion at a coarse subset: one vertex per cube of side ``spacing``.
     2. Every other vertex gets the inverse-distance mean of its 4 nearest

@@ -331,7 +331,7 @@ def warmup_render():
     from .scene.primitives import plane
 
     t0 = time.perf_counter()
-    warmup()
+    warmup(engines=("clusters",), reference=False)  # a render uses the cluster engine only
     _WARM.append(True)  # before the tiny render below, which calls render() itself
     cam = Camera(eye=(0, -3, 3), look_at=(0, 0, 0), up=(0, 0, 1), fov=40, width=8, height=8)
     scene = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],

@@ -228,24 +228,46 @@ def test_right_click_probes_a_point(qtbot, window):
     probe = window.probe
     b = res.scene.bounds(with_lights=False)
     assert np.linalg.norm(probe.point - target) < 0.01 * np.linalg.norm(b[1] - b[0])
-    # what the window reports there is the brute-force answer at the probed point
+    # what the window reports there is the brute-force answer at the probed point, by both engines
     setup = ShadowSetup(res.scene, 0, res.settings.lb_resolution)
     vis = setup.reference_visible(probe.point[None])[0]
-    assert np.array_equal(probe.explanation.visible, vis)
-    assert f"{int(vis.sum())} of {len(vis)} luxels visible" in window.probe_label.text()
-    # the luxel tab then shows that point: its luxels, in the visible / hidden colours on screen
+    assert set(probe.explanations) == {"clusters", "lightbuffer"}
+    for engine, e in probe.explanations.items():
+        assert e.engine == engine and np.array_equal(e.visible, vis), engine
+    assert probe.explanation.engine == "clusters"  # the default engine's, shown first
+    text = window.probe_label.text()
+    assert f"{int(vis.sum())} of {len(vis)} luxels visible" in text
+    # each engine's own numbers, recomputed on fresh setups
+    ec = ShadowSetup(res.scene, 0, res.settings.lb_resolution, engine="clusters").explain(probe.point)
+    el = ShadowSetup(res.scene, 0, res.settings.lb_resolution, engine="lightbuffer").explain(probe.point)
+    assert (f"clusters engine (Luxels tab): {len(ec.nodes)} nodes visited, {len(ec.clusters)} clusters filled "
+            f"({sum(len(o) for o in ec.cluster_outlines)} edges)") in text
+    assert (f"light buffer (Light buffer tab): {len(el.regions)} lb-regions walked, {len(el.candidates)} candidate "
+            f"triangles, {len(el.scanned)} projected") in text
+    # the luxel tab then shows that point by the default (clusters) engine: its luxels, in the visible / hidden
+    # colours on screen, and the filled clusters' outlines, which are the engine's
     window.tabs.setCurrentWidget(window.view_tabs["luxels"])
     settle(qtbot)
     lt = window.view_tabs["luxels"]
-    assert np.array_equal(lt.plotter.explanations[0].point, probe.point)
-    assert np.array_equal(lt.plotter.explanations[0].visible, vis)
+    grid_info = lt.plotter.explanations[0]
+    assert np.array_equal(grid_info.point, probe.point) and grid_info.engine == "clusters"
+    assert np.array_equal(grid_info.visible, vis)
+    assert np.array_equal(grid_info.clusters, ec.clusters)
+    assert all(np.array_equal(a, b) for a, b in zip(grid_info.cluster_outlines, ec.cluster_outlines))
+    lt.plotter.subplot(0, 0)
+    if len(ec.clusters):
+        lines = lt.plotter.renderer.actors["cluster_outlines"].mapper.dataset
+        assert lines.n_cells == sum(len(o) for o in ec.cluster_outlines)
     shot = grab(lt)
     assert colour_share(shot, STATES[0][2]) > 0.001 and colour_share(shot, STATES[2][2]) > 0.001
-    # and the light-buffer tab its walk
+    # and the light-buffer tab the light buffer's walk (its lb-regions), the probe's light-buffer explanation
     window.tabs.setCurrentWidget(window.view_tabs["lightbuffer"])
     settle(qtbot)
     info = window.view_tabs["lightbuffer"].plotter.lbviz_explanation
-    assert np.array_equal(np.sort(info.candidates), np.sort(probe.explanation.candidates))
+    assert info.engine == "lightbuffer" and len(info.regions) > 0
+    assert np.array_equal(np.sort(info.candidates), np.sort(probe.for_view("lightbuffer").candidates))
+    assert np.array_equal(np.sort(info.candidates), np.sort(el.candidates))
+    assert np.array_equal(info.regions, el.regions)
 
 
 def test_right_click_on_a_rendered_pixel_probes_its_surface_point(qtbot, window):

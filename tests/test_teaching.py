@@ -1,9 +1,9 @@
 """Teaching demonstrations (apps.teaching): every step renders headless, and its numbers are the engine's.
 
-One module-scoped fixture renders all nine steps into a temporary folder; the tests check the
+One module-scoped fixture renders all ten steps into a temporary folder; the tests check the
 files (PNG / GIF decode, sizes, not blank, README links) and compare the numbers behind a few
 pictures with independent computations: brute-force ray tests (engine.reference), the projection
-formula, the exact S = 1 render.
+formula, the exact S = 1 render, winding numbers counted naively (tests/naive_fill.py).
 """
 
 import re
@@ -14,7 +14,10 @@ import pytest
 pytest.importorskip("pyvista")
 iio = pytest.importorskip("imageio.v3")
 
+import lightbuffer_viz as lb  # noqa: E402
 from apps.teaching import STEPS, run_steps, step  # noqa: E402
+from lightbuffer_viz.engine.hierarchy_occlusion import STAT_CLUSTERS, STAT_EDGES, STAT_NODES  # noqa: E402
+from tests.naive_fill import covered  # noqa: E402
 from lightbuffer_viz.engine.light_space import screen, to_light  # noqa: E402
 from lightbuffer_viz.engine.reference import reference_visibility  # noqa: E402
 
@@ -43,9 +46,9 @@ def _blockers(setup, points):
 
 # ------------------------------------------------------------------ the interface and the files
 def test_steps_interface():
-    """STEPS: numbers 1..9 in order, unique file-safe slugs, titles and captions."""
-    assert [s.number for s in STEPS] == list(range(1, 10))
-    assert len({s.slug for s in STEPS}) == 9
+    """STEPS: numbers 1..10 in order, unique file-safe slugs, titles and captions."""
+    assert [s.number for s in STEPS] == list(range(1, 11))
+    assert len({s.slug for s in STEPS}) == 10
     for s in STEPS:
         assert s.title and s.caption and re.fullmatch(r"[a-z0-9_]+", s.slug)
 
@@ -53,7 +56,7 @@ def test_steps_interface():
 def test_written_files(made):
     """Every PNG decodes, is big enough and not blank; GIFs have several different frames and stay small."""
     out, paths, lines = made
-    assert len(lines) == 9 and all(f"step {k}/9" in line for k, line in zip(range(1, 10), lines))
+    assert len(lines) == 10 and all(f"step {k}/10" in line for k, line in zip(range(1, 11), lines))
     assert all(p.exists() for p in paths) and (out / "README.md") in paths
     total = 0
     for s in STEPS:
@@ -215,6 +218,123 @@ def test_step9_live_measurement(made):
     assert rows[(1, 16)]["rms_occlusion_error"] == 0.0  # B changes the time only, never the image
     assert rows[(16, 64)]["rms_occlusion_error"] == rows[(16, 16)]["rms_occlusion_error"]
     assert all(r["seconds"] > 0 for r in rows.values())
+
+
+def _by_gid(ax, gid):
+    found = [a for a in ax.get_children() if a.get_gid() == gid]
+    assert len(found) == 1, gid
+    return found[0]
+
+
+def test_step2_to_7_draw_the_light_buffer(made):
+    """Steps 2-7 are about the paper's light buffer: what they explain is that engine's walk."""
+    for k in (2, 3, 4):
+        assert step(k).data["setup"].engine == "lightbuffer", k
+    assert step(5).data["example"]["info"].engine == "lightbuffer"
+    assert step(6).data["example"]["info"].engine == "lightbuffer"
+    assert step(7).data["info"].engine == "lightbuffer" and step(7).data["setup"].engine == "lightbuffer"
+
+
+def test_step10_clusters_beside_the_light_buffer(made):
+    """Step 10: its numbers are each engine's own walk for the point (recomputed here on fresh setups), its
+    panels draw exactly those polygons and outlines, the luxels they leave visible are the brute-force ones,
+    and every filled cluster really faces the point one way and hides, by its outline's winding number,
+    exactly the luxels its triangles hide (brute force on the cluster alone)."""
+    from lightbuffer_viz.engine.reference import reference_visibility
+
+    d, v = step(10).data, step(10).made.values
+    scene, point = d["scene"], d["point"]
+    lbuf = lb.ShadowSetup(scene, 0, 64, engine="lightbuffer")
+    clus = lb.ShadowSetup(scene, 0, 64, engine="clusters")
+    il, ic = lbuf.explain(point), clus.explain(point)
+    ref = lb.visible_luxels(scene, [point], method="reference")[0]
+    assert np.array_equal(il.visible, ref) and np.array_equal(ic.visible, ref)
+    assert 0 < ic.occlusion < 1 and v["vis"] == int(ref.sum()) and v["n_lux"] == ref.size
+    assert v["n_tri"] == len(clus.tris_world) == scene.n_triangles and 95_000 < v["n_sphere"] < 105_000
+    # the caption's numbers
+    assert v["lb_cand"] == len(il.candidates) and v["lb_scan"] == len(il.scanned) == il.stats[2]
+    assert v["nodes"] == len(ic.nodes) == ic.stats[STAT_NODES]
+    assert v["clusters"] == len(ic.clusters) == ic.stats[STAT_CLUSTERS] > 0
+    assert v["edges"] == sum(len(o) for o in ic.cluster_outlines) == ic.stats[STAT_EDGES]
+    assert v["in_clusters"] == sum(len(t) for t in ic.cluster_triangles)
+    assert v["leaf"] == len(ic.candidates) and v["leaf_scan"] == len(ic.scanned) == ic.stats[2]
+    assert v["cl_hid"] == int(ic.cluster_hid.sum())
+    # what the title claims: thousands of triangles against a few polygons
+    assert v["lb_scan"] >= 1000 and 10 * (v["clusters"] + v["leaf_scan"]) < v["lb_scan"]
+    # the panels draw exactly the engines' polygons and outlines
+    ax1, ax2, _ = d["axes"]
+    left = _by_gid(ax1, "lightbuffer_triangles").get_paths()
+    assert len(left) == len(il.scanned)
+    for k in (0, len(left) - 1):
+        assert np.allclose(left[k].vertices[:len(il.polygons[k])], il.polygons[k])
+    segs = np.asarray(_by_gid(ax2, "cluster_outlines").get_segments())
+    assert np.allclose(segs, np.vstack(ic.cluster_outlines))
+    leaf = [p.vertices[:len(q)] for p, q in zip(_by_gid(ax2, "leaf_triangles").get_paths(), ic.polygons)]
+    assert len(leaf) == len(ic.scanned)
+    # ... and what the middle panel drew hides exactly the hidden luxels: nonzero winding of each drawn outline
+    # (split per cluster) or inside a drawn leaf triangle
+    ends = np.cumsum([len(o) for o in ic.cluster_outlines])[:-1]
+    lux2 = clus.light.luxel_offsets()
+    assert np.array_equal(covered(lux2, np.split(segs, ends), leaf), ~ref)
+    # each filled cluster: between the light's plane and the point's depth plane, facing the point one way, and
+    # its outline's winding number is nonzero exactly where one of its triangles cuts the segment to a luxel
+    f = clus.frame
+    d_p = float((point - f.center) @ f.w)
+    lux = clus.light.luxel_positions()
+    out = np.empty((1, len(lux)), bool)
+    for tris, outline in zip(ic.cluster_triangles, ic.cluster_outlines):
+        t = clus.tris_world[tris]
+        depth = (t - f.center) @ f.w
+        assert depth.min() > 0 and depth.max() < d_p
+        side = np.einsum("ij,ij->i", np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), point - t[:, 0])
+        assert np.all(side > 0) or np.all(side < 0)
+        reference_visibility(point[None], lux, np.ascontiguousarray(t), f.center, f.w, out)
+        assert np.array_equal(covered(lux2, [outline]), ~out[0])
+    # the 3-D panel's colours: the cluster each triangle was filled with, leaf triangles apart
+    role = d["role"]
+    assert np.count_nonzero(role >= 0) == v["in_clusters"] and np.count_nonzero(role == -2) == v["leaf"]
+    # the timing points: penumbra points where the two engines agree as often as the caption says
+    timed = d["timed"]
+    assert len(timed) == v["n_pts"] >= 200
+    vc, vl = clus.visible(timed), lbuf.visible(timed)
+    assert v["agree"] == int(np.count_nonzero(np.all(vc == vl, axis=1))) >= len(timed) - 2  # (ties aside)
+    occ = clus.occlusion_from_visible(vc)
+    assert np.all((occ > 0) & (occ < 1))
+    sub = timed[:: len(timed) // 8]
+    assert np.array_equal(clus.reference_visible(sub), vc[:: len(timed) // 8])
+    assert v["t_lb"] > 0 and v["t_cl"] > 0 and v["speedup"] == pytest.approx(v["t_lb"] / v["t_cl"])
+
+
+def test_step10_tint_is_the_nonzero_winding_region():
+    """The tint step 10 draws for a cluster (``nonzero_path``, filled by matplotlib's Agg) covers exactly the
+    points its edges wind around: the union of two squares of one orientation, a ring for opposite ones, in
+    whatever order the edges come."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import PathPatch
+
+    from apps.teaching.steps_clusters import nonzero_path
+
+    def square(r, reverse=False):
+        p = np.array([[-r, -r], [r, -r], [r, r], [-r, r]], float)[::-1 if reverse else 1]
+        return np.stack([p, np.roll(p, -1, axis=0)], axis=1)
+
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-2.9, 2.9, (400, 2))
+    q = q[np.min(np.abs(np.abs(q)[:, :, None] - [1.0, 2.0]), axis=(1, 2)) > 0.05]  # off the edges
+    for edges in (np.vstack([square(2), square(1)]), np.vstack([square(2), square(1, True)])):
+        edges = edges[rng.permutation(len(edges))]
+        fig = Figure(figsize=(3, 3), dpi=100)
+        FigureCanvasAgg(fig)
+        ax = fig.add_axes([0, 0, 1, 1])
+        ax.set_xlim(-3, 3)
+        ax.set_ylim(-3, 3)
+        ax.set_axis_off()
+        ax.add_patch(PathPatch(nonzero_path(edges), facecolor="black", edgecolor="none"))
+        fig.canvas.draw()
+        img = np.asarray(fig.canvas.buffer_rgba())[..., 0]
+        filled = img[((3 - q[:, 1]) / 6 * 300).astype(int), ((q[:, 0] + 3) / 6 * 300).astype(int)] < 128
+        assert np.array_equal(filled, covered(q, [edges]))
 
 
 # ------------------------------------------------------------------ without -o: windows, one after another

@@ -97,8 +97,9 @@ def test_heatmap_combined_numbers(two_lights, scene, field):
 # ------------------------------------------------------------------ light buffer
 @pytest.fixture(scope="module")
 def lbview(scene):
+    """The default point and the light-buffer engine's explanation of it (the walk the light-buffer view draws)."""
     point = default_point(scene, 0)
-    return point, lb.ShadowSetup(scene, 0, 64).explain(point)
+    return point, lb.ShadowSetup(scene, 0, 64, engine="lightbuffer").explain(point)
 
 
 def test_lightbuffer_image(scene, lbview, verify_image_cache):
@@ -116,6 +117,9 @@ def test_lightbuffer_numbers(scene, lbview):
     point, info = lbview
     p = lightbuffer_plotter(scene, point=point, window_size=SIZE)
     setup = p.lbviz_setup
+    # the view draws the light buffer's walk, whatever the default engine is
+    assert setup.engine == "lightbuffer" and p.lbviz_explanation.engine == "lightbuffer"
+    assert len(p.lbviz_explanation.regions) > 0 and min(p.lbviz_explanation.neighbourhood) >= 0
     assert np.array_equal(p.lbviz_explanation.candidates, info.candidates)
     # highlighted triangles == info.candidates, and their roles follow scanned / covering
     cand = _actor_data(p, "candidates", (0, 1))
@@ -178,3 +182,17 @@ def test_explain_against_brute_force(scene, lbview):
         vis = lb.visible_luxels(_only(scene, np.delete(info.covering, j)), [point], method="reference")[0]
         changed += not np.array_equal(vis, full)
     assert changed > 0  # some covering triangle is the only one hiding a luxel: the probe is not vacuous
+
+
+def test_explain_clusters_against_brute_force(scene, lbview):
+    """The clusters engine's explanation of the same point: the same luxels, and its ``hiding`` triangles (filled
+    clusters that hid a luxel, leaf triangles that did) alone hide what the whole scene hides (brute force)."""
+    point, lb_info = lbview
+    info = lb.ShadowSetup(scene, 0, 64, engine="clusters").explain(point)
+    full = lb.visible_luxels(scene, [point], method="reference")[0]
+    assert info.engine == "clusters" and np.array_equal(info.visible, full) and np.array_equal(full, lb_info.visible)
+    assert len(info.clusters) > 0 and len(info.regions) == 0 and info.neighbourhood == (-1, -1, -1, -1)
+    vis = lb.visible_luxels(_only(scene, info.hiding), [point], method="reference")[0]
+    assert np.array_equal(vis, full)
+    # the leaf triangles handled one by one are not in any filled cluster
+    assert not set(np.concatenate(info.cluster_triangles).tolist()) & set(info.candidates.tolist())

@@ -8,9 +8,11 @@ import pytest
 
 import lightbuffer_viz as lb
 from lightbuffer_viz.engine.adaptive import PASS_NAMES
+from lightbuffer_viz.engine.hierarchy_occlusion import STAT_CLUSTERS, STAT_EDGES
 from lightbuffer_viz.render import RenderSettings, render
 from lightbuffer_viz.scene.variants import scene_with_lights
 from lightbuffer_viz.viz import luxels_view, render_view, sampling
+from tests.naive_fill import covered
 
 pytest.importorskip("pytest_pyvista")
 
@@ -54,47 +56,101 @@ def test_pattern_twin_keeps_frame_and_grid(scene):
     assert luxels_view.pattern_twin(light, "grid") is light
 
 
+def _check_luxels_panel(scene, point, p, col, pattern, engine):
+    """One viewport of the luxel view against the engine's own answer, computed independently of the view;
+    returns that explanation."""
+    twin = luxels_view.pattern_twin(scene.lights[0], pattern)
+    sub = scene_with_lights(scene, [twin])
+    setup = lb.ShadowSetup(sub, 0, 64, engine=engine)
+    info = setup.explain(point)
+    assert twin.pattern == pattern and info.engine == engine
+    ren = p.renderers[col]
+    assert p.explanations[col].engine == engine
+    # luxel squares: one per luxel, coloured visible / hidden exactly as the engine says
+    lux = ren.actors["luxels"].mapper.dataset
+    assert lux.n_cells == info.visible.size
+    colours = np.asarray(lux.cell_data["colour"])
+    vis_rgb = sampling.hex_rgb(luxels_view.VISIBLE_COLOUR)
+    hid_rgb = sampling.hex_rgb(luxels_view.HIDDEN_COLOUR)
+    np.testing.assert_array_equal(np.all(colours == vis_rgb, axis=1), info.visible)
+    np.testing.assert_array_equal(np.all(colours == hid_rgb, axis=1), ~info.visible)
+    np.testing.assert_array_equal(np.asarray(lux.cell_data["visible"]).astype(bool), info.visible)
+    # ... and they are the brute-force answer
+    np.testing.assert_array_equal(info.visible, setup.reference_visible(point[None])[0])
+    # the squares sit at the luxels of this pattern, on the light's plane
+    centres = np.asarray(lux.points).reshape(-1, 4, 3).mean(axis=1)
+    np.testing.assert_allclose(centres, twin.luxel_positions(), atol=1e-9 * scene.size)
+    # one drawn polygon per triangle projected one by one, at the engine's projected vertices
+    occ = ren.actors["occluders"].mapper.dataset
+    assert occ.n_cells == len(info.scanned) == len(info.polygons) > 0
+    for k in (0, len(info.polygons) - 1):
+        poly = info.polygons[k]
+        want = twin.center + poly[:, :1] * twin.u + poly[:, 1:] * twin.v
+        np.testing.assert_allclose(np.asarray(occ.get_cell(k).points), want, atol=2e-3 * twin.radius)
+    # what the view drew accounts for every hidden luxel and for no visible one: a luxel is hidden iff a drawn
+    # cluster outline winds around it (nonzero rule) or a drawn polygon holds it
+    drawn_outlines = []
+    if "cluster_outlines" in ren.actors:
+        lines = ren.actors["cluster_outlines"].mapper.dataset
+        seg = np.asarray(lines.points).reshape(-1, 2, 3) - twin.center
+        xy = np.stack([seg @ twin.u, seg @ twin.v], axis=-1)  # back to light-plane coordinates
+        ids = np.asarray(lines.cell_data["cluster"])
+        drawn_outlines = [xy[ids == k] for k in range(len(info.clusters))]
+    drawn_polys = []
+    for k in range(occ.n_cells):
+        q = np.asarray(occ.get_cell(k).points) - twin.center
+        drawn_polys.append(np.column_stack([q @ twin.u, q @ twin.v]))
+    hidden = covered(twin.luxel_offsets(), drawn_outlines, drawn_polys)
+    np.testing.assert_array_equal(hidden, ~info.visible)
+    # the title's numbers: the engine's visible count (by the bulk path too)
+    title = _title(ren)
+    m = re.search(r"^(\w+) luxels: (\d+) / (\d+) visible, occlusion ([0-9.]+)", title)
+    assert m, title
+    assert m.group(1) == pattern
+    n_vis = int(np.count_nonzero(setup.visible([point])[0]))
+    assert int(m.group(2)) == n_vis == int(np.count_nonzero(info.visible))
+    assert int(m.group(3)) == twin.n_luxels
+    assert float(m.group(4)) == pytest.approx(lb.occlusion(sub, [point])[0], abs=5e-4)
+    labels = sampling.legend_labels(ren.actors["legend"])
+    assert labels[0] == f"visible luxel ({n_vis})"
+    if engine == "clusters":
+        n_edges = sum(len(o) for o in info.cluster_outlines)
+        assert n_edges == info.stats[STAT_EDGES] and len(info.clusters) == info.stats[STAT_CLUSTERS] > 0
+        assert (f"{len(info.candidates)} leaf triangles, {len(info.scanned)} projected, "
+                f"{len(info.clusters)} clusters filled ({n_edges} edges)") in title
+        assert labels[2] == f"cluster outline (filled by winding number) ({len(info.clusters)})"
+        assert labels[3] == f"leaf triangle projected from the point ({len(info.scanned)})"
+        # the outlines drawn are the engine's, edge for edge, in world space on the light's plane
+        np.testing.assert_allclose(np.vstack(drawn_outlines), np.vstack(info.cluster_outlines), atol=2e-3 * twin.radius)
+        assert lines.n_cells == n_edges
+    else:
+        assert "cluster_outlines" not in ren.actors and not info.clusters.size
+        assert f"{len(info.candidates)} candidate triangles, {len(info.scanned)} projected" in title
+        assert labels[2] == f"occluder projected from the point ({len(info.scanned)})"
+        assert len(labels) == 3
+    return info
+
+
 def test_luxels_view(scene, verify_image_cache):
+    """The default engine (clusters): luxels, filled clusters' outlines and leaf triangles."""
     point = luxels_view.default_point(scene, 0)
     p = luxels_view.luxels_plotter(scene, 0, point=point, window_size=(1000, 500))
     for col, pattern in enumerate(luxels_view.PATTERNS):
-        # the engine's own answer for this pattern, computed independently of the view
-        twin = luxels_view.pattern_twin(scene.lights[0], pattern)
-        setup = lb.ShadowSetup(scene_with_lights(scene, [twin]), 0, 64)
-        info = setup.explain(point)
-        assert twin.pattern == pattern
-        ren = p.renderers[col]
-        # luxel squares: one per luxel, coloured visible / hidden exactly as the engine says
-        lux = ren.actors["luxels"].mapper.dataset
-        assert lux.n_cells == info.visible.size
-        colours = np.asarray(lux.cell_data["colour"])
-        vis_rgb = sampling.hex_rgb(luxels_view.VISIBLE_COLOUR)
-        hid_rgb = sampling.hex_rgb(luxels_view.HIDDEN_COLOUR)
-        np.testing.assert_array_equal(np.all(colours == vis_rgb, axis=1), info.visible)
-        np.testing.assert_array_equal(np.all(colours == hid_rgb, axis=1), ~info.visible)
-        np.testing.assert_array_equal(np.asarray(lux.cell_data["visible"]).astype(bool), info.visible)
-        # the squares sit at the luxels of this pattern, on the light's plane
-        centres = np.asarray(lux.points).reshape(-1, 4, 3).mean(axis=1)
-        np.testing.assert_allclose(centres, twin.luxel_positions(), atol=1e-9 * scene.size)
-        # one drawn polygon per scanned triangle, at the engine's projected vertices
-        occ = ren.actors["occluders"].mapper.dataset
-        assert occ.n_cells == len(info.scanned) == len(info.polygons) > 0
-        first = info.polygons[0]
-        want = twin.center + first[:, :1] * twin.u + first[:, 1:] * twin.v
-        got = np.asarray(occ.get_cell(0).points)
-        np.testing.assert_allclose(got, want, atol=2e-3 * twin.radius)  # drawn a hair off the plane
-        # the title's numbers: the engine's visible count (by the light buffer's bulk path too)
-        m = re.search(r"^(\w+) luxels: (\d+) / (\d+) visible, occlusion ([0-9.]+)", _title(ren))
-        assert m, _title(ren)
-        assert m.group(1) == pattern
-        n_vis = int(np.count_nonzero(setup.visible([point])[0]))
-        assert int(m.group(2)) == n_vis == int(np.count_nonzero(info.visible))
-        assert int(m.group(3)) == twin.n_luxels
-        assert float(m.group(4)) == pytest.approx(lb.occlusion(scene_with_lights(scene, [twin]), [point])[0],
-                                                  abs=5e-4)
-        labels = sampling.legend_labels(ren.actors["legend"])
-        assert labels[0] == f"visible luxel ({n_vis})"
-        assert labels[2] == f"occluder projected from the point ({len(info.scanned)})"
+        _check_luxels_panel(scene, point, p, col, pattern, "clusters")
+    p.show()
+
+
+def test_luxels_view_lightbuffer(scene, verify_image_cache):
+    """engine="lightbuffer": the light buffer's projected triangles, no cluster drawn."""
+    point = luxels_view.default_point(scene, 0)
+    p = luxels_view.luxels_plotter(scene, 0, point=point, window_size=(1000, 500), engine="lightbuffer")
+    infos = [_check_luxels_panel(scene, point, p, col, pattern, "lightbuffer")
+             for col, pattern in enumerate(luxels_view.PATTERNS)]
+    # both engines hide the same luxels (the clusters engine's view is checked above)
+    for col, info in enumerate(infos):
+        twin = luxels_view.pattern_twin(scene.lights[0], luxels_view.PATTERNS[col])
+        other = lb.ShadowSetup(scene_with_lights(scene, [twin]), 0, 64, engine="clusters").explain(point)
+        np.testing.assert_array_equal(info.visible, other.visible)
     p.show()
 
 

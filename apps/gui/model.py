@@ -281,13 +281,36 @@ def compute(base, settings, progress=None):
     return out
 
 
+#: the exact engine whose walk each point view draws (:class:`ShadowSetup`'s ``engine``): the light-buffer
+#: tab draws the paper's lb-regions, so the light buffer's walk; the luxel tab the default engine's
+VIEW_ENGINES = {"lightbuffer": "lightbuffer", "luxels": "clusters"}
+
+
 @dataclasses.dataclass
 class Probe:
-    """One probed point: where, and what the engine did there (:meth:`ShadowSetup.explain`)."""
+    """One probed point: where, and what each engine did there (:meth:`ShadowSetup.explain`).
+
+    Attributes
+    ----------
+    point : (3,) float64
+    light : int
+    explanations : dict
+        Engine name -> :class:`~lightbuffer_viz.api.Explanation` of that engine's walk for the point, one
+        per engine of :data:`VIEW_ENGINES` (the two tabs that draw the point each show their own engine's).
+    """
 
     point: np.ndarray
     light: int
-    explanation: object
+    explanations: dict
+
+    @property
+    def explanation(self):
+        """The default engine's (clusters) explanation: the luxel tab's, and the numbers shown first."""
+        return self.explanations[VIEW_ENGINES["luxels"]]
+
+    def for_view(self, key):
+        """The explanation behind view ``key`` (``"lightbuffer"`` or ``"luxels"``)."""
+        return self.explanations[VIEW_ENGINES[key]]
 
     @property
     def state(self):
@@ -297,17 +320,33 @@ class Probe:
         e = self.explanation
         p = self.point
         lt = scene.lights[self.light]
-        return (f"point ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}), light {self.light} {lt.name!r}\n"
-                f"occlusion {e.occlusion:.3f} ({self.state}): {int(e.visible.sum())} of {len(e.visible)} "
-                f"luxels visible\n{len(e.regions)} lb-regions walked, {len(e.candidates)} candidate triangles, "
-                f"{len(e.scanned)} projected, {len(e.covering)} hide luxels")
+        lines = [f"point ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}), light {self.light} {lt.name!r}",
+                 f"occlusion {e.occlusion:.3f} ({self.state}): {int(e.visible.sum())} of {len(e.visible)} "
+                 "luxels visible"]
+        for key in ("luxels", "lightbuffer"):
+            x = self.for_view(key)
+            if x.engine == "clusters":
+                n_edges = sum(len(o) for o in x.cluster_outlines)
+                lines.append(f"clusters engine (Luxels tab): {len(x.nodes)} nodes visited, {len(x.clusters)} "
+                             f"clusters filled ({n_edges} edges), {len(x.candidates)} leaf triangles, "
+                             f"{len(x.scanned)} projected; {len(x.covering)} triangles and "
+                             f"{int(np.count_nonzero(x.cluster_hid))} clusters hide luxels")
+            else:
+                lines.append(f"light buffer (Light buffer tab): {len(x.regions)} lb-regions walked, "
+                             f"{len(x.candidates)} candidate triangles, {len(x.scanned)} projected, "
+                             f"{len(x.covering)} hide luxels")
+        return "\n".join(lines)
 
 
 def probe(scene, settings, point):
-    """:class:`Probe` of ``point`` for the selected light (cheap: one light buffer and one walk)."""
+    """:class:`Probe` of ``point`` for the selected light: one walk of each engine of :data:`VIEW_ENGINES`
+    (cheap: one light buffer, one hierarchy)."""
     point = np.asarray(point, float).reshape(3)
-    setup = ShadowSetup(scene, settings.light, settings.lb_resolution)
-    return Probe(point=point, light=settings.light, explanation=setup.explain(point))
+    explanations = {}
+    for engine in dict.fromkeys(VIEW_ENGINES.values()):
+        setup = ShadowSetup(scene, settings.light, settings.lb_resolution, engine=engine)
+        explanations[engine] = setup.explain(point)
+    return Probe(point=point, light=settings.light, explanations=explanations)
 
 
 def surface_point(scene, position, normal, eye):

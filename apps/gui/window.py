@@ -7,10 +7,12 @@ thread (:class:`~.worker.Runner`), cancelling the job before it; its
 :mod:`lightbuffer_viz.viz` into one embedded ``pyvistaqt.QtInteractor``
 per tab (only the visible tab is drawn; the others when shown).  A
 right-click on a surface in the classification, heatmap or render tab
-(or on a pixel of the rendered or sampling image) probes that point: the light-buffer and luxel tabs then show its
-neighbourhood, candidates and luxels, and the status area the engine's
-numbers for it.  Errors (a bad scene file, a failed run) open a dialog with
-the loader's message; the window never closes on them.
+(or on a pixel of the rendered or sampling image) probes that point: the light-buffer tab then shows the
+light-buffer engine's walk for it (neighbourhood, regions, candidates), the
+luxel tab the default (clusters) engine's (filled clusters, leaf triangles,
+luxels), and the probe box both engines' numbers (:data:`~.model.VIEW_ENGINES`).
+Errors (a bad scene file, a failed run) open a dialog with the loader's
+message; the window never closes on them.
 """
 
 from pathlib import Path
@@ -165,7 +167,8 @@ class Window(QtWidgets.QMainWindow):
         g = QtWidgets.QGroupBox("Method")
         f = QtWidgets.QFormLayout(g)
         self.lb = QtWidgets.QSpinBox(minimum=1, maximum=config.MAX_LB_RESOLUTION)
-        self.lb.setToolTip("light-buffer granularity B: lb-regions per side (speed only, never the result)")
+        self.lb.setToolTip("light-buffer granularity B: lb-regions per side of the light buffer the Light buffer "
+                           "tab draws (never changes a result; the default engine, clusters, has no B)")
         self.mode = QtWidgets.QComboBox()
         self.mode.addItems(model.MODES)
         self.mode.setToolTip("the image: adaptive (exact only where shadows change) or exact at every pixel")
@@ -591,11 +594,13 @@ class Window(QtWidgets.QMainWindow):
             elif key == "heatmap":
                 heatmap.heatmap_plotter(scene, r.field, plotter=tab.plotter_for(heatmap.layout(scene)))
             elif key == "lightbuffer":
+                # always the light-buffer engine's walk (model.VIEW_ENGINES["lightbuffer"])
                 lightbuffer_view.lightbuffer_plotter(scene, light=k, point=point, lb_resolution=b,
                                                      plotter=tab.plotter_for(lightbuffer_view.LAYOUT))
             elif key == "luxels":
                 luxels_view.luxels_plotter(scene, light=k, point=point, lb_resolution=b,
-                                           plotter=tab.plotter_for(luxels_view.LAYOUT))
+                                           plotter=tab.plotter_for(luxels_view.LAYOUT),
+                                           engine=model.VIEW_ENGINES["luxels"])
             elif key == "sampling":
                 sampling.sampling_plotter(r.render, light=k, plotter=tab.plotter_for({"shape": (1, 1)}))
             elif key == "render":

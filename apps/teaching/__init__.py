@@ -1,8 +1,10 @@
 """Teaching demonstrations: the method of Fossum & Fussell (1987) explained step by step.
 
-Nine steps, each a picture (PNG) and, where motion helps, an animation (GIF), with a short caption
+Ten steps, each a picture (PNG) and, where motion helps, an animation (GIF), with a short caption
 whose numbers are measured while the picture is made — every number and every shape comes from
-the engine (:mod:`lightbuffer_viz`), never from a re-implementation here:
+the engine (:mod:`lightbuffer_viz`), never from a re-implementation here.  Steps 2-7 show the
+paper's light buffer, so they run ``ShadowSetup(..., engine="lightbuffer")``; step 10 sets it beside
+the library's default engine, the cluster hierarchy (``engine="clusters"``):
 
 1. point lights give hard shadows, area lights penumbrae        (:mod:`.steps_shadows`)
 2. the light coordinate system and the window (Figure 1)         (:mod:`.steps_shadows`)
@@ -13,6 +15,7 @@ the engine (:mod:`lightbuffer_viz`), never from a re-implementation here:
 7. scan conversion into luxel bit rows, popcount                 (:mod:`.steps_scan`)
 8. adaptive sampling along strips, binary search (Figure 2)      (:mod:`.steps_adaptive`)
 9. what accuracy costs in time: a live measurement               (:mod:`.steps_cost`)
+10. clusters: one polygon instead of thousands of triangles      (:mod:`.steps_clusters`)
 
 Use :func:`run_steps`: with ``out_dir`` it writes ``NN_slug.png`` (and ``NN_slug.gif``), the
 filled caption ``NN_slug.txt`` and a ``README.md`` listing the steps found in ``out_dir``; without,
@@ -25,6 +28,7 @@ from pathlib import Path
 from . import common as _c
 from .common import Step
 from .steps_adaptive import make_adaptive
+from .steps_clusters import make_clusters
 from .steps_cost import make_cost
 from .steps_lightbuffer import make_build, make_neighbourhood
 from .steps_projection import make_crossing, make_projection
@@ -127,11 +131,27 @@ STEPS = (
          "S = 16 {t16:.3f} s (RMS {rms16:.4f}); with no light buffer to speak of (B = 1, S = 16) it took "
          "{tb1:.3f} s, and B never changes the image. {study}",
          make_cost),
+    Step(10, "clusters", "Clusters: one polygon instead of thousands of triangles",
+         "A finely tessellated sphere seen from one penumbra point: the light buffer projects thousands of "
+         "triangles one by one, the cluster hierarchy fills a few clusters as one polygon each (their boundary, "
+         "by its winding number) and projects only the leaf triangles near the silhouette; the same luxels stay "
+         "visible.",
+         "Over a sphere of {n_sphere:,} triangles (a disk light of radius {radius:g}, {n_lux} luxels), the light "
+         "buffer examines {lb_cand:,} candidate triangles for one penumbra point and projects {lb_scan:,} of them "
+         "one by one (left). The cluster hierarchy visits {nodes} nodes and fills {clusters} clusters of "
+         "{in_clusters:,} triangles as one polygon each, their {edges} boundary edges projected from the point and "
+         "filled by the nonzero winding rule, and projects only {leaf_scan} leaf triangles near the silhouette "
+         "(middle; right: the sphere's triangles coloured by the cluster that filled them). Both leave the same "
+         "{vis} of {n_lux} luxels visible, as brute-force rays against all {n_tri:,} triangles do. Over {n_pts} "
+         "penumbra points, after a warm-up, the light buffer took {t_lb:,.0f} µs per point and the hierarchy "
+         "{t_cl:,.0f} µs ({speedup:.0f}x faster; wall time on {threads} Numba threads), with the same visible "
+         "luxels at {agree} of the {n_pts} points.",
+         make_clusters),
 )
 
 
 def step(number):
-    """The :class:`Step` with this number (1..9); an unknown number is a clear LbvizError (a ValueError)."""
+    """The :class:`Step` with this number (1..10); an unknown number is a clear LbvizError (a ValueError)."""
     from lightbuffer_viz.errors import LbvizError
 
     for s in STEPS:
@@ -155,7 +175,7 @@ def run_steps(steps=None, out_dir=None, progress=None):
     Parameters
     ----------
     steps : iterable of int, optional
-        Step numbers (1..9) in the order to make them; None makes all.
+        Step numbers (1..10) in the order to make them; None makes all.
     out_dir : path-like, optional
         Folder for ``NN_slug.png``, ``NN_slug.gif`` (animated steps), ``NN_slug.txt`` (the filled
         caption) and ``README.md`` (every step found in the folder: title, caption, pictures).

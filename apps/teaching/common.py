@@ -95,7 +95,7 @@ class Step:
     Attributes
     ----------
     number : int
-        1..9, the order of the sequence.
+        1..10, the order of the sequence.
     slug : str
         File-name part: outputs are ``f"{number:02d}_{slug}.png"`` (and ``.gif``).
     title : str
@@ -254,9 +254,11 @@ def ground_point_in_penumbra(setup, mesh_name, target=0.5, n=241):
 
     Ground points along the line through the shadow of the mesh's centre
     (projected from the light's centre onto the ground) are scored by the
-    engine (:meth:`ShadowSetup.occlusion`); among those whose covering
-    triangles (:meth:`ShadowSetup.explain`) all belong to ``mesh_name``, the
-    one whose occlusion is nearest ``target`` is returned.
+    engine (:meth:`ShadowSetup.occlusion`); among those whose hiding
+    triangles (:attr:`Explanation.hiding` of :meth:`ShadowSetup.explain`, of
+    whichever engine ``setup`` runs: steps 3-7 pass ``engine="lightbuffer"``)
+    all belong to ``mesh_name``, the one whose occlusion is nearest ``target``
+    is returned.
     """
     scene = setup.scene
     k = next(i for i, m in enumerate(scene.meshes) if m.name == mesh_name)
@@ -272,6 +274,6 @@ def ground_point_in_penumbra(setup, mesh_name, target=0.5, n=241):
         if not 0.0 < occ[i] < 1.0:
             continue
         info = setup.explain(pts[i])
-        if len(info.covering) and all(mesh_name_of(scene, setup, t) == mesh_name for t in info.covering):
+        if len(info.hiding) and all(mesh_name_of(scene, setup, t) == mesh_name for t in info.hiding):
             return pts[i].copy()
     return pts[int(np.argmin(np.abs(occ - target)))].copy()

@@ -166,7 +166,7 @@ def make_build():
     from matplotlib.patches import Polygon, Rectangle
 
     scene = c.teaching_scene()
-    setup = ShadowSetup(scene, 0, B_BUILD)
+    setup = ShadowSetup(scene, 0, B_BUILD, engine="lightbuffer")  # the paper's light buffer, drawn
     b = setup.buffer
     ix, iy = pick_region(setup)
     lst = region_list(setup, ix, iy)
@@ -388,7 +388,7 @@ RISE = np.linspace(0.0, 1.05, 16)
 def make_neighbourhood():
     """Step 4: the neighbourhood bound from depths (side view, window, half-width curve); GIF: the point rises."""
     scene = c.teaching_scene()
-    setup = ShadowSetup(scene, 0, B_NEIGHBOURHOOD)
+    setup = ShadowSetup(scene, 0, B_NEIGHBOURHOOD, engine="lightbuffer")  # its walk is drawn
     p = teaching_point(setup)
     nb = neighbourhood_numbers(setup, p)
     info = nb["info"]

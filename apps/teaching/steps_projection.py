@@ -209,7 +209,7 @@ def make_projection():
     from matplotlib.patches import Patch
 
     scene = c.teaching_scene()
-    setup = ShadowSetup(scene, 0, 16)
+    setup = ShadowSetup(scene, 0, 16, engine="lightbuffer")
     point = teaching_point(setup)
     ex = projection_example(setup, point)
     info = ex["info"]
@@ -314,7 +314,7 @@ def crossing_example(z_c, point=None):
     without clipping gives; inf where ``W = 0``), ``polygon`` (the engine's clipped projection),
     ``info`` (the engine's walk: visible luxels) and ``reference`` (brute-force visibility, (L,) bool).
     """
-    setup = ShadowSetup(crossing_scene(z_c), 0, 8)
+    setup = ShadowSetup(crossing_scene(z_c), 0, 8, engine="lightbuffer")
     point = crossing_point(setup) if point is None else np.asarray(point, float)
     p = to_light(point, setup.frame)
     t = int(np.nonzero(setup.tri_mesh == 1)[0][0])

@@ -143,7 +143,7 @@ def make_scan():
     from matplotlib.patches import Patch
 
     scene = c.teaching_scene()
-    setup = ShadowSetup(scene, 0, 16)
+    setup = ShadowSetup(scene, 0, 16, engine="lightbuffer")
     point = scan_point(setup)
     info = setup.explain(point)
     sc = scan_rows(setup, info)

@@ -271,7 +271,7 @@ def make_frame():
     from matplotlib.patches import Polygon, Rectangle
 
     scene = c.teaching_scene()
-    setup = ShadowSetup(scene, 0, 8)
+    setup = ShadowSetup(scene, 0, 8, engine="lightbuffer")  # the window is the light buffer's
     geo = window_geometry(setup)
     x, loc, s = example_vertex(setup)
     build = _frame3d(setup)

@@ -1,4 +1,4 @@
-"""Adaptive interpolation of occlusion over an image (Fossum & Fussell §4, Figure 2; DESIGN.md §7).
+"""Adaptive interpolation of occlusion over an image (Fossum & Fussell §4, Figure 2; docs/design.md §7).
 
 The image is painted in strips ``S`` rows tall.  On each strip's first and
 last rows (shared with the neighbouring strips) exact occlusion is computed

@@ -1,4 +1,4 @@
-"""The eye depth buffer: what the camera sees at each pixel centre (Fossum & Fussell §3.2; DESIGN.md items 7-8).
+"""The eye depth buffer: what the camera sees at each pixel centre (Fossum & Fussell §3.2; docs/design.md §7–8).
 
 Among the auxiliary structures of §3.2 the paper keeps "a traditional depth
 buffer from the observer's point of view, which contains the projected depth

@@ -219,11 +219,11 @@ def build_hierarchy(tri_world, frame, light_clip, scale, degenerate_area, leaf_s
                      frame, light_clip)
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _outward32(box):
     """(N, 6) float64 [lo, hi, lo, hi, lo, hi] -> float32 rounded outward (still bounds every point)."""
     out = np.empty(box.shape, np.float32)
-    for n in prange(box.shape[0]):
+    for n in range(box.shape[0]):
         for k in range(6):
             x = np.float32(box[n, k])
             if k % 2 == 0 and np.float64(x) > box[n, k]:
@@ -234,20 +234,20 @@ def _outward32(box):
     return out
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _unit_normals(w):
     """(T, 3) unit normals of (T, 3, 3) triangles (0 for degenerate ones)."""
     out = np.empty((w.shape[0], 3))
-    for i in prange(w.shape[0]):
+    for i in range(w.shape[0]):
         out[i, 0], out[i, 1], out[i, 2] = _unit_normal(w, i)
     return out
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _areas2(w):
     """(T,) twice the area of each (T, 3, 3) triangle."""
     out = np.empty(w.shape[0])
-    for i in prange(w.shape[0]):
+    for i in range(w.shape[0]):
         e10, e11, e12 = w[i, 1, 0] - w[i, 0, 0], w[i, 1, 1] - w[i, 0, 1], w[i, 1, 2] - w[i, 0, 2]
         e20, e21, e22 = w[i, 2, 0] - w[i, 0, 0], w[i, 2, 1] - w[i, 0, 1], w[i, 2, 2] - w[i, 0, 2]
         na, nb, nd = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
@@ -255,22 +255,22 @@ def _areas2(w):
     return out
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _gather(w, order):
     """(n, 3, 3) triangles ``w[order]``."""
     out = np.empty((order.shape[0], 3, 3))
-    for i in prange(order.shape[0]):
+    for i in range(order.shape[0]):
         for v in range(3):
             for k in range(3):
                 out[i, v, k] = w[order[i], v, k]
     return out
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _corners(vert, corner):
     """(T, 3, 3) triangles from vertices (V, 3) and corner indices (T, 3)."""
     out = np.empty((corner.shape[0], 3, 3))
-    for i in prange(corner.shape[0]):
+    for i in range(corner.shape[0]):
         for v in range(3):
             for k in range(3):
                 out[i, v, k] = vert[corner[i, v], k]
@@ -350,13 +350,13 @@ def _spread(x):
     return x
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _interleave(t, keep, lo, span):
     """(n,) uint64 codes (see :func:`_morton_codes`) of triangles ``t[keep]`` in the box ``lo + [0, span]``."""
     out = np.empty(keep.shape[0], np.uint64)
     top = float((1 << 20) - 1)
     size = max(span[0], span[1], span[2])
-    for n in prange(keep.shape[0]):
+    for n in range(keep.shape[0]):
         i = keep[n]
         code = np.uint64(0)
         extent = 0.0

@@ -85,6 +85,7 @@ class Work(NamedTuple):
     wind: np.ndarray     # (64, 65) int32: winding numbers, zero between uses
     stack: np.ndarray    # (STACK,) int64: nodes to visit
     planes: np.ndarray   # (4, 4) float64: the point's frustum side planes in world coordinates
+    rays: np.ndarray     # (RAY_TEST, 8) float64: the last few visible luxels' segments (see _collect_rays)
 
 
 class Trace(NamedTuple):
@@ -115,7 +116,7 @@ class Trace(NamedTuple):
 def new_work():
     """Fresh scratch for one thread."""
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
-                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)))
+                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, 8)))
 
 
 @njit(cache=True, nogil=True)
@@ -162,36 +163,59 @@ def _footprint_cells(lo, hi, origin, step, g, grid, pad):
 
 
 @njit(cache=True, nogil=True)
-def _segments_meet_box(h, node, px, py, pz, rows, m, j0, j1, samples, pad):
-    """Whether the segment from the world point ``(px, py, pz)`` to some luxel still visible (bits ``m`` of
-    rows ``j0..j1``) meets the node's world box padded by ``pad``: slab test on ``p + t (L - p)``, ``0 <= t <= 1``.
-    """
-    fr = h.frame
-    lo_x, hi_x = h.wbox[node, 0] - pad, h.wbox[node, 1] + pad
-    lo_y, hi_y = h.wbox[node, 2] - pad, h.wbox[node, 3] + pad
-    lo_z, hi_z = h.wbox[node, 4] - pad, h.wbox[node, 5] + pad
-    for j in range(j0, j1 + 1):
-        r = rows[j] & m
+def _collect_rays(fr, px, py, pz, rows, samples, rays):
+    """Record the segments from the world point to every luxel still visible (at most ``RAY_TEST``):
+    per segment ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``), whether each ``Δ`` is 0, the luxel's row and
+    column.  Returns their number."""
+    n = 0
+    for j in range(rows.shape[0]):
+        r = rows[j]
         while r:
             i = _lowest_bit(r)
             r &= r - np.uint64(1)
             sx, sy = samples[j, i, 0], samples[j, i, 1]
-            t0, t1 = 0.0, 1.0
             for k in range(3):
                 start = px if k == 0 else (py if k == 1 else pz)
-                lo = lo_x if k == 0 else (lo_y if k == 1 else lo_z)
-                hi = hi_x if k == 0 else (hi_y if k == 1 else hi_z)
                 delta = fr[0, k] + sx * fr[1, k] + sy * fr[2, k] - start
-                if delta != 0.0:
-                    ta, tb = (lo - start) / delta, (hi - start) / delta
-                    t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
-                elif start < lo or start > hi:
+                rays[n, k] = 1.0 / delta if delta != 0.0 else 0.0
+                rays[n, 3 + k] = 1.0 if delta == 0.0 else 0.0
+            rays[n, 6], rays[n, 7] = j, i
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def _rays_meet_box(wbox, node, px, py, pz, rays, n_rays, m, j0, j1, pad):
+    """Whether one of the recorded segments to a luxel in rows ``j0..j1``, columns ``m``, meets the node's
+    world box padded by ``pad`` (slab test on ``p + t (L - p)``, ``0 <= t <= 1``)."""
+    for r in range(n_rays):
+        j, i = int(rays[r, 6]), int(rays[r, 7])
+        if j < j0 or j > j1 or not (m >> np.uint64(i)) & np.uint64(1):
+            continue
+        t0, t1 = 0.0, 1.0
+        for k in range(3):
+            start = px if k == 0 else (py if k == 1 else pz)
+            lo, hi = float(wbox[node, 2 * k]) - pad, float(wbox[node, 2 * k + 1]) + pad
+            if rays[r, 3 + k] != 0.0:
+                if start < lo or start > hi:
                     t0 = 2.0
-                if t0 > t1:
                     break
-            if t0 <= t1:
-                return True
+                continue
+            ta, tb = (lo - start) * rays[r, k], (hi - start) * rays[r, k]
+            t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
+            if t0 > t1:
+                break
+        if t0 <= t1:
+            return True
     return False
+
+
+@njit(cache=True, nogil=True)
+def _live_count(rows):
+    c = 0
+    for j in range(rows.shape[0]):
+        c += popcount(rows[j])
+    return c
 
 
 @njit(cache=True, nogil=True)
@@ -340,6 +364,10 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     planes = work.planes
     _frustum_planes(fr, wx, wy, wz, clip, planes)
     wpad = 4.0 * slack * scale
+    # the segments to the luxels still visible, once they are few (-1: more than RAY_TEST)
+    n_rays = -1
+    if _live_count(rows) <= RAY_TEST:
+        n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
     stack = work.stack
     top = 0
     stack[0] = 0
@@ -374,17 +402,19 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
             m = span_mask(i0, i1)
-            live = 0
+            live = False
             for j in range(j0, j1 + 1):
-                live += popcount(rows[j] & m)
-            if live == 0:
+                if rows[j] & m:
+                    live = True
+                    break
+            if not live:
                 if tracing:
                     _record_node(trace, node, NODE_HIDDEN)
                 continue
-            # few luxels still visible under the footprint: test their segments against the box itself
-            # (the footprint is only the box's bounding rectangle; a fine mesh's small nodes sit between rays)
-            if live <= RAY_TEST and not _segments_meet_box(h, node, wx, wy, wz, rows, m, j0, j1, lux.samples,
-                                                            cull_tol):
+            # few luxels still visible: test their segments against the box itself (the footprint is
+            # only the box's bounding rectangle; a fine mesh's small nodes sit between the segments)
+            if n_rays >= 0 and not _rays_meet_box(h.wbox, node, wx, wy, wz, work.rays, n_rays, m, j0, j1,
+                                                  cull_tol):
                 if tracing:
                     _record_node(trace, node, NODE_MISSED)
                 continue
@@ -397,11 +427,8 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
-            live = 0
-            for j in range(gy):
-                live += popcount(rows[j])
-            if live <= RAY_TEST and not _segments_meet_box(h, node, wx, wy, wz, rows, ALL, 0, gy - 1,
-                                                            lux.samples, cull_tol):
+            if n_rays >= 0 and not _rays_meet_box(h.wbox, node, wx, wy, wz, work.rays, n_rays, ALL, 0, gy - 1,
+                                                  cull_tol):
                 if tracing:
                     _record_node(trace, node, NODE_MISSED)
                 continue
@@ -416,6 +443,10 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             else:
                 hidden, hid = fill_samples(h.vert, h.edges, e_0, e_1, pa, pb, dp, lux.samples, lattice, gy, rows,
                                            work.wind)
+            if hid and not hidden:
+                live_now = _live_count(rows)
+                if live_now <= RAY_TEST:
+                    n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
             if tracing:
                 _record_node(trace, node, NODE_FILLED)
                 c = trace.counts
@@ -471,6 +502,10 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 hidden = scan_convert_grid(work.px, work.py, m, lattice, gx, gy, rows, work.spans)
             else:
                 hidden = scan_convert_samples(work.px, work.py, m, lux.samples, lattice, gy, rows)
+            if not hidden:
+                live_now = _live_count(rows)
+                if live_now <= RAY_TEST and live_now != n_rays:
+                    n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
             if tracing:
                 after = 0
                 for j in range(gy):

@@ -1,4 +1,4 @@
-"""The light buffer (Fossum & Fussell §3.2; DESIGN.md §3).
+"""The light buffer (Fossum & Fussell §3.2; docs/design.md §3).
 
 A ``B x B`` grid of *lb-regions* over the light's window; each region lists
 the triangles whose projection from the light centre touches it, sorted by
@@ -24,7 +24,7 @@ cache line pair:
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .light_space import screen, window
 
@@ -106,9 +106,9 @@ def triangle_records(tri_local, light_clip):
     return rec
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@njit(cache=True, nogil=True)
 def _records(t, clip, rec):
-    for i in prange(t.shape[0]):
+    for i in range(t.shape[0]):
         for v in range(3):
             for k in range(3):
                 rec[i, 3 * v + k] = t[i, v, k]

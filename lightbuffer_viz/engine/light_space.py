@@ -1,4 +1,4 @@
-"""Light coordinate system (Fossum & Fussell §3.1; DESIGN.md §1).
+"""Light coordinate system (Fossum & Fussell §3.1; docs/design.md §1).
 
 A light with centre ``c`` and frame ``(u, v, w)`` maps a world point ``x`` to
 *light-local* coordinates ``(a, b, d) = ((x-c).u, (x-c).v, (x-c).w)``: ``d``

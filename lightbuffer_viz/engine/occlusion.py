@@ -1,4 +1,4 @@
-"""Exact occlusion of a light at many points through its light buffer (§4.1; DESIGN.md §4–6).
+"""Exact occlusion of a light at many points through its light buffer (§4.1; docs/design.md §4–6).
 
 For each point ``p`` (light-local ``(a_p, b_p, d_p)``):
 

@@ -1,6 +1,6 @@
 """Brute-force reference: every triangle against every point–luxel segment.
 
-The definition of exact visibility (DESIGN.md): luxel ``L`` is visible from
+The definition of exact visibility (docs/design.md §0): luxel ``L`` is visible from
 ``p`` iff the open segment ``(p, L)`` crosses no triangle and ``p`` is in
 front of the light plane.  Tested with the Möller–Trumbore ray/triangle
 intersection in float64, no acceleration structure, no culling: the test

@@ -1,4 +1,4 @@
-"""Scan conversion of a projected polygon into luxel bit rows (§4.1; DESIGN.md §6).
+"""Scan conversion of a projected polygon into luxel bit rows (§4.1; docs/design.md §6).
 
 For each luxel row crossed by the convex polygon, the span where the row's
 centre line meets the polygon becomes a bit mask ``m`` and the row's

@@ -1,0 +1,563 @@
+"""The cluster engine (``engine="clusters"``) against the brute-force reference, and its invariances.
+
+Every comparison asks the same question of every (point, luxel) pair: is the visibility the engine
+computes bit-identical to ``ShadowSetup.reference_visible``?  A disagreement is allowed only when it is a
+*tie* by the classification of :func:`tests.naive.classify` (the segment passes within ``TIE_TOLERANCE``
+of a triangle edge, or starts or ends on a triangle); every pair compared is counted in the tally printed
+at the end of the run (rows named ``clusters: ...``).
+
+The point of these scenes is the cluster fill (a node filled by the nonzero winding number of its
+boundary instead of triangle by triangle), so each comparison also asserts that fills happened
+(``stats[:, STAT_CLUSTERS] > 0``) and, where the scene has a penumbra, that some fill hid a luxel of a
+penumbra point (the fill decided part of a soft shadow, not only culled or buried something).  Receivers
+are sampled on the ground, on the occluders themselves (self-shadowing; both sides of open sheets), in
+the volumes between and under occluders, and half of them in the penumbra (chosen with the light-buffer
+engine, an independent implementation, so the choice does not depend on the engine under test).
+"""
+
+import inspect
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import lightbuffer_viz as lb
+from lightbuffer_viz import config
+from lightbuffer_viz.engine.bits import rows_to_bool
+from lightbuffer_viz.engine.hierarchy import build_hierarchy
+from lightbuffer_viz.engine.hierarchy_occlusion import N_STATS, STAT_CLUSTERS, STAT_EDGES, hierarchy_visibility
+from lightbuffer_viz.engine.light_space import to_light
+from lightbuffer_viz.scene.primitives import arch, bump, plane, saddle, sphere, torus
+from tests import tie_log
+from tests.naive import classify, tie_pairs
+
+
+# ------------------------------------------------------------------ helpers
+class Checked(NamedTuple):
+    setup: lb.ShadowSetup
+    rows: np.ndarray       # (N, gy) uint64 from the clusters engine
+    stats: np.ndarray      # (N, 5) int64
+    visible: np.ndarray    # (N, L) bool from the clusters engine
+    reference: np.ndarray  # (N, L) bool brute force
+
+
+def tie_tolerance(scene):
+    return config.TIE_TOLERANCE * scene.size
+
+
+def surface_points(meshes, n, seed, offset, both_sides=False):
+    """(n, 3) points uniform by area on ``meshes``, ``offset`` along the face normal (half at ``-offset``)."""
+    rng = np.random.default_rng(seed)
+    tris = np.concatenate([m.triangles() for m in meshes])
+    normals = np.concatenate([m.face_normals() for m in meshes])
+    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    pick = rng.choice(len(tris), size=n, p=area / area.sum())
+    s, r2 = np.sqrt(rng.random(n)), rng.random(n)
+    bary = np.stack([1 - s, s * (1 - r2), s * r2], 1)
+    side = np.where(np.arange(n) % 2 == 1, -1.0, 1.0) if both_sides else np.ones(n)
+    return np.einsum("nk,nkc->nc", bary, tris[pick]) + (side * offset)[:, None] * normals[pick]
+
+
+def ground_points(n, seed, half=5.0, z=1e-3):
+    rng = np.random.default_rng(seed)
+    return np.c_[rng.uniform(-half, half, (n, 2)), np.full(n, z)]
+
+
+def box_points(n, seed, lo, hi):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(lo, hi, (n, 3))
+
+
+def with_penumbra(scene, candidates, n, seed=0, light=0):
+    """``n`` of ``candidates``: half of them in the penumbra (by the light-buffer engine), the rest at random."""
+    occ = lb.ShadowSetup(scene, light, engine="lightbuffer").occlusion(candidates)
+    rng = np.random.default_rng(seed)
+    pen = np.nonzero((occ > 0) & (occ < 1))[0]
+    a = rng.choice(pen, min(len(pen), n // 2), replace=False)
+    rest = np.setdiff1d(np.arange(len(candidates)), a)
+    b = rng.choice(rest, min(len(rest), n - len(a)), replace=False)
+    return np.ascontiguousarray(candidates[np.sort(np.r_[a, b])])
+
+
+def penumbra_fill_hid_a_luxel(setup, points, stats, reference, tries=40):
+    """Whether some fill, at a penumbra point (by the reference), hid a luxel still visible then."""
+    occ = 1.0 - reference.mean(axis=1)
+    for i in np.nonzero((stats[:, STAT_CLUSTERS] > 0) & (occ > 0) & (occ < 1))[0][:tries]:
+        if setup.explain(points[i]).cluster_hid.any():
+            return True
+    return False
+
+
+def check(scene, points, name, light=0, fills=True, penumbra=True):
+    """Clusters engine == reference on every (point, luxel) pair except ties; == light-buffer engine except ties.
+
+    ``fills``: assert the cluster fill ran; ``penumbra``: also that some fill hid a luxel of a penumbra point.
+    """
+    points = np.ascontiguousarray(points, np.float64)
+    setup = lb.ShadowSetup(scene, light, engine="clusters")
+    rows, stats = setup.rows(points)
+    assert stats.shape == (len(points), N_STATS)
+    fast = rows_to_bool(rows, setup.light.mask)
+    ref = setup.reference_visible(points)
+    lux = setup.light.luxel_positions()
+    tol = tie_tolerance(scene)
+    disagree, ties, real = classify(points, lux, setup.tris_world, fast, ref, tol)
+    tie_log.record(f"clusters: {name}", fast.size, disagree, ties)
+    assert real == 0, f"{name}: {real} (point, luxel) pairs disagree with the reference away from any edge"
+    # the paper's light-buffer engine computes the same predicate: equal wherever the pair is not a tie
+    other = lb.ShadowSetup(scene, light, engine="lightbuffer").visible(points)
+    n_idx, l_idx = np.nonzero(other != fast)
+    assert tie_pairs(points, lux, setup.tris_world, n_idx, l_idx, tol).all(), \
+        f"{name}: clusters and light-buffer engines differ away from any edge"
+    occ = setup.occlusion_from_rows(rows)
+    assert np.all(np.isfinite(occ)) and occ.min() >= 0 and occ.max() <= 1
+    np.testing.assert_allclose(occ, setup.occlusion_from_visible(fast), rtol=0, atol=1e-12)
+    if fills:
+        assert stats[:, STAT_CLUSTERS].sum() > 0, f"{name}: no cluster was filled; the test tests nothing new"
+        assert stats[:, STAT_EDGES].sum() >= 3 * stats[:, STAT_CLUSTERS].sum()  # a boundary has >= 3 edges
+    if penumbra:
+        ref_occ = 1.0 - ref.mean(axis=1)
+        assert ((ref_occ > 0) & (ref_occ < 1)).any(), f"{name}: no penumbra point"
+        assert penumbra_fill_hid_a_luxel(setup, points, stats, ref), f"{name}: no fill shaped a penumbra"
+    return Checked(setup, rows, stats, fast, ref)
+
+
+def shaped_hierarchy(setup, leaf_size, min_cluster):
+    """``build_hierarchy`` of ``setup``'s casters and light with the given tree shape."""
+    if next(iter(inspect.signature(build_hierarchy).parameters)) == "tri_local":
+        args = (setup._tris_local(), setup.luxels.clip)                # (tri_local, light_clip, ...)
+    else:
+        args = (setup.tris_world, setup.frame, setup.luxels.clip)      # (tri_world, frame, light_clip, ...)
+    return build_hierarchy(*args, setup.scale, config.DEGENERATE_AREA, leaf_size=leaf_size, min_cluster=min_cluster)
+
+
+def rows_with(setup, points, leaf_size, min_cluster):
+    """The clusters kernel on ``setup``'s light through a hierarchy of the given shape: (rows, stats)."""
+    return kernel_rows(setup, points, shaped_hierarchy(setup, leaf_size, min_cluster))
+
+
+def kernel_rows(setup, points, hierarchy=None):
+    """The kernel ``hierarchy_visibility`` called directly on ``hierarchy`` (default ``setup``'s): (rows, stats)."""
+    local = np.ascontiguousarray(to_light(np.asarray(points, np.float64), setup.frame))
+    rows = np.empty((len(local), len(setup.luxels.rows)), np.uint64)
+    stats = np.empty((len(local), N_STATS), np.int64)
+    h = setup.hierarchy if hierarchy is None else hierarchy
+    hierarchy_visibility(local, h, setup.luxels, setup.tolerances, rows, stats)
+    return rows, stats
+
+
+def grid_sheet(fn, nu, nv):
+    """Vertices ``fn(s, t)`` on an (nu+1) x (nv+1) grid of ``s, t`` in [0, 1] and its faces (two per cell)."""
+    s, t = np.meshgrid(np.linspace(0, 1, nu + 1), np.linspace(0, 1, nv + 1), indexing="xy")
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="xy")
+    a = (j * (nu + 1) + i).ravel()
+    b, c, d = a + 1, a + nu + 1, a + nu + 2
+    faces = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)]).astype(np.int64)
+    return fn(s.ravel(), t.ravel()), faces
+
+
+def merged(parts):
+    """One Mesh from (vertices, faces) parts."""
+    verts, faces, n = [], [], 0
+    for v, f in parts:
+        verts.append(v)
+        faces.append(f + n)
+        n += len(v)
+    return lb.Mesh(np.vstack(verts), np.vstack(faces))
+
+
+GROUND = plane(size=(10, 10), resolution=(6, 6))
+
+
+def disk(luxels=12, pattern="grid", center=(1, -2, 8), radius=1.5, **kw):
+    return lb.AreaLight.disk(center, (0, 0, 0), radius, luxels=luxels, pattern=pattern, seed=3, **kw)
+
+
+# ------------------------------------------------------------------ 1. smooth, finely tessellated occluders
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_sphere_and_torus_over_ground_with_self_shadowing(pattern):
+    """7k triangles; receivers on the ground and on the occluders (their own far sides are in their shadow)."""
+    sph = sphere((0, 0, 1.5), 1.0, (64, 32))
+    tor = torus((2.5, 1.5, 1.0), 1.2, 0.35, (64, 24))
+    scene = lb.Scene([GROUND, sph, tor], [lb.AreaLight.disk((2, -3, 10), (0, 0, 0), 1.5, luxels=12, pattern=pattern,
+                                                           seed=3)])
+    cand = np.vstack([ground_points(3000, 1), surface_points([sph, tor], 3000, 2, 1e-4 * scene.size)])
+    pts = with_penumbra(scene, cand, 500)
+    res = check(scene, pts, f"sphere+torus, self-shadowing ({pattern})")
+    on_occluders = pts[:, 2] > 0.01
+    occ = 1 - res.reference.mean(axis=1)
+    assert ((occ > 0) & on_occluders).any()  # the occluders do shadow themselves
+    assert (res.stats[on_occluders, STAT_CLUSTERS] > 0).any()  # ... and clusters were filled for those points
+
+
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_bump_and_saddle_sheets_shadow_themselves_and_each_other(pattern):
+    """Open curved sheets, receivers on both of their sides and on the ground."""
+    b = bump((-1.5, 0, 2.0), (3, 3), 0.8, (40, 40))
+    s = saddle((1.8, 0.5, 2.5), (3, 3), 0.6, (32, 32), rotate_deg=(10, 0, 20))
+    scene = lb.Scene([GROUND, b, s], [disk(pattern=pattern)])
+    cand = np.vstack([ground_points(3000, 1), surface_points([b, s], 3000, 5, 1e-4 * scene.size, both_sides=True)])
+    check(scene, with_penumbra(scene, cand, 500), f"bump+saddle sheets ({pattern})")
+
+
+def test_weighted_light_over_a_sphere_matches_the_weighted_reference():
+    """A non-homogeneous light: the same rows, and occlusion weighted by the luxels' intensities."""
+    rng = np.random.default_rng(5)
+    inten = rng.uniform(0.1, 2.0, (10, 10))
+    light = lb.AreaLight.rectangle((1, -2, 8), (0, 0, 0), 2.5, 2.0, luxels=10, intensity=inten)
+    plain = lb.AreaLight.rectangle((1, -2, 8), (0, 0, 0), 2.5, 2.0, luxels=10)
+    sph = sphere((0, 0, 2.0), 1.2, (56, 28))
+    scene = lb.Scene([GROUND, sph], [light, plain])
+    cand = np.vstack([ground_points(3000, 3), surface_points([sph], 1500, 4, 1e-4 * scene.size)])
+    pts = with_penumbra(scene, cand, 500)
+    res = check(scene, pts, "weighted light")
+    occ = res.setup.occlusion(pts)
+    np.testing.assert_allclose(occ, res.setup.occlusion_from_visible(res.reference), rtol=0, atol=1e-12)
+    flat = lb.ShadowSetup(scene, 1)
+    assert np.array_equal(flat.rows(pts)[0], res.rows)  # the weights change no bit ...
+    assert np.abs(flat.occlusion(pts) - occ).max() > 0.01  # ... only the occlusion
+
+
+def test_point_light_and_a_64_by_1_tube_light():
+    """Degenerate light grids: one luxel (lattice of a point), and one row of 64 (bit 63 used)."""
+    bmp = bump((0, 0, 2.5), (4, 4), 0.9, (32, 32))
+    for light, name in ((lb.AreaLight.point((0.7, -1.1, 9), (0, 0, 0)), "point light"),
+                        (lb.AreaLight.rectangle((0.7, -1.1, 9), (0, 0, 0), 4.0, 0.1, luxels=(64, 1)), "64x1 tube")):
+        scene = lb.Scene([GROUND, bmp], [light])
+        cand = np.vstack([ground_points(2000, 6), surface_points([bmp], 1000, 7, 1e-4 * scene.size, both_sides=True)])
+        check(scene, with_penumbra(scene, cand, 300), name, penumbra=not light.is_point)
+
+
+# ------------------------------------------------------------------ 2. open boundaries
+def test_hemisphere_bowl_and_dome_with_points_inside():
+    """Half a sphere (its rim is an open boundary), open upward (a bowl) and downward (a dome)."""
+    sph = sphere((0, 0, 2.0), 1.5, (64, 32))
+    centre_z = sph.triangles().mean(axis=1)[:, 2]
+    inside = box_points(3000, 8, (-1.2, -1.2, 0.6), (1.2, 1.2, 3.4))
+    inside = inside[np.linalg.norm(inside - [0, 0, 2.0], axis=1) < 1.45]
+    for keep, name in ((centre_z < 2.0, "bowl"), (centre_z > 2.0, "dome")):
+        half = lb.Mesh(sph.vertices, sph.faces[keep])
+        scene = lb.Scene([GROUND, half], [disk()])
+        cand = np.vstack([ground_points(2000, 9), inside,
+                          surface_points([half], 2000, 10, 1e-4 * scene.size, both_sides=True)])
+        res = check(scene, with_penumbra(scene, cand, 500), f"open hemisphere ({name})")
+        assert res.setup.hierarchy.edges.shape[0] > 0
+
+
+def test_sheet_with_holes():
+    """A tilted plane with three round holes and 3% of its faces missing at random."""
+    sheet = plane((0, 0, 2.5), (0.2, -0.1, 1), (4, 4), (40, 40))
+    c = sheet.triangles().mean(axis=1)
+    keep = np.random.default_rng(11).random(len(c)) > 0.03
+    for cx, cy, r in ((-1, -1, 0.5), (0.8, 0.3, 0.7), (0.2, -1.2, 0.3)):
+        keep &= np.hypot(c[:, 0] - cx, c[:, 1] - cy) > r
+    holes = lb.Mesh(sheet.vertices, sheet.faces[keep])
+    scene = lb.Scene([GROUND, holes], [disk()])
+    cand = np.vstack([ground_points(3000, 12), surface_points([holes], 1000, 13, 1e-4 * scene.size, both_sides=True)])
+    check(scene, with_penumbra(scene, cand, 500), "sheet with holes")
+
+
+# ------------------------------------------------------------------ 3. non-manifold edges
+def test_book_of_pages_sharing_one_edge():
+    """Six pages around one spine (an edge of up to 6 triangles); pages 20-35 degrees apart form clusters
+    across the spine, which must be filled correctly (its edges are always boundary)."""
+    angles = (-20, 0, 15, 35, 150, 200)
+    pages = [grid_sheet(lambda s, t, a=np.radians(ang): np.stack([2 * s * np.cos(a), -1.5 + 3 * t,
+                                                                  2.0 + 2 * s * np.sin(a)], 1), 16, 24)
+             for ang in angles]
+    book = merged(pages)
+    scene = lb.Scene([GROUND, book], [disk()])
+    cand = np.vstack([ground_points(3000, 14), box_points(1000, 15, (-2, -1.5, 0.5), (2, 1.5, 4)),
+                      surface_points([book], 2000, 16, 1e-4 * scene.size, both_sides=True)])
+    pts = with_penumbra(scene, cand, 500)
+    res = check(scene, pts, "book (non-manifold spine)")
+    page = np.r_[np.full(GROUND.n_faces, -1), np.repeat(np.arange(len(angles)), len(pages[0][1]))]
+    across = 0
+    for i in np.nonzero(res.stats[:, STAT_CLUSTERS] > 0)[0][:80]:
+        across += sum(len(np.unique(page[t])) > 1 for t in res.setup.explain(pts[i]).cluster_triangles)
+    assert across > 0  # some filled cluster held triangles of several pages
+
+
+def test_t_junctions_along_a_seam():
+    """Two halves of a curved sheet meeting along a straight seam, 8 cells along it on one side and 16 on the
+    other: every other vertex of the fine side lies on an edge of the coarse side (a T-junction)."""
+    def height(x, y):
+        return 2.5 + 0.1 * x * x + 0.2 * y
+
+    left = grid_sheet(lambda s, t: np.stack([-2 + 2 * s, -1.5 + 3 * t, height(-2 + 2 * s, -1.5 + 3 * t)], 1), 12, 8)
+    right = grid_sheet(lambda s, t: np.stack([2 * s, -1.5 + 3 * t, height(2 * s, -1.5 + 3 * t)], 1), 12, 16)
+    sheet = merged([left, right])
+    scene = lb.Scene([GROUND, sheet], [disk()])
+    cand = np.vstack([ground_points(3000, 17), surface_points([sheet], 1000, 18, 1e-4 * scene.size, both_sides=True)])
+    pts = with_penumbra(scene, cand, 500)
+    res = check(scene, pts, "T-junctions")
+    seam_vertices = np.unique(res.setup.hierarchy.vert[:, :2].round(12), axis=0)  # (welded: shared ones once)
+    assert len(res.setup.hierarchy.vert) == len(left[0]) + len(right[0]) - 9 + GROUND.n_vertices
+    assert len(seam_vertices) > 0
+    # also from points right under the seam, where the two halves' shadows meet
+    seam = np.c_[np.random.default_rng(19).uniform(-0.3, 0.3, 300), np.random.default_rng(20).uniform(-1.4, 1.4, 300),
+                 np.full(300, 1.0)]
+    check(scene, seam, "T-junctions (under the seam)")
+
+
+# ------------------------------------------------------------------ 4. flipped triangles
+@pytest.mark.parametrize("kind", ["sphere", "torus", "bump"])
+def test_flipped_faces(kind):
+    """A random 20% of the faces reversed, and every face reversed: the same shadows (visibility ignores
+    orientation), and exact against the reference."""
+    mesh = {"sphere": sphere((0, 0, 2.0), 1.2, (48, 24)), "torus": torus((0, 0, 2.0), 1.5, 0.4, (48, 20)),
+            "bump": bump((0, 0, 3.0), (4, 4), 0.8, (32, 32))}[kind]
+    faces = mesh.faces.copy()
+    some = np.random.default_rng(21).random(len(faces)) < 0.2
+    faces[some] = faces[some][:, ::-1]
+    variants = {"20% flipped": lb.Mesh(mesh.vertices, faces), "all flipped": mesh.flipped()}
+    cand = np.vstack([ground_points(3000, 22), surface_points([mesh], 2000, 23, 1e-3, both_sides=kind == "bump")])
+    pts = with_penumbra(lb.Scene([GROUND, mesh], [disk()]), cand, 400)
+    original = check(lb.Scene([GROUND, mesh], [disk()]), pts, f"{kind}, as built", penumbra=False)
+    for name, m in variants.items():
+        res = check(lb.Scene([GROUND, m], [disk()]), pts, f"{kind}, {name}")
+        assert np.array_equal(res.rows, original.rows)  # generic points: not a single bit changes
+
+
+# ------------------------------------------------------------------ 5. duplicates, coincident, unwelded
+def test_duplicate_faces_in_one_mesh():
+    """30% of a sheet's faces listed twice (their edges stop being clean, the winding number reaches 2)."""
+    b = bump((0, 0, 3.0), (4, 4), 0.8, (40, 40))
+    dup = np.random.default_rng(24).random(b.n_faces) < 0.3
+    twice = lb.Mesh(b.vertices, np.vstack([b.faces, b.faces[dup]]))
+    scene = lb.Scene([GROUND, twice], [disk()])
+    cand = np.vstack([ground_points(3000, 25), surface_points([b], 2000, 26, 1e-4 * scene.size, both_sides=True)])
+    pts = with_penumbra(scene, cand, 500)
+    res = check(scene, pts, "duplicate faces")
+    once = lb.ShadowSetup(lb.Scene([GROUND, b], [disk()])).rows(pts)[0]
+    assert np.array_equal(res.rows, once)
+
+
+@pytest.mark.parametrize("flip", [False, True], ids=["same orientation", "opposite orientation"])
+def test_coincident_patch_from_a_second_mesh(flip):
+    """A second mesh repeats a patch of a sheet's triangles at the very same place (welded to it by position)."""
+    b = bump((0, 0, 3.0), (4, 4), 0.8, (40, 40))
+    c = b.triangles().mean(axis=1)
+    patch = np.nonzero((np.abs(c[:, 0] - 0.4) < 0.45) & (np.abs(c[:, 1] + 0.2) < 0.3))[0]
+    copy = lb.Mesh(b.vertices, b.faces[patch][:, ::-1] if flip else b.faces[patch])
+    scene = lb.Scene([GROUND, b, copy], [disk()])
+    cand = np.vstack([ground_points(3000, 27), surface_points([b], 2000, 28, 1e-4 * scene.size, both_sides=True)])
+    pts = with_penumbra(scene, cand, 500)
+    res = check(scene, pts, f"coincident patch ({'flipped' if flip else 'same'})")
+    alone = lb.ShadowSetup(lb.Scene([GROUND, b], [disk()])).rows(pts)[0]
+    assert np.array_equal(res.rows, alone)
+
+
+def test_unwelded_mesh_is_welded_by_position():
+    """Every triangle with its own three vertex copies: the same hierarchy boundary, the same bits."""
+    sph = sphere((0, 0, 2.0), 1.2, (48, 24))
+    t = sph.triangles().reshape(-1, 3)
+    loose = lb.Mesh(t, np.arange(len(t)).reshape(-1, 3))
+    scene = lb.Scene([GROUND, sph], [disk()])
+    cand = np.vstack([ground_points(3000, 29), surface_points([sph], 1500, 30, 1e-4 * scene.size)])
+    pts = with_penumbra(scene, cand, 400)
+    res = check(lb.Scene([GROUND, loose], [disk()]), pts, "unwelded sphere")
+    welded = lb.ShadowSetup(scene)
+    assert len(res.setup.hierarchy.vert) == len(welded.hierarchy.vert)
+    assert res.setup.hierarchy.edges.shape == welded.hierarchy.edges.shape
+    assert np.array_equal(res.rows, welded.rows(pts)[0])
+
+
+# ------------------------------------------------------------------ 6. clusters straddling the point's depth plane
+def test_points_under_an_arch():
+    ar = arch((0, 0, 0), (3, 4), 2.0, (48, 24))
+    scene = lb.Scene([GROUND, ar], [disk()])
+    under = box_points(2000, 31, (-1.4, -2, 0), (1.4, 2, 1.8))
+    cand = np.vstack([under, ground_points(2000, 32), surface_points([ar], 2000, 33, 1e-4 * scene.size,
+                                                                   both_sides=True)])
+    check(scene, with_penumbra(scene, cand, 500), "under an arch")
+
+
+def test_points_between_two_wavy_sheets():
+    lower, upper = bump((0, 0, 2.0), (5, 5), 0.6, (36, 36)), saddle((0, 0, 3.2), (5, 5), 0.5, (36, 36))
+    scene = lb.Scene([GROUND, lower, upper], [disk()])
+    between = box_points(3000, 34, (-2.5, -2.5, 2.2), (2.5, 2.5, 2.9))
+    cand = np.vstack([between, ground_points(2000, 35),
+                      surface_points([lower, upper], 2000, 36, 1e-4 * scene.size, both_sides=True)])
+    check(scene, with_penumbra(scene, cand, 500), "between two sheets")
+
+
+def test_light_close_to_the_geometry():
+    """The light 0.8 above a sphere's top: most clusters reach the points' depth planes or sit right under the light."""
+    sph = sphere((0.5, 0, 2.2), 1.0, (56, 28))
+    b = bump((-1, 1, 1.2), (3, 3), 0.9, (28, 28))
+    light = lb.AreaLight.disk((0, 0, 4.0), (0.3, 0.2, 0), 1.0, luxels=12)
+    scene = lb.Scene([GROUND, sph, b], [light])
+    cand = np.vstack([ground_points(2000, 37, half=3), box_points(1500, 38, (-2, -2, 0), (2, 2, 3.9)),
+                      surface_points([sph, b], 2000, 39, 1e-4 * scene.size, both_sides=True)])
+    check(scene, with_penumbra(scene, cand, 500), "light close to the geometry")
+
+
+def test_light_beside_the_scene():
+    """A light aimed sideways: the ground crosses its plane (parts behind it, parts at depth ~0)."""
+    ar = arch((0, 0, 0), (3, 4), 2.0, (40, 20))
+    sph = sphere((0.5, 0, 2.2), 1.0, (48, 24))
+    light = lb.AreaLight.rectangle((-4, 0, 1.5), (0, 0, 1), 1.0, 0.6, luxels=(16, 8))
+    scene = lb.Scene([GROUND, sph, ar], [light])
+    cand = np.vstack([box_points(2000, 40, (-1.4, -2, 0), (1.4, 2, 1.8)), ground_points(2000, 41),
+                      surface_points([sph, ar], 2000, 42, 1e-4 * scene.size, both_sides=True)])
+    check(scene, with_penumbra(scene, cand, 400), "light beside the scene")
+
+
+# ------------------------------------------------------------------ 7. invariances
+def invariance_scene(pattern):
+    sph = sphere((0, 0, 2.0), 1.2, (48, 24))
+    bmp = bump((1.5, 1, 3.0), (3, 3), 0.8, (32, 32))
+    return lb.Scene([GROUND, sph, bmp], [disk(12, pattern)]), [sph, bmp]
+
+
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_rows_do_not_depend_on_the_tree_shape(pattern):
+    """leaf_size x min_cluster: 16 hierarchies (from a fill at nearly every node to none at all), one result."""
+    scene, occluders = invariance_scene(pattern)
+    setup = lb.ShadowSetup(scene)
+    pts = np.vstack([ground_points(2000, 43), surface_points(occluders, 2000, 44, 1e-4 * scene.size, both_sides=True)])
+    base, _ = setup.rows(pts)
+    assert np.array_equal(kernel_rows(setup, pts)[0], base)
+    fills = {}
+    for leaf_size in (1, 2, 4, 16):
+        for min_cluster in (2, 8, 64, 10**9):
+            rows, stats = rows_with(setup, pts, leaf_size, min_cluster)
+            assert np.array_equal(rows, base), f"leaf_size={leaf_size}, min_cluster={min_cluster} changed a bit"
+            fills[leaf_size, min_cluster] = int(stats[:, STAT_CLUSTERS].sum())
+    assert all(fills[k, 10**9] == 0 for k in (1, 2, 4, 16))  # the triangle-by-triangle walk was compared ...
+    assert all(fills[k, m] > 0 for k in (1, 2, 4, 16) for m in (2, 8, 64))  # ... with walks that fill
+    # and the common result is exact (on a subset: the reference is the slow part)
+    check(scene, with_penumbra(scene, pts, 300), f"tree-shape invariance scene ({pattern})")
+
+
+def test_rows_do_not_depend_on_how_the_meshes_are_split_ordered_or_wound():
+    sph = sphere((0, 0, 2.0), 1.2, (48, 24))
+    bmp = bump((1.5, 1, 3.0), (3, 3), 0.8, (32, 32))
+    light = disk(16)
+    scene = lb.Scene([GROUND, sph, bmp], [light])
+    pts = np.vstack([ground_points(2500, 45), surface_points([sph, bmp], 2500, 46, 1e-4 * scene.size,
+                                                           both_sides=True)])
+    base, stats = lb.ShadowSetup(scene).rows(pts)
+    assert stats[:, STAT_CLUSTERS].sum() > 0
+    rng = np.random.default_rng(47)
+    everything = merged([(m.vertices, m.faces) for m in (GROUND, sph, bmp)])
+    shuffled = lb.Mesh(everything.vertices, everything.faces[rng.permutation(everything.n_faces)])
+    rotated = lb.Mesh(everything.vertices, everything.faces[:, [1, 2, 0]])
+    rotated_twice = lb.Mesh(everything.vertices, everything.faces[:, [2, 0, 1]])
+    cut = np.array_split(rng.permutation(everything.n_faces), 5)
+    pieces = [lb.Mesh(everything.vertices, everything.faces[c]) for c in cut]
+    for name, meshes in (("merged", [everything]), ("faces shuffled", [shuffled]), ("vertices rotated", [rotated]),
+                         ("vertices rotated twice", [rotated_twice]), ("split in 5 random pieces", pieces),
+                         ("pieces reversed", pieces[::-1]), ("meshes reordered", [bmp, GROUND, sph])):
+        rows, st_ = lb.ShadowSetup(lb.Scene(meshes, [light])).rows(pts)
+        assert np.array_equal(rows, base), f"{name}: a bit changed"
+        assert st_[:, STAT_CLUSTERS].sum() > 0
+
+
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_same_as_the_light_buffer_engine_except_ties(pattern):
+    """Many points (no reference needed): the two engines agree on every pair that is not a tie."""
+    scene, occluders = invariance_scene(pattern)
+    pts = np.vstack([ground_points(6000, 48), surface_points(occluders, 6000, 49, 1e-4 * scene.size, both_sides=True),
+                     box_points(3000, 50, (-3, -3, 0), (3, 3, 4))])
+    clusters = lb.ShadowSetup(scene, engine="clusters")
+    rows, stats = clusters.rows(pts)
+    assert stats[:, STAT_CLUSTERS].sum() > 0
+    other = lb.ShadowSetup(scene, engine="lightbuffer").rows(pts)[0]
+    n_idx, l_idx = np.nonzero(rows_to_bool(rows, clusters.light.mask) != rows_to_bool(other, clusters.light.mask))
+    assert tie_pairs(pts, clusters.light.luxel_positions(), clusters.tris_world, n_idx, l_idx,
+                     tie_tolerance(scene)).all()
+
+
+# ------------------------------------------------------------------ exact ties (grid-aligned geometry)
+def aligned_tie_scene():
+    """A 7 x 7-cell sheet at half the light's height whose rim, seen from the origin, projects exactly onto
+    the outer luxel centres (binary fractions: nothing is rounded), so every outer luxel is on an edge."""
+    light = lb.AreaLight.rectangle((0, 0, 10), (0, 0, 0), 2.0, 2.0, luxels=8)  # centres at +-0.125 ... +-0.875
+    sheet = plane(center=(0, 0, 5), size=(0.875, 0.875), resolution=(7, 7))
+    return lb.Scene([sheet], [light]), np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1e-3], [0.1, -0.05, 0.0]])
+
+
+def test_exact_ties_are_only_ties():
+    """Where every luxel is on an edge, the engines and the tree shapes may disagree, but only there."""
+    scene, pts = aligned_tie_scene()
+    res = check(scene, pts, "exact ties (aligned sheet)", penumbra=False)
+    tol = tie_tolerance(scene)
+    lux = res.setup.light.luxel_positions()
+    for leaf_size, min_cluster in ((1, 2), (4, 8), (4, 10**9)):
+        rows, _ = rows_with(res.setup, pts, leaf_size, min_cluster)
+        n_idx, l_idx = np.nonzero(rows_to_bool(rows, res.setup.light.mask) != res.visible)
+        assert tie_pairs(pts, lux, res.setup.tris_world, n_idx, l_idx, tol).all()
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="engine: at exact ties the result depends on the tree shape (min_cluster), against "
+                          "hierarchy.py's 'results never depend on them': the cluster fill counts a luxel on a "
+                          "cluster's outer boundary half-open (one side excluded), the leaf scan conversion closed; "
+                          "see the report")
+def test_exact_ties_do_not_depend_on_the_tree_shape():
+    scene, pts = aligned_tie_scene()
+    setup = lb.ShadowSetup(scene)
+    filled, stats = setup.rows(pts[:1])
+    assert stats[0, STAT_CLUSTERS] > 0
+    unfilled, stats = rows_with(setup, pts[:1], 4, 10**9)
+    assert stats[0, STAT_CLUSTERS] == 0
+    assert np.array_equal(filled, unfilled)
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="api.scene_topology caches the cluster tree on the Scene keyed by the ids of its meshes and "
+                          "their arrays: a mesh edited in place keeps the old tree (the light-buffer engine and the "
+                          "reference see the edit); see the report")
+def test_a_mesh_edited_in_place_is_seen_by_a_new_setup():
+    scene = lb.Scene([plane(center=(0, 0, 5), size=(4, 4), resolution=(8, 8))], [disk(8, center=(0, 0, 10))])
+    p = np.array([[0.0, 0.0, 0.0]])
+    assert lb.ShadowSetup(scene).occlusion(p)[0] == 1.0            # under the sheet
+    scene.meshes[0].vertices[:, 0] += 100.0                         # the sheet moved far away
+    ref = lb.ShadowSetup(scene).reference_visible(p)
+    assert ref.all() and lb.ShadowSetup(scene, engine="lightbuffer").visible(p).all()
+    assert np.array_equal(lb.ShadowSetup(scene).visible(p), ref)
+
+
+# ------------------------------------------------------------------ 8. random perturbations (hypothesis)
+@st.composite
+def perturbed_scene(draw):
+    kind = draw(st.sampled_from(["sphere", "torus", "bump", "saddle", "arch"]))
+    res = draw(st.integers(10, 20))
+    seed = draw(st.integers(0, 2**31))
+    jitter = draw(st.floats(0.0, 0.3))        # vertex displacement, in units of the typical edge length
+    region = draw(st.booleans())              # reverse every face in a random half-space
+    sparse = draw(st.floats(0.0, 0.03))       # ... and this fraction of faces at random
+    pattern = draw(st.sampled_from(["grid", "jittered"]))
+    g = draw(st.integers(4, 12))
+    rng = np.random.default_rng(seed)
+    mesh = {"sphere": lambda: sphere((0, 0, 2.0), 1.0, (2 * res, res)),
+            "torus": lambda: torus((0, 0, 2.0), 1.2, 0.4, (2 * res, res)),
+            "bump": lambda: bump((0, 0, 2.5), (3, 3), 0.8, (res, res)),
+            "saddle": lambda: saddle((0, 0, 2.5), (3, 3), 0.6, (res, res)),
+            "arch": lambda: arch((0, 0, 0.5), (3, 3), 1.5, (res, res))}[kind]()
+    edge = 3.0 / res
+    verts = mesh.vertices + rng.uniform(-1, 1, mesh.vertices.shape) * jitter * edge / 2
+    faces = mesh.faces.copy()
+    flip = rng.random(len(faces)) < sparse
+    if region:
+        n = rng.normal(size=3)
+        flip |= (mesh.triangles().mean(axis=1) - [0, 0, 2]) @ n > rng.uniform(-0.5, 0.5)
+    faces[flip] = faces[flip][:, ::-1]
+    occluder = lb.Mesh(verts, faces)
+    center = (rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(6, 9))
+    light = lb.AreaLight.disk(center, (rng.uniform(-1, 1), rng.uniform(-1, 1), 0), rng.uniform(0.5, 2.0), luxels=g,
+                              pattern=pattern, seed=seed)
+    scene = lb.Scene([GROUND, occluder], [light])
+    pts = np.vstack([ground_points(100, seed, half=4), box_points(40, seed + 1, (-2, -2, 0), (2, 2, 4)),
+                     surface_points([occluder], 60, seed + 2, 1e-4 * scene.size, both_sides=True)])
+    return scene, pts
+
+
+@settings(max_examples=15, deadline=None)
+@given(case=perturbed_scene())
+def test_randomly_perturbed_tessellations_match_the_reference(case):
+    scene, pts = case
+    check(scene, pts, "perturbed tessellations (hypothesis)", penumbra=False)
