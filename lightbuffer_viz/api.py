@@ -29,7 +29,7 @@ from .engine.reference import reference_visibility
 from .errors import SceneError
 from .scene.validate import integer, real_array
 
-METHODS = ("lightbuffer", "reference")
+METHODS = ("clusters", "lightbuffer", "reference")
 #: the exact engines: the cluster hierarchy (default; docs/design.md §9) and the paper's light buffer
 ENGINES = ("clusters", "lightbuffer")
 STATE_NAMES = ("lit", "penumbra", "umbra")
@@ -147,11 +147,11 @@ class ShadowSetup:
         return out
 
     def occlusion(self, points, progress=None):
-        """(N,) float64 occlusion in [0, 1] by the light buffer."""
+        """(N,) float64 occlusion in [0, 1] by this setup's engine."""
         return self.occlusion_from_rows(self.rows(points, progress)[0])
 
     def visible(self, points):
-        """(N, L) bool luxel visibility by the light buffer, in luxel order."""
+        """(N, L) bool luxel visibility by this setup's engine, in luxel order."""
         return rows_to_bool(self.rows(points)[0], self.light.mask)
 
     def explain(self, point):
@@ -335,7 +335,7 @@ class Explanation:
         return np.unique(np.concatenate(parts)).astype(np.int64) if parts else self.covering
 
 
-def occlusion(scene, points, light=0, method="lightbuffer", lb_resolution=config.DEFAULT_LB_RESOLUTION):
+def occlusion(scene, points, light=0, method="clusters", lb_resolution=config.DEFAULT_LB_RESOLUTION):
     """Fraction of ``light`` hidden from each point.
 
     Parameters
@@ -345,8 +345,9 @@ def occlusion(scene, points, light=0, method="lightbuffer", lb_resolution=config
         World points, taken as given (offset receivers along their normals).
     light : int or str
         Light index or name.
-    method : {"lightbuffer", "reference"}
-        Light buffer (fast) or brute force (oracle); equal except at ties.
+    method : {"clusters", "lightbuffer", "reference"}
+        The cluster hierarchy (default; fast on any mesh), the paper's light
+        buffer, or brute force (the oracle); all equal except at ties.
     lb_resolution : int
         ``B`` of the light buffer, 1..256 (no effect on the result).
 
@@ -365,16 +366,18 @@ def occlusion(scene, points, light=0, method="lightbuffer", lb_resolution=config
     [1.0, 0.0]
     """
     _method(method, scene)
-    setup = ShadowSetup(scene, light, lb_resolution)
+    setup = ShadowSetup(scene, light, lb_resolution, engine="clusters" if method == "reference" else method)
     if method == "reference":
         return setup.occlusion_from_visible(setup.reference_visible(points))
     return setup.occlusion(points)
 
 
-def visible_luxels(scene, points, light=0, method="lightbuffer", lb_resolution=config.DEFAULT_LB_RESOLUTION):
-    """(N, L) bool: which luxels of ``light`` each point sees, in ``light.luxel_positions()`` order."""
+def visible_luxels(scene, points, light=0, method="clusters", lb_resolution=config.DEFAULT_LB_RESOLUTION):
+    """(N, L) bool: which luxels of ``light`` each point sees, in ``light.luxel_positions()`` order.
+
+    ``method`` as in :func:`occlusion`."""
     _method(method, scene)
-    setup = ShadowSetup(scene, light, lb_resolution)
+    setup = ShadowSetup(scene, light, lb_resolution, engine="clusters" if method == "reference" else method)
     return setup.reference_visible(points) if method == "reference" else setup.visible(points)
 
 

@@ -104,7 +104,8 @@ def cmd_render(args):
     if out.suffix.lower() != ".png":
         raise LbvizError(f"{out}: the output must be a .png file")
     settings = RenderSettings(sampling=1 if args.exact else args.sampling, lb_resolution=args.lb,
-                              luxels=args.luxels, supersample=args.supersample).validated(args.scene)
+                              luxels=args.luxels, supersample=args.supersample,
+                              engine=args.engine).validated(args.scene)
     log = (lambda line: print("  " + line, file=sys.stderr))
     res = render(scene, settings, log=log)
     h, w = res.image.shape[:2]
@@ -113,7 +114,8 @@ def cmd_render(args):
     save_npz(out.with_suffix(".npz"), **res.arrays())
     shaded = int((res.surface >= 0).sum())
     print(f"scene {scene.name!r}: {w} x {h} pixels (supersample {settings.supersample}), {len(scene.lights)} "
-          f"light(s), sampling S = {settings.sampling}, B = {settings.lb_resolution}")
+          f"light(s), sampling S = {settings.sampling}, engine {settings.engine}"
+          + (f", B = {settings.lb_resolution}" if settings.engine == "lightbuffer" else ""))
     print("timing (s):")
     for stage, sec in res.timings.items():
         print(f"  {stage:<24} {sec:8.3f}")
@@ -124,7 +126,8 @@ def cmd_render(args):
     for k, counts in enumerate(pass_counts(res)):
         print(f"  light {k}: " + ", ".join(f"{name} {n:,}" for name, n in counts.items()))
     if args.compare_exact:
-        exact = render(scene, RenderSettings(1, settings.lb_resolution, settings.luxels, settings.supersample))
+        exact = render(scene, RenderSettings(1, settings.lb_resolution, settings.luxels, settings.supersample,
+                                             settings.engine))
         m = compare(res, exact)
         print("error against the exact render (S = 1):")
         print(f"  occlusion error: max {m['max_occlusion_error']:.4f}, RMS {m['rms_occlusion_error']:.5f}")
@@ -343,6 +346,8 @@ def build_parser():
                    "per-pixel occlusion, state and sampling passes go to a .npz beside it")
     r.add_argument("--sampling", type=int, default=8, help="adaptive strip height S (1 = exact everywhere)")
     r.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    r.add_argument("--engine", choices=["clusters", "lightbuffer"], default="clusters",
+                   help="exact engine: the cluster hierarchy (default) or the paper's light buffer")
     r.add_argument("--luxels", type=int, help="replace every light's grid by G x G luxels")
     r.add_argument("--supersample", type=int, default=1, help="K x K samples per pixel")
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")

@@ -48,7 +48,11 @@ class RenderSettings:
     sampling : int
         ``S``: strip height and sample spacing of the adaptive interpolation; 1 = exact everywhere.
     lb_resolution : int
-        ``B`` of every light buffer.
+        ``B`` of every light buffer (``engine="lightbuffer"``; speed only).
+    engine : {"clusters", "lightbuffer"}
+        The exact engine behind every exact evaluation: the cluster hierarchy
+        (default) or the paper's light buffer (for comparing them; the image
+        is the same up to ties).
     luxels : int or None
         Replace every light's grid by ``G x G`` luxels (mask lights become disks of their radius).
     supersample : int
@@ -59,8 +63,13 @@ class RenderSettings:
     lb_resolution: int = config.DEFAULT_LB_RESOLUTION
     luxels: int | None = None
     supersample: int = 1
+    engine: str = "clusters"
 
     def validated(self, source="<arrays>"):
+        from .api import ENGINES
+
+        if self.engine not in ENGINES:
+            raise SceneError(source, "engine", f"must be one of {', '.join(map(repr, ENGINES))}; got {self.engine!r}")
         integer(self.sampling, source, "sampling", 1, 1024)
         integer(self.lb_resolution, source, "lb_resolution", 1, config.MAX_LB_RESOLUTION)
         integer(self.supersample, source, "supersample", 1, 8)
@@ -221,7 +230,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     labels = np.empty((h, w), np.int32)
     for li in range(n_lights):
         t0 = time.perf_counter()
-        setup = ShadowSetup(scene, li, settings.lb_resolution)
+        setup = ShadowSetup(scene, li, settings.lb_resolution, engine=settings.engine)
         f = setup.frame
         frame = np.stack([f.center, f.u, f.v, f.w])
         t["light buffers"] += time.perf_counter() - t0
@@ -231,7 +240,10 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
         # can sit between two lit samples)
         surface_labels(surf_rx, n, points, f.center, f.w, skip_unlit, labels)
         ev = np.zeros((h, 2), np.int64)
-        hier, lux, tol = setup.kernel_args
+        if settings.engine == "clusters":
+            hier, lux, tol = setup.kernel_args
+        else:  # the adaptive kernel's light-buffer specialisation
+            hier, lux, tol = setup.buffer, setup.luxels, setup.tolerances
         step = settings.sampling
         band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
         for a in range(0, max(1, h - 1), band):
@@ -331,7 +343,7 @@ def warmup_render():
     from .scene.primitives import plane
 
     t0 = time.perf_counter()
-    warmup(engines=("clusters",), reference=False)  # a render uses the cluster engine only
+    warmup(engines=("clusters",), reference=False)  # a default render uses the cluster engine only
     _WARM.append(True)  # before the tiny render below, which calls render() itself
     cam = Camera(eye=(0, -3, 3), look_at=(0, 0, 0), up=(0, 0, 1), fov=40, width=8, height=8)
     scene = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],

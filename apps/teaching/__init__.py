@@ -124,9 +124,10 @@ STEPS = (
          make_adaptive, animated=True),
     Step(9, "cost", "What accuracy costs in time",
          "A live measurement of render time against error for a few strip heights S and light-buffer "
-         "resolutions B, beside the full study (docs/study/report.md).",
-         "Measured live on this machine: the paper-like scene at {size} x {size}, each setting the median of 3 "
-         "renders after a warm-up ({n} settings, {took:.1f} s in all). The exact image (S = 1, B = 64) took "
+         "resolutions B (the paper's light buffer), beside the full study (docs/study/report.md).",
+         "Measured live on this machine with the paper's light buffer: the paper-like scene at {size} x {size}, "
+         "each setting the median of 3 renders after a warm-up ({n} settings, {took:.1f} s in all). The exact "
+         "image (S = 1, B = 64) took "
          "{t1:.3f} s; S = 8 took {t8:.3f} s with RMS occlusion error {rms8:.4f} (mean CIEDE2000 {de8:.3f}) and "
          "S = 16 {t16:.3f} s (RMS {rms16:.4f}); with no light buffer to speak of (B = 1, S = 16) it took "
          "{tb1:.3f} s, and B never changes the image. {study}",

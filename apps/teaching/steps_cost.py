@@ -2,7 +2,8 @@
 
 The paper-like scene (``data/scenes/paper_like.toml``: three B-spline sheets over a ground plane,
 two 100-luxel disk lights) is rendered at 192 x 192 with :func:`lightbuffer_viz.render.render` for a
-few combinations of the strip height ``S`` and the light buffer's resolution ``B``.  Each time is
+few combinations of the strip height ``S`` and the light buffer's resolution ``B``, with the paper's
+light buffer (``engine="lightbuffer"``: ``B`` is its parameter; the default cluster engine has none).  Each time is
 the median of 3 renders after one warm-up render, counted like the study
 (:mod:`lightbuffer_viz.bench.study`): the sum of the render's stages without JIT warm-up.  The
 error of each image is measured against the exact ``S = 1`` render with
@@ -60,7 +61,7 @@ def measure(configs=CONFIGS, repeats=REPEATS, size=SIZE):
     results = {}
     rows = []
     for s, b in configs:
-        settings = RenderSettings(sampling=s, lb_resolution=b)
+        settings = RenderSettings(sampling=s, lb_resolution=b, engine="lightbuffer")  # the paper's B
         render(scene, settings)  # warm-up (and JIT on a first run)
         times = []
         for _ in range(repeats):
@@ -144,8 +145,8 @@ def make_cost():
     b_values = sorted({r["B"] for r in rows})
     with c.rc():
         fig = c.new_figure(17.5, 7.6)
-        fig.suptitle(f"Step 9 — what accuracy costs in time: measured just now on this machine (paper-like scene, "
-                     f"{SIZE} x {SIZE}, {len(rows)} settings, {took:.1f} s in all)")
+        fig.suptitle(f"Step 9 — what accuracy costs in time: measured just now on this machine with the paper's light "
+                     f"buffer (paper-like scene, {SIZE} x {SIZE}, {len(rows)} settings, {took:.1f} s in all)")
         ax = fig.add_axes([0.05, 0.24, 0.26, 0.62])
         _scatter(ax, rows, "rms_occlusion_error")
         ax.set_xlabel("render time (s, median of 3, log scale)")

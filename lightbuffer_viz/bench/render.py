@@ -20,7 +20,7 @@ def run_bench(scene, radii=(1.5, 4.5), s_values=S_VALUES, lb_resolution=64, repe
         scene = scene_with_radii(scene, radii)
     rows, exact = [], None
     for s in s_values:
-        settings = RenderSettings(sampling=s, lb_resolution=lb_resolution)
+        settings = RenderSettings(sampling=s, lb_resolution=lb_resolution)  # the default (clusters) engine
         render(scene, settings)  # warm-up
         times, occ_times, res = [], [], None
         for _ in range(repeats):

@@ -169,7 +169,7 @@ def _render_candidates(scene, res, b, n_sample, rng):
         if not len(pts):
             continue
         take = pts[rng.choice(len(pts), min(per_light, len(pts)), replace=False)]
-        stats = ShadowSetup(scene, k, b).rows(take)[1]
+        stats = ShadowSetup(scene, k, b, engine="lightbuffer").rows(take)[1]
         total += float(stats[:, 1].mean()) * len(pts)
         weight += len(pts)
     return total / weight if weight else 0.0
@@ -193,7 +193,7 @@ def run_grid(base, plan, log, notes=None):
             for s in s_values:
                 if b == 1 and "b1_limited" in notes and s not in (1, 8):
                     continue
-                run = _render_run(scene, RenderSettings(sampling=s, lb_resolution=b))
+                run = _render_run(scene, RenderSettings(sampling=s, lb_resolution=b, engine="lightbuffer"))
                 times, cpu, res = _measure(run, plan.repeats, plan.slow_s)
                 if exact is None:
                     exact = res  # S = 1 comes first: exact at every pixel (identical for every B)
@@ -242,7 +242,7 @@ def run_luxels(base, pts, plan, exacts, log):
             res = exacts["medium"][1]
             times, cpu = None, float("nan")
         else:
-            run = _render_run(scene, RenderSettings(sampling=1, lb_resolution=64))
+            run = _render_run(scene, RenderSettings(sampling=1, lb_resolution=64, engine="lightbuffer"))
             times, cpu, res = _measure(run, plan.repeats, plan.slow_s)
         if ref_img is None:
             ref_img = res
@@ -350,7 +350,7 @@ def run_peers(base, pts, plan, with_embree, log):
         exact, ref_vis = [], []
         for k in range(n_lights):
             for b in plan.b_values:
-                setup = ShadowSetup(scene, k, b)
+                setup = ShadowSetup(scene, k, b, engine="lightbuffer")
                 times, cpu, (r, st) = _measure(_wall(lambda: setup.rows(pts)), plan.repeats, plan.slow_s)
                 occ = setup.occlusion_from_rows(r)
                 if b == plan.b_values[0]:
@@ -362,7 +362,7 @@ def run_peers(base, pts, plan, with_embree, log):
         # brute force: the oracle, on the first n_ref points
         bf = []
         for k in range(n_lights):
-            setup = ShadowSetup(scene, k, fb)
+            setup = ShadowSetup(scene, k, fb, engine="lightbuffer")
             times, cpu, vis = _measure(_wall(lambda: setup.reference_visible(pts[:n_ref])), plan.repeats,
                                        plan.slow_s)
             ref_vis.append(vis)
@@ -385,7 +385,7 @@ def run_peers(base, pts, plan, with_embree, log):
             continue
         scenes_e, samplers, ey = [], [], []
         for k in range(n_lights):
-            setup = ShadowSetup(scene, k, fb)
+            setup = ShadowSetup(scene, k, fb, engine="lightbuffer")
             run = embree_visible(setup.tris_world, pts, setup.light.luxel_positions())
             t0 = time.perf_counter()
             run()  # BVH build + first traversal: not timed below

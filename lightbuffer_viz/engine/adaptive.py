@@ -34,8 +34,54 @@ that produced each exact value is recorded for the sampling view.
 import numpy as np
 from numba import njit, prange
 
+from numba import types
+from numba.extending import overload
+
+from . import occlusion as lb_engine
+from .light_buffer import LightBuffer
 from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, point_visibility
 from .occlusion import light_total, rows_occlusion
+
+
+def engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+    """Visible bits of one light-local point by the engine ``hier`` is the structure of (Numba overload)."""
+    raise NotImplementedError  # only called from compiled code
+
+
+@overload(engine_point, jit_options={"cache": True, "nogil": True})
+def _engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+    if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is LightBuffer:
+        def impl(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+            lbuf = (hier.tri, hier.offsets, hier.items, hier.depth, hier.region_dmin, hier.window, hier.resolution,
+                    hier.d_min, hier.near_offsets, hier.near_items, hier.near_depth, hier.near_grid, hier.d_split,
+                    hier.near_dmin)
+            lb_engine.point_rows(pa, pb, dp, lbuf, (lux.rows, lux.samples, lux.lattice, lux.clip, lux.half, lux.grid),
+                                 (tol.scale, tol.slack, tol.near, tol.min_area),
+                                 (scratch.buf, scratch.px, scratch.py, scratch.spans), stamp, stamp_id, rows, stats,
+                                 lb_engine.no_trace())
+        return impl
+
+    def impl(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+        point_visibility(pa, pb, dp, hier, lux, tol, scratch, rows, stats, trace)
+    return impl
+
+
+def engine_stamp(hier):
+    """Per-thread scratch an engine needs beyond :class:`.hierarchy_occlusion.Work` (Numba overload)."""
+    raise NotImplementedError
+
+
+@overload(engine_stamp, jit_options={"cache": True, "nogil": True})
+def _engine_stamp(hier):
+    if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is LightBuffer:
+        def impl(hier):
+            return np.full(hier.tri.shape[0], -1, np.int64)  # "last examined by" marks
+        return impl
+
+    def impl(hier):
+        return np.zeros(0, np.int64)
+    return impl
+
 
 #: pass codes of the ``passes`` output
 PASS_INTERPOLATED = 0  #: not computed exactly: interpolated
@@ -76,12 +122,12 @@ def _known(r, c, surface, passes):
 
 @njit(cache=True, nogil=True)
 def _exact(points, r, c, hier, lux, tol, weights, weighted, total, work):
-    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, counter, rows, stats, trace).
+    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, counter, rows, stats, trace, stamp).
 
     The pixel's world point is taken to light-local coordinates here, so
     only the pixels evaluated exactly pay for it.
     """
-    frame, scratch, counter, rows, stats, trace = work
+    frame, scratch, counter, rows, stats, trace, stamp = work
     x0 = points[r, c, 0] - frame[0, 0]
     x1 = points[r, c, 1] - frame[0, 1]
     x2 = points[r, c, 2] - frame[0, 2]
@@ -89,7 +135,7 @@ def _exact(points, r, c, hier, lux, tol, weights, weighted, total, work):
     pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
     dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
     counter[0] += 1
-    point_visibility(pa, pb, dp, hier, lux, tol, scratch, rows, stats, trace)
+    engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, counter[0], rows, stats, trace)
     counter[1] += stats[STAT_TRIANGLES]  # candidate triangles examined, for the counters
     return rows_occlusion(rows, lux.rows, weights, weighted, total)
 
@@ -317,8 +363,11 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
         (background, or a surface that receives no shadows): occlusion 0.
     step : int
         ``S`` >= 1, the strip height and sample spacing in pixels.
-    hier, lux, tol : Hierarchy, Luxels, Tolerances
-        The light, as for :func:`.hierarchy_occlusion.point_visibility`.
+    hier, lux, tol : Hierarchy or LightBuffer, Luxels, Tolerances
+        The light, as for :func:`.hierarchy_occlusion.point_visibility`; with a
+        :class:`.light_buffer.LightBuffer` as ``hier`` the paper's light buffer
+        computes each exact value instead (a second specialisation, compiled
+        when used).
     weights : (gy, gx) float64
     weighted : bool
     occ : (H, W) float64
@@ -351,7 +400,7 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
         if first_row_done and r == row_first:
             continue
         work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
-                np.empty(N_STATS, np.int64), no_trace())
+                np.empty(N_STATS, np.int64), no_trace(), engine_stamp(hier))
         stack = np.empty((64, 2), np.int64)
         evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, hier, lux, tol, weights, weighted,
                                       total, work, occ, passes, stack)
@@ -363,7 +412,7 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
         if r1 - r0 <= 1:
             continue
         work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
-                np.empty(N_STATS, np.int64), no_trace())
+                np.empty(N_STATS, np.int64), no_trace(), engine_stamp(hier))
         stack = np.empty((64, 2), np.int64)
         scanned = np.zeros(r1 - r0 + 1, np.bool_)
         scanned[0] = True

@@ -95,6 +95,9 @@ class Topology(NamedTuple):
 class Hierarchy(NamedTuple):
     """A light's cluster hierarchy: the scene's :class:`Topology` plus this light's records and boxes.
 
+    What the walk reads of a node sits in two rows, one cache line each:
+    ``nodes[k]`` its boxes and ``links[k]`` its children and cluster.
+
     Attributes
     ----------
     tri : (T, 16) float64
@@ -103,35 +106,58 @@ class Hierarchy(NamedTuple):
         Index of each record in the caster array it was built from.
     vert : (V, 3) float64
         Light-local vertices the boundary edges refer to.
-    box : (N, 6) float32
-        ``a_min, a_max, b_min, b_max, d_min, d_max`` of each node (scene
-        units), rounded outward.
-    wbox : (N, 6) float32
-        The same node's world box (tight where the light-local one is not:
-        walls and edges aligned with the world axes), for the frustum planes
-        and the segment tests.
+    nodes : (N, 12) float32
+        Per node: its light-local box ``a_min, a_max, b_min, b_max, d_min,
+        d_max`` (scene units), then its world box ``x_min .. z_max`` (tight where
+        the light-local one is not: walls aligned with the world axes), both
+        rounded outward.
+    links : (N, 4) int32
+        Per node: ``left, right`` children, or for a leaf ``-1 - first, end``
+        (its records); its cluster index (-1: none); unused.
     frame : (4, 3) float64
         The light's centre and ``u, v, w`` axes (rows): light-local to world.
-    child, span, cluster, cone, edge_offsets, edges :
-        As in :class:`Topology`.
+    span : (N, 2) int32
+        First and one-past-last record of each node (for explanations).
+    cone, edge_offsets, edges :
+        As in :class:`Topology`, indexed by a node's cluster.
     """
 
     tri: np.ndarray
     tri_index: np.ndarray
     vert: np.ndarray
-    box: np.ndarray
-    wbox: np.ndarray
+    nodes: np.ndarray
+    links: np.ndarray
     frame: np.ndarray
-    child: np.ndarray
     span: np.ndarray
-    cluster: np.ndarray
     cone: np.ndarray
     edge_offsets: np.ndarray
     edges: np.ndarray
 
     @property
     def n_nodes(self):
-        return len(self.child)
+        return len(self.nodes)
+
+    @property
+    def box(self):
+        """(N, 6) light-local boxes."""
+        return self.nodes[:, :6]
+
+    @property
+    def wbox(self):
+        """(N, 6) world boxes."""
+        return self.nodes[:, 6:]
+
+    @property
+    def child(self):
+        """(N, 2) children, -1 for a leaf."""
+        c = self.links[:, :2].copy()
+        c[self.links[:, 0] < 0] = -1
+        return c
+
+    @property
+    def cluster(self):
+        """(N,) cluster index of each node, -1 for none."""
+        return self.links[:, 2]
 
     @property
     def nbytes(self):
@@ -205,9 +231,16 @@ def for_light(topology, frame, light_clip):
     vert = np.ascontiguousarray(to_light(top.vert, frame))
     t = _corners(vert, top.corner)
     rec = triangle_records(t, light_clip)
-    box = _outward32(_node_boxes(top.child, top.span, t))
-    return Hierarchy(rec, top.order, vert, box, top.wbox, fr, top.child, top.span, top.cluster, top.cone,
-                     top.edge_offsets, top.edges)
+    nodes = np.empty((len(top.child), 12), np.float32)
+    nodes[:, :6] = _outward32(_node_boxes(top.child, top.span, t))
+    nodes[:, 6:] = top.wbox
+    links = np.zeros((len(top.child), 4), np.int32)
+    leaf = top.child[:, 0] < 0
+    links[:, :2] = top.child
+    links[leaf, 0] = -1 - top.span[leaf, 0]
+    links[leaf, 1] = top.span[leaf, 1]
+    links[:, 2] = top.cluster
+    return Hierarchy(rec, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets, top.edges)
 
 
 def build_hierarchy(tri_world, frame, light_clip, scale, degenerate_area, leaf_size=LEAF_SIZE,

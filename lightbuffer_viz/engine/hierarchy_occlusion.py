@@ -149,16 +149,16 @@ def _image(a, d, pa, dp):
 
 
 @njit(cache=True, nogil=True)
-def _footprint_cells(lo, hi, origin, step, g, grid, pad):
+def _footprint_cells(lo, hi, origin, inv_step, g, grid, pad):
     """Index range of luxels (cell centres for a grid, whole cells otherwise) meeting ``[lo, hi]``."""
-    lo -= pad
-    hi += pad
+    lo = (lo - pad - origin) * inv_step
+    hi = (hi + pad - origin) * inv_step
     if grid:
-        i0 = int(np.ceil(min(max((lo - origin) / step - 0.5, -1.0), g + 1.0)))
-        i1 = int(np.floor(min(max((hi - origin) / step - 0.5, -1.0), g + 1.0)))
+        i0 = int(np.ceil(min(max(lo - 0.5, -1.0), g + 1.0)))
+        i1 = int(np.floor(min(max(hi - 0.5, -1.0), g + 1.0)))
     else:
-        i0 = int(np.floor(min(max((lo - origin) / step, -1.0), g + 1.0)))
-        i1 = int(np.floor(min(max((hi - origin) / step, -1.0), g + 1.0)))
+        i0 = int(np.floor(min(max(lo, -1.0), g + 1.0)))
+        i1 = int(np.floor(min(max(hi, -1.0), g + 1.0)))
     return max(i0, 0), min(i1, g - 1)
 
 
@@ -185,7 +185,7 @@ def _collect_rays(fr, px, py, pz, rows, samples, rays):
 
 
 @njit(cache=True, nogil=True)
-def _rays_meet_box(wbox, node, px, py, pz, rays, n_rays, m, j0, j1, pad):
+def _rays_meet_box(nodes, node, px, py, pz, rays, n_rays, m, j0, j1, pad):
     """Whether one of the recorded segments to a luxel in rows ``j0..j1``, columns ``m``, meets the node's
     world box padded by ``pad`` (slab test on ``p + t (L - p)``, ``0 <= t <= 1``)."""
     for r in range(n_rays):
@@ -195,7 +195,7 @@ def _rays_meet_box(wbox, node, px, py, pz, rays, n_rays, m, j0, j1, pad):
         t0, t1 = 0.0, 1.0
         for k in range(3):
             start = px if k == 0 else (py if k == 1 else pz)
-            lo, hi = float(wbox[node, 2 * k]) - pad, float(wbox[node, 2 * k + 1]) + pad
+            lo, hi = float(nodes[node, 6 + 2 * k]) - pad, float(nodes[node, 7 + 2 * k]) + pad
             if rays[r, 3 + k] != 0.0:
                 if start < lo or start > hi:
                     t0 = 2.0
@@ -255,25 +255,16 @@ def _frustum_planes(fr, wx, wy, wz, clip, planes):
 
 
 @njit(cache=True, nogil=True)
-def _outside_planes(wbox, node, planes, pad):
+def _outside_planes(nodes, node, planes, pad):
     """True when the node's world box lies wholly outside one of the frustum's side planes (by more than ``pad``)."""
     for k in range(4):
         nx, ny, nz, o = planes[k, 0], planes[k, 1], planes[k, 2], planes[k, 3]
-        best = o + (wbox[node, 1] if nx > 0.0 else wbox[node, 0]) * nx \
-            + (wbox[node, 3] if ny > 0.0 else wbox[node, 2]) * ny \
-            + (wbox[node, 5] if nz > 0.0 else wbox[node, 4]) * nz
+        best = o + (nodes[node, 7] if nx > 0.0 else nodes[node, 6]) * nx \
+            + (nodes[node, 9] if ny > 0.0 else nodes[node, 8]) * ny \
+            + (nodes[node, 11] if nz > 0.0 else nodes[node, 10]) * nz
         if best < -pad:
             return True
     return False
-
-
-@njit(cache=True, nogil=True)
-def _box_distance2(wbox, node, x, y, z):
-    """Squared distance from a world point to a node's world box (0 inside)."""
-    dx = max(wbox[node, 0] - x, 0.0, x - wbox[node, 1])
-    dy = max(wbox[node, 2] - y, 0.0, y - wbox[node, 3])
-    dz = max(wbox[node, 4] - z, 0.0, z - wbox[node, 5])
-    return dx * dx + dy * dy + dz * dz
 
 
 @njit(cache=True, nogil=True)
@@ -337,7 +328,8 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     gx = lux.samples.shape[1]
     grid = lux.grid
     tri = h.tri
-    bx = h.box
+    bx = h.nodes
+    links = h.links
     tracing = trace.counts.shape[0] > 0
     for s in range(stats.shape[0]):
         stats[s] = 0
@@ -352,7 +344,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     slack, scale = tol.slack, tol.scale
     cull_tol = slack * scale
     front = dp * (1.0 - FRONT)
-    x0, y0, dx, dy = lattice[0], lattice[1], lattice[2], lattice[3]
+    x0, y0, inv_dx, inv_dy = lattice[0], lattice[1], 1.0 / lattice[2], 1.0 / lattice[3]
     pad_x = slack * (abs(clip[1] - clip[0]) + scale)
     pad_y = slack * (abs(clip[3] - clip[2]) + scale)
     cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
@@ -381,7 +373,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             if tracing:
                 _record_node(trace, node, NODE_BEHIND)
             continue
-        if _outside_planes(h.wbox, node, planes, wpad):
+        if _outside_planes(bx, node, planes, wpad):
             if tracing:
                 _record_node(trace, node, NODE_OUTSIDE)
             continue
@@ -395,8 +387,8 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             qa1 = (a1 * dp - pa * d1) * i_far if a1 >= pa else (a1 * dp - pa * e0) * i_near
             qb0 = (b0 * dp - pb * e0) * i_near if b0 >= pb else (b0 * dp - pb * d1) * i_far
             qb1 = (b1 * dp - pb * d1) * i_far if b1 >= pb else (b1 * dp - pb * e0) * i_near
-            i0, i1 = _footprint_cells(qa0, qa1, x0, dx, gx, grid, pad_x)
-            j0, j1 = _footprint_cells(qb0, qb1, y0, dy, gy, grid, pad_y)
+            i0, i1 = _footprint_cells(qa0, qa1, x0, inv_dx, gx, grid, pad_x)
+            j0, j1 = _footprint_cells(qb0, qb1, y0, inv_dy, gy, grid, pad_y)
             if i0 > i1 or j0 > j1:
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
@@ -413,7 +405,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 continue
             # few luxels still visible: test their segments against the box itself (the footprint is
             # only the box's bounding rectangle; a fine mesh's small nodes sit between the segments)
-            if n_rays >= 0 and not _rays_meet_box(h.wbox, node, wx, wy, wz, work.rays, n_rays, m, j0, j1,
+            if n_rays >= 0 and not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, m, j0, j1,
                                                   cull_tol):
                 if tracing:
                     _record_node(trace, node, NODE_MISSED)
@@ -427,13 +419,13 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
-            if n_rays >= 0 and not _rays_meet_box(h.wbox, node, wx, wy, wz, work.rays, n_rays, ALL, 0, gy - 1,
+            if n_rays >= 0 and not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, ALL, 0, gy - 1,
                                                   cull_tol):
                 if tracing:
                     _record_node(trace, node, NODE_MISSED)
                 continue
         # a cluster wholly between the light and the point's depth plane, facing the point one way
-        k = h.cluster[node]
+        k = links[node, 2]
         if k >= 0 and d0 > 0.0 and d1 < front and _facing(h.cone, k, wx, wy, wz, tol) != 0:
             e_0, e_1 = h.edge_offsets[k], h.edge_offsets[k + 1]
             stats[STAT_CLUSTERS] += 1
@@ -457,7 +449,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             if hidden:
                 return
             continue
-        left, right = h.child[node, 0], h.child[node, 1]
+        left, right = links[node, 0], links[node, 1]
         if left >= 0:
             if tracing:
                 _record_node(trace, node, NODE_OPENED)
@@ -473,7 +465,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             continue
         if tracing:
             _record_node(trace, node, NODE_LEAF)
-        for t in range(h.span[node, 0], h.span[node, 1]):
+        for t in range(-1 - left, right):
             stats[STAT_TRIANGLES] += 1
             if tracing and trace.counts[1] < trace.candidates.shape[0]:
                 trace.candidates[trace.counts[1]] = t

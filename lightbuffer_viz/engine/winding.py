@@ -22,15 +22,6 @@ from .bits import ONE
 
 
 @njit(cache=True, nogil=True)
-def _project_y(h_vert, v, pb, dp, y0, dy):
-    """Row-index coordinate ``(y - y0) / dy - 0.5`` of vertex ``v``'s projection, and ``1 / W``."""
-    d = h_vert[v, 2]
-    inv_w = 1.0 / (dp - d)
-    y = (h_vert[v, 1] * dp - pb * d) * inv_w
-    return (y - y0) / dy - 0.5, inv_w
-
-
-@njit(cache=True, nogil=True)
 def fill_grid(vert, edges, e0, e1, pa, pb, dp, lattice, gx, gy, rows, wind):
     """Clear the bits of cell-centre luxels with a nonzero winding number of edges ``e0:e1``.
 
@@ -54,24 +45,26 @@ def fill_grid(vert, edges, e0, e1, pa, pb, dp, lattice, gx, gy, rows, wind):
     (bool, bool)
         Every luxel is now hidden; some luxel visible before was hidden.
     """
-    x0, y0, dx, dy = lattice[0], lattice[1], lattice[2], lattice[3]
+    x0, y0 = lattice[0], lattice[1]
+    idx, idy = 1.0 / lattice[2], 1.0 / lattice[3]
     jlo, jhi = gy, -1
     for e in range(e0, e1):
         va, vb = edges[e, 0], edges[e, 1]
-        ya, ia = _project_y(vert, va, pb, dp, y0, dy)
-        yb, ib = _project_y(vert, vb, pb, dp, y0, dy)
+        da, db = vert[va, 2], vert[vb, 2]
+        ia, ib = 1.0 / (dp - da), 1.0 / (dp - db)
+        # row-index coordinates (y - y0) / dy - 0.5 of the two projected ends
+        ya = ((vert[va, 1] * dp - pb * da) * ia - y0) * idy - 0.5
+        yb = ((vert[vb, 1] * dp - pb * db) * ib - y0) * idy - 0.5
         if ya == yb:
             continue
         lo, hi = min(ya, yb), max(ya, yb)
         # rows j with lo <= j < hi
-        j0 = int(np.ceil(max(lo, -1.0)))
-        j1 = int(np.ceil(min(hi, gy + 1.0))) - 1
-        j0 = max(j0, 0)
-        j1 = min(j1, gy - 1)
+        j0 = max(int(np.ceil(max(lo, -1.0))), 0)
+        j1 = min(int(np.ceil(min(hi, gy + 1.0))) - 1, gy - 1)
         if j0 > j1:
             continue
-        xa = ((vert[va, 0] * dp - pa * vert[va, 2]) * ia - x0) / dx - 0.5
-        xb = ((vert[vb, 0] * dp - pa * vert[vb, 2]) * ib - x0) / dx - 0.5
+        xa = ((vert[va, 0] * dp - pa * da) * ia - x0) * idx - 0.5
+        xb = ((vert[vb, 0] * dp - pa * db) * ib - x0) * idx - 0.5
         sign = 1 if yb > ya else -1
         slope = (xb - xa) / (yb - ya)
         for j in range(j0, j1 + 1):
