@@ -26,7 +26,7 @@ def test_bad_points(scene, points, match):
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(method="raytrace"), "method: must be one of 'lightbuffer', 'reference'"),
+    (dict(method="raytrace"), "method: must be one of 'clusters', 'lightbuffer', 'reference'"),
     (dict(lb_resolution=0), "lb_resolution: must be from 1 to 256"),
     (dict(lb_resolution=257), "lb_resolution: must be from 1 to 256"),
     (dict(light=3), "light: light index must be 0..0"),

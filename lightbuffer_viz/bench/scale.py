@@ -22,7 +22,12 @@ import time
 
 import numpy as np
 
+from .. import config
 from ..api import ShadowSetup, warmup
+from ..engine import hierarchy_occlusion as ho
+from ..engine.bits import rows_to_bool
+from ..engine.hierarchy import build_topology, for_light
+from ..engine.light_space import to_light
 from .occlusion import _median_time, embree_available, machine_line, sample_receivers
 from .scale_scenes import FAMILIES, TIERS, scale_scene
 
@@ -114,6 +119,26 @@ def run_case(scene, n_points=20_000, lb_points=None, ref_points=None, repeats=3,
                      peak_mb=mem.grown / 1e6, stats=m))
     log(f"  clusters: build {setup.build_seconds:.3f} s, query {t:.3f} s")
     clusters_vis = None
+
+    # the same hierarchy without cluster fills: what the coverage-culled walk alone does
+    nofill = for_light(build_topology(*scene.caster_mesh(), scene.size, config.DEGENERATE_AREA,
+                                      min_cluster=2 ** 62), setup.frame, setup.luxels.clip)
+    local = np.ascontiguousarray(to_light(pts, setup.frame))
+    out_rows = np.empty((n_points, len(setup.luxels.rows)), np.uint64)
+    out_stats = np.empty((n_points, ho.N_STATS), np.int64)
+
+    def walk():
+        ho.hierarchy_visibility(local, nofill, setup.luxels, setup.tolerances, out_rows, out_stats)
+        return out_rows
+
+    t, cpu, r = _median_time(walk, repeats)
+    vis = rows_to_bool(r[:n_ref], setup.light.mask)
+    m = out_stats.mean(axis=0)
+    rows.append(dict(method="hierarchy, no fills", points=n_points, build_s=float("nan"), seconds=t, cpu=cpu,
+                     examined=f"{m[0]:,.0f} nodes, {m[1]:,.1f} tris",
+                     agreement=float(np.mean(vis == ref)), bytes_per_tri=float("nan"), peak_mb=float("nan")))
+    log(f"  hierarchy without fills: query {t:.3f} s")
+    del nofill
 
     if with_lightbuffer:
         n_lb = n_points if lb_points is None else min(lb_points, n_points)
@@ -217,9 +242,11 @@ def format_scale(result):
                 bpt = "—" if not r["bytes_per_tri"] == r["bytes_per_tri"] or r["bytes_per_tri"] == 0 \
                     else f"{r['bytes_per_tri']:.0f}"
                 cpu = "—" if r["cpu"] != r["cpu"] else f"{r['cpu']:.1f}"
-                out.append(f"| {c['n_triangles']:,} | {r['method']} | {r['build_s']:.3f} | {r['seconds']:.3f} | "
+                build = "—" if r["build_s"] != r["build_s"] else f"{r['build_s']:.3f}"
+                peak = "—" if r["peak_mb"] != r["peak_mb"] else f"{r['peak_mb']:.0f}"
+                out.append(f"| {c['n_triangles']:,} | {r['method']} | {build} | {r['seconds']:.3f} | "
                            f"{r['points']:,} | {r['us_per_point']:.2f} | {cpu} | {r['examined']} | {bpt} | "
-                           f"{r['peak_mb']:.0f} | {ratio} | {100 * r['agreement']:.4f}% |")
+                           f"{peak} | {ratio} | {100 * r['agreement']:.4f}% |")
         methods = [r["method"] for r in cases[0]["rows"] if r["method"] != "brute force (reference)"]
         exps = ", ".join(f"{m} {growth_exponent(cases, m):+.2f}" for m in methods)
         out += ["", f"Growth exponent of time per point against triangles ({cases[0]['n_triangles']:,} → "
