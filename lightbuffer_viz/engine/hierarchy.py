@@ -44,6 +44,9 @@ LEAF_SIZE = 4
 #: smallest node that gets a boundary (smaller ones are cheaper as triangles)
 MIN_CLUSTER = 8
 
+#: boundary edges per run with a box of its own (the fill skips a run whose image crosses no luxel row)
+EDGE_CHUNK = 16
+
 #: a node becomes a cluster only if its boundary has at most this many edges per triangle
 #: (a triangle soup keeps 3 per triangle and gains nothing from being filled as one)
 MAX_EDGES_PER_TRIANGLE = 1.5
@@ -120,6 +123,10 @@ class Hierarchy(NamedTuple):
         First and one-past-last record of each node (for explanations).
     cone, edge_offsets, edges :
         As in :class:`Topology`, indexed by a node's cluster.
+    chunk_box : (ceil(E / EDGE_CHUNK), 6) float32
+        Light-local box (rounded outward) of each run of ``EDGE_CHUNK``
+        consecutive boundary edges: a run whose image crosses no luxel row is
+        skipped whole by the fill.
     """
 
     tri: np.ndarray
@@ -132,6 +139,7 @@ class Hierarchy(NamedTuple):
     cone: np.ndarray
     edge_offsets: np.ndarray
     edges: np.ndarray
+    chunk_box: np.ndarray
 
     @property
     def n_nodes(self):
@@ -240,7 +248,27 @@ def for_light(topology, frame, light_clip):
     links[leaf, 0] = -1 - top.span[leaf, 0]
     links[leaf, 1] = top.span[leaf, 1]
     links[:, 2] = top.cluster
-    return Hierarchy(rec, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets, top.edges)
+    chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
+    return Hierarchy(rec, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets, top.edges,
+                     chunk_box)
+
+
+@njit(cache=True, nogil=True)
+def _chunk_boxes(vert, edges, chunk):
+    """(ceil(E / chunk), 6) float64 boxes of runs of ``chunk`` consecutive edges."""
+    n = (edges.shape[0] + chunk - 1) // chunk
+    out = np.empty((n, 6))
+    for c in range(n):
+        for k in range(3):
+            out[c, 2 * k] = np.inf
+            out[c, 2 * k + 1] = -np.inf
+        for e in range(c * chunk, min((c + 1) * chunk, edges.shape[0])):
+            for end in range(2):
+                v = edges[e, end]
+                for k in range(3):
+                    out[c, 2 * k] = min(out[c, 2 * k], vert[v, k])
+                    out[c, 2 * k + 1] = max(out[c, 2 * k + 1], vert[v, k])
+    return out
 
 
 def build_hierarchy(tri_world, frame, light_clip, scale, degenerate_area, leaf_size=LEAF_SIZE,

@@ -33,6 +33,7 @@ import numpy as np
 from numba import njit, prange
 
 from .bits import ALL, popcount, span_mask
+from .hierarchy import EDGE_CHUNK
 from .project import FRONT, MAX_POLY, project_from_point
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 from .winding import fill_grid, fill_samples
@@ -431,7 +432,8 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             stats[STAT_CLUSTERS] += 1
             stats[STAT_EDGES] += e_1 - e_0
             if grid:
-                hidden, hid = fill_grid(h.vert, h.edges, e_0, e_1, pa, pb, dp, lattice, gx, gy, rows, work.wind)
+                hidden, hid = fill_grid(h.vert, h.edges, e_0, e_1, h.chunk_box, EDGE_CHUNK, pa, pb, dp, lattice, gx,
+                                        gy, rows, work.wind)
             else:
                 hidden, hid = fill_samples(h.vert, h.edges, e_0, e_1, pa, pb, dp, lux.samples, lattice, gy, rows,
                                            work.wind)

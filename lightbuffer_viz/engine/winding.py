@@ -20,9 +20,12 @@ from numba import njit
 
 from .bits import ONE
 
+#: skip runs of boundary edges whose image crosses no luxel row (speed only)
+CHUNK_SKIP = True
+
 
 @njit(cache=True, nogil=True)
-def fill_grid(vert, edges, e0, e1, pa, pb, dp, lattice, gx, gy, rows, wind):
+def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy, rows, wind):
     """Clear the bits of cell-centre luxels with a nonzero winding number of edges ``e0:e1``.
 
     Parameters
@@ -31,6 +34,11 @@ def fill_grid(vert, edges, e0, e1, pa, pb, dp, lattice, gx, gy, rows, wind):
         Light-local vertices (scene units); every one used has ``0 < d < dp``.
     edges : (E, 2) int32
         Directed edges (vertex indices).
+    chunk_box : (C, 6) float32
+        Light-local box of each run of ``chunk`` consecutive edges: a run
+        whose box's image spans no luxel row centre adds no crossing and is
+        skipped (the image of ``(b, d)`` is monotone in ``d``, so the box's
+        extreme images are at known corners).
     pa, pb, dp : float
         Light-local point.
     lattice : (4,) float64
@@ -48,34 +56,47 @@ def fill_grid(vert, edges, e0, e1, pa, pb, dp, lattice, gx, gy, rows, wind):
     x0, y0 = lattice[0], lattice[1]
     idx, idy = 1.0 / lattice[2], 1.0 / lattice[3]
     jlo, jhi = gy, -1
-    for e in range(e0, e1):
-        va, vb = edges[e, 0], edges[e, 1]
-        da, db = vert[va, 2], vert[vb, 2]
-        ia, ib = 1.0 / (dp - da), 1.0 / (dp - db)
-        # row-index coordinates (y - y0) / dy - 0.5 of the two projected ends
-        ya = ((vert[va, 1] * dp - pb * da) * ia - y0) * idy - 0.5
-        yb = ((vert[vb, 1] * dp - pb * db) * ib - y0) * idy - 0.5
-        if ya == yb:
-            continue
-        lo, hi = min(ya, yb), max(ya, yb)
-        # rows j with lo <= j < hi
-        j0 = max(int(np.ceil(max(lo, -1.0))), 0)
-        j1 = min(int(np.ceil(min(hi, gy + 1.0))) - 1, gy - 1)
-        if j0 > j1:
-            continue
-        xa = ((vert[va, 0] * dp - pa * da) * ia - x0) * idx - 0.5
-        xb = ((vert[vb, 0] * dp - pa * db) * ib - x0) * idx - 0.5
-        sign = 1 if yb > ya else -1
-        slope = (xb - xa) / (yb - ya)
-        for j in range(j0, j1 + 1):
-            x = xa + (j - ya) * slope
-            # luxels i > x are right of the crossing
-            if x >= gx - 1.0:
+    for c in range(e0 // chunk, (e1 - 1) // chunk + 1 if e1 > e0 else e0 // chunk):
+        c0, c1 = max(e0, c * chunk), min(e1, (c + 1) * chunk)
+        d0, d1 = float(chunk_box[c, 4]), float(chunk_box[c, 5])
+        if CHUNK_SKIP and d0 > 0.0 and d1 < dp:
+            b0, b1 = float(chunk_box[c, 2]), float(chunk_box[c, 3])
+            i_near, i_far = 1.0 / (dp - d0), 1.0 / (dp - d1)
+            q0 = (b0 * dp - pb * d0) * i_near if b0 >= pb else (b0 * dp - pb * d1) * i_far
+            q1 = (b1 * dp - pb * d1) * i_far if b1 >= pb else (b1 * dp - pb * d0) * i_near
+            y_lo = (q0 - y0) * idy - 0.5 - 1e-7
+            y_hi = (q1 - y0) * idy - 0.5 + 1e-7
+            # no row centre j with y_lo <= j <= y_hi inside the grid: no crossing in this run
+            if np.ceil(y_lo) > np.floor(y_hi) or y_hi < 0.0 or y_lo > gy - 1.0:
                 continue
-            k = 0 if x < 0.0 else int(np.floor(x)) + 1
-            wind[j, k] += sign
-        jlo = min(jlo, j0)
-        jhi = max(jhi, j1)
+        for e in range(c0, c1):
+            va, vb = edges[e, 0], edges[e, 1]
+            da, db = vert[va, 2], vert[vb, 2]
+            ia, ib = 1.0 / (dp - da), 1.0 / (dp - db)
+            # row-index coordinates (y - y0) / dy - 0.5 of the two projected ends
+            ya = ((vert[va, 1] * dp - pb * da) * ia - y0) * idy - 0.5
+            yb = ((vert[vb, 1] * dp - pb * db) * ib - y0) * idy - 0.5
+            if ya == yb:
+                continue
+            lo, hi = min(ya, yb), max(ya, yb)
+            # rows j with lo <= j < hi
+            j0 = max(int(np.ceil(max(lo, -1.0))), 0)
+            j1 = min(int(np.ceil(min(hi, gy + 1.0))) - 1, gy - 1)
+            if j0 > j1:
+                continue
+            xa = ((vert[va, 0] * dp - pa * da) * ia - x0) * idx - 0.5
+            xb = ((vert[vb, 0] * dp - pa * db) * ib - x0) * idx - 0.5
+            sign = 1 if yb > ya else -1
+            slope = (xb - xa) / (yb - ya)
+            for j in range(j0, j1 + 1):
+                x = xa + (j - ya) * slope
+                # luxels i > x are right of the crossing
+                if x >= gx - 1.0:
+                    continue
+                k = 0 if x < 0.0 else int(np.floor(x)) + 1
+                wind[j, k] += sign
+            jlo = min(jlo, j0)
+            jhi = max(jhi, j1)
     changed = False
     for j in range(jlo, jhi + 1):
         acc = 0
