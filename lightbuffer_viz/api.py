@@ -72,7 +72,7 @@ class ShadowSetup:
         lt = self.light
         self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
         self.scale = scene.size
-        self.tris_world, self.tri_mesh = scene.caster_triangles()
+        self._tris = None
         self.luxels = make_luxels(lt.mask, lt.samples, lt.cell_origin, lt.cell_size, lt.weight_grid(),
                                   lt.pattern == "grid" or lt.grid == (1, 1),
                                   self.scale, config.BOUND_SLACK)
@@ -96,6 +96,19 @@ class ShadowSetup:
         return to_light(self.tris_world, self.frame)
 
     @property
+    def tris_world(self):
+        """(T, 3, 3) float64 caster triangles (scene.caster_triangles(); made on first use)."""
+        if self._tris is None:
+            self._tris = self.scene.caster_triangles()
+        return self._tris[0]
+
+    @property
+    def tri_mesh(self):
+        """(T,) int32 mesh index of each caster triangle."""
+        self.tris_world  # noqa: B018 (made on first use)
+        return self._tris[1]
+
+    @property
     def buffer(self):
         """The paper's light buffer of this light (built on first use; the views of the method draw it)."""
         if self._buffer is None:
@@ -106,7 +119,7 @@ class ShadowSetup:
     @property
     def n_triangles(self):
         """Caster triangles in the engine's structure (degenerate and wholly-behind-the-light ones left out)."""
-        return len(self.hierarchy.tri) if self.hierarchy is not None else len(self.buffer.tri)
+        return len(self.hierarchy.plane) if self.hierarchy is not None else len(self.buffer.tri)
 
     @property
     def nbytes(self):
@@ -172,7 +185,7 @@ class ShadowSetup:
         screen = local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan)
         if self.engine == "clusters":
             h = self.hierarchy
-            trace = ho.new_trace(h.n_nodes, len(h.tri))
+            trace = ho.new_trace(h.n_nodes, len(h.plane))
             stats = np.zeros(ho.N_STATS, np.int64)
             ho.trace_visibility(local, *self.kernel_args, rows, stats, trace)
             nn, nc, ns, nv, nk = (int(x) for x in trace.counts)

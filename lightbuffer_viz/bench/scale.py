@@ -138,7 +138,6 @@ def run_case(scene, n_points=20_000, lb_points=None, ref_points=None, repeats=3,
                      examined=f"{m[0]:,.0f} nodes, {m[1]:,.1f} tris",
                      agreement=float(np.mean(vis == ref)), bytes_per_tri=float("nan"), peak_mb=float("nan")))
     log(f"  hierarchy without fills: query {t:.3f} s")
-    del nofill
 
     if with_lightbuffer:
         n_lb = n_points if lb_points is None else min(lb_points, n_points)

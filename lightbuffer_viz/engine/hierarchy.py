@@ -35,7 +35,6 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from .light_buffer import triangle_records
 from .light_space import to_light
 
 #: most triangles in a leaf
@@ -103,12 +102,16 @@ class Hierarchy(NamedTuple):
 
     Attributes
     ----------
-    tri : (T, 16) float64
-        Triangle records in leaf order (light-local, see :mod:`.light_buffer`).
+    plane : (T, 6) float64
+        Per triangle in leaf order (light-local): unit normal ``(na, nb, nd)``,
+        offset ``n . vertex0``, and the min / max over the luxels' clip
+        rectangle of the light plane's signed distance (plane-side culling).
+    corner : (T, 3) int32
+        Its vertices, indices into ``vert``.
     tri_index : (T,) int64
-        Index of each record in the caster array it was built from.
+        Index of each triangle in the caster array it was built from.
     vert : (V, 3) float64
-        Light-local vertices the boundary edges refer to.
+        Light-local vertices (welded) of the triangles and boundary edges.
     nodes : (N, 12) float32
         Per node: its light-local box ``a_min, a_max, b_min, b_max, d_min,
         d_max`` (scene units), then its world box ``x_min .. z_max`` (tight where
@@ -129,7 +132,8 @@ class Hierarchy(NamedTuple):
         skipped whole by the fill.
     """
 
-    tri: np.ndarray
+    plane: np.ndarray
+    corner: np.ndarray
     tri_index: np.ndarray
     vert: np.ndarray
     nodes: np.ndarray
@@ -193,34 +197,35 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     vertices = np.ascontiguousarray(np.asarray(vertices, np.float64).reshape(-1, 3) + 0.0)  # -0.0 -> 0.0
     faces = np.ascontiguousarray(np.asarray(faces, np.int64).reshape(-1, 3))
     vert, remap = _weld(vertices)
-    w = _corners(vert, remap[faces])
-    keep = np.nonzero(_areas2(w) > 2 * (degenerate_area * scale) ** 2)[0]
+    all_corners = remap[faces].astype(np.int32)
+    keep = np.nonzero(_areas2(vert, all_corners) > 2 * (degenerate_area * scale) ** 2)[0]
     if len(keep) == 0:
         return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
                         np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 6), np.nan, np.float32),
                         np.full(1, -1, np.int32), np.zeros((0, 9)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32))
-    codes = _morton_codes(w, keep)
+    codes = _morton_codes(vert, all_corners, keep)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
     order = keep[order].astype(np.int64)
-    corner = np.ascontiguousarray(remap[faces[order]].astype(np.int32))
-    ws = _corners(vert, corner)
+    corner = np.ascontiguousarray(all_corners[order])
+    del all_corners
     twin = _twins(corner, len(vert))
     child, span, n_nodes = _build_tree(codes, int(max(1, leaf_size)))
     child, span = child[:n_nodes], span[:n_nodes]
-    wbox = _outward32(_node_boxes(child, span, ws))
-    cone = np.full((n_nodes, 9), -2.0)
-    counts = np.zeros(n_nodes, np.int64)
-    _cones_and_counts(span, _unit_normals(ws), wbox, twin, int(min_cluster), MAX_EDGES_PER_TRIANGLE, cone, counts)
-    is_cluster = cone[:, 3] >= -1.0
+    wbox = _outward32(_leaf_boxes(child, span, vert, corner))
+    normals = _unit_normals(vert, corner)
+    counts = np.empty(n_nodes, np.int64)  # boundary edges of each cluster, -1 for other nodes
+    _cluster_counts(span, normals, twin, int(min_cluster), MAX_EDGES_PER_TRIANGLE, counts)
+    is_cluster = counts >= 0
     cluster = np.full(n_nodes, -1, np.int32)
-    cluster[is_cluster] = np.arange(int(is_cluster.sum()), dtype=np.int32)
-    edge_offsets = np.zeros(int(is_cluster.sum()) + 1, np.int64)
-    np.cumsum(counts[is_cluster], out=edge_offsets[1:])
+    nodes = np.nonzero(is_cluster)[0]
+    cluster[nodes] = np.arange(len(nodes), dtype=np.int32)
+    cone = _cones(nodes, span, normals, wbox)
+    edge_offsets = np.zeros(len(nodes) + 1, np.int64)
+    np.cumsum(counts[nodes], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
     _fill_edges(span, cluster, twin, corner, edge_offsets, edges)
-    return Topology(order, vert, corner, child, span, wbox, cluster, np.ascontiguousarray(cone[is_cluster]),
-                    edge_offsets, edges)
+    return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges)
 
 
 def for_light(topology, frame, light_clip):
@@ -237,10 +242,9 @@ def for_light(topology, frame, light_clip):
     top = topology
     fr = np.ascontiguousarray(np.stack([frame.center, frame.u, frame.v, frame.w]).astype(np.float64))
     vert = np.ascontiguousarray(to_light(top.vert, frame))
-    t = _corners(vert, top.corner)
-    rec = triangle_records(t, light_clip)
+    plane = _planes(vert, top.corner, np.asarray(light_clip, np.float64))
     nodes = np.empty((len(top.child), 12), np.float32)
-    nodes[:, :6] = _outward32(_node_boxes(top.child, top.span, t))
+    nodes[:, :6] = _outward32(_leaf_boxes(top.child, top.span, vert, top.corner))
     nodes[:, 6:] = top.wbox
     links = np.zeros((len(top.child), 4), np.int32)
     leaf = top.child[:, 0] < 0
@@ -249,8 +253,54 @@ def for_light(topology, frame, light_clip):
     links[leaf, 1] = top.span[leaf, 1]
     links[:, 2] = top.cluster
     chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
-    return Hierarchy(rec, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets, top.edges,
-                     chunk_box)
+    return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
+                     top.edges, chunk_box)
+
+
+@njit(cache=True, nogil=True)
+def _planes(vert, corner, clip):
+    """(T, 6) light-local planes and culling bounds of the triangles (see :class:`Hierarchy`)."""
+    out = np.empty((corner.shape[0], 6))
+    for i in range(corner.shape[0]):
+        v0, v1, v2 = corner[i, 0], corner[i, 1], corner[i, 2]
+        e10, e11, e12 = vert[v1, 0] - vert[v0, 0], vert[v1, 1] - vert[v0, 1], vert[v1, 2] - vert[v0, 2]
+        e20, e21, e22 = vert[v2, 0] - vert[v0, 0], vert[v2, 1] - vert[v0, 1], vert[v2, 2] - vert[v0, 2]
+        na, nb, nd = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+        length = np.sqrt(na * na + nb * nb + nd * nd)
+        if length > 0.0:
+            na, nb, nd = na / length, nb / length, nd / length
+        o = na * vert[v0, 0] + nb * vert[v0, 1] + nd * vert[v0, 2]
+        lo, hi = np.inf, -np.inf
+        for cx in (clip[0], clip[1]):
+            for cy in (clip[2], clip[3]):
+                sd = na * cx + nb * cy - o
+                lo, hi = min(lo, sd), max(hi, sd)
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5] = na, nb, nd, o, lo, hi
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _leaf_boxes(child, span, vert, corner):
+    """(N, 6) boxes of the nodes over triangles (vertex indices ``corner`` into ``vert``), bottom-up."""
+    n_nodes = child.shape[0]
+    box = np.empty((n_nodes, 6))
+    for node in range(n_nodes - 1, -1, -1):
+        if child[node, 0] < 0:
+            for k in range(3):
+                box[node, 2 * k] = np.inf
+                box[node, 2 * k + 1] = -np.inf
+            for i in range(span[node, 0], span[node, 1]):
+                for c in range(3):
+                    v = corner[i, c]
+                    for k in range(3):
+                        box[node, 2 * k] = min(box[node, 2 * k], vert[v, k])
+                        box[node, 2 * k + 1] = max(box[node, 2 * k + 1], vert[v, k])
+        else:
+            l, r = child[node, 0], child[node, 1]
+            for k in range(3):
+                box[node, 2 * k] = min(box[l, 2 * k], box[r, 2 * k])
+                box[node, 2 * k + 1] = max(box[l, 2 * k + 1], box[r, 2 * k + 1])
+    return box
 
 
 @njit(cache=True, nogil=True)
@@ -296,46 +346,34 @@ def _outward32(box):
 
 
 @njit(cache=True, nogil=True)
-def _unit_normals(w):
-    """(T, 3) unit normals of (T, 3, 3) triangles (0 for degenerate ones)."""
-    out = np.empty((w.shape[0], 3))
-    for i in range(w.shape[0]):
-        out[i, 0], out[i, 1], out[i, 2] = _unit_normal(w, i)
+def _unit_normals(vert, corner):
+    """(T, 3) unit normals of the triangles (0 for degenerate ones)."""
+    out = np.zeros((corner.shape[0], 3))
+    for i in range(corner.shape[0]):
+        na, nb, nd = _cross(vert, corner, i)
+        length = np.sqrt(na * na + nb * nb + nd * nd)
+        if length > 0.0:
+            out[i, 0], out[i, 1], out[i, 2] = na / length, nb / length, nd / length
     return out
 
 
 @njit(cache=True, nogil=True)
-def _areas2(w):
-    """(T,) twice the area of each (T, 3, 3) triangle."""
-    out = np.empty(w.shape[0])
-    for i in range(w.shape[0]):
-        e10, e11, e12 = w[i, 1, 0] - w[i, 0, 0], w[i, 1, 1] - w[i, 0, 1], w[i, 1, 2] - w[i, 0, 2]
-        e20, e21, e22 = w[i, 2, 0] - w[i, 0, 0], w[i, 2, 1] - w[i, 0, 1], w[i, 2, 2] - w[i, 0, 2]
-        na, nb, nd = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+def _areas2(vert, corner):
+    """(T,) twice the area of each triangle (vertex indices ``corner`` into ``vert``)."""
+    out = np.empty(corner.shape[0])
+    for i in range(corner.shape[0]):
+        na, nb, nd = _cross(vert, corner, i)
         out[i] = np.sqrt(na * na + nb * nb + nd * nd)
     return out
 
 
 @njit(cache=True, nogil=True)
-def _gather(w, order):
-    """(n, 3, 3) triangles ``w[order]``."""
-    out = np.empty((order.shape[0], 3, 3))
-    for i in range(order.shape[0]):
-        for v in range(3):
-            for k in range(3):
-                out[i, v, k] = w[order[i], v, k]
-    return out
-
-
-@njit(cache=True, nogil=True)
-def _corners(vert, corner):
-    """(T, 3, 3) triangles from vertices (V, 3) and corner indices (T, 3)."""
-    out = np.empty((corner.shape[0], 3, 3))
-    for i in range(corner.shape[0]):
-        for v in range(3):
-            for k in range(3):
-                out[i, v, k] = vert[corner[i, v], k]
-    return out
+def _cross(vert, corner, i):
+    """``(v1 - v0) x (v2 - v0)`` of triangle ``i``."""
+    v0, v1, v2 = corner[i, 0], corner[i, 1], corner[i, 2]
+    e10, e11, e12 = vert[v1, 0] - vert[v0, 0], vert[v1, 1] - vert[v0, 1], vert[v1, 2] - vert[v0, 2]
+    e20, e21, e22 = vert[v2, 0] - vert[v0, 0], vert[v2, 1] - vert[v0, 1], vert[v2, 2] - vert[v0, 2]
+    return e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
 
 
 def _weld(points):
@@ -375,7 +413,7 @@ def _hash_weld(bits, size):
     return first, inverse, n
 
 
-def _morton_codes(t, keep):
+def _morton_codes(vert, corner, keep):
     """(T,) uint64 size-extended Morton codes of the triangles' centroids in their bounding box.
 
     Bit 60 is clear for triangles spanning half the scene or more,
@@ -383,19 +421,19 @@ def _morton_codes(t, keep):
     own instead of inflating the boxes of every node above the small ones
     near them; the low 60 bits interleave 20 bits per axis.
     """
-    lo, hi = _bounds(t, keep)
-    return _interleave(t, keep, lo, np.maximum(hi - lo, 1e-300))
+    lo, hi = _bounds(vert, corner, keep)
+    return _interleave(vert, corner, keep, lo, np.maximum(hi - lo, 1e-300))
 
 
 @njit(cache=True, nogil=True)
-def _bounds(t, keep):
+def _bounds(vert, corner, keep):
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
     for i in keep:
-        for v in range(3):
+        for c in range(3):
             for k in range(3):
-                lo[k] = min(lo[k], t[i, v, k])
-                hi[k] = max(hi[k], t[i, v, k])
+                lo[k] = min(lo[k], vert[corner[i, c], k])
+                hi[k] = max(hi[k], vert[corner[i, c], k])
     return lo, hi
 
 
@@ -412,8 +450,8 @@ def _spread(x):
 
 
 @njit(cache=True, nogil=True)
-def _interleave(t, keep, lo, span):
-    """(n,) uint64 codes (see :func:`_morton_codes`) of triangles ``t[keep]`` in the box ``lo + [0, span]``."""
+def _interleave(vert, corner, keep, lo, span):
+    """(n,) uint64 codes (see :func:`_morton_codes`) of triangles ``keep`` in the box ``lo + [0, span]``."""
     out = np.empty(keep.shape[0], np.uint64)
     top = float((1 << 20) - 1)
     size = max(span[0], span[1], span[2])
@@ -422,16 +460,17 @@ def _interleave(t, keep, lo, span):
         code = np.uint64(0)
         extent = 0.0
         for k in range(3):
-            c = (t[i, 0, k] + t[i, 1, k] + t[i, 2, k]) / 3.0
+            x0, x1, x2 = vert[corner[i, 0], k], vert[corner[i, 1], k], vert[corner[i, 2], k]
+            c = (x0 + x1 + x2) / 3.0
             q = np.uint64(min(max((c - lo[k]) / span[k], 0.0), 1.0) * top)
             code |= _spread(q) << np.uint64(2 - k)
-            extent = max(extent, max(t[i, 0, k], t[i, 1, k], t[i, 2, k]) - min(t[i, 0, k], t[i, 1, k], t[i, 2, k]))
+            extent = max(extent, max(x0, x1, x2) - min(x0, x1, x2))
         # spanning half the scene or more: first, in a subtree of their own
         out[n] = code if extent >= 0.5 * size else (np.uint64(1) << np.uint64(60)) | code
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(parallel=True, cache=True, nogil=True)
 def _twins(corner, n_vert):
     """(T, 3) int32: for half-edge ``k`` of triangle ``i`` (corner k -> k+1) the twin triangle, or -1.
 
@@ -454,7 +493,7 @@ def _twins(corner, n_vert):
             bucket[fill[v]] = 3 * i + k
             fill[v] += 1
     twin = np.full((n, 3), -1, np.int32)
-    for v in range(n_vert):
+    for v in prange(n_vert):
         s, e = start[v], start[v + 1]
         for x in range(s, e):
             h0 = bucket[x]
@@ -519,29 +558,6 @@ def _build_tree(codes, leaf_size):
 
 
 @njit(cache=True, nogil=True)
-def _node_boxes(child, span, t):
-    """(N, 6) axis-aligned boxes of the nodes over triangles ``t`` (T, 3, 3), bottom-up."""
-    n_nodes = child.shape[0]
-    box = np.empty((n_nodes, 6))
-    for node in range(n_nodes - 1, -1, -1):  # children have larger indices than their parent
-        if child[node, 0] < 0:
-            for k in range(3):
-                box[node, 2 * k] = np.inf
-                box[node, 2 * k + 1] = -np.inf
-            for i in range(span[node, 0], span[node, 1]):
-                for v in range(3):
-                    for k in range(3):
-                        box[node, 2 * k] = min(box[node, 2 * k], t[i, v, k])
-                        box[node, 2 * k + 1] = max(box[node, 2 * k + 1], t[i, v, k])
-        else:
-            l, r = child[node, 0], child[node, 1]
-            for k in range(3):
-                box[node, 2 * k] = min(box[l, 2 * k], box[r, 2 * k])
-                box[node, 2 * k + 1] = max(box[l, 2 * k + 1], box[r, 2 * k + 1])
-    return box
-
-
-@njit(cache=True, nogil=True)
 def _clz(x):
     n = 0
     for b in range(63, -1, -1):
@@ -551,25 +567,33 @@ def _clz(x):
     return 64
 
 
+@njit(cache=True, nogil=True)
+def _axis_and_spread(normals, s, e):
+    """Unit mean normal of triangles ``s:e`` and the smallest cosine between it and their normals."""
+    ax, ay, az = 0.0, 0.0, 0.0
+    for i in range(s, e):
+        ax += normals[i, 0]
+        ay += normals[i, 1]
+        az += normals[i, 2]
+    length = np.sqrt(ax * ax + ay * ay + az * az)
+    if not length > 0.0:
+        return 0.0, 0.0, 0.0, -1.0
+    ax, ay, az = ax / length, ay / length, az / length
+    cmin = 1.0
+    for i in range(s, e):
+        cmin = min(cmin, ax * normals[i, 0] + ay * normals[i, 1] + az * normals[i, 2])
+    return ax, ay, az, cmin
+
+
 @njit(parallel=True, cache=True, nogil=True)
-def _cones_and_counts(span, normals, wbox, twin, min_cluster, max_edges, cone, counts):
-    """Normal cones (world) and boundary-edge counts of the nodes that become clusters (others keep cos = -2)."""
+def _cluster_counts(span, normals, twin, min_cluster, max_edges, counts):
+    """Boundary-edge count of each node that becomes a cluster, -1 for the others."""
     for node in prange(span.shape[0]):
+        counts[node] = -1
         s, e = span[node, 0], span[node, 1]
         if e - s < min_cluster:
             continue
-        ax, ay, az = 0.0, 0.0, 0.0
-        for i in range(s, e):
-            ax += normals[i, 0]
-            ay += normals[i, 1]
-            az += normals[i, 2]
-        length = np.sqrt(ax * ax + ay * ay + az * az)
-        if not length > 0.0:
-            continue
-        ax, ay, az = ax / length, ay / length, az / length
-        cmin = 1.0
-        for i in range(s, e):
-            cmin = min(cmin, ax * normals[i, 0] + ay * normals[i, 1] + az * normals[i, 2])
+        cmin = _axis_and_spread(normals, s, e)[3]
         if not cmin > 1e-6:
             continue  # normals spread over a half-space or more: no point faces all of them one way
         count = 0
@@ -578,32 +602,30 @@ def _cones_and_counts(span, normals, wbox, twin, min_cluster, max_edges, cone, c
                 tw = twin[i, k]
                 if tw < s or tw >= e:
                     count += 1
-        if count > max_edges * (e - s):
-            continue
+        if count <= max_edges * (e - s):
+            counts[node] = count
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _cones(nodes, span, normals, wbox):
+    """(C, 9) per cluster node: cone axis, cos and sin of its half-angle, bounding sphere (see Topology)."""
+    cone = np.empty((nodes.shape[0], 9))
+    for k in prange(nodes.shape[0]):
+        node = nodes[k]
+        ax, ay, az, cmin = _axis_and_spread(normals, span[node, 0], span[node, 1])
         # the cone's half-angle, widened a little against rounding of the normals
         c = min(cmin, 1.0) * (1.0 - 1e-9)
-        cone[node, 0], cone[node, 1], cone[node, 2] = ax, ay, az
-        cone[node, 3] = c
-        cone[node, 4] = np.sqrt(max(0.0, 1.0 - c * c))
+        cone[k, 0], cone[k, 1], cone[k, 2] = ax, ay, az
+        cone[k, 3] = c
+        cone[k, 4] = np.sqrt(max(0.0, 1.0 - c * c))
         # a sphere around the node's (outward-rounded) world box, its radius enlarged against rounding
         cx = 0.5 * (float(wbox[node, 0]) + float(wbox[node, 1]))
         cy = 0.5 * (float(wbox[node, 2]) + float(wbox[node, 3]))
         cz = 0.5 * (float(wbox[node, 4]) + float(wbox[node, 5]))
         ex, ey, ez = float(wbox[node, 1]) - cx, float(wbox[node, 3]) - cy, float(wbox[node, 5]) - cz
-        cone[node, 5], cone[node, 6], cone[node, 7] = cx, cy, cz
-        cone[node, 8] = np.sqrt(ex * ex + ey * ey + ez * ez) * (1.0 + 1e-12)
-        counts[node] = count
-
-
-@njit(cache=True, nogil=True)
-def _unit_normal(w, i):
-    e10, e11, e12 = w[i, 1, 0] - w[i, 0, 0], w[i, 1, 1] - w[i, 0, 1], w[i, 1, 2] - w[i, 0, 2]
-    e20, e21, e22 = w[i, 2, 0] - w[i, 0, 0], w[i, 2, 1] - w[i, 0, 1], w[i, 2, 2] - w[i, 0, 2]
-    na, nb, nd = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
-    length = np.sqrt(na * na + nb * nb + nd * nd)
-    if length > 0.0:
-        return na / length, nb / length, nd / length
-    return 0.0, 0.0, 0.0
+        cone[k, 5], cone[k, 6], cone[k, 7] = cx, cy, cz
+        cone[k, 8] = np.sqrt(ex * ex + ey * ey + ez * ez) * (1.0 + 1e-12)
+    return cone
 
 
 @njit(parallel=True, cache=True, nogil=True)

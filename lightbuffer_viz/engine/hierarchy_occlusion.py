@@ -34,7 +34,7 @@ from numba import njit, prange
 
 from .bits import ALL, popcount, span_mask
 from .hierarchy import EDGE_CHUNK
-from .project import FRONT, MAX_POLY, project_from_point
+from .project import FRONT, MAX_POLY, project_vertices
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 from .winding import fill_grid, fill_samples
 
@@ -328,7 +328,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     gy = rows_mask.shape[0]
     gx = lux.samples.shape[1]
     grid = lux.grid
-    tri = h.tri
+    plane, corner, vert = h.plane, h.corner, h.vert
     bx = h.nodes
     links = h.links
     tracing = trace.counts.shape[0] > 0
@@ -340,7 +340,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
         return
     for j in range(gy):
         rows[j] = rows_mask[j]
-    if tri.shape[0] == 0:
+    if plane.shape[0] == 0:
         return
     slack, scale = tol.slack, tol.scale
     cull_tol = slack * scale
@@ -473,10 +473,13 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 trace.candidates[trace.counts[1]] = t
                 trace.counts[1] += 1
             # plane-side culling: the point and the whole light rectangle strictly on one side
-            sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
-            if (sp > cull_tol and tri[t, 13] > cull_tol) or (sp < -cull_tol and tri[t, 14] < -cull_tol):
+            sp = plane[t, 0] * pa + plane[t, 1] * pb + plane[t, 2] * dp - plane[t, 3]
+            if (sp > cull_tol and plane[t, 4] > cull_tol) or (sp < -cull_tol and plane[t, 5] < -cull_tol):
                 continue
-            m = project_from_point(tri, t, pa, pb, dp, clip, tol.near, work.buf, work.px, work.py)
+            v0, v1, v2 = corner[t, 0], corner[t, 1], corner[t, 2]
+            m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1], vert[v1, 2],
+                                 vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, tol.near, work.buf,
+                                 work.px, work.py)
             if m < 3 or abs(polygon_area(work.px, work.py, m)) <= tol.min_area:
                 continue
             stats[STAT_SCANNED] += 1

@@ -60,14 +60,19 @@ def _clip(xs, ys, ws, n, ox, oy, ow, ka, kb, kc, k0):
 
 @njit(cache=True, nogil=True)
 def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
-    """Project triangle record ``t`` from point ``(pa, pb, dp)`` onto the light plane.
+    """Project triangle record ``t`` (see :func:`project_vertices`, which does the work)."""
+    return project_vertices(tri[t, 0], tri[t, 1], tri[t, 2], tri[t, 3], tri[t, 4], tri[t, 5], tri[t, 6], tri[t, 7],
+                            tri[t, 8], pa, pb, dp, clip, near, buf, px, py)
+
+
+@njit(cache=True, nogil=True)
+def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near, buf, px, py):
+    """Project the light-local triangle ``(a_k, b_k, d_k)`` from point ``(pa, pb, dp)`` onto the light plane.
 
     Parameters
     ----------
-    tri : (T, 16) float64
-        Triangle records (light-local, see :mod:`.light_buffer`).
-    t : int
-        Record index.
+    a0, b0, d0, a1, b1, d1, a2, b2, d2 : float
+        The triangle's light-local vertices (scene units).
     pa, pb, dp : float
         Light-local point; ``dp > 0``.
     clip : (4,) float64
@@ -91,7 +96,12 @@ def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
     behind = 0
     beyond = 0  # vertices behind the light's own plane (d < 0): a lamp inside the scene
     for k in range(3):
-        ta, tb, td = tri[t, 3 * k], tri[t, 3 * k + 1], tri[t, 3 * k + 2]
+        if k == 0:
+            ta, tb, td = a0, b0, d0
+        elif k == 1:
+            ta, tb, td = a1, b1, d1
+        else:
+            ta, tb, td = a2, b2, d2
         xs[k] = ta * dp - pa * td
         ys[k] = tb * dp - pb * td
         ws[k] = dp - td
