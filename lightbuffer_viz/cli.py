@@ -77,13 +77,13 @@ def cmd_field(args):
         save_screenshot(heatmap_plotter(scene, field), png)
     t_png = time.perf_counter() - t1
     print(f"scene {scene.name!r}: {field.n_points:,} receiver vertices, {len(scene.lights)} light(s), "
-          f"{scene.n_triangles:,} triangles, B = {args.lb}")
+          f"{scene.n_triangles:,} triangles, engine clusters")
     print(f"  JIT compile / cache load      {t_compile:8.3f} s")
     for k, light in enumerate(scene.lights):
         occ = field.point_data[f"occlusion_{k}"]
         st = field.point_data[f"state_{k}"]
         print(f"  light {k} {light.name!r:<14} build {timings[f'light_{k}_build_s']:.3f} s, occlusion "
-              f"{timings[f'light_{k}_occlusion_s']:.3f} s, {timings[f'light_{k}_mean_candidates']:.1f} candidates"
+              f"{timings[f'light_{k}_occlusion_s']:.3f} s, {timings[f'light_{k}_mean_candidates']:.1f} leaf triangles"
               f"/point; lit {100 * (st == 0).mean():.1f}% penumbra {100 * (st == 1).mean():.1f}% umbra "
               f"{100 * (st == 2).mean():.1f}%, mean occlusion {occ.mean():.3f}")
     print(f"  field total                   {t_field:8.3f} s")

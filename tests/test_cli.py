@@ -21,7 +21,7 @@ def test_field_writes_vtp_matching_the_reference_and_a_heatmap(tmp_path, capsys)
     out = tmp_path / "out" / "field.vtp"
     assert main(["field", str(SPHERE), "-o", str(out), "--max-edge", "0.4"]) == 0
     printed = capsys.readouterr().out
-    assert "occlusion" in printed and "JIT" in printed and "candidates/point" in printed
+    assert "occlusion" in printed and "JIT" in printed and "leaf triangles/point" in printed
     field = pv.read(out)
     for name in ("occlusion", "state", "occlusion_0", "state_0"):
         assert name in field.point_data, name
