@@ -1,7 +1,7 @@
 # Everything sets itself up: Debian libraries for headless VTK and OpenMP, a .venv, the package.
 #   make demo   the paper-like scene: soft-shadow render + occlusion fields and heatmap, into out/
 #   make test   the test suite (on a virtual X screen: the GUI tests open real windows)
-#   make bench  the occlusion benchmark (installs the optional Embree peer)
+#   make bench  the benchmarks: occlusion on the shipped scenes, scale (meshes to 1.3M triangles), render (installs the optional Embree peer)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -42,7 +42,8 @@ test: setup
 
 bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench occlusion --scene data/scenes/paper_like.toml --scene data/scenes/sphere_on_plane.toml \
-	  --scene data/scenes/airplane_on_plane.toml --ref-points 20000 -o out/bench_occlusion.md
+	  --scene data/scenes/airplane_on_plane.toml --ref-points 5000 -o out/bench_occlusion.md
+	$(BIN)/lbviz bench scale -o out/bench_scale.md
 	$(BIN)/lbviz bench render -o out/bench_render.md
 
 clean:

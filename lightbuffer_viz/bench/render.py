@@ -1,8 +1,8 @@
 """``lbviz bench render``: what adaptive interpolation saves, and what it costs in accuracy.
 
 The paper-like scene at 768 x 768 with the paper's Figure 11 lights (radii
-1.5 and 4.5 at distance 17, 100 luxels), B = 64, rendered for each sampling
-density S.  Times are medians of ``repeats`` renders after a warm-up render
+1.5 and 4.5 at distance 17, 100 luxels), rendered with the default engine
+(the cluster hierarchy) for each sampling density S.  Times are medians of ``repeats`` renders after a warm-up render
 (JIT excluded); errors are against the S = 1 render (exact everywhere).
 """
 
@@ -20,7 +20,7 @@ def run_bench(scene, radii=(1.5, 4.5), s_values=S_VALUES, lb_resolution=64, repe
         scene = scene_with_radii(scene, radii)
     rows, exact = [], None
     for s in s_values:
-        settings = RenderSettings(sampling=s, lb_resolution=lb_resolution)  # the default (clusters) engine
+        settings = RenderSettings(sampling=s, lb_resolution=lb_resolution)  # the default engine: clusters
         render(scene, settings)  # warm-up
         times, occ_times, res = [], [], None
         for _ in range(repeats):
@@ -46,7 +46,7 @@ def format_table(scene, rows, repeats):
     w, h = scene.camera.width, scene.camera.height
     radii = ", ".join(f"{x.radius:g}" for x in scene.lights)
     lines = [f"**{scene.name}**, {w} x {h}, lights of radius {radii} ({scene.lights[0].n_luxels} luxels each), "
-             f"B = 64; medians of {repeats} renders after a warm-up render",
+             f"cluster hierarchy; medians of {repeats} renders after a warm-up render",
              "",
              "| S | total s | occlusion s | speed-up vs S=1 | exact evaluations | share of shaded pixels x lights "
              "| max occl. err | RMS occl. err | state differs | lit<->umbra | mean ΔE00 | p95 ΔE00 | max ΔE00 |",
