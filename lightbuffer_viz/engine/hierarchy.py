@@ -192,7 +192,7 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     scale : float
         Scene size (scene units).
     leaf_size, min_cluster : int
-        Tree shape (speed only: results never depend on them).
+        Tree shape (speed only: results depend on them only at exact ties, docs/design.md §9).
     """
     vertices = np.ascontiguousarray(np.asarray(vertices, np.float64).reshape(-1, 3) + 0.0)  # -0.0 -> 0.0
     faces = np.ascontiguousarray(np.asarray(faces, np.int64).reshape(-1, 3))

@@ -110,12 +110,7 @@ def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy
         if rows[j] & mask:
             changed = True
             rows[j] &= ~mask
-    if not changed:
-        return False, False
-    for j in range(gy):
-        if rows[j] != 0:
-            return False, True
-    return True, True
+    return _outcome(rows, changed)
 
 
 @njit(cache=True, nogil=True)
@@ -164,9 +159,15 @@ def fill_samples(vert, edges, e0, e1, pa, pb, dp, samples, lattice, gy, rows, wi
         if rows[j] & mask:
             changed = True
             rows[j] &= ~mask
+    return _outcome(rows, changed)
+
+
+@njit(cache=True, nogil=True)
+def _outcome(rows, changed):
+    """(every luxel now hidden, some luxel was hidden by this fill)."""
     if not changed:
         return False, False
-    for j in range(gy):
+    for j in range(rows.shape[0]):
         if rows[j] != 0:
             return False, True
     return True, True
