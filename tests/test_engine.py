@@ -200,9 +200,9 @@ def test_random_scenes_match_reference_and_are_independent_of_b(case):
 @pytest.mark.parametrize("engine", ["clusters", "lightbuffer"])
 def test_explain_reports_the_walk_that_computes_the_result(engine):
     """explain(): same visibility as the kernel; every triangle that can hide a luxel was examined (or lies
-    in a filled cluster, or in a node whose footprint held only hidden luxels); the triangles that hid a
-    luxel alone hide exactly what the whole scene hides."""
-    from lightbuffer_viz.engine.hierarchy_occlusion import NODE_HIDDEN
+    in a filled cluster, or in a node whose footprint held only hidden luxels or that no segment to a
+    visible luxel meets); the triangles that hid a luxel alone hide exactly what the whole scene hides."""
+    from lightbuffer_viz.engine.hierarchy_occlusion import NODE_HIDDEN, NODE_MISSED
     from tests.naive import segment_hits
 
     scene = lb.load_scene(Path(__file__).resolve().parent.parent / "data" / "scenes" / "sphere_on_plane.toml")
@@ -225,7 +225,9 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
             examined |= set(tris.tolist())
         if engine == "clusters":
             h = setup.hierarchy
-            for node in info.nodes[info.nodes[:, 1] == NODE_HIDDEN, 0]:
+            # a node culled for holding only hidden luxels, or missed by every segment to a visible one,
+            # may hold occluders of luxels already hidden
+            for node in info.nodes[np.isin(info.nodes[:, 1], (NODE_HIDDEN, NODE_MISSED)), 0]:
                 examined |= set(h.tri_index[h.span[node, 0]:h.span[node, 1]].tolist())
         if o < 1:  # (an umbra point's walk stops once every luxel is hidden)
             assert set(occluders) <= examined                          # the culling is conservative

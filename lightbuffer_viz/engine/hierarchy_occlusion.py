@@ -355,12 +355,14 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     wy = fr[0, 1] + pa * fr[1, 1] + pb * fr[2, 1] + dp * fr[3, 1]
     wz = fr[0, 2] + pa * fr[1, 2] + pb * fr[2, 2] + dp * fr[3, 2]
     planes = work.planes
-    _frustum_planes(fr, wx, wy, wz, clip, planes)
     wpad = 4.0 * slack * scale
-    # the segments to the luxels still visible, once they are few (-1: more than RAY_TEST)
+    # the segments to the luxels still visible, once they are few (-1: more than RAY_TEST); the frustum's
+    # planes are needed only while there are more (a point light never needs them)
     n_rays = -1
     if _live_count(rows) <= RAY_TEST:
         n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
+    else:
+        _frustum_planes(fr, wx, wy, wz, clip, planes)
     stack = work.stack
     top = 0
     stack[0] = 0
@@ -374,11 +376,18 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
             if tracing:
                 _record_node(trace, node, NODE_BEHIND)
             continue
-        if _outside_planes(bx, node, planes, wpad):
+        if n_rays >= 0:
+            # few luxels still visible: their segments against the world box decide alone (they are
+            # inside the frustum, and only visible luxels have one)
+            if not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, ALL, 0, gy - 1, cull_tol):
+                if tracing:
+                    _record_node(trace, node, NODE_MISSED)
+                continue
+        elif _outside_planes(bx, node, planes, wpad):
             if tracing:
                 _record_node(trace, node, NODE_OUTSIDE)
             continue
-        if d1 < front:
+        elif d1 < front:
             # footprint of the box's part in front of the light plane
             # the image of (a, d) is linear in a and monotone in d (increasing where a > a_p), so each
             # extreme is at a known corner; two divisions serve all four
@@ -404,13 +413,6 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                 if tracing:
                     _record_node(trace, node, NODE_HIDDEN)
                 continue
-            # few luxels still visible: test their segments against the box itself (the footprint is
-            # only the box's bounding rectangle; a fine mesh's small nodes sit between the segments)
-            if n_rays >= 0 and not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, m, j0, j1,
-                                                  cull_tol):
-                if tracing:
-                    _record_node(trace, node, NODE_MISSED)
-                continue
         else:
             # side planes through p and the luxels' rectangle: f(a, d) >= 0 inside
             if (max(a1 * dp + d0 * (cx0 - pa), a1 * dp + d1 * (cx0 - pa)) - cx0 * dp < -plane_tol
@@ -419,11 +421,6 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                     or cy1 * dp - min(b0 * dp + d0 * (cy1 - pb), b0 * dp + d1 * (cy1 - pb)) < -plane_tol):
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
-                continue
-            if n_rays >= 0 and not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, ALL, 0, gy - 1,
-                                                  cull_tol):
-                if tracing:
-                    _record_node(trace, node, NODE_MISSED)
                 continue
         # a cluster wholly between the light and the point's depth plane, facing the point one way
         k = links[node, 2]
