@@ -339,7 +339,6 @@ def _scatter(k, n):
     return (k * p) % n
 
 
-@njit(parallel=True, cache=True, nogil=True)
 def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
                        row_first, row_last, first_row_done):
     """Occlusion of one light at the pixels of rows ``row_first .. row_last`` by adaptive strips of ``step`` rows.
@@ -382,38 +381,48 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
         The band's first and last rows (inclusive).
     first_row_done : bool
         Row ``row_first`` is already computed (by the band before): keep it.
+
+    One parallel kernel (:func:`_adaptive_phase`) runs twice, first for the
+    strips' bounding rows, then for their interiors: a single ``prange`` to
+    compile instead of two (each compiles the whole exact engine again).
     """
+    first = row_first + 1 if first_row_done else row_first
+    evaluations[first:row_last + 1] = 0
+    passes[first:row_last + 1] = PASS_INTERPOLATED
+    occ[first:row_last + 1] = 0.0
+    for phase in (1, 2):
+        _adaptive_phase(phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes,
+                        evaluations, row_first, row_last, first_row_done)
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def _adaptive_phase(phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
+                    row_first, row_last, first_row_done):
+    """Phase 1 (the strips' first and last rows) or 2 (each strip's interior) of :func:`adaptive_occlusion`."""
     h, w = surface.shape
     gy = lux.rows.shape[0]
     total = light_total(lux.rows, weights, weighted)
-    for r in range(row_first + 1 if first_row_done else row_first, row_last + 1):
-        evaluations[r, 0] = 0
-        evaluations[r, 1] = 0
-        for c in range(w):
-            passes[r, c] = PASS_INTERPOLATED
-            occ[r, c] = 0.0
     n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
-    # phase 1: the strips' first and last rows, independent of each other.  (Each task's work
-    # tuple for _exact is built inline: built by a helper function it measured 25% slower.)
-    for kk in prange(n_bound):
-        r = min(row_first + _scatter(np.int64(kk), n_bound) * step, row_last)
-        if first_row_done and r == row_first:
-            continue
+    n_tasks = n_bound if phase == 1 else n_bound - 1
+    # (each task's work tuple for _exact is built inline: built by a helper function it measured 25% slower)
+    for kk in prange(n_tasks):
         work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
                 np.empty(N_STATS, np.int64), no_trace(), engine_stamp(hier))
         stack = np.empty((64, 2), np.int64)
-        evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, hier, lux, tol, weights, weighted,
-                                      total, work, occ, passes, stack)
-        evaluations[r, 1] = work[2][1]
-    # phase 2: each strip's interior, independent of the other strips
-    for kk in prange(n_bound - 1):
+        if phase == 1:
+            # the strips' first and last rows, independent of each other
+            r = min(row_first + _scatter(np.int64(kk), n_bound) * step, row_last)
+            if first_row_done and r == row_first:
+                continue
+            evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, hier, lux, tol, weights, weighted,
+                                          total, work, occ, passes, stack)
+            evaluations[r, 1] = work[2][1]
+            continue
+        # each strip's interior, independent of the other strips
         r0 = row_first + _scatter(np.int64(kk), n_bound - 1) * step
         r1 = min(r0 + step, row_last)
         if r1 - r0 <= 1:
             continue
-        work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
-                np.empty(N_STATS, np.int64), no_trace(), engine_stamp(hier))
-        stack = np.empty((64, 2), np.int64)
         scanned = np.zeros(r1 - r0 + 1, np.bool_)
         scanned[0] = True
         scanned[r1 - r0] = True
