@@ -492,10 +492,9 @@ def test_exact_ties_are_only_ties():
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="engine: at exact ties the result depends on the tree shape (min_cluster), against "
-                          "hierarchy.py's 'results never depend on them': the cluster fill counts a luxel on a "
-                          "cluster's outer boundary half-open (one side excluded), the leaf scan conversion closed; "
-                          "see the report")
+                   reason="known, documented (docs/design.md §9): at exact ties the result depends on the tree "
+                          "shape (min_cluster): the cluster fill counts a luxel on a cluster's outer boundary "
+                          "half-open (one side excluded), the leaf scan conversion closed")
 def test_exact_ties_do_not_depend_on_the_tree_shape():
     scene, pts = aligned_tie_scene()
     setup = lb.ShadowSetup(scene)
