@@ -118,7 +118,8 @@ class ShadowSetup:
 
     @property
     def n_triangles(self):
-        """Caster triangles in the engine's structure (degenerate and wholly-behind-the-light ones left out)."""
+        """Caster triangles in the engine's structure (degenerate ones left out; the light buffer also leaves
+        out those wholly behind the light's plane)."""
         return len(self.hierarchy.plane) if self.hierarchy is not None else len(self.buffer.tri)
 
     @property

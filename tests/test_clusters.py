@@ -15,7 +15,6 @@ the volumes between and under occluders, and half of them in the penumbra (chose
 engine, an independent implementation, so the choice does not depend on the engine under test).
 """
 
-import inspect
 from typing import NamedTuple
 
 import numpy as np
@@ -125,11 +124,8 @@ def check(scene, points, name, light=0, fills=True, penumbra=True):
 
 def shaped_hierarchy(setup, leaf_size, min_cluster):
     """``build_hierarchy`` of ``setup``'s casters and light with the given tree shape."""
-    if next(iter(inspect.signature(build_hierarchy).parameters)) == "tri_local":
-        args = (setup._tris_local(), setup.luxels.clip)                # (tri_local, light_clip, ...)
-    else:
-        args = (setup.tris_world, setup.frame, setup.luxels.clip)      # (tri_world, frame, light_clip, ...)
-    return build_hierarchy(*args, setup.scale, config.DEGENERATE_AREA, leaf_size=leaf_size, min_cluster=min_cluster)
+    return build_hierarchy(setup.tris_world, setup.frame, setup.luxels.clip, setup.scale, config.DEGENERATE_AREA,
+                           leaf_size=leaf_size, min_cluster=min_cluster)
 
 
 def rows_with(setup, points, leaf_size, min_cluster):

@@ -76,7 +76,11 @@ def embree_available():
 
 
 def embree_visible(tris, points, luxels):
-    """(N, L) bool visibility by Embree occlusion rays (float32, as Embree computes)."""
+    """``run()`` -> (N, L) bool visibility by Embree occlusion rays (float32, as Embree computes).
+
+    The Embree scene, its BVH (Embree builds it at the first query) and the
+    rays are made here, so ``run`` times the queries alone.
+    """
     from embreex import rtcore_scene as rtcs
     from embreex.mesh_construction import TriangleMesh
 
@@ -85,9 +89,10 @@ def embree_visible(tris, points, luxels):
     origins = np.repeat(points, len(luxels), axis=0).astype(np.float32)
     dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, len(luxels), axis=0)).astype(np.float32)
     tfar = np.ones(len(origins), np.float32)
+    scene.run(origins[:1], dirs[:1], dists=tfar[:1], query="OCCLUDED")
 
     def run():
-        return scene.run(origins, dirs, dists=tfar, query="OCCLUDED")
+        return (np.asarray(scene.run(origins, dirs, dists=tfar, query="OCCLUDED")) == -1).reshape(len(points), -1)
 
     return run
 
@@ -133,8 +138,7 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
 
     if with_embree and embree_available():
         run = embree_visible(setup.tris_world, pts, lux)
-        t, cpu, hit = _median_time(run, repeats)
-        vis = (np.asarray(hit) == -1).reshape(n_points, n_lux)
+        t, cpu, vis = _median_time(run, repeats)
         rows.append(dict(method="Embree occlusion rays", points=n_points, seconds=t, cpu=cpu,
                          candidates=float("nan"),
                          agreement=float(np.mean(vis[:n_ref] == ref))))

@@ -28,7 +28,7 @@ from ..engine import hierarchy_occlusion as ho
 from ..engine.bits import rows_to_bool
 from ..engine.hierarchy import build_topology, for_light
 from ..engine.light_space import to_light
-from .occlusion import _median_time, embree_available, machine_line, sample_receivers
+from .occlusion import _median_time, embree_available, embree_visible, machine_line, sample_receivers
 from .scale_scenes import FAMILIES, TIERS, scale_scene
 
 
@@ -65,23 +65,11 @@ def _rss():
 
 
 def _embree(tris, points, luxels):
-    """(build seconds, run(), peak bytes): Embree scene and occlusion rays from every point to every luxel."""
-    from embreex import rtcore_scene as rtcs
-    from embreex.mesh_construction import TriangleMesh
-
+    """(build seconds, run(), peak bytes): :func:`.occlusion.embree_visible` timed and measured."""
     with PeakMemory() as mem:
         t0 = time.perf_counter()
-        scene = rtcs.EmbreeScene()
-        TriangleMesh(scene, tris.astype(np.float32))
-        origins = np.repeat(points, len(luxels), axis=0).astype(np.float32)
-        dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, len(luxels), axis=0)).astype(np.float32)
-        tfar = np.ones(len(origins), np.float32)
-        scene.run(origins[:1], dirs[:1], dists=tfar[:1], query="OCCLUDED")  # Embree builds its BVH lazily
+        run = embree_visible(tris, points, luxels)
         build = time.perf_counter() - t0
-
-    def run():
-        return (np.asarray(scene.run(origins, dirs, dists=tfar, query="OCCLUDED")) == -1).reshape(len(points), -1)
-
     return build, run, mem.grown
 
 

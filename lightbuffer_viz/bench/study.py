@@ -386,12 +386,11 @@ def run_peers(base, pts, plan, with_embree, log):
         scenes_e, samplers, ey = [], [], []
         for k in range(n_lights):
             setup = ShadowSetup(scene, k, fb, engine="lightbuffer")
-            run = embree_visible(setup.tris_world, pts, setup.light.luxel_positions())
             t0 = time.perf_counter()
+            run = embree_visible(setup.tris_world, pts, setup.light.luxel_positions())  # builds the BVH
             run()  # BVH build + first traversal: not timed below
             notes.setdefault("embree_first_run_s", []).append(time.perf_counter() - t0)
-            times, cpu, hit = _measure(_wall(run), plan.repeats, plan.slow_s)
-            vis = (np.asarray(hit) == -1).reshape(n, setup.light.n_luxels)
+            times, cpu, vis = _measure(_wall(run), plan.repeats, plan.slow_s)
             ey.append(dict(times=times, cpu=cpu, occ=setup.occlusion_from_visible(vis), ref=exact[k],
                            agreement=float(np.mean(vis[:n_ref] == ref_vis[k]))))
             emb = _Embree(setup.tris_world)

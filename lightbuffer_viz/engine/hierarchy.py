@@ -1,6 +1,8 @@
 """The cluster hierarchy: a bounding-volume tree of facing clusters in light space (docs/design.md §9).
 
-The scaling engine's data structure, built once per light.  Triangles are
+The scaling engine's data structure: a light-independent :class:`Topology`
+built once per scene, and per light a :class:`Hierarchy` adding its
+light-local records and boxes (:func:`for_light`).  Triangles are
 ordered along a Morton (Z-order) curve of their centroids in world
 coordinates; every node of the tree is a contiguous range of that order,
 split where the Morton codes first differ (Karras 2012), so a node is a

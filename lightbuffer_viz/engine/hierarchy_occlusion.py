@@ -6,13 +6,16 @@ child first, with the point's visible luxel bits in hand:
 
 1. **Depth.**  A node wholly at ``d >= d_p`` cannot cut a segment from ``p``
    to the light.
-2. **Footprint (coverage culling).**  A node wholly in front of ``p``
-   projects from ``p`` onto the light plane inside the rectangle spanned by
-   its box corners' images (the image of ``(a, d)`` is linear in ``a`` and
-   monotone in ``d``).  If no luxel still visible lies in that rectangle the
-   node cannot change the result.  A node reaching ``p``'s depth plane is
-   tested against the four side planes through ``p`` and the luxels'
-   rectangle instead.
+2. **Frustum and footprint (coverage culling).**  A node whose world box
+   lies outside one of the planes through ``p`` and the sides of the
+   luxels' rectangle is skipped.  A node wholly in front of ``p`` projects
+   from ``p`` onto the light plane inside the rectangle spanned by its box
+   corners' images (the image of ``(a, d)`` is linear in ``a`` and monotone
+   in ``d``); if no luxel still visible lies there the node cannot change
+   the result.  A node reaching ``p``'s depth plane is tested against the
+   same side planes in light-local form instead.  Once at most
+   ``RAY_TEST`` luxels are visible, their segments against the node's world
+   box replace both tests.
 3. **Cluster fill.**  A cluster node wholly between the light plane and
    ``p``'s depth plane whose normal cone and bounding sphere prove that ``p``
    is strictly on one side of every triangle is filled as one polygon: its
@@ -24,7 +27,7 @@ child first, with the point's visible luxel bits in hand:
 
 The walk ends as soon as every luxel is hidden.  Every test only decides
 *what* is examined, with the slack of ``config.BOUND_SLACK``: the result is
-the same for every tree shape.
+the same for every tree shape, except at exact ties (docs/design.md §9).
 """
 
 from typing import NamedTuple
@@ -32,7 +35,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from .bits import ALL, popcount, span_mask
+from .bits import popcount, span_mask
 from .hierarchy import EDGE_CHUNK
 from .project import FRONT, MAX_POLY, project_vertices
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
@@ -59,8 +62,8 @@ NODE_MISSED = 6     #: no segment to a luxel still visible meets its box
 NODE_OUTCOMES = ("behind the point", "outside the light", "only hidden luxels", "filled as a cluster",
                  "opened", "leaf: triangles examined", "missed by every live segment")
 
-#: a node whose footprint holds at most this many luxels still visible has its box tested against each
-#: of their segments (slab test) before it is opened
+#: once at most this many luxels are still visible, their segments alone decide whether a node is
+#: examined (slab test against its world box), instead of the frustum planes and the footprint
 RAY_TEST = 4
 
 
@@ -86,7 +89,7 @@ class Work(NamedTuple):
     wind: np.ndarray     # (64, 65) int32: winding numbers, zero between uses
     stack: np.ndarray    # (STACK,) int64: nodes to visit
     planes: np.ndarray   # (4, 4) float64: the point's frustum side planes in world coordinates
-    rays: np.ndarray     # (RAY_TEST, 8) float64: the last few visible luxels' segments (see _collect_rays)
+    rays: np.ndarray     # (RAY_TEST, 6) float64: the last few visible luxels' segments (see _collect_rays)
 
 
 class Trace(NamedTuple):
@@ -117,7 +120,7 @@ class Trace(NamedTuple):
 def new_work():
     """Fresh scratch for one thread."""
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
-                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, 8)))
+                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, 6)))
 
 
 @njit(cache=True, nogil=True)
@@ -144,12 +147,6 @@ def _record_node(trace, node, outcome):
 
 
 @njit(cache=True, nogil=True)
-def _image(a, d, pa, dp):
-    """Light-plane coordinate of light-local ``(a, d)`` seen from the point (``d < dp``)."""
-    return (a * dp - pa * d) / (dp - d)
-
-
-@njit(cache=True, nogil=True)
 def _footprint_cells(lo, hi, origin, inv_step, g, grid, pad):
     """Index range of luxels (cell centres for a grid, whole cells otherwise) meeting ``[lo, hi]``."""
     lo = (lo - pad - origin) * inv_step
@@ -166,8 +163,8 @@ def _footprint_cells(lo, hi, origin, inv_step, g, grid, pad):
 @njit(cache=True, nogil=True)
 def _collect_rays(fr, px, py, pz, rows, samples, rays):
     """Record the segments from the world point to every luxel still visible (at most ``RAY_TEST``):
-    per segment ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``), whether each ``Δ`` is 0, the luxel's row and
-    column.  Returns their number."""
+    per segment ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``) and whether each ``Δ`` is 0.  Returns their
+    number."""
     n = 0
     for j in range(rows.shape[0]):
         r = rows[j]
@@ -180,19 +177,15 @@ def _collect_rays(fr, px, py, pz, rows, samples, rays):
                 delta = fr[0, k] + sx * fr[1, k] + sy * fr[2, k] - start
                 rays[n, k] = 1.0 / delta if delta != 0.0 else 0.0
                 rays[n, 3 + k] = 1.0 if delta == 0.0 else 0.0
-            rays[n, 6], rays[n, 7] = j, i
             n += 1
     return n
 
 
 @njit(cache=True, nogil=True)
-def _rays_meet_box(nodes, node, px, py, pz, rays, n_rays, m, j0, j1, pad):
-    """Whether one of the recorded segments to a luxel in rows ``j0..j1``, columns ``m``, meets the node's
-    world box padded by ``pad`` (slab test on ``p + t (L - p)``, ``0 <= t <= 1``)."""
+def _rays_meet_box(nodes, node, px, py, pz, rays, n_rays, pad):
+    """Whether one of the recorded segments meets the node's world box padded by ``pad`` (slab test on
+    ``p + t (L - p)``, ``0 <= t <= 1``)."""
     for r in range(n_rays):
-        j, i = int(rays[r, 6]), int(rays[r, 7])
-        if j < j0 or j > j1 or not (m >> np.uint64(i)) & np.uint64(1):
-            continue
         t0, t1 = 0.0, 1.0
         for k in range(3):
             start = px if k == 0 else (py if k == 1 else pz)
@@ -379,7 +372,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
         if n_rays >= 0:
             # few luxels still visible: their segments against the world box decide alone (they are
             # inside the frustum, and only visible luxels have one)
-            if not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, ALL, 0, gy - 1, cull_tol):
+            if not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, cull_tol):
                 if tracing:
                     _record_node(trace, node, NODE_MISSED)
                 continue
