@@ -137,7 +137,8 @@ class ShadowSetup:
 
         Stats columns: nodes (clusters engine) or lb-regions (light buffer)
         visited, candidate triangles examined, triangles scan-converted; the
-        clusters engine adds clusters filled and boundary edges filled.
+        clusters engine adds clusters filled, boundary edges filled and
+        segment-triangle tests (leaf triangles against the last few segments).
         ``progress(k)`` is called after each chunk of ``k`` points.
         """
         pts = _points(points, self.scene.source)
@@ -189,13 +190,13 @@ class ShadowSetup:
             trace = ho.new_trace(h.n_nodes, len(h.plane))
             stats = np.zeros(ho.N_STATS, np.int64)
             ho.trace_visibility(local, *self.kernel_args, rows, stats, trace)
-            nn, nc, ns, nv, nk = (int(x) for x in trace.counts)
+            nn, nc, ns, nv, nk, nt = (int(x) for x in trace.counts)
             clusters = trace.clusters[:nk].copy()
             index = h.tri_index
             extra = dict(
                 nodes=trace.nodes[:nn].copy(), clusters=clusters, cluster_hid=trace.cluster_hid[:nk].astype(bool),
                 cluster_triangles=[index[h.span[k, 0]:h.span[k, 1]] for k in clusters],
-                cluster_outlines=[self._outline(k, local) for k in clusters],
+                cluster_outlines=[self._outline(k, local) for k in clusters], tested=index[trace.tested[:nt]],
                 regions=np.zeros((0, 2), np.int64), neighbourhood=(-1, -1, -1, -1))
             cand, scan, cover, polys, sizes = trace.candidates, trace.scanned, trace.covering, trace.polygons, \
                 trace.sizes
@@ -292,7 +293,7 @@ class Explanation:
         Its position on the light's screen ``(a/d, b/d)`` (NaN behind the light).
     engine : str
         ``"clusters"`` or ``"lightbuffer"``.
-    stats : (5,) or (3,) int64
+    stats : (6,) or (3,) int64
         The kernel's counters for this point (see :meth:`ShadowSetup.rows`).
     regions : (R, 2) int64
         ``(ix, iy)`` of the lb-regions whose lists were walked (light buffer; empty for clusters).
@@ -302,8 +303,8 @@ class Explanation:
     candidates, scanned, covering : (N,) int64
         Caster triangles examined one by one (the light buffer's candidates,
         the hierarchy's leaf triangles); of those, projected and
-        scan-converted; of those, the ones that hid at least one luxel still
-        visible then.
+        scan-converted; the ones that hid at least one luxel still visible then
+        (projected or ``tested``).
     polygons : list of (m, 2) float64
         The projections of ``scanned`` from the point onto the light plane
         (``x, y`` along the light's ``u, v``, scene units), same order.
@@ -322,6 +323,10 @@ class Explanation:
     cluster_outlines : list of (E, 2, 2) float64
         Each filled cluster's boundary edges projected onto the light plane
         (the polygon whose nonzero winding number was filled).
+    tested : (M,) int64
+        Clusters engine: leaf triangles tested, as the brute-force reference
+        tests them, against the segments to the last few luxels still visible
+        (at most ``RAY_TEST``) instead of being projected.
     """
 
     point: np.ndarray
@@ -341,6 +346,7 @@ class Explanation:
     cluster_hid: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
     cluster_triangles: list = field(default_factory=list)
     cluster_outlines: list = field(default_factory=list)
+    tested: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     @property
     def hiding(self):

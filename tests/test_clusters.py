@@ -25,7 +25,7 @@ import lightbuffer_viz as lb
 from lightbuffer_viz import config
 from lightbuffer_viz.engine.bits import rows_to_bool
 from lightbuffer_viz.engine.hierarchy import build_hierarchy
-from lightbuffer_viz.engine.hierarchy_occlusion import N_STATS, STAT_CLUSTERS, STAT_EDGES, hierarchy_visibility
+from lightbuffer_viz.engine.hierarchy_occlusion import N_STATS, STAT_CLUSTERS, STAT_EDGES, STAT_SEGMENTS, hierarchy_visibility
 from lightbuffer_viz.engine.light_space import to_light
 from lightbuffer_viz.scene.primitives import arch, bump, plane, saddle, sphere, torus
 from tests import tie_log
@@ -88,10 +88,11 @@ def penumbra_fill_hid_a_luxel(setup, points, stats, reference, tries=40):
     return False
 
 
-def check(scene, points, name, light=0, fills=True, penumbra=True):
+def check(scene, points, name, light=0, fills=True, penumbra=True, segments=False):
     """Clusters engine == reference on every (point, luxel) pair except ties; == light-buffer engine except ties.
 
-    ``fills``: assert the cluster fill ran; ``penumbra``: also that some fill hid a luxel of a penumbra point.
+    ``fills``: assert the cluster fill ran; ``penumbra``: also that some fill hid a luxel of a penumbra point;
+    ``segments``: assert that leaf triangles were tested against the last few live segments.
     """
     points = np.ascontiguousarray(points, np.float64)
     setup = lb.ShadowSetup(scene, light, engine="clusters")
@@ -115,6 +116,8 @@ def check(scene, points, name, light=0, fills=True, penumbra=True):
     if fills:
         assert stats[:, STAT_CLUSTERS].sum() > 0, f"{name}: no cluster was filled; the test tests nothing new"
         assert stats[:, STAT_EDGES].sum() >= 3 * stats[:, STAT_CLUSTERS].sum()  # a boundary has >= 3 edges
+    if segments:
+        assert stats[:, STAT_SEGMENTS].sum() > 0, f"{name}: no triangle was tested against the last segments"
     if penumbra:
         ref_occ = 1.0 - ref.mean(axis=1)
         assert ((ref_occ > 0) & (ref_occ < 1)).any(), f"{name}: no penumbra point"
@@ -216,13 +219,18 @@ def test_weighted_light_over_a_sphere_matches_the_weighted_reference():
 
 
 def test_point_light_and_a_64_by_1_tube_light():
-    """Degenerate light grids: one luxel (lattice of a point), and one row of 64 (bit 63 used)."""
+    """Degenerate light grids: one luxel (lattice of a point), and one row of 64 (bit 63 used).
+
+    A point light's single segment is tested against leaf triangles directly (no cluster is filled); the
+    tube's last few live segments are too, after fills and scan conversion hid the rest.
+    """
     bmp = bump((0, 0, 2.5), (4, 4), 0.9, (32, 32))
     for light, name in ((lb.AreaLight.point((0.7, -1.1, 9), (0, 0, 0)), "point light"),
                         (lb.AreaLight.rectangle((0.7, -1.1, 9), (0, 0, 0), 4.0, 0.1, luxels=(64, 1)), "64x1 tube")):
         scene = lb.Scene([GROUND, bmp], [light])
         cand = np.vstack([ground_points(2000, 6), surface_points([bmp], 1000, 7, 1e-4 * scene.size, both_sides=True)])
-        check(scene, with_penumbra(scene, cand, 300), name, penumbra=not light.is_point)
+        check(scene, with_penumbra(scene, cand, 300), name, fills=not light.is_point, penumbra=not light.is_point,
+              segments=True)
 
 
 # ------------------------------------------------------------------ 2. open boundaries

@@ -231,7 +231,8 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
                 examined |= set(h.tri_index[h.span[node, 0]:h.span[node, 1]].tolist())
         if o < 1:  # (an umbra point's walk stops once every luxel is hidden)
             assert set(occluders) <= examined                          # the culling is conservative
-        assert set(info.covering) <= set(info.scanned) <= set(info.candidates)
+        assert set(info.covering) <= set(info.scanned) | set(info.tested)
+        assert set(info.scanned) | set(info.tested) <= set(info.candidates)
         assert len(info.polygons) == len(info.scanned)
         assert len(info.cluster_outlines) == len(info.clusters) == len(info.cluster_triangles)
         filled_somewhere += len(info.clusters)

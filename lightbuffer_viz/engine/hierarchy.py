@@ -427,6 +427,10 @@ def _morton_codes(vert, corner, keep):
     return _interleave(vert, corner, keep, lo, np.maximum(hi - lo, 1e-300))
 
 
+#: the code bit that is clear for triangles spanning half the scene or more (see _morton_codes)
+_LARGE_BIT = np.uint64(1) << np.uint64(60)
+
+
 @njit(cache=True, nogil=True)
 def _bounds(vert, corner, keep):
     lo = np.full(3, np.inf)
@@ -468,7 +472,7 @@ def _interleave(vert, corner, keep, lo, span):
             code |= _spread(q) << np.uint64(2 - k)
             extent = max(extent, max(x0, x1, x2) - min(x0, x1, x2))
         # spanning half the scene or more: first, in a subtree of their own
-        out[n] = code if extent >= 0.5 * size else (np.uint64(1) << np.uint64(60)) | code
+        out[n] = code if extent >= 0.5 * size else _LARGE_BIT | code
     return out
 
 
@@ -546,8 +550,9 @@ def _build_tree(codes, leaf_size):
                     hi = mid
                 else:
                     lo = mid + 1
-            # keep the tree's depth logarithmic: a very lopsided Morton split becomes a middle one
-            if min(lo - s, e - lo) * 16 >= e - s:
+            # keep the tree's depth logarithmic: a very lopsided Morton split becomes a middle one, except
+            # the split that puts the scene-spanning triangles in a subtree of their own (it happens once)
+            if min(lo - s, e - lo) * 16 >= e - s or bit == _LARGE_BIT:
                 split = lo
         for side in range(2):
             c = n_nodes

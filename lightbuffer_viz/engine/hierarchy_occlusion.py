@@ -48,8 +48,8 @@ TASK = 64
 STACK = 512
 
 #: columns of the per-point counters
-STAT_NODES, STAT_TRIANGLES, STAT_SCANNED, STAT_CLUSTERS, STAT_EDGES = range(5)
-N_STATS = 5
+STAT_NODES, STAT_TRIANGLES, STAT_SCANNED, STAT_CLUSTERS, STAT_EDGES, STAT_SEGMENTS = range(6)
+N_STATS = 6
 
 #: what the walk did with a node (``Trace.nodes[:, 1]``)
 NODE_BEHIND = 0     #: wholly at or behind the point's depth plane
@@ -65,6 +65,9 @@ NODE_OUTCOMES = ("behind the point", "outside the light", "only hidden luxels", 
 #: once at most this many luxels are still visible, their segments alone decide whether a node is
 #: examined (slab test against its world box), instead of the frustum planes and the footprint
 RAY_TEST = 4
+
+#: what is kept of each such segment (see _collect_rays)
+RAY_FIELDS = 11
 
 
 class Tolerances(NamedTuple):
@@ -89,7 +92,10 @@ class Work(NamedTuple):
     wind: np.ndarray     # (64, 65) int32: winding numbers, zero between uses
     stack: np.ndarray    # (STACK,) int64: nodes to visit
     planes: np.ndarray   # (4, 4) float64: the point's frustum side planes in world coordinates
-    rays: np.ndarray     # (RAY_TEST, 6) float64: the last few visible luxels' segments (see _collect_rays)
+    rays: np.ndarray     # (RAY_TEST, RAY_FIELDS) float64: the last few visible luxels' segments (_collect_rays)
+    rows: np.ndarray     # (64,) uint64: the visible bits of the point being walked
+    stats: np.ndarray    # (N_STATS,) int64: its counters
+    point: np.ndarray    # (1, 3) float64: a single light-local point (see point_visibility)
 
 
 class Trace(NamedTuple):
@@ -101,8 +107,10 @@ class Trace(NamedTuple):
     visible then; ``polygons`` (C, MAX_POLY, 2) and ``sizes`` (C,) the
     projections of ``scanned``; ``clusters`` (K,) int64 nodes filled and
     ``cluster_hid`` (K,) int64 1 where that fill hid a luxel still visible;
-    ``counts`` (5,) int64 the numbers recorded in each of ``nodes``,
-    ``candidates``, ``scanned``, ``covering``, ``clusters``.
+    ``tested`` (C,) int64 leaf triangles tested against the last few live
+    segments instead of being projected; ``counts`` (6,) int64 the numbers
+    recorded in each of ``nodes``, ``candidates``, ``scanned``,
+    ``covering``, ``clusters``, ``tested``.
     """
 
     nodes: np.ndarray
@@ -113,6 +121,7 @@ class Trace(NamedTuple):
     sizes: np.ndarray
     clusters: np.ndarray
     cluster_hid: np.ndarray
+    tested: np.ndarray
     counts: np.ndarray
 
 
@@ -120,21 +129,22 @@ class Trace(NamedTuple):
 def new_work():
     """Fresh scratch for one thread."""
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
-                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, 6)))
+                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, RAY_FIELDS)),
+                np.empty(64, np.uint64), np.zeros(N_STATS, np.int64), np.empty((1, 3)))
 
 
 @njit(cache=True, nogil=True)
 def no_trace():
-    """The empty trace: :func:`point_visibility` records nothing (the fast path)."""
+    """The empty trace: :func:`points_visibility` records nothing (the fast path)."""
     z = np.zeros(0, np.int64)
-    return Trace(np.zeros((0, 2), np.int64), z, z, z, np.zeros((0, MAX_POLY, 2)), z, z, z, z)
+    return Trace(np.zeros((0, 2), np.int64), z, z, z, np.zeros((0, MAX_POLY, 2)), z, z, z, z, z)
 
 
 def new_trace(n_nodes, n_tri):
     """A trace with room for every node and triangle of a hierarchy."""
     return Trace(np.zeros((n_nodes, 2), np.int64), np.zeros(n_tri, np.int64), np.zeros(n_tri, np.int64),
                  np.zeros(n_tri, np.int64), np.zeros((n_tri, MAX_POLY, 2)), np.zeros(n_tri, np.int64),
-                 np.zeros(n_nodes, np.int64), np.zeros(n_nodes, np.int64), np.zeros(5, np.int64))
+                 np.zeros(n_nodes, np.int64), np.zeros(n_nodes, np.int64), np.zeros(n_tri, np.int64), np.zeros(6, np.int64))
 
 
 @njit(cache=True, nogil=True)
@@ -161,10 +171,15 @@ def _footprint_cells(lo, hi, origin, inv_step, g, grid, pad):
 
 
 @njit(cache=True, nogil=True)
-def _collect_rays(fr, px, py, pz, rows, samples, rays):
-    """Record the segments from the world point to every luxel still visible (at most ``RAY_TEST``):
-    per segment ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``) and whether each ``Δ`` is 0.  Returns their
-    number."""
+def _collect_rays(fr, px, py, pz, pa, pb, dp, rows, samples, rays):
+    """Record the segments from the point to every luxel still visible (at most ``RAY_TEST``).
+
+    Per segment: its world ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``) and
+    whether each ``Δ`` is 0 (for the box tests); its light-local ``Δa, Δb,
+    Δd`` (for the triangle tests); the luxel's row ``j`` and bit ``i``.
+    ``(px, py, pz)`` is the point in world coordinates, ``(pa, pb, dp)`` in
+    light-local ones.  Returns the number of segments.
+    """
     n = 0
     for j in range(rows.shape[0]):
         r = rows[j]
@@ -177,8 +192,48 @@ def _collect_rays(fr, px, py, pz, rows, samples, rays):
                 delta = fr[0, k] + sx * fr[1, k] + sy * fr[2, k] - start
                 rays[n, k] = 1.0 / delta if delta != 0.0 else 0.0
                 rays[n, 3 + k] = 1.0 if delta == 0.0 else 0.0
+            rays[n, 6], rays[n, 7], rays[n, 8] = sx - pa, sy - pb, -dp
+            rays[n, 9], rays[n, 10] = j, i
             n += 1
     return n
+
+
+@njit(cache=True, nogil=True)
+def _segments_cross(vert, v0, v1, v2, pa, pb, dp, rays, n_rays, rows):
+    """Test triangle ``(v0, v1, v2)`` (light-local ``vert`` rows) against each recorded segment; hide the
+    luxel of every segment it crosses and drop that segment.  Returns the number of segments left.
+
+    The test is the reference's (:mod:`.reference`): Möller–Trumbore on
+    ``p + s (L - p)``, crossing for ``s`` in the open interval (0, 1) and
+    the closed triangle, no crossing when the segment is parallel to it.
+    """
+    e1a, e1b, e1d = vert[v1, 0] - vert[v0, 0], vert[v1, 1] - vert[v0, 1], vert[v1, 2] - vert[v0, 2]
+    e2a, e2b, e2d = vert[v2, 0] - vert[v0, 0], vert[v2, 1] - vert[v0, 1], vert[v2, 2] - vert[v0, 2]
+    sa, sb, sd = pa - vert[v0, 0], pb - vert[v0, 1], dp - vert[v0, 2]
+    qa, qb, qd = sb * e1d - sd * e1b, sd * e1a - sa * e1d, sa * e1b - sb * e1a
+    r = 0
+    while r < n_rays:
+        da, db, dd = rays[r, 6], rays[r, 7], rays[r, 8]
+        ha, hb, hd = db * e2d - dd * e2b, dd * e2a - da * e2d, da * e2b - db * e2a
+        det = e1a * ha + e1b * hb + e1d * hd
+        crossed = False
+        if det != 0.0:
+            inv = 1.0 / det
+            u = (sa * ha + sb * hb + sd * hd) * inv
+            if u >= 0.0 and u <= 1.0:
+                v = (da * qa + db * qb + dd * qd) * inv
+                if v >= 0.0 and u + v <= 1.0:
+                    t = (e2a * qa + e2b * qb + e2d * qd) * inv
+                    crossed = t > 0.0 and t < 1.0
+        if not crossed:
+            r += 1
+            continue
+        j, i = int(rays[r, 9]), int(rays[r, 10])
+        rows[j] &= ~(np.uint64(1) << np.uint64(i))
+        n_rays -= 1
+        for f in range(RAY_FIELDS):
+            rays[r, f] = rays[n_rays, f]
+    return n_rays
 
 
 @njit(cache=True, nogil=True)
@@ -294,13 +349,20 @@ def _facing(cone, k, wx, wy, wz, tol):
 
 
 @njit(cache=True, nogil=True)
-def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
-    """Visible luxel bits of one point through the hierarchy (the walk above).
+def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, trace):
+    """Visible luxel bits of points ``n0 .. n1 - 1`` through the hierarchy (the walk above).
+
+    One call walks a run of points: entering a Numba function takes a
+    reference to every array it is given (some forty here, shared by all
+    threads), which costs more than a whole walk for a point light, so that
+    cost is paid once per run rather than once per point.
 
     Parameters
     ----------
-    pa, pb, dp : float
-        Light-local point (scene units).
+    points : (N, 3) float64
+        Light-local points ``(a, b, d)`` (scene units).
+    n0, n1 : int
+        The run of points to walk.
     h : Hierarchy
         The light's cluster hierarchy (:class:`.hierarchy.Hierarchy`).
     lux : Luxels
@@ -308,14 +370,15 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     tol : Tolerances
     work : Work
         This thread's scratch (:func:`new_work`).
-    rows : (gy,) uint64
-        Output: visible bits.  A point with ``dp <= 0`` (on or behind the
-        light plane) sees nothing.
-    stats : (N_STATS,) int64
+    out_rows : (N, gy) uint64
+        Output: visible bits of each point walked.  A point with ``d <= 0``
+        (on or behind the light plane) sees nothing.
+    out_stats : (N, N_STATS) int64
         Output: nodes visited, leaf triangles examined, triangles
         scan-converted, clusters filled, boundary edges filled.
     trace : Trace
-        What the walk did (:func:`no_trace` records nothing).
+        What the walk did (:func:`no_trace` records nothing; a trace is
+        meant for a run of one point).
     """
     rows_mask, lattice, clip = lux.rows, lux.lattice, lux.clip
     gy = rows_mask.shape[0]
@@ -325,184 +388,216 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     bx = h.nodes
     links = h.links
     tracing = trace.counts.shape[0] > 0
-    for s in range(stats.shape[0]):
-        stats[s] = 0
-    if not dp > 0.0:
-        for j in range(gy):
-            rows[j] = 0
-        return
-    for j in range(gy):
-        rows[j] = rows_mask[j]
-    if plane.shape[0] == 0:
-        return
     slack, scale = tol.slack, tol.scale
     cull_tol = slack * scale
-    front = dp * (1.0 - FRONT)
     x0, y0, inv_dx, inv_dy = lattice[0], lattice[1], 1.0 / lattice[2], 1.0 / lattice[3]
     pad_x = slack * (abs(clip[1] - clip[0]) + scale)
     pad_y = slack * (abs(clip[3] - clip[2]) + scale)
     cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
-    plane_tol = slack * scale * dp * 4.0
     fr = h.frame  # the point in world coordinates, for the segment tests against world boxes
-    wx = fr[0, 0] + pa * fr[1, 0] + pb * fr[2, 0] + dp * fr[3, 0]
-    wy = fr[0, 1] + pa * fr[1, 1] + pb * fr[2, 1] + dp * fr[3, 1]
-    wz = fr[0, 2] + pa * fr[1, 2] + pb * fr[2, 2] + dp * fr[3, 2]
-    planes = work.planes
+    samples, cone, edge_offsets, edges, chunk_box = lux.samples, h.cone, h.edge_offsets, h.edges, h.chunk_box
+    near, min_area = tol.near, tol.min_area
+    planes, rays, stack, wind = work.planes, work.rays, work.stack, work.wind
+    buf, wpx, wpy, spans = work.buf, work.px, work.py, work.spans
     wpad = 4.0 * slack * scale
-    # the segments to the luxels still visible, once they are few (-1: more than RAY_TEST); the frustum's
-    # planes are needed only while there are more (a point light never needs them)
-    n_rays = -1
-    if _live_count(rows) <= RAY_TEST:
-        n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
-    else:
-        _frustum_planes(fr, wx, wy, wz, clip, planes)
-    stack = work.stack
-    top = 0
-    stack[0] = 0
-    while top >= 0:
-        node = stack[top]
-        top -= 1
-        stats[STAT_NODES] += 1
-        a0, a1, b0, b1 = float(bx[node, 0]), float(bx[node, 1]), float(bx[node, 2]), float(bx[node, 3])
-        d0, d1 = float(bx[node, 4]), float(bx[node, 5])
-        if d0 >= dp:
-            if tracing:
-                _record_node(trace, node, NODE_BEHIND)
-            continue
-        if n_rays >= 0:
-            # few luxels still visible: their segments against the world box decide alone (they are
-            # inside the frustum, and only visible luxels have one)
-            if not _rays_meet_box(bx, node, wx, wy, wz, work.rays, n_rays, cull_tol):
-                if tracing:
-                    _record_node(trace, node, NODE_MISSED)
-                continue
-        elif _outside_planes(bx, node, planes, wpad):
-            if tracing:
-                _record_node(trace, node, NODE_OUTSIDE)
-            continue
-        elif d1 < front:
-            # footprint of the box's part in front of the light plane
-            # the image of (a, d) is linear in a and monotone in d (increasing where a > a_p), so each
-            # extreme is at a known corner; two divisions serve all four
-            e0 = max(d0, 0.0)
-            i_near, i_far = 1.0 / (dp - e0), 1.0 / (dp - d1)
-            qa0 = (a0 * dp - pa * e0) * i_near if a0 >= pa else (a0 * dp - pa * d1) * i_far
-            qa1 = (a1 * dp - pa * d1) * i_far if a1 >= pa else (a1 * dp - pa * e0) * i_near
-            qb0 = (b0 * dp - pb * e0) * i_near if b0 >= pb else (b0 * dp - pb * d1) * i_far
-            qb1 = (b1 * dp - pb * d1) * i_far if b1 >= pb else (b1 * dp - pb * e0) * i_near
-            i0, i1 = _footprint_cells(qa0, qa1, x0, inv_dx, gx, grid, pad_x)
-            j0, j1 = _footprint_cells(qb0, qb1, y0, inv_dy, gy, grid, pad_y)
-            if i0 > i1 or j0 > j1:
-                if tracing:
-                    _record_node(trace, node, NODE_OUTSIDE)
-                continue
-            m = span_mask(i0, i1)
-            live = False
-            for j in range(j0, j1 + 1):
-                if rows[j] & m:
-                    live = True
-                    break
-            if not live:
-                if tracing:
-                    _record_node(trace, node, NODE_HIDDEN)
-                continue
+    rows = work.rows[:gy]
+    stats = work.stats
+    for n in range(n0, n1):
+        # one point's walk: it ends when the stack is empty or every luxel is hidden (top = -1)
+        pa, pb, dp = points[n, 0], points[n, 1], points[n, 2]
+        for k in range(N_STATS):
+            stats[k] = 0
+        for j in range(gy):
+            rows[j] = rows_mask[j] if dp > 0.0 else np.uint64(0)
+        top = 0 if dp > 0.0 and plane.shape[0] > 0 else -1
+        front = dp * (1.0 - FRONT)
+        plane_tol = slack * scale * dp * 4.0
+        wx = fr[0, 0] + pa * fr[1, 0] + pb * fr[2, 0] + dp * fr[3, 0]
+        wy = fr[0, 1] + pa * fr[1, 1] + pb * fr[2, 1] + dp * fr[3, 1]
+        wz = fr[0, 2] + pa * fr[1, 2] + pb * fr[2, 2] + dp * fr[3, 2]
+        # the segments to the luxels still visible, once they are few (-1: more than RAY_TEST); the frustum's
+        # planes are needed only while there are more (a point light never needs them)
+        n_rays = -1
+        if top < 0:
+            pass
+        elif _live_count(rows) <= RAY_TEST:
+            n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, samples, rays)
         else:
-            # side planes through p and the luxels' rectangle: f(a, d) >= 0 inside
-            if (max(a1 * dp + d0 * (cx0 - pa), a1 * dp + d1 * (cx0 - pa)) - cx0 * dp < -plane_tol
-                    or cx1 * dp - min(a0 * dp + d0 * (cx1 - pa), a0 * dp + d1 * (cx1 - pa)) < -plane_tol
-                    or max(b1 * dp + d0 * (cy0 - pb), b1 * dp + d1 * (cy0 - pb)) - cy0 * dp < -plane_tol
-                    or cy1 * dp - min(b0 * dp + d0 * (cy1 - pb), b0 * dp + d1 * (cy1 - pb)) < -plane_tol):
+            _frustum_planes(fr, wx, wy, wz, clip, planes)
+        stack[0] = 0
+        while top >= 0:
+            node = stack[top]
+            top -= 1
+            stats[STAT_NODES] += 1
+            a0, a1, b0, b1 = float(bx[node, 0]), float(bx[node, 1]), float(bx[node, 2]), float(bx[node, 3])
+            d0, d1 = float(bx[node, 4]), float(bx[node, 5])
+            if d0 >= dp:
+                if tracing:
+                    _record_node(trace, node, NODE_BEHIND)
+                continue
+            if n_rays >= 0:
+                # few luxels still visible: their segments against the world box decide alone (they are
+                # inside the frustum, and only visible luxels have one)
+                if not _rays_meet_box(bx, node, wx, wy, wz, rays, n_rays, cull_tol):
+                    if tracing:
+                        _record_node(trace, node, NODE_MISSED)
+                    continue
+            elif _outside_planes(bx, node, planes, wpad):
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
-        # a cluster wholly between the light and the point's depth plane, facing the point one way
-        k = links[node, 2]
-        if k >= 0 and d0 > 0.0 and d1 < front and _facing(h.cone, k, wx, wy, wz, tol) != 0:
-            e_0, e_1 = h.edge_offsets[k], h.edge_offsets[k + 1]
-            stats[STAT_CLUSTERS] += 1
-            stats[STAT_EDGES] += e_1 - e_0
-            if grid:
-                hidden, hid = fill_grid(h.vert, h.edges, e_0, e_1, h.chunk_box, EDGE_CHUNK, pa, pb, dp, lattice, gx,
-                                        gy, rows, work.wind)
+            elif d1 < front:
+                # footprint of the box's part in front of the light plane
+                # the image of (a, d) is linear in a and monotone in d (increasing where a > a_p), so each
+                # extreme is at a known corner; two divisions serve all four
+                e0 = max(d0, 0.0)
+                i_near, i_far = 1.0 / (dp - e0), 1.0 / (dp - d1)
+                qa0 = (a0 * dp - pa * e0) * i_near if a0 >= pa else (a0 * dp - pa * d1) * i_far
+                qa1 = (a1 * dp - pa * d1) * i_far if a1 >= pa else (a1 * dp - pa * e0) * i_near
+                qb0 = (b0 * dp - pb * e0) * i_near if b0 >= pb else (b0 * dp - pb * d1) * i_far
+                qb1 = (b1 * dp - pb * d1) * i_far if b1 >= pb else (b1 * dp - pb * e0) * i_near
+                i0, i1 = _footprint_cells(qa0, qa1, x0, inv_dx, gx, grid, pad_x)
+                j0, j1 = _footprint_cells(qb0, qb1, y0, inv_dy, gy, grid, pad_y)
+                if i0 > i1 or j0 > j1:
+                    if tracing:
+                        _record_node(trace, node, NODE_OUTSIDE)
+                    continue
+                m = span_mask(i0, i1)
+                live = False
+                for j in range(j0, j1 + 1):
+                    if rows[j] & m:
+                        live = True
+                        break
+                if not live:
+                    if tracing:
+                        _record_node(trace, node, NODE_HIDDEN)
+                    continue
             else:
-                hidden, hid = fill_samples(h.vert, h.edges, e_0, e_1, pa, pb, dp, lux.samples, lattice, gy, rows,
-                                           work.wind)
-            if hid and not hidden:
-                live_now = _live_count(rows)
-                if live_now <= RAY_TEST:
-                    n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
-            if tracing:
-                _record_node(trace, node, NODE_FILLED)
-                c = trace.counts
-                if c[4] < trace.clusters.shape[0]:
-                    trace.clusters[c[4]] = node
-                    trace.cluster_hid[c[4]] = 1 if hid else 0
-                    c[4] += 1
-            if hidden:
-                return
-            continue
-        left, right = links[node, 0], links[node, 1]
-        if left >= 0:
-            if tracing:
-                _record_node(trace, node, NODE_OPENED)
-            # the child nearer the point goes on top: its footprint on the light is larger, so what it
-            # hides lets the coverage test skip more of the rest
-            if bx[left, 5] >= bx[right, 5]:
-                left, right = right, left
-            if top + 2 >= STACK:
-                raise RuntimeError("cluster hierarchy deeper than the traversal stack")
-            stack[top + 1] = left
-            stack[top + 2] = right
-            top += 2
-            continue
-        if tracing:
-            _record_node(trace, node, NODE_LEAF)
-        for t in range(-1 - left, right):
-            stats[STAT_TRIANGLES] += 1
-            if tracing and trace.counts[1] < trace.candidates.shape[0]:
-                trace.candidates[trace.counts[1]] = t
-                trace.counts[1] += 1
-            # plane-side culling: the point and the whole light rectangle strictly on one side
-            sp = plane[t, 0] * pa + plane[t, 1] * pb + plane[t, 2] * dp - plane[t, 3]
-            if (sp > cull_tol and plane[t, 4] > cull_tol) or (sp < -cull_tol and plane[t, 5] < -cull_tol):
+                # side planes through p and the luxels' rectangle: f(a, d) >= 0 inside
+                if (max(a1 * dp + d0 * (cx0 - pa), a1 * dp + d1 * (cx0 - pa)) - cx0 * dp < -plane_tol
+                        or cx1 * dp - min(a0 * dp + d0 * (cx1 - pa), a0 * dp + d1 * (cx1 - pa)) < -plane_tol
+                        or max(b1 * dp + d0 * (cy0 - pb), b1 * dp + d1 * (cy0 - pb)) - cy0 * dp < -plane_tol
+                        or cy1 * dp - min(b0 * dp + d0 * (cy1 - pb), b0 * dp + d1 * (cy1 - pb)) < -plane_tol):
+                    if tracing:
+                        _record_node(trace, node, NODE_OUTSIDE)
+                    continue
+            # a cluster wholly between the light and the point's depth plane, facing the point one way
+            k = links[node, 2]
+            if k >= 0 and n_rays < 0 and d0 > 0.0 and d1 < front and _facing(cone, k, wx, wy, wz, tol) != 0:
+                e_0, e_1 = edge_offsets[k], edge_offsets[k + 1]
+                stats[STAT_CLUSTERS] += 1
+                stats[STAT_EDGES] += e_1 - e_0
+                if grid:
+                    hidden, hid = fill_grid(vert, edges, e_0, e_1, chunk_box, EDGE_CHUNK, pa, pb, dp, lattice, gx, gy,
+                                            rows, wind)
+                else:
+                    hidden, hid = fill_samples(vert, edges, e_0, e_1, pa, pb, dp, samples, lattice, gy, rows, wind)
+                if hid and not hidden:
+                    live_now = _live_count(rows)
+                    if live_now <= RAY_TEST:
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, samples, rays)
+                if tracing:
+                    _record_node(trace, node, NODE_FILLED)
+                    c = trace.counts
+                    if c[4] < trace.clusters.shape[0]:
+                        trace.clusters[c[4]] = node
+                        trace.cluster_hid[c[4]] = 1 if hid else 0
+                        c[4] += 1
+                if hidden:
+                    top = -1
                 continue
-            v0, v1, v2 = corner[t, 0], corner[t, 1], corner[t, 2]
-            m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1], vert[v1, 2],
-                                 vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, tol.near, work.buf,
-                                 work.px, work.py)
-            if m < 3 or abs(polygon_area(work.px, work.py, m)) <= tol.min_area:
+            left, right = links[node, 0], links[node, 1]
+            if left >= 0:
+                if tracing:
+                    _record_node(trace, node, NODE_OPENED)
+                # the child nearer the point goes on top: its footprint on the light is larger, so what it
+                # hides lets the coverage test skip more of the rest
+                if bx[left, 5] >= bx[right, 5]:
+                    left, right = right, left
+                if top + 2 >= STACK:
+                    raise RuntimeError("cluster hierarchy deeper than the traversal stack")
+                stack[top + 1] = left
+                stack[top + 2] = right
+                top += 2
                 continue
-            stats[STAT_SCANNED] += 1
-            before = 0
             if tracing:
-                for j in range(gy):
-                    before += popcount(rows[j])
-                c = trace.counts
-                if c[2] < trace.scanned.shape[0]:
-                    trace.scanned[c[2]] = t
-                    trace.sizes[c[2]] = m
-                    for v in range(m):
-                        trace.polygons[c[2], v, 0] = work.px[v]
-                        trace.polygons[c[2], v, 1] = work.py[v]
-                    c[2] += 1
-            if grid:
-                hidden = scan_convert_grid(work.px, work.py, m, lattice, gx, gy, rows, work.spans)
-            else:
-                hidden = scan_convert_samples(work.px, work.py, m, lux.samples, lattice, gy, rows)
-            if not hidden:
-                live_now = _live_count(rows)
-                if live_now <= RAY_TEST and live_now != n_rays:
-                    n_rays = _collect_rays(fr, wx, wy, wz, rows, lux.samples, work.rays)
-            if tracing:
-                after = 0
-                for j in range(gy):
-                    after += popcount(rows[j])
-                c = trace.counts
-                if after < before and c[3] < trace.covering.shape[0]:
-                    trace.covering[c[3]] = t
-                    c[3] += 1
-            if hidden:
-                return
+                _record_node(trace, node, NODE_LEAF)
+            for t in range(-1 - left, right):
+                stats[STAT_TRIANGLES] += 1
+                if tracing and trace.counts[1] < trace.candidates.shape[0]:
+                    trace.candidates[trace.counts[1]] = t
+                    trace.counts[1] += 1
+                # plane-side culling: the point and the whole light rectangle strictly on one side
+                sp = plane[t, 0] * pa + plane[t, 1] * pb + plane[t, 2] * dp - plane[t, 3]
+                if (sp > cull_tol and plane[t, 4] > cull_tol) or (sp < -cull_tol and plane[t, 5] < -cull_tol):
+                    continue
+                v0, v1, v2 = corner[t, 0], corner[t, 1], corner[t, 2]
+                if n_rays >= 0:
+                    # few luxels still visible: the triangle against their segments, as the reference tests it
+                    stats[STAT_SEGMENTS] += n_rays
+                    left_rays = _segments_cross(vert, v0, v1, v2, pa, pb, dp, rays, n_rays, rows)
+                    if tracing:
+                        c = trace.counts
+                        if c[5] < trace.tested.shape[0]:
+                            trace.tested[c[5]] = t
+                            c[5] += 1
+                        if left_rays < n_rays and c[3] < trace.covering.shape[0]:
+                            trace.covering[c[3]] = t
+                            c[3] += 1
+                    n_rays = left_rays
+                    if n_rays == 0:
+                        top = -1
+                        break
+                    continue
+                m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1], vert[v1, 2],
+                                     vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, near, buf, wpx, wpy)
+                if m < 3 or abs(polygon_area(wpx, wpy, m)) <= min_area:
+                    continue
+                stats[STAT_SCANNED] += 1
+                before = 0
+                if tracing:
+                    for j in range(gy):
+                        before += popcount(rows[j])
+                    c = trace.counts
+                    if c[2] < trace.scanned.shape[0]:
+                        trace.scanned[c[2]] = t
+                        trace.sizes[c[2]] = m
+                        for v in range(m):
+                            trace.polygons[c[2], v, 0] = wpx[v]
+                            trace.polygons[c[2], v, 1] = wpy[v]
+                        c[2] += 1
+                if grid:
+                    hidden = scan_convert_grid(wpx, wpy, m, lattice, gx, gy, rows, spans)
+                else:
+                    hidden = scan_convert_samples(wpx, wpy, m, samples, lattice, gy, rows)
+                if not hidden:
+                    live_now = _live_count(rows)
+                    if live_now <= RAY_TEST and live_now != n_rays:
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, samples, rays)
+                if tracing:
+                    after = 0
+                    for j in range(gy):
+                        after += popcount(rows[j])
+                    c = trace.counts
+                    if after < before and c[3] < trace.covering.shape[0]:
+                        trace.covering[c[3]] = t
+                        c[3] += 1
+                if hidden:
+                    top = -1
+                    break
+        for j in range(gy):
+            out_rows[n, j] = rows[j]
+        for k in range(N_STATS):
+            out_stats[n, k] = stats[k]
+
+
+@njit(cache=True, nogil=True)
+def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
+    """Visible bits ``rows`` (gy,) and counters ``stats`` (N_STATS,) of one light-local point: a run of
+    :func:`points_visibility` of one (for callers that have a single point, such as the adaptive renders)."""
+    work.point[0, 0], work.point[0, 1], work.point[0, 2] = pa, pb, dp
+    points_visibility(work.point, 0, 1, h, lux, tol, work, rows.reshape((1, rows.shape[0])),
+                      stats.reshape((1, stats.shape[0])), trace)
 
 
 @njit(parallel=True, cache=True, nogil=True)
@@ -514,20 +609,17 @@ def hierarchy_visibility(points, h, lux, tol, out_rows, out_stats):
     points : (N, 3) float64
         Light-local ``(a, b, d)`` of the points (scene units).
     h, lux, tol :
-        As in :func:`point_visibility`.
+        As in :func:`points_visibility`.
     out_rows : (N, gy) uint64
         Output: visible bits per point.
     out_stats : (N, N_STATS) int64
-        Output: the counters of :func:`point_visibility` per point.
+        Output: the counters of :func:`points_visibility` per point.
     """
     n_pts = points.shape[0]
     n_tasks = (n_pts + TASK - 1) // TASK
     for task in prange(n_tasks):
-        work = new_work()
-        trace = no_trace()
-        for n in range(task * TASK, min((task + 1) * TASK, n_pts)):
-            point_visibility(points[n, 0], points[n, 1], points[n, 2], h, lux, tol, work, out_rows[n],
-                             out_stats[n], trace)
+        points_visibility(points, task * TASK, min((task + 1) * TASK, n_pts), h, lux, tol, new_work(), out_rows,
+                          out_stats, no_trace())
 
 
 @njit(cache=True, nogil=True)

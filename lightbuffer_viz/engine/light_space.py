@@ -28,8 +28,15 @@ class LightFrame(NamedTuple):
 
 
 def to_light(points, frame):
-    """World points (..., 3) float64 -> light-local ``(a, b, d)`` (..., 3) float64."""
-    return (np.asarray(points, np.float64) - frame.center) @ frame.matrix
+    """World points (..., 3) float64 -> light-local ``(a, b, d)`` (..., 3) float64.
+
+    Written out rather than as a matrix product: OpenBLAS's threads keep
+    spinning for a while after a product and took half of the two cores
+    from the Numba kernels that follow (a point-light query ran 2.5x slower).
+    """
+    x = np.asarray(points, np.float64) - frame.center
+    m = frame.matrix
+    return x[..., 0:1] * m[0] + x[..., 1:2] * m[1] + x[..., 2:3] * m[2]
 
 
 def screen(local):

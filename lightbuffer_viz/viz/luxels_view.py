@@ -134,7 +134,8 @@ def title_text(pattern, light, point, info):
             f"light '{light.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
     if info.engine == "clusters":
         n_edges = sum(len(o) for o in info.cluster_outlines)
-        return (head + f"clusters engine: {len(info.candidates)} leaf triangles, {len(info.scanned)} projected, "
+        tested = f", {len(info.tested)} tested against the last segments" if len(info.tested) else ""
+        return (head + f"clusters engine: {len(info.candidates)} leaf triangles, {len(info.scanned)} projected{tested}, "
                 f"{len(info.clusters)} clusters filled ({n_edges} edges)\n"
                 f"hid luxels: {len(info.covering)} leaf triangles, {int(np.count_nonzero(info.cluster_hid))} clusters")
     return head + (f"light buffer: {len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
