@@ -45,6 +45,9 @@ LEAF_SIZE = 4
 #: smallest node that gets a boundary (smaller ones are cheaper as triangles)
 MIN_CLUSTER = 8
 
+#: first column of a node's row read as ``Hierarchy.links`` (after the 12 float32 of its two boxes)
+LINK = 12
+
 #: boundary edges per run with a box of its own (the fill skips a run whose image crosses no luxel row)
 EDGE_CHUNK = 16
 
@@ -99,8 +102,9 @@ class Topology(NamedTuple):
 class Hierarchy(NamedTuple):
     """A light's cluster hierarchy: the scene's :class:`Topology` plus this light's records and boxes.
 
-    What the walk reads of a node sits in two rows, one cache line each:
-    ``nodes[k]`` its boxes and ``links[k]`` its children and cluster.
+    What the walk reads of a node sits in one 64-byte row (one cache line):
+    ``nodes[k, :12]`` its boxes and ``links[k, LINK:]`` its children and
+    cluster, two views of the same memory.
 
     Attributes
     ----------
@@ -114,13 +118,14 @@ class Hierarchy(NamedTuple):
         Index of each triangle in the caster array it was built from.
     vert : (V, 3) float64
         Light-local vertices (welded) of the triangles and boundary edges.
-    nodes : (N, 12) float32
+    nodes : (N, 16) float32
         Per node: its light-local box ``a_min, a_max, b_min, b_max, d_min,
         d_max`` (scene units), then its world box ``x_min .. z_max`` (tight where
         the light-local one is not: walls aligned with the world axes), both
-        rounded outward.
-    links : (N, 4) int32
-        Per node: ``left, right`` children, or for a leaf ``-1 - first, end``
+        rounded outward; columns ``LINK ..`` belong to ``links``.
+    links : (N, 16) int32
+        The same memory as ``nodes``, read as integers in columns ``LINK +
+        0 .. 3``: ``left, right`` children, or for a leaf ``-1 - first, end``
         (its records); its cluster index (-1: none); unused.
     frame : (4, 3) float64
         The light's centre and ``u, v, w`` axes (rows): light-local to world.
@@ -159,24 +164,25 @@ class Hierarchy(NamedTuple):
     @property
     def wbox(self):
         """(N, 6) world boxes."""
-        return self.nodes[:, 6:]
+        return self.nodes[:, 6:LINK]
 
     @property
     def child(self):
         """(N, 2) children, -1 for a leaf."""
-        c = self.links[:, :2].copy()
-        c[self.links[:, 0] < 0] = -1
+        c = self.links[:, LINK:LINK + 2].copy()
+        c[self.links[:, LINK] < 0] = -1
         return c
 
     @property
     def cluster(self):
         """(N,) cluster index of each node, -1 for none."""
-        return self.links[:, 2]
+        return self.links[:, LINK + 2]
 
     @property
     def nbytes(self):
-        """Bytes of every array (the memory the hierarchy adds beyond the scene's meshes)."""
-        return int(sum(a.nbytes for a in self))
+        """Bytes of every array (the memory the hierarchy adds beyond the scene's meshes); ``links`` shares
+        the memory of ``nodes``."""
+        return int(sum(a.nbytes for name, a in zip(self._fields, self) if name != "links"))
 
 
 def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE, min_cluster=MIN_CLUSTER):
@@ -245,15 +251,15 @@ def for_light(topology, frame, light_clip):
     fr = np.ascontiguousarray(np.stack([frame.center, frame.u, frame.v, frame.w]).astype(np.float64))
     vert = np.ascontiguousarray(to_light(top.vert, frame))
     plane = _planes(vert, top.corner, np.asarray(light_clip, np.float64))
-    nodes = np.empty((len(top.child), 12), np.float32)
+    nodes = np.zeros((len(top.child), 16), np.float32)
     nodes[:, :6] = _outward32(_leaf_boxes(top.child, top.span, vert, top.corner))
-    nodes[:, 6:] = top.wbox
-    links = np.zeros((len(top.child), 4), np.int32)
+    nodes[:, 6:LINK] = top.wbox
+    links = nodes.view(np.int32)
     leaf = top.child[:, 0] < 0
-    links[:, :2] = top.child
-    links[leaf, 0] = -1 - top.span[leaf, 0]
-    links[leaf, 1] = top.span[leaf, 1]
-    links[:, 2] = top.cluster
+    links[:, LINK:LINK + 2] = top.child
+    links[leaf, LINK] = -1 - top.span[leaf, 0]
+    links[leaf, LINK + 1] = top.span[leaf, 1]
+    links[:, LINK + 2] = top.cluster
     chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
                      top.edges, chunk_box)

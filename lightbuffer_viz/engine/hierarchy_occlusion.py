@@ -35,8 +35,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from .bits import popcount, span_mask
-from .hierarchy import EDGE_CHUNK
+from .bits import ALL, popcount, span_mask
+from .hierarchy import EDGE_CHUNK, LINK
 from .project import FRONT, MAX_POLY, project_vertices
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 from .winding import fill_grid, fill_samples
@@ -69,6 +69,10 @@ RAY_TEST = 4
 #: what is kept of each such segment (see _collect_rays)
 RAY_FIELDS = 11
 
+#: a leaf whose footprint holds at most this many luxels still visible tests its triangles against their
+#: segments instead of projecting them (a segment test costs about a tenth of a projection)
+LEAF_RAYS = 8
+
 
 class Tolerances(NamedTuple):
     """Scalars the kernels need (scene units or relative, see :mod:`lightbuffer_viz.config`).
@@ -93,6 +97,7 @@ class Work(NamedTuple):
     stack: np.ndarray    # (STACK,) int64: nodes to visit
     planes: np.ndarray   # (4, 4) float64: the point's frustum side planes in world coordinates
     rays: np.ndarray     # (RAY_TEST, RAY_FIELDS) float64: the last few visible luxels' segments (_collect_rays)
+    leaf_rays: np.ndarray  # (LEAF_RAYS, RAY_FIELDS) float64: a leaf footprint's visible luxels' segments
     rows: np.ndarray     # (64,) uint64: the visible bits of the point being walked
     stats: np.ndarray    # (N_STATS,) int64: its counters
     point: np.ndarray    # (1, 3) float64: a single light-local point (see point_visibility)
@@ -130,6 +135,7 @@ def new_work():
     """Fresh scratch for one thread."""
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
                 np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, RAY_FIELDS)),
+                np.empty((LEAF_RAYS, RAY_FIELDS)),
                 np.empty(64, np.uint64), np.zeros(N_STATS, np.int64), np.empty((1, 3)))
 
 
@@ -171,27 +177,30 @@ def _footprint_cells(lo, hi, origin, inv_step, g, grid, pad):
 
 
 @njit(cache=True, nogil=True)
-def _collect_rays(fr, px, py, pz, pa, pb, dp, rows, samples, rays):
-    """Record the segments from the point to every luxel still visible (at most ``RAY_TEST``).
+def _collect_rays(fr, px, py, pz, pa, pb, dp, rows, j0, j1, mask, samples, rays, world):
+    """Record the segments from the point to the luxels still visible in rows ``j0 .. j1`` and columns
+    ``mask`` (at most ``rays.shape[0]`` of them).
 
-    Per segment: its world ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``) and
-    whether each ``Δ`` is 0 (for the box tests); its light-local ``Δa, Δb,
-    Δd`` (for the triangle tests); the luxel's row ``j`` and bit ``i``.
-    ``(px, py, pz)`` is the point in world coordinates, ``(pa, pb, dp)`` in
-    light-local ones.  Returns the number of segments.
+    Per segment: its light-local ``Δa, Δb, Δd`` (for the triangle tests);
+    the luxel's row ``j`` and bit ``i``; with ``world``, also its world
+    ``1/Δx, 1/Δy, 1/Δz`` (0 where ``Δ = 0``) and whether each ``Δ`` is 0
+    (for the box tests).  ``(px, py, pz)`` is the point in world
+    coordinates, ``(pa, pb, dp)`` in light-local ones.  Returns the number
+    of segments.
     """
     n = 0
-    for j in range(rows.shape[0]):
-        r = rows[j]
+    for j in range(j0, j1 + 1):
+        r = rows[j] & mask
         while r:
             i = _lowest_bit(r)
             r &= r - np.uint64(1)
             sx, sy = samples[j, i, 0], samples[j, i, 1]
-            for k in range(3):
-                start = px if k == 0 else (py if k == 1 else pz)
-                delta = fr[0, k] + sx * fr[1, k] + sy * fr[2, k] - start
-                rays[n, k] = 1.0 / delta if delta != 0.0 else 0.0
-                rays[n, 3 + k] = 1.0 if delta == 0.0 else 0.0
+            if world:
+                for k in range(3):
+                    start = px if k == 0 else (py if k == 1 else pz)
+                    delta = fr[0, k] + sx * fr[1, k] + sy * fr[2, k] - start
+                    rays[n, k] = 1.0 / delta if delta != 0.0 else 0.0
+                    rays[n, 3 + k] = 1.0 if delta == 0.0 else 0.0
             rays[n, 6], rays[n, 7], rays[n, 8] = sx - pa, sy - pb, -dp
             rays[n, 9], rays[n, 10] = j, i
             n += 1
@@ -397,7 +406,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     fr = h.frame  # the point in world coordinates, for the segment tests against world boxes
     samples, cone, edge_offsets, edges, chunk_box = lux.samples, h.cone, h.edge_offsets, h.edges, h.chunk_box
     near, min_area = tol.near, tol.min_area
-    planes, rays, stack, wind = work.planes, work.rays, work.stack, work.wind
+    planes, rays, leaf_rays, stack, wind = work.planes, work.rays, work.leaf_rays, work.stack, work.wind
     buf, wpx, wpy, spans = work.buf, work.px, work.py, work.spans
     wpad = 4.0 * slack * scale
     rows = work.rows[:gy]
@@ -421,7 +430,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
         if top < 0:
             pass
         elif _live_count(rows) <= RAY_TEST:
-            n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, samples, rays)
+            n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
         else:
             _frustum_planes(fr, wx, wy, wz, clip, planes)
         stack[0] = 0
@@ -431,6 +440,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
             stats[STAT_NODES] += 1
             a0, a1, b0, b1 = float(bx[node, 0]), float(bx[node, 1]), float(bx[node, 2]), float(bx[node, 3])
             d0, d1 = float(bx[node, 4]), float(bx[node, 5])
+            fj0 = -1  # the node's footprint rows fj0 .. fj1 and columns fm, where it was computed
             if d0 >= dp:
                 if tracing:
                     _record_node(trace, node, NODE_BEHIND)
@@ -472,6 +482,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     if tracing:
                         _record_node(trace, node, NODE_HIDDEN)
                     continue
+                fj0, fj1, fm = j0, j1, m
             else:
                 # side planes through p and the luxels' rectangle: f(a, d) >= 0 inside
                 if (max(a1 * dp + d0 * (cx0 - pa), a1 * dp + d1 * (cx0 - pa)) - cx0 * dp < -plane_tol
@@ -482,7 +493,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                         _record_node(trace, node, NODE_OUTSIDE)
                     continue
             # a cluster wholly between the light and the point's depth plane, facing the point one way
-            k = links[node, 2]
+            k = links[node, LINK + 2]
             if k >= 0 and n_rays < 0 and d0 > 0.0 and d1 < front and _facing(cone, k, wx, wy, wz, tol) != 0:
                 e_0, e_1 = edge_offsets[k], edge_offsets[k + 1]
                 stats[STAT_CLUSTERS] += 1
@@ -495,7 +506,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if hid and not hidden:
                     live_now = _live_count(rows)
                     if live_now <= RAY_TEST:
-                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, samples, rays)
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
                 if tracing:
                     _record_node(trace, node, NODE_FILLED)
                     c = trace.counts
@@ -506,7 +517,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if hidden:
                     top = -1
                 continue
-            left, right = links[node, 0], links[node, 1]
+            left, right = links[node, LINK], links[node, LINK + 1]
             if left >= 0:
                 if tracing:
                     _record_node(trace, node, NODE_OPENED)
@@ -522,6 +533,16 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 continue
             if tracing:
                 _record_node(trace, node, NODE_LEAF)
+            # the segments this leaf's triangles are tested against instead of being projected, if any (n_seg >= 0):
+            # the last few live ones, or the live luxels of its footprint when they are few
+            seg, n_seg = rays, n_rays
+            if n_rays < 0 and fj0 >= 0:
+                live_in = 0
+                for j in range(fj0, fj1 + 1):
+                    live_in += popcount(rows[j] & fm)
+                if live_in <= LEAF_RAYS:
+                    seg = leaf_rays
+                    n_seg = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, fj0, fj1, fm, samples, leaf_rays, False)
             for t in range(-1 - left, right):
                 stats[STAT_TRIANGLES] += 1
                 if tracing and trace.counts[1] < trace.candidates.shape[0]:
@@ -532,22 +553,21 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if (sp > cull_tol and plane[t, 4] > cull_tol) or (sp < -cull_tol and plane[t, 5] < -cull_tol):
                     continue
                 v0, v1, v2 = corner[t, 0], corner[t, 1], corner[t, 2]
-                if n_rays >= 0:
-                    # few luxels still visible: the triangle against their segments, as the reference tests it
-                    stats[STAT_SEGMENTS] += n_rays
-                    left_rays = _segments_cross(vert, v0, v1, v2, pa, pb, dp, rays, n_rays, rows)
+                if n_seg >= 0:
+                    # the triangle against those segments, as the reference tests it
+                    stats[STAT_SEGMENTS] += n_seg
+                    left_rays = _segments_cross(vert, v0, v1, v2, pa, pb, dp, seg, n_seg, rows)
                     if tracing:
                         c = trace.counts
                         if c[5] < trace.tested.shape[0]:
                             trace.tested[c[5]] = t
                             c[5] += 1
-                        if left_rays < n_rays and c[3] < trace.covering.shape[0]:
+                        if left_rays < n_seg and c[3] < trace.covering.shape[0]:
                             trace.covering[c[3]] = t
                             c[3] += 1
-                    n_rays = left_rays
-                    if n_rays == 0:
-                        top = -1
-                        break
+                    n_seg = left_rays
+                    if n_seg == 0:
+                        break  # nothing this leaf can reach is visible any more
                     continue
                 m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1], vert[v1, 2],
                                      vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, near, buf, wpx, wpy)
@@ -573,7 +593,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if not hidden:
                     live_now = _live_count(rows)
                     if live_now <= RAY_TEST and live_now != n_rays:
-                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, samples, rays)
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
                 if tracing:
                     after = 0
                     for j in range(gy):
@@ -585,6 +605,17 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if hidden:
                     top = -1
                     break
+            if n_seg >= 0:
+                if n_rays >= 0:
+                    n_rays = n_seg
+                    if n_rays == 0:
+                        top = -1
+                else:
+                    live_now = _live_count(rows)
+                    if live_now == 0:
+                        top = -1
+                    elif live_now <= RAY_TEST:
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
         for j in range(gy):
             out_rows[n, j] = rows[j]
         for k in range(N_STATS):
