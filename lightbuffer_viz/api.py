@@ -24,7 +24,7 @@ from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
 from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows, trace_point
-from .engine.project import MAX_POLY
+from .engine.project import MAX_POLY, project_vertices
 from .engine.reference import reference_visibility
 from .errors import SceneError
 from .scene.validate import integer, real_array
@@ -148,8 +148,9 @@ class ShadowSetup:
         clusters = self.engine == "clusters"
         out_stats = np.empty((len(pts), ho.N_STATS if clusters else 3), np.int64)
         kernel = ho.hierarchy_visibility if clusters else lightbuffer_visibility
-        for s in range(0, len(pts), config.POINT_CHUNK):
-            e = min(s + config.POINT_CHUNK, len(pts))
+        chunk = config.POINT_CHUNK if progress is not None else max(1, len(pts))  # chunks only to report progress
+        for s in range(0, len(pts), chunk):
+            e = min(s + chunk, len(pts))
             kernel(local[s:e], *self.kernel_args, out_rows[s:e], out_stats[s:e])
             if progress is not None:
                 progress(e - s)
@@ -197,6 +198,7 @@ class ShadowSetup:
                 nodes=trace.nodes[:nn].copy(), clusters=clusters, cluster_hid=trace.cluster_hid[:nk].astype(bool),
                 cluster_triangles=[index[h.span[k, 0]:h.span[k, 1]] for k in clusters],
                 cluster_outlines=[self._outline(k, local) for k in clusters], tested=index[trace.tested[:nt]],
+                tested_polygons=[self._image(t, local) for t in trace.tested[:nt]],
                 regions=np.zeros((0, 2), np.int64), neighbourhood=(-1, -1, -1, -1))
             cand, scan, cover, polys, sizes = trace.candidates, trace.scanned, trace.covering, trace.polygons, \
                 trace.sizes
@@ -219,6 +221,15 @@ class ShadowSetup:
             candidates=index[cand[:nc]], scanned=index[scan[:ns]],
             covering=index[cover[:nv]], polygons=[polys[k, :sizes[k]].copy() for k in range(ns)],
             visible=rows_to_bool(rows[None], self.light.mask)[0], occlusion=float(occ), **extra)
+
+    def _image(self, record, local):
+        """(m, 2) light-plane image, from light-local ``local``, of leaf record ``record`` (the projection of
+        §5, clipped to the luxels' rectangle; for drawing a triangle the walk tested against segments)."""
+        h = self.hierarchy
+        v = h.vert[h.corner[record]]
+        buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
+        m = project_vertices(*v.ravel(), *local, self.luxels.clip, self.tolerances.near, buf, px, py)
+        return np.column_stack([px[:m], py[:m]])
 
     def _outline(self, node, local):
         """(E, 2, 2) light-plane images, from light-local ``local``, of a cluster's boundary edges."""
@@ -325,8 +336,12 @@ class Explanation:
         (the polygon whose nonzero winding number was filled).
     tested : (M,) int64
         Clusters engine: leaf triangles tested, as the brute-force reference
-        tests them, against the segments to the last few luxels still visible
-        (at most ``RAY_TEST``) instead of being projected.
+        tests them, against the segments to the few luxels still visible that
+        they could hide (the last ``RAY_TEST`` of all, or at most ``LEAF_RAYS``
+        in their leaf's footprint) instead of being projected.
+    tested_polygons : list of (m, 2) float64
+        The images of ``tested`` on the light plane (as ``polygons``; made
+        for drawing, the walk itself does not project them).
     """
 
     point: np.ndarray
@@ -347,6 +362,7 @@ class Explanation:
     cluster_triangles: list = field(default_factory=list)
     cluster_outlines: list = field(default_factory=list)
     tested: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    tested_polygons: list = field(default_factory=list)
 
     @property
     def hiding(self):

@@ -271,6 +271,10 @@ def test_step10_clusters_beside_the_light_buffer(made):
     assert np.allclose(segs, np.vstack(ic.cluster_outlines))
     leaf = [p.vertices[:len(q)] for p, q in zip(_by_gid(ax2, "leaf_triangles").get_paths(), ic.polygons)]
     assert len(leaf) == len(ic.scanned)
+    # (triangles the walk tested against a few luxels' segments: drawn by their images)
+    tested = [p.vertices[:len(q)] for p, q in zip(_by_gid(ax2, "tested_triangles").get_paths(), ic.tested_polygons)]
+    assert len(tested) == len(ic.tested)
+    leaf += tested
     # ... and what the middle panel drew hides exactly the hidden luxels: nonzero winding of each drawn outline
     # (split per cluster) or inside a drawn leaf triangle
     ends = np.cumsum([len(o) for o in ic.cluster_outlines])[:-1]

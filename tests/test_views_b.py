@@ -100,6 +100,12 @@ def _check_luxels_panel(scene, point, p, col, pattern, engine):
     for k in range(occ.n_cells):
         q = np.asarray(occ.get_cell(k).points) - twin.center
         drawn_polys.append(np.column_stack([q @ twin.u, q @ twin.v]))
+    if len(info.tested_polygons):  # triangles tested against a few luxels' segments, drawn by their images
+        tested = ren.actors["tested"].mapper.dataset
+        assert tested.n_cells == len([q for q in info.tested_polygons if len(q) >= 3])
+        for k in range(tested.n_cells):
+            q = np.asarray(tested.get_cell(k).points) - twin.center
+            drawn_polys.append(np.column_stack([q @ twin.u, q @ twin.v]))
     hidden = covered(twin.luxel_offsets(), drawn_outlines, drawn_polys)
     np.testing.assert_array_equal(hidden, ~info.visible)
     # the title's numbers: the engine's visible count (by the bulk path too)
@@ -116,10 +122,12 @@ def _check_luxels_panel(scene, point, p, col, pattern, engine):
     if engine == "clusters":
         n_edges = sum(len(o) for o in info.cluster_outlines)
         assert n_edges == info.stats[STAT_EDGES] and len(info.clusters) == info.stats[STAT_CLUSTERS] > 0
-        assert (f"{len(info.candidates)} leaf triangles, {len(info.scanned)} projected, "
-                f"{len(info.clusters)} clusters filled ({n_edges} edges)") in title
+        assert (f"{len(info.clusters)} clusters filled ({n_edges} edges), {len(info.candidates)} leaf triangles:\n"
+                f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels") in title
         assert labels[2] == f"cluster outline (filled by winding number) ({len(info.clusters)})"
         assert labels[3] == f"leaf triangle projected from the point ({len(info.scanned)})"
+        if len(info.tested):
+            assert labels[4] == f"leaf triangle tested against the few luxels it could hide ({len(info.tested)})"
         # the outlines drawn are the engine's, edge for edge, in world space on the light's plane
         np.testing.assert_allclose(np.vstack(drawn_outlines), np.vstack(info.cluster_outlines), atol=2e-3 * twin.radius)
         assert lines.n_cells == n_edges

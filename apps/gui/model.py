@@ -329,7 +329,7 @@ class Probe:
                 n_edges = sum(len(o) for o in x.cluster_outlines)
                 lines.append(f"clusters engine (Luxels tab): {len(x.nodes)} nodes visited, {len(x.clusters)} "
                              f"clusters filled ({n_edges} edges), {len(x.candidates)} leaf triangles, "
-                             f"{len(x.scanned)} projected, {len(x.tested)} tested against the last few "
+                             f"{len(x.scanned)} projected, {len(x.tested)} tested against a few luxels' "
                              f"segments; {len(x.covering)} triangles and "
                              f"{int(np.count_nonzero(x.cluster_hid))} clusters hide luxels")
             else:

@@ -50,6 +50,8 @@ REPEATS = 3
 CLUSTER_PALETTE = ("#CC79A7", "#009E73", "#8C564B", "#56B4E9", "#7F3C8D", "#11A579", "#E68310", "#3969AC",
                    "#A5AA99", "#80BA5A", "#CF1C90", "#4B4B8F", "#66C5CC", "#B07AA1", "#9C755F", "#2F8AC4")
 LEAF = c.OI["vermillion"]
+#: leaf triangles the walk tested against a few luxels' segments instead of projecting (as in the luxel view)
+TESTED = "#4D4D4D"
 OTHER = "#D6D6D6"
 
 
@@ -265,10 +267,12 @@ def make_clusters():
         _light_axes(ax1, lbuf, il.visible, f"light buffer: {len(il.scanned):,} triangles projected one by one")
         _draw_triangles(ax1, il.polygons, LEAF, 0.25, 0.04, "lightbuffer_triangles")
         ax2 = fig.add_axes([0.36, 0.3, 0.29, 0.58])
+        tested = f" + {len(ic.tested)} tested against a few luxels" if len(ic.tested) else ""
         _light_axes(ax2, clusters, ic.visible, f"cluster hierarchy: {len(ic.clusters)} clusters filled "
-                                               f"+ {len(ic.scanned)} leaf triangles")
+                                               f"+ {len(ic.scanned)} leaf triangles{tested}")
         _draw_outlines(ax2, ic.cluster_outlines, ic.cluster_hid)
         _draw_triangles(ax2, ic.polygons, LEAF, 1.2, 0.5, "leaf_triangles").set_zorder(5)  # few and thin: on top
+        _draw_triangles(ax2, ic.tested_polygons, TESTED, 1.2, 0.5, "tested_triangles").set_zorder(5)
         ax3 = fig.add_axes([0.675, 0.3, 0.31, 0.58])
         c.image_axes(ax3, rgb3d, "the sphere: triangles by the cluster that filled them")
 
@@ -282,6 +286,9 @@ def make_clusters():
                    Line2D([], [], color="#555555", lw=2.4, label="thick outline: its fill hid luxels"),
                    Line2D([], [], color="#555555", lw=1.2, label="thin outline: it hid none still visible"),
                    Patch(facecolor=(*_rgb(LEAF), 0.25), edgecolor=LEAF, label="leaf triangle projected one by one")]
+        if len(ic.tested):
+            handles.append(Patch(facecolor=(*_rgb(TESTED), 0.25), edgecolor=TESTED,
+                                 label="leaf triangle tested against the few luxels it could hide (its image)"))
         ax2.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=9.5, ncol=1)
         handles = [Patch(facecolor=_cluster_colour(0), label="in a filled cluster (its colour)"),
                    Patch(facecolor=LEAF, label="leaf triangle examined one by one"),

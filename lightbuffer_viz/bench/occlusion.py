@@ -75,24 +75,42 @@ def embree_available():
     return True
 
 
-def embree_visible(tris, points, luxels):
+def embree_visible(tris, points, luxels, threads=1):
     """``run()`` -> (N, L) bool visibility by Embree occlusion rays (float32, as Embree computes).
 
     The Embree scene, its BVH (Embree builds it at the first query) and the
-    rays are made here, so ``run`` times the queries alone.
+    rays are made here, so ``run`` times the queries alone.  ``threads > 1``
+    splits the points into that many runs queried at once from a thread pool
+    (embreex releases the GIL during a query), so Embree can use as many
+    cores as the Numba engines.
     """
+    from concurrent.futures import ThreadPoolExecutor
+
     from embreex import rtcore_scene as rtcs
     from embreex.mesh_construction import TriangleMesh
 
     scene = rtcs.EmbreeScene()
     TriangleMesh(scene, tris.astype(np.float32))
-    origins = np.repeat(points, len(luxels), axis=0).astype(np.float32)
-    dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, len(luxels), axis=0)).astype(np.float32)
+    n_lux = len(luxels)
+    origins = np.repeat(points, n_lux, axis=0).astype(np.float32)
+    dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, n_lux, axis=0)).astype(np.float32)
     tfar = np.ones(len(origins), np.float32)
     scene.run(origins[:1], dirs[:1], dists=tfar[:1], query="OCCLUDED")
+    cuts = np.linspace(0, len(points), max(1, int(threads)) + 1).astype(np.int64) * n_lux
+    parts = [(origins[a:b], dirs[a:b], tfar[a:b]) for a, b in zip(cuts[:-1], cuts[1:])]
 
-    def run():
-        return (np.asarray(scene.run(origins, dirs, dists=tfar, query="OCCLUDED")) == -1).reshape(len(points), -1)
+    def one(part):
+        o, d, f = part
+        return np.asarray(scene.run(o, d, dists=f, query="OCCLUDED")) == -1
+
+    if len(parts) == 1:
+        def run():
+            return one(parts[0]).reshape(len(points), -1)
+    else:
+        pool = ThreadPoolExecutor(len(parts))
+
+        def run():
+            return np.concatenate(list(pool.map(one, parts))).reshape(len(points), -1)
 
     return run
 
@@ -137,12 +155,12 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
         log(f"  light buffer B={b}: {t:.3f} s")
 
     if with_embree and embree_available():
-        run = embree_visible(setup.tris_world, pts, lux)
-        t, cpu, vis = _median_time(run, repeats)
-        rows.append(dict(method="Embree occlusion rays", points=n_points, seconds=t, cpu=cpu,
-                         candidates=float("nan"),
-                         agreement=float(np.mean(vis[:n_ref] == ref))))
-        log(f"  Embree: {t:.3f} s")
+        for threads in sorted({1, numba.get_num_threads()}):
+            run = embree_visible(setup.tris_world, pts, lux, threads)
+            t, cpu, vis = _median_time(run, repeats)
+            rows.append(dict(method=embree_method(threads), points=n_points, seconds=t, cpu=cpu,
+                             candidates=float("nan"), agreement=float(np.mean(vis[:n_ref] == ref))))
+            log(f"  Embree, {threads} thread(s): {t:.3f} s")
 
     for row in rows:
         row["points_per_s"] = row["points"] / row["seconds"]
@@ -150,6 +168,11 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
     return dict(scene=scene.name, light=light, n_points=n_points, n_ref=n_ref, n_luxels=n_lux,
                 n_triangles=len(setup.tris_world), rows=rows,
                 total_s=time.perf_counter() - t0, machine=machine_line())
+
+
+def embree_method(threads):
+    """The row name of Embree's occlusion rays queried from ``threads`` threads."""
+    return f"Embree rays, {threads} thread{'s' if threads > 1 else ''}"
 
 
 def machine_line():

@@ -7,13 +7,15 @@ points and the same luxels, in one process:
 * the paper's light buffer (``engine="lightbuffer"``, B = 64), on a subset of
   the points when the mesh is large (its cost per point grows with the mesh),
 * Embree occlusion rays to the same luxels (the optional ``embreex`` peer),
+  queried from one thread and from as many threads as the Numba engines use,
 * brute force on a small subset: the yardstick of every method's agreement.
 
 Reported per row: build time, median query time over ``repeats`` runs after
 a warm-up run, points/s, what each point examined (nodes, leaf triangles,
 clusters filled, boundary edges; candidate triangles for the light buffer),
 the structure's bytes per triangle and the process's peak memory growth
-during the build, the ratio to Embree, the agreement with brute force; per
+during the build, the ratios to Embree on one thread and on the same number
+of threads, the agreement with brute force; per
 family, the growth exponent of time per point against triangles.
 """
 
@@ -28,7 +30,7 @@ from ..engine import hierarchy_occlusion as ho
 from ..engine.bits import rows_to_bool
 from ..engine.hierarchy import build_topology, for_light
 from ..engine.light_space import to_light
-from .occlusion import _median_time, embree_available, embree_visible, machine_line, sample_receivers
+from .occlusion import _median_time, embree_available, embree_method, embree_visible, machine_line, sample_receivers
 from .scale_scenes import FAMILIES, TIERS, scale_scene
 
 
@@ -64,11 +66,11 @@ def _rss():
         return 0
 
 
-def _embree(tris, points, luxels):
+def _embree(tris, points, luxels, threads=1):
     """(build seconds, run(), peak bytes): :func:`.occlusion.embree_visible` timed and measured."""
     with PeakMemory() as mem:
         t0 = time.perf_counter()
-        run = embree_visible(tris, points, luxels)
+        run = embree_visible(tris, points, luxels, threads)
         build = time.perf_counter() - t0
     return build, run, mem.grown
 
@@ -143,18 +145,26 @@ def run_case(scene, n_points=20_000, lb_points=None, ref_points=None, repeats=3,
         del lbs
 
     if with_embree and embree_available():
-        build, run, grown = _embree(tris, pts, lux)
-        t, cpu, vis = _median_time(run, repeats)
         clusters_vis = setup.visible(pts)
-        rows.append(dict(method="Embree rays (float32)", points=n_points, build_s=build, seconds=t, cpu=cpu,
-                         examined=f"{len(lux)} rays", agreement=float(np.mean(vis[:n_ref] == ref)),
-                         bytes_per_tri=float("nan"), peak_mb=grown / 1e6,
-                         vs_clusters=float(np.mean(vis == clusters_vis))))
-        log(f"  Embree: build {build:.3f} s, query {t:.3f} s")
+        for threads in embree_threads():
+            build, run, grown = _embree(tris, pts, lux, threads)
+            t, cpu, vis = _median_time(run, repeats)
+            rows.append(dict(method=embree_method(threads), points=n_points, build_s=build, seconds=t, cpu=cpu,
+                             examined=f"{len(lux)} rays", agreement=float(np.mean(vis[:n_ref] == ref)),
+                             bytes_per_tri=float("nan"), peak_mb=grown / 1e6,
+                             vs_clusters=float(np.mean(vis == clusters_vis))))
+            log(f"  Embree, {threads} thread(s): build {build:.3f} s, query {t:.3f} s")
     for row in rows:
         row["points_per_s"] = row["points"] / row["seconds"] if row["seconds"] > 0 else float("nan")
         row["us_per_point"] = 1e6 / row["points_per_s"]
     return dict(scene=scene.name, n_triangles=n_tri, n_luxels=len(lux), n_points=n_points, n_ref=n_ref, rows=rows)
+
+
+def embree_threads():
+    """Embree is queried from one thread and from as many as the Numba engines use (same cores)."""
+    import numba
+
+    return sorted({1, numba.get_num_threads()})
 
 
 def run_point_light(scene, n_points=100_000, repeats=3, log=print):
@@ -170,10 +180,12 @@ def run_point_light(scene, n_points=100_000, repeats=3, log=print):
     out = dict(scene=scene.name, n_points=n_points, clusters_s=t)
     if embree_available():
         tris, _ = hard.caster_triangles()
-        _, run, _ = _embree(tris, pts, point.luxel_positions())
-        te, _, vis = _median_time(run, repeats)
-        out.update(embree_s=te, agreement=float(np.mean(vis == setup.visible(pts))))
-    log(f"  point light: clusters {t:.3f} s, Embree {out.get('embree_s', float('nan')):.3f} s")
+        for threads in embree_threads():
+            _, run, _ = _embree(tris, pts, point.luxel_positions(), threads)
+            te, _, vis = _median_time(run, repeats)
+            out[f"embree_s_{threads}"] = te
+            out["agreement"] = min(out.get("agreement", 1.0), float(np.mean(vis == setup.visible(pts))))
+    log(f"  point light: clusters {t:.3f} s, Embree {out.get('embree_s_1', float('nan')):.3f} s (1 thread)")
     return out
 
 
@@ -218,14 +230,15 @@ def format_scale(result):
         out += [f"**{fam}** — receivers: 20,000 points (light buffer: a subset on large meshes, brute force: the "
                 f"first points), one disk light of 208 luxels", "",
                 "| triangles | method | build s | query s | points | µs / point | CPU/wall | examined per point "
-                "| bytes / triangle | peak MB | vs Embree | agreement |",
-                "|---:|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|"]
+                "| bytes / triangle | peak MB | vs Embree 1 thread | vs Embree same threads | agreement |",
+                "|---:|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
         for c in cases:
-            emb = next((r for r in c["rows"] if r["method"].startswith("Embree")), None)
+            embs = [r for r in c["rows"] if r["method"].startswith("Embree")]
             for r in c["rows"]:
-                ratio = "—"
-                if emb is not None and r["method"] != "brute force (reference)":
-                    ratio = f"{emb['us_per_point'] / r['us_per_point']:.2f}x"
+                ratios = []
+                for emb in (embs[:1] + embs[-1:]) if embs else [None, None]:
+                    ok = emb is not None and r["method"] != "brute force (reference)"
+                    ratios.append(f"{emb['us_per_point'] / r['us_per_point']:.2f}x" if ok else "—")
                 bpt = "—" if not r["bytes_per_tri"] == r["bytes_per_tri"] or r["bytes_per_tri"] == 0 \
                     else f"{r['bytes_per_tri']:.0f}"
                 cpu = "—" if r["cpu"] != r["cpu"] else f"{r['cpu']:.1f}"
@@ -233,19 +246,23 @@ def format_scale(result):
                 peak = "—" if r["peak_mb"] != r["peak_mb"] else f"{r['peak_mb']:.0f}"
                 out.append(f"| {c['n_triangles']:,} | {r['method']} | {build} | {r['seconds']:.3f} | "
                            f"{r['points']:,} | {r['us_per_point']:.2f} | {cpu} | {r['examined']} | {bpt} | "
-                           f"{peak} | {ratio} | {100 * r['agreement']:.4f}% |")
+                           f"{peak} | {ratios[0]} | {ratios[1]} | {100 * r['agreement']:.4f}% |")
         methods = [r["method"] for r in cases[0]["rows"] if r["method"] != "brute force (reference)"]
         exps = ", ".join(f"{m} {growth_exponent(cases, m):+.2f}" for m in methods)
         out += ["", f"Growth exponent of time per point against triangles ({cases[0]['n_triangles']:,} → "
                 f"{cases[-1]['n_triangles']:,}): {exps}.", ""]
     if result["point_lights"]:
-        out += ["**Point lights** (hard shadows, 100,000 points: one segment per point)", "",
-                "| scene | clusters s | Embree s (one ray per point) | clusters vs Embree | agreement |",
-                "|---|---:|---:|---:|---:|"]
+        out += ["**Point lights** (hard shadows, 100,000 points: one segment per point; Embree: one ray per "
+                "point, from 1 thread and from as many as the Numba engines use)", "",
+                "| scene | clusters s | Embree s, 1 thread | Embree s, same threads | clusters vs Embree 1 thread "
+                "| vs Embree same threads | agreement |",
+                "|---|---:|---:|---:|---:|---:|---:|"]
         for p in result["point_lights"]:
-            e = p.get("embree_s", float("nan"))
-            out.append(f"| {p['scene']} | {p['clusters_s']:.3f} | {e:.3f} | {e / p['clusters_s']:.2f}x | "
-                       f"{100 * p.get('agreement', float('nan')):.4f}% |")
+            keys = sorted(k for k in p if k.startswith("embree_s_"))
+            e1 = p[keys[0]] if keys else float("nan")
+            en = p[keys[-1]] if keys else float("nan")
+            out.append(f"| {p['scene']} | {p['clusters_s']:.3f} | {e1:.3f} | {en:.3f} | {e1 / p['clusters_s']:.2f}x | "
+                       f"{en / p['clusters_s']:.2f}x | {100 * p.get('agreement', float('nan')):.4f}% |")
         out.append("")
     out.append(f"Machine: {result['machine']}; medians of {result['repeats']} runs after a warm-up run; "
                f"JIT compile / cache load before the runs: {result['jit_s']:.2f} s.")

@@ -41,6 +41,7 @@ from . import occlusion as lb_engine
 from .light_buffer import LightBuffer
 from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, point_visibility
 from .occlusion import light_total, rows_occlusion
+from .parallel import for_ranges
 
 
 def engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
@@ -322,9 +323,9 @@ def _same_order(r0, r1, surface, occ, passes):
 def _scatter(k, n):
     """A permutation of 0..n-1 that spreads neighbouring k far apart.
 
-    ``prange`` hands each thread one contiguous block of iterations; strips
-    near each other cost alike (a shadow spans several), so visiting them in
-    a scattered order balances the threads.
+    The parallel ranges (:func:`.parallel.for_ranges`) are contiguous blocks
+    of tasks; strips near each other cost alike (a shadow spans several), so
+    visiting them in a scattered order balances the threads.
     """
     if n <= 2:
         return k
@@ -382,30 +383,32 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
     first_row_done : bool
         Row ``row_first`` is already computed (by the band before): keep it.
 
-    One parallel kernel (:func:`_adaptive_phase`) runs twice, first for the
-    strips' bounding rows, then for their interiors: a single ``prange`` to
-    compile instead of two (each compiles the whole exact engine again).
+    One serial kernel (:func:`_adaptive_tasks`) runs in parallel over its
+    independent tasks (:mod:`.parallel`), twice: first for the strips'
+    bounding rows, then for their interiors.
     """
     first = row_first + 1 if first_row_done else row_first
     evaluations[first:row_last + 1] = 0
     passes[first:row_last + 1] = PASS_INTERPOLATED
     occ[first:row_last + 1] = 0.0
+    n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
     for phase in (1, 2):
-        _adaptive_phase(phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes,
-                        evaluations, row_first, row_last, first_row_done)
+        for_ranges(_adaptive_tasks, n_bound if phase == 1 else n_bound - 1,
+                   (phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
+                    row_first, row_last, first_row_done))
 
 
-@njit(parallel=True, cache=True, nogil=True)
-def _adaptive_phase(phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
-                    row_first, row_last, first_row_done):
-    """Phase 1 (the strips' first and last rows) or 2 (each strip's interior) of :func:`adaptive_occlusion`."""
+@njit(cache=True, nogil=True)
+def _adaptive_tasks(k0, k1, phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes,
+                    evaluations, row_first, row_last, first_row_done):
+    """Tasks ``k0 .. k1 - 1`` of phase 1 (the strips' first and last rows, one task each) or 2 (each strip's
+    interior) of :func:`adaptive_occlusion`.  Tasks are independent: each writes only its own rows."""
     h, w = surface.shape
     gy = lux.rows.shape[0]
     total = light_total(lux.rows, weights, weighted)
     n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
-    n_tasks = n_bound if phase == 1 else n_bound - 1
     # (each task's work tuple for _exact is built inline: built by a helper function it measured 25% slower)
-    for kk in prange(n_tasks):
+    for kk in range(k0, k1):
         work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
                 np.empty(N_STATS, np.int64), no_trace(), engine_stamp(hier))
         stack = np.empty((64, 2), np.int64)

@@ -251,7 +251,7 @@ def for_light(topology, frame, light_clip):
     fr = np.ascontiguousarray(np.stack([frame.center, frame.u, frame.v, frame.w]).astype(np.float64))
     vert = np.ascontiguousarray(to_light(top.vert, frame))
     plane = _planes(vert, top.corner, np.asarray(light_clip, np.float64))
-    nodes = np.zeros((len(top.child), 16), np.float32)
+    nodes = np.empty((len(top.child), 16), np.float32)
     nodes[:, :6] = _outward32(_leaf_boxes(top.child, top.span, vert, top.corner))
     nodes[:, 6:LINK] = top.wbox
     links = nodes.view(np.int32)
@@ -260,6 +260,7 @@ def for_light(topology, frame, light_clip):
     links[leaf, LINK] = -1 - top.span[leaf, 0]
     links[leaf, LINK + 1] = top.span[leaf, 1]
     links[:, LINK + 2] = top.cluster
+    links[:, LINK + 3] = 0
     chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
                      top.edges, chunk_box)

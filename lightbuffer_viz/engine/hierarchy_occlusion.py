@@ -33,15 +33,16 @@ the same for every tree shape, except at exact ties (docs/design.md §9).
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .bits import ALL, popcount, span_mask
 from .hierarchy import EDGE_CHUNK, LINK
+from .parallel import for_ranges
 from .project import FRONT, MAX_POLY, project_vertices
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 from .winding import fill_grid, fill_samples
 
-#: points handled by one parallel task (each task owns its scratch arrays)
+#: fewest points per parallel range (each range owns its scratch arrays)
 TASK = 64
 
 #: depth of the traversal stack (the tree's depth is bounded by 64 Morton bits + lopsided splits)
@@ -631,9 +632,8 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
                       stats.reshape((1, stats.shape[0])), trace)
 
 
-@njit(parallel=True, cache=True, nogil=True)
 def hierarchy_visibility(points, h, lux, tol, out_rows, out_stats):
-    """Visible luxel bit rows of every point, in parallel over points.
+    """Visible luxel bit rows of every point, in parallel over runs of points (:mod:`.parallel`).
 
     Parameters
     ----------
@@ -646,11 +646,12 @@ def hierarchy_visibility(points, h, lux, tol, out_rows, out_stats):
     out_stats : (N, N_STATS) int64
         Output: the counters of :func:`points_visibility` per point.
     """
-    n_pts = points.shape[0]
-    n_tasks = (n_pts + TASK - 1) // TASK
-    for task in prange(n_tasks):
-        points_visibility(points, task * TASK, min((task + 1) * TASK, n_pts), h, lux, tol, new_work(), out_rows,
-                          out_stats, no_trace())
+    for_ranges(_walk_range, points.shape[0], (points, h, lux, tol, out_rows, out_stats), min_size=TASK)
+
+
+def _walk_range(n0, n1, points, h, lux, tol, out_rows, out_stats):
+    """:func:`points_visibility` of points ``n0 .. n1 - 1`` with scratch of their own (one parallel range)."""
+    points_visibility(points, n0, n1, h, lux, tol, new_work(), out_rows, out_stats, no_trace())
 
 
 @njit(cache=True, nogil=True)

@@ -30,6 +30,9 @@ VISIBLE_COLOUR = "#F0E442"
 HIDDEN_COLOUR = "#0072B2"
 #: the occluders' projections: translucent vermillion with a dark outline
 OCCLUDER_COLOUR = "#D55E00"
+
+#: leaf triangles the walk tested against a few luxels' segments instead of projecting: dark grey
+TESTED_COLOUR = "#4D4D4D"
 OCCLUDER_EDGE = "#5A1F00"
 OCCLUDER_OPACITY = 0.25
 #: the filled clusters' projected boundaries (clusters engine): Okabe–Ito reddish purple, drawn over everything
@@ -134,9 +137,9 @@ def title_text(pattern, light, point, info):
             f"light '{light.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
     if info.engine == "clusters":
         n_edges = sum(len(o) for o in info.cluster_outlines)
-        tested = f", {len(info.tested)} tested against the last segments" if len(info.tested) else ""
-        return (head + f"clusters engine: {len(info.candidates)} leaf triangles, {len(info.scanned)} projected{tested}, "
-                f"{len(info.clusters)} clusters filled ({n_edges} edges)\n"
+        return (head + f"clusters engine: {len(info.clusters)} clusters filled ({n_edges} edges), "
+                f"{len(info.candidates)} leaf triangles:\n"
+                f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels\n"
                 f"hid luxels: {len(info.covering)} leaf triangles, {int(np.count_nonzero(info.cluster_hid))} clusters")
     return head + (f"light buffer: {len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
                    f"{len(info.covering)} hid luxels")
@@ -218,6 +221,16 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
             p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False,
                        name="occluder_edges")
 
+        tested_pd = occluder_polydata(twin, info.tested_polygons)
+        if tested_pd.n_cells:
+            # triangles the walk tested against the last few segments: drawn by their images, as the others
+            fills = tested_pd.copy()
+            fills.points = fills.points - lift
+            p.add_mesh(fills, color=TESTED_COLOUR, opacity=OCCLUDER_OPACITY, lighting=False, name="tested")
+            edges = tested_pd.extract_all_edges()
+            edges.points = edges.points + lift
+            p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False, name="tested_edges")
+
         if info.engine == "clusters" and len(info.clusters):
             lines = outline_polydata(twin, info.cluster_outlines)
             lines.points = lines.points + 2 * lift  # over the occluders' outlines
@@ -230,6 +243,9 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
         if info.engine == "clusters":
             entries += [(f"{CLUSTER_LEGEND} ({len(info.clusters)})", CLUSTER_COLOUR),
                         (f"leaf triangle projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR)]
+            if len(info.tested):
+                entries.append((f"leaf triangle tested against the few luxels it could hide ({len(info.tested)})",
+                                TESTED_COLOUR))
         else:
             entries.append((f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR))
         swatch_legend(p, entries, position=(0.01, 0.01), size=(0.62, 0.055 * len(entries) + 0.005))
