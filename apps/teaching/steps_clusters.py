@@ -267,9 +267,8 @@ def make_clusters():
         _light_axes(ax1, lbuf, il.visible, f"light buffer: {len(il.scanned):,} triangles projected one by one")
         _draw_triangles(ax1, il.polygons, LEAF, 0.25, 0.04, "lightbuffer_triangles")
         ax2 = fig.add_axes([0.36, 0.3, 0.29, 0.58])
-        tested = f" + {len(ic.tested)} tested against a few luxels" if len(ic.tested) else ""
         _light_axes(ax2, clusters, ic.visible, f"cluster hierarchy: {len(ic.clusters)} clusters filled "
-                                               f"+ {len(ic.scanned)} leaf triangles{tested}")
+                                               f"+ {len(ic.scanned) + len(ic.tested)} leaf triangles")
         _draw_outlines(ax2, ic.cluster_outlines, ic.cluster_hid)
         _draw_triangles(ax2, ic.polygons, LEAF, 1.2, 0.5, "leaf_triangles").set_zorder(5)  # few and thin: on top
         _draw_triangles(ax2, ic.tested_polygons, TESTED, 1.2, 0.5, "tested_triangles").set_zorder(5)
@@ -283,8 +282,8 @@ def make_clusters():
         ax1.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=9.5, ncol=1)
         handles = [Patch(facecolor=(*_rgb(_cluster_colour(0)), 0.2), edgecolor=_cluster_colour(0), lw=2.4,
                          label="cluster outline (filled by winding number): one colour per cluster, as in 3-D"),
-                   Line2D([], [], color="#555555", lw=2.4, label="thick outline: its fill hid luxels"),
-                   Line2D([], [], color="#555555", lw=1.2, label="thin outline: it hid none still visible"),
+                   Line2D([], [], color="#555555", lw=2.4, label="thick outline: its fill hid luxels (thin: none "
+                                                                 "still visible)"),
                    Patch(facecolor=(*_rgb(LEAF), 0.25), edgecolor=LEAF, label="leaf triangle projected one by one")]
         if len(ic.tested):
             handles.append(Patch(facecolor=(*_rgb(TESTED), 0.25), edgecolor=TESTED,
@@ -309,7 +308,8 @@ def make_clusters():
                  f"  nodes visited {len(ic.nodes):>5,}: {outcome[ho.NODE_OPENED]} opened, {culled} culled\n"
                  f"  clusters filled {len(ic.clusters):>4} ({n_edges:,} boundary edges, {in_clusters:,} "
                  f"triangles), {int(ic.cluster_hid.sum())} hid\n"
-                 f"  leaf triangles  {len(ic.candidates):>4}, projected {len(ic.scanned)}, hid {len(ic.covering)}\n"
+                 f"  leaf triangles  {len(ic.candidates):>4}: {len(ic.scanned)} projected, {len(ic.tested)} tested "
+                 f"on segments, {len(ic.covering)} hid\n"
                  f"  time per point ({len(timed)} points) {1e6 * t_cl:>6,.0f} µs",
                  family="monospace", fontsize=10, va="bottom", bbox=box)
         fig.text(0.675, 0.015,

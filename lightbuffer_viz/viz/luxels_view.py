@@ -248,7 +248,7 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
                                 TESTED_COLOUR))
         else:
             entries.append((f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR))
-        swatch_legend(p, entries, position=(0.01, 0.01), size=(0.62, 0.055 * len(entries) + 0.005))
+        swatch_legend(p, entries, position=(0.01, 0.01), size=(0.62, 0.045 * len(entries) + 0.005))
 
         # 2-D view of the light plane from the point's side: u right, v up
         # (the clusters engine's longer title and legend: the light a little smaller and higher between them)
