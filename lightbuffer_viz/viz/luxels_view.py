@@ -130,6 +130,20 @@ def outline_polydata(light, outlines):
     return pd
 
 
+def _add_polygons(p, light, polygons, colour, lift, name, edge_name):
+    """Light-plane polygons as translucent fills behind the luxels (a hidden luxel keeps its colour) and
+    outlines over them; nothing when there are none."""
+    pd = occluder_polydata(light, polygons)
+    if not pd.n_cells:
+        return
+    fills = pd.copy()
+    fills.points = fills.points - lift
+    p.add_mesh(fills, color=colour, opacity=OCCLUDER_OPACITY, lighting=False, name=name)
+    edges = pd.extract_all_edges()
+    edges.points = edges.points + lift
+    p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False, name=edge_name)
+
+
 def title_text(pattern, light, point, info):
     """The viewport's title: visible count and occlusion, the light and point, and what the engine projected."""
     n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
@@ -210,26 +224,9 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
         outline = light_outline_polydata(twin)
         outline.points = outline.points + lift
         p.add_mesh(outline, color="#555555", line_width=2, lighting=False, name="outline")
-        occ_pd = occluder_polydata(twin, info.polygons)
-        if occ_pd.n_cells:
-            # fills behind the luxels (a hidden luxel stays its own colour), outlines over them
-            fills = occ_pd.copy()
-            fills.points = fills.points - lift
-            p.add_mesh(fills, color=OCCLUDER_COLOUR, opacity=OCCLUDER_OPACITY, lighting=False, name="occluders")
-            edges = occ_pd.extract_all_edges()
-            edges.points = edges.points + lift
-            p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False,
-                       name="occluder_edges")
-
-        tested_pd = occluder_polydata(twin, info.tested_polygons)
-        if tested_pd.n_cells:
-            # triangles the walk tested against the last few segments: drawn by their images, as the others
-            fills = tested_pd.copy()
-            fills.points = fills.points - lift
-            p.add_mesh(fills, color=TESTED_COLOUR, opacity=OCCLUDER_OPACITY, lighting=False, name="tested")
-            edges = tested_pd.extract_all_edges()
-            edges.points = edges.points + lift
-            p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False, name="tested_edges")
+        _add_polygons(p, twin, info.polygons, OCCLUDER_COLOUR, lift, "occluders", "occluder_edges")
+        # triangles the walk tested against a few luxels' segments: drawn by their images, as the others
+        _add_polygons(p, twin, info.tested_polygons, TESTED_COLOUR, lift, "tested", "tested_edges")
 
         if info.engine == "clusters" and len(info.clusters):
             lines = outline_polydata(twin, info.cluster_outlines)
