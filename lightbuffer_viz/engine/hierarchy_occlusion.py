@@ -15,15 +15,17 @@ child first, with the point's visible luxel bits in hand:
    the result.  A node reaching ``p``'s depth plane is tested against the
    same side planes in light-local form instead.  Once at most
    ``RAY_TEST`` luxels are visible, their segments against the node's world
-   box replace both tests.
+   box replace both tests (and clusters are opened rather than filled).
 3. **Cluster fill.**  A cluster node wholly between the light plane and
    ``p``'s depth plane whose normal cone and bounding sphere prove that ``p``
    is strictly on one side of every triangle is filled as one polygon: its
    boundary's winding number (:mod:`.winding`).
 4. Otherwise a node is opened; a leaf's triangles are culled by their plane
-   (``p`` and the whole light on one side), projected with homogeneous
-   clipping (:mod:`.project`) and scan-converted (:mod:`.scan_convert`),
-   as in the light-buffer engine.
+   (``p`` and the whole light on one side), then projected with homogeneous
+   clipping (:mod:`.project`) and scan-converted (:mod:`.scan_convert`), as
+   in the light-buffer engine — or, while the segments decide or when the
+   leaf's footprint holds at most ``LEAF_RAYS`` visible luxels, tested
+   against those luxels' segments as the reference tests them.
 
 The walk ends as soon as every luxel is hidden.  Every test only decides
 *what* is examined, with the slack of ``config.BOUND_SLACK``: the result is
@@ -404,7 +406,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     pad_x = slack * (abs(clip[1] - clip[0]) + scale)
     pad_y = slack * (abs(clip[3] - clip[2]) + scale)
     cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
-    fr = h.frame  # the point in world coordinates, for the segment tests against world boxes
+    fr = h.frame  # light-local to world: the point and the luxels in world coordinates, for the world boxes
     samples, cone, edge_offsets, edges, chunk_box = lux.samples, h.cone, h.edge_offsets, h.edges, h.chunk_box
     near, min_area = tol.near, tol.min_area
     planes, rays, leaf_rays, stack, wind = work.planes, work.rays, work.leaf_rays, work.stack, work.wind
