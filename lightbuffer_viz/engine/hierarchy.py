@@ -35,9 +35,10 @@ and coincident triangles merely leave more boundary edges.
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .light_space import to_light
+from .parallel import for_ranges
 
 #: most triangles in a leaf
 LEAF_SIZE = 4
@@ -223,16 +224,18 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     wbox = _outward32(_leaf_boxes(child, span, vert, corner))
     normals = _unit_normals(vert, corner)
     counts = np.empty(n_nodes, np.int64)  # boundary edges of each cluster, -1 for other nodes
-    _cluster_counts(span, normals, twin, int(min_cluster), MAX_EDGES_PER_TRIANGLE, counts)
+    for_ranges(_cluster_counts, n_nodes, (span, normals, twin, int(min_cluster), MAX_EDGES_PER_TRIANGLE, counts),
+               min_size=1024)
     is_cluster = counts >= 0
     cluster = np.full(n_nodes, -1, np.int32)
     nodes = np.nonzero(is_cluster)[0]
     cluster[nodes] = np.arange(len(nodes), dtype=np.int32)
-    cone = _cones(nodes, span, normals, wbox)
+    cone = np.empty((len(nodes), 9))
+    for_ranges(_cones, len(nodes), (nodes, span, normals, wbox, cone), min_size=256)
     edge_offsets = np.zeros(len(nodes) + 1, np.int64)
     np.cumsum(counts[nodes], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
-    _fill_edges(span, cluster, twin, corner, edge_offsets, edges)
+    for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, edge_offsets, edges), min_size=1024)
     return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges)
 
 
@@ -483,14 +486,24 @@ def _interleave(vert, corner, keep, lo, span):
     return out
 
 
-@njit(parallel=True, cache=True, nogil=True)
 def _twins(corner, n_vert):
     """(T, 3) int32: for half-edge ``k`` of triangle ``i`` (corner k -> k+1) the twin triangle, or -1.
 
     Twins are paired only where exactly two half-edges share an undirected
     edge and run in opposite directions.  Half-edges are bucketed by their
-    smaller vertex (a counting sort, linear time); each bucket is tiny.
+    smaller vertex (a counting sort, linear time); each bucket is tiny and
+    the buckets are paired in parallel (:func:`.parallel.for_ranges`).
     """
+    start, bucket = _half_edge_buckets(corner, n_vert)
+    twin = np.full((corner.shape[0], 3), -1, np.int32)
+    for_ranges(_pair_buckets, n_vert, (corner, start, bucket, twin), min_size=1024)
+    return twin
+
+
+@njit(cache=True, nogil=True)
+def _half_edge_buckets(corner, n_vert):
+    """Counting sort of the half-edges ``3 i + k`` by their smaller vertex: bucket ``v`` is
+    ``bucket[start[v]:start[v + 1]]``."""
     n = corner.shape[0]
     start = np.zeros(n_vert + 1, np.int64)
     for i in range(n):
@@ -505,8 +518,13 @@ def _twins(corner, n_vert):
             v = min(corner[i, k], corner[i, (k + 1) % 3])
             bucket[fill[v]] = 3 * i + k
             fill[v] += 1
-    twin = np.full((n, 3), -1, np.int32)
-    for v in prange(n_vert):
+    return start, bucket
+
+
+@njit(cache=True, nogil=True)
+def _pair_buckets(v0, v1, corner, start, bucket, twin):
+    """Twins of the half-edges in buckets ``v0 .. v1 - 1`` (see :func:`_twins`)."""
+    for v in range(v0, v1):
         s, e = start[v], start[v + 1]
         for x in range(s, e):
             h0 = bucket[x]
@@ -525,7 +543,6 @@ def _twins(corner, n_vert):
                 i1, k1 = mate // 3, mate % 3
                 if corner[i1, (k1 + 1) % 3] == a0 and i1 != i0:
                     twin[i0, k0] = i1
-    return twin
 
 
 @njit(cache=True, nogil=True)
@@ -599,10 +616,10 @@ def _axis_and_spread(normals, s, e):
     return ax, ay, az, cmin
 
 
-@njit(parallel=True, cache=True, nogil=True)
-def _cluster_counts(span, normals, twin, min_cluster, max_edges, counts):
-    """Boundary-edge count of each node that becomes a cluster, -1 for the others."""
-    for node in prange(span.shape[0]):
+@njit(cache=True, nogil=True)
+def _cluster_counts(n0, n1, span, normals, twin, min_cluster, max_edges, counts):
+    """Boundary-edge count of each node ``n0 .. n1 - 1`` that becomes a cluster, -1 for the others."""
+    for node in range(n0, n1):
         counts[node] = -1
         s, e = span[node, 0], span[node, 1]
         if e - s < min_cluster:
@@ -620,11 +637,11 @@ def _cluster_counts(span, normals, twin, min_cluster, max_edges, counts):
             counts[node] = count
 
 
-@njit(parallel=True, cache=True, nogil=True)
-def _cones(nodes, span, normals, wbox):
-    """(C, 9) per cluster node: cone axis, cos and sin of its half-angle, bounding sphere (see Topology)."""
-    cone = np.empty((nodes.shape[0], 9))
-    for k in prange(nodes.shape[0]):
+@njit(cache=True, nogil=True)
+def _cones(k0, k1, nodes, span, normals, wbox, cone):
+    """``cone[k0:k1]`` (C, 9) per cluster node: cone axis, cos and sin of its half-angle, bounding sphere
+    (see Topology)."""
+    for k in range(k0, k1):
         node = nodes[k]
         ax, ay, az, cmin = _axis_and_spread(normals, span[node, 0], span[node, 1])
         # the cone's half-angle, widened a little against rounding of the normals
@@ -639,12 +656,12 @@ def _cones(nodes, span, normals, wbox):
         ex, ey, ez = float(wbox[node, 1]) - cx, float(wbox[node, 3]) - cy, float(wbox[node, 5]) - cz
         cone[k, 5], cone[k, 6], cone[k, 7] = cx, cy, cz
         cone[k, 8] = np.sqrt(ex * ex + ey * ey + ez * ez) * (1.0 + 1e-12)
-    return cone
 
 
-@njit(parallel=True, cache=True, nogil=True)
-def _fill_edges(span, cluster, twin, corner, edge_offsets, edges):
-    for node in prange(span.shape[0]):
+@njit(cache=True, nogil=True)
+def _fill_edges(n0, n1, span, cluster, twin, corner, edge_offsets, edges):
+    """The boundary edges of the clusters among nodes ``n0 .. n1 - 1`` (each writes its own rows)."""
+    for node in range(n0, n1):
         k = cluster[node]
         if k < 0:
             continue
