@@ -115,8 +115,8 @@ class Trace(NamedTuple):
     visible then; ``polygons`` (C, MAX_POLY, 2) and ``sizes`` (C,) the
     projections of ``scanned``; ``clusters`` (K,) int64 nodes filled and
     ``cluster_hid`` (K,) int64 1 where that fill hid a luxel still visible;
-    ``tested`` (C,) int64 leaf triangles tested against the last few live
-    segments instead of being projected; ``counts`` (6,) int64 the numbers
+    ``tested`` (C,) int64 leaf triangles tested against the segments to a
+    few visible luxels instead of being projected; ``counts`` (6,) int64 the numbers
     recorded in each of ``nodes``, ``candidates``, ``scanned``,
     ``covering``, ``clusters``, ``tested``.
     """
@@ -137,8 +137,8 @@ class Trace(NamedTuple):
 def new_work():
     """Fresh scratch for one thread."""
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
-                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)), np.empty((RAY_TEST, RAY_FIELDS)),
-                np.empty((LEAF_RAYS, RAY_FIELDS)),
+                np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)),
+                np.empty((RAY_TEST, RAY_FIELDS)), np.empty((LEAF_RAYS, RAY_FIELDS)),
                 np.empty(64, np.uint64), np.zeros(N_STATS, np.int64), np.empty((1, 3)))
 
 
@@ -153,7 +153,8 @@ def new_trace(n_nodes, n_tri):
     """A trace with room for every node and triangle of a hierarchy."""
     return Trace(np.zeros((n_nodes, 2), np.int64), np.zeros(n_tri, np.int64), np.zeros(n_tri, np.int64),
                  np.zeros(n_tri, np.int64), np.zeros((n_tri, MAX_POLY, 2)), np.zeros(n_tri, np.int64),
-                 np.zeros(n_nodes, np.int64), np.zeros(n_nodes, np.int64), np.zeros(n_tri, np.int64), np.zeros(6, np.int64))
+                 np.zeros(n_nodes, np.int64), np.zeros(n_nodes, np.int64), np.zeros(n_tri, np.int64),
+                 np.zeros(6, np.int64))
 
 
 @njit(cache=True, nogil=True)
