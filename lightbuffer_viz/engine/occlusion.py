@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from .bits import popcount
+from .parallel import for_ranges
 from .project import MAX_POLY, project_from_point
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
 
@@ -286,9 +287,9 @@ def light_total(rows_mask, weights, weighted):
     return t
 
 
-@njit(parallel=True, cache=True, nogil=True)
 def occlusion_from_rows(rows, rows_mask, weights, weighted, out):
-    """Occlusion ``1 - visible / all`` (counts, or intensity-weighted sums).
+    """Occlusion ``1 - visible / all`` (counts, or intensity-weighted sums), in parallel over runs of points
+    (:func:`.parallel.for_ranges`).
 
     Parameters
     ----------
@@ -303,5 +304,11 @@ def occlusion_from_rows(rows, rows_mask, weights, weighted, out):
         exactly 1 when none is.
     """
     total = light_total(rows_mask, weights, weighted)
-    for n in prange(rows.shape[0]):
+    for_ranges(_occlusion_range, rows.shape[0], (rows, rows_mask, weights, weighted, total, out), min_size=65536)
+
+
+@njit(cache=True, nogil=True)
+def _occlusion_range(n0, n1, rows, rows_mask, weights, weighted, total, out):
+    """:func:`occlusion_from_rows` of points ``n0 .. n1 - 1``, given the light's ``total``."""
+    for n in range(n0, n1):
         out[n] = rows_occlusion(rows[n], rows_mask, weights, weighted, total)
