@@ -19,14 +19,15 @@ def small(scene, size=96):
     return dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, width=size, height=size))
 
 
-def test_sampling_1_equals_the_engines_exact_occlusion_at_every_pixel():
+@pytest.mark.parametrize("engine", ["clusters", "lightbuffer"])
+def test_sampling_1_equals_the_engines_exact_occlusion_at_every_pixel(engine):
     scene = small(lb.load_scene(SCENES[0].parent / "paper_like.toml"))
-    res = render(scene, RenderSettings(sampling=1))
+    res = render(scene, RenderSettings(sampling=1, engine=engine))
     shaded = res.surface >= 0
     assert shaded.mean() > 0.5
-    full = render(scene, RenderSettings(sampling=1), skip_unlit=False)
+    full = render(scene, RenderSettings(sampling=1, engine=engine), skip_unlit=False)
     for k in range(len(scene.lights)):
-        exact = lb.ShadowSetup(scene, k, 64).occlusion(res.points[shaded])
+        exact = lb.ShadowSetup(scene, k, 64, engine=engine).occlusion(res.points[shaded])
         assert np.array_equal(full.occlusion[k][shaded], exact)
         assert np.all(full.passes[k][shaded] == PASS_ROW)
         # skipping the points this light cannot light changes only their occlusion (set to 1) ...

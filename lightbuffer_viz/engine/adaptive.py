@@ -39,31 +39,35 @@ from numba.extending import overload
 
 from . import occlusion as lb_engine
 from .light_buffer import LightBuffer
-from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, point_visibility
+from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, points_visibility
 from .occlusion import light_total, rows_occlusion
 from .parallel import for_ranges
 
 
-def engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-    """Visible bits of one light-local point by the engine ``hier`` is the structure of (Numba overload)."""
+def engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+    """Visible bits of the light-local points ``points[:n]`` by the engine ``hier`` is the structure of
+    (Numba overload): ``rows[i]`` and ``stats[i]`` for each; ``stamp_id`` is the first point's id (the
+    light buffer's "examined by" marks; point i uses ``stamp_id + i``)."""
     raise NotImplementedError  # only called from compiled code
 
 
-@overload(engine_point, jit_options={"cache": True, "nogil": True})
-def _engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+@overload(engine_points, jit_options={"cache": True, "nogil": True})
+def _engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
     if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is LightBuffer:
-        def impl(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+        def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
             lbuf = (hier.tri, hier.offsets, hier.items, hier.depth, hier.region_dmin, hier.window, hier.resolution,
                     hier.d_min, hier.near_offsets, hier.near_items, hier.near_depth, hier.near_grid, hier.d_split,
                     hier.near_dmin)
-            lb_engine.point_rows(pa, pb, dp, lbuf, (lux.rows, lux.samples, lux.lattice, lux.clip, lux.half, lux.grid),
-                                 (tol.scale, tol.slack, tol.near, tol.min_area),
-                                 (scratch.buf, scratch.px, scratch.py, scratch.spans), stamp, stamp_id, rows, stats,
-                                 lb_engine.no_trace())
+            lx = (lux.rows, lux.samples, lux.lattice, lux.clip, lux.half, lux.grid)
+            tl = (tol.scale, tol.slack, tol.near, tol.min_area)
+            sc = (scratch.buf, scratch.px, scratch.py, scratch.spans)
+            for i in range(n):
+                lb_engine.point_rows(points[i, 0], points[i, 1], points[i, 2], lbuf, lx, tl, sc, stamp,
+                                     stamp_id + i, rows[i], stats[i], lb_engine.no_trace())
         return impl
 
-    def impl(hier, pa, pb, dp, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-        point_visibility(pa, pb, dp, hier, lux, tol, scratch, rows, stats, trace)
+    def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+        points_visibility(points, 0, n, hier, lux, tol, scratch, rows, stats, trace)
     return impl
 
 
@@ -122,23 +126,42 @@ def _known(r, c, surface, passes):
 
 
 @njit(cache=True, nogil=True)
+def _to_local(points, r, c, frame, out, i):
+    """Pixel (r, c)'s world point in the light's coordinates, into ``out[i]``."""
+    x0 = points[r, c, 0] - frame[0, 0]
+    x1 = points[r, c, 1] - frame[0, 1]
+    x2 = points[r, c, 2] - frame[0, 2]
+    out[i, 0] = x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2]
+    out[i, 1] = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
+    out[i, 2] = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
+
+
+@njit(cache=True, nogil=True)
+def _exact_run(n, hier, lux, tol, work):
+    """Exact visibility of the first ``n`` points of ``work``'s point buffer (already light-local).
+
+    ``work`` = (frame, scratch, counter, local (W, 3), rows (W, gy), stats (W, N_STATS), trace, stamp).
+    One engine call walks the whole run: entering the engine costs about as
+    much as a lit point's walk (it takes a reference to each of its arrays),
+    so the row samples of a scanned row go in one call.
+    """
+    frame, scratch, counter, local, rows, stats, trace, stamp = work
+    engine_points(hier, local, n, lux, tol, scratch, stamp, counter[0] + 1, rows, stats, trace)
+    counter[0] += n
+    for i in range(n):
+        counter[1] += stats[i, STAT_TRIANGLES]  # candidate triangles examined, for the counters
+
+
+@njit(cache=True, nogil=True)
 def _exact(points, r, c, hier, lux, tol, weights, weighted, total, work):
-    """Exact occlusion of pixel (r, c); ``work`` = (frame, scratch, counter, rows, stats, trace, stamp).
+    """Exact occlusion of pixel (r, c) (see :func:`_exact_run` for ``work``).
 
     The pixel's world point is taken to light-local coordinates here, so
     only the pixels evaluated exactly pay for it.
     """
-    frame, scratch, counter, rows, stats, trace, stamp = work
-    x0 = points[r, c, 0] - frame[0, 0]
-    x1 = points[r, c, 1] - frame[0, 1]
-    x2 = points[r, c, 2] - frame[0, 2]
-    pa = x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2]
-    pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
-    dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
-    counter[0] += 1
-    engine_point(hier, pa, pb, dp, lux, tol, scratch, stamp, counter[0], rows, stats, trace)
-    counter[1] += stats[STAT_TRIANGLES]  # candidate triangles examined, for the counters
-    return rows_occlusion(rows, lux.rows, weights, weighted, total)
+    _to_local(points, r, c, work[0], work[3], 0)
+    _exact_run(1, hier, lux, tol, work)
+    return rows_occlusion(work[4][0], lux.rows, weights, weighted, total)
 
 
 @njit(parallel=True, cache=True, nogil=True)
@@ -187,6 +210,7 @@ def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, we
     """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
     w = surface.shape[1]
     n_eval = 0
+    cols = np.empty(w, np.int64)  # the sampled columns, in order
     # 1. samples: every `step` pixels, the last pixel, both sides of every surface change, and where
     #    a surface boundary passes just above or below (contact shadows hug silhouettes)
     h = surface.shape[0]
@@ -201,9 +225,13 @@ def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, we
             mark = True
         if not mark or surface[r, c] < 0:  # background: nothing to compute, its label is free
             continue
-        occ[r, c] = _exact(points, r, c, hier, lux, tol, weights, weighted, total, work)
-        passes[r, c] = sample_pass
+        _to_local(points, r, c, work[0], work[3], n_eval)
+        cols[n_eval] = c
         n_eval += 1
+    _exact_run(n_eval, hier, lux, tol, work)  # the row's samples in one run
+    for i in range(n_eval):
+        occ[r, cols[i]] = rows_occlusion(work[4][i], lux.rows, weights, weighted, total)
+        passes[r, cols[i]] = sample_pass
     # 2. binary search between neighbouring samples of different state (same surface by construction)
     a = -1
     for c in range(w):
@@ -364,7 +392,7 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
     step : int
         ``S`` >= 1, the strip height and sample spacing in pixels.
     hier, lux, tol : Hierarchy or LightBuffer, Luxels, Tolerances
-        The light, as for :func:`.hierarchy_occlusion.point_visibility`; with a
+        The light, as for :func:`.hierarchy_occlusion.points_visibility`; with a
         :class:`.light_buffer.LightBuffer` as ``hier`` the paper's light buffer
         computes each exact value instead (a second specialisation, compiled
         when used).
@@ -409,8 +437,8 @@ def _adaptive_tasks(k0, k1, phase, points, frame, surface, step, hier, lux, tol,
     n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
     # (each task's work tuple for _exact is built inline: built by a helper function it measured 25% slower)
     for kk in range(k0, k1):
-        work = (frame, new_work(), np.zeros(2, np.int64), np.empty(gy, np.uint64),
-                np.empty(N_STATS, np.int64), no_trace(), engine_stamp(hier))
+        work = (frame, new_work(), np.zeros(2, np.int64), np.empty((w, 3)), np.empty((w, gy), np.uint64),
+                np.empty((w, N_STATS), np.int64), no_trace(), engine_stamp(hier))
         stack = np.empty((64, 2), np.int64)
         if phase == 1:
             # the strips' first and last rows, independent of each other
