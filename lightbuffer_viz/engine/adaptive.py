@@ -51,7 +51,7 @@ def engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, sta
     raise NotImplementedError  # only called from compiled code
 
 
-@overload(engine_points, jit_options={"cache": True, "nogil": True})
+@overload(engine_points, jit_options={"cache": True, "nogil": True}, inline="always")
 def _engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
     if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is LightBuffer:
         def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
@@ -67,7 +67,8 @@ def _engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, st
         return impl
 
     def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-        points_visibility(points, 0, n, hier, lux, tol, scratch, rows, stats, trace)
+        # np.int64: a literal 0 would compile a second specialisation of the whole walk
+        points_visibility(points, np.int64(0), np.int64(n), hier, lux, tol, scratch, rows, stats, trace)
     return impl
 
 
@@ -136,7 +137,7 @@ def _to_local(points, r, c, frame, out, i):
     out[i, 2] = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _exact_run(n, hier, lux, tol, work):
     """Exact visibility of the first ``n`` points of ``work``'s point buffer (already light-local).
 
@@ -152,7 +153,7 @@ def _exact_run(n, hier, lux, tol, work):
         counter[1] += stats[i, STAT_TRIANGLES]  # candidate triangles examined, for the counters
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _exact(points, r, c, hier, lux, tol, weights, weighted, total, work):
     """Exact occlusion of pixel (r, c) (see :func:`_exact_run` for ``work``).
 
@@ -204,7 +205,7 @@ def surface_labels(surface, normal, points, light_center, light_w, skip_unlit, o
                 out[i, j] = 2 * s + (1 if f > 0.0 else 0)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, weighted, total, work,
               occ, passes, stack):
     """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
@@ -271,7 +272,7 @@ def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, we
     return n_eval
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _fill_column(c, ra, rb, points, surface, hier, lux, tol, weights, weighted, total, work, occ, passes, stack):
     """Fill column ``c`` strictly between scanned rows ``ra`` and ``rb``.
 

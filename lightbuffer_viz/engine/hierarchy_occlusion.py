@@ -631,7 +631,7 @@ def point_visibility(pa, pb, dp, h, lux, tol, work, rows, stats, trace):
     """Visible bits ``rows`` (gy,) and counters ``stats`` (N_STATS,) of one light-local point: a run of
     :func:`points_visibility` of one (for callers that have a single point, such as the adaptive renders)."""
     work.point[0, 0], work.point[0, 1], work.point[0, 2] = pa, pb, dp
-    points_visibility(work.point, 0, 1, h, lux, tol, work, rows.reshape((1, rows.shape[0])),
+    points_visibility(work.point, np.int64(0), np.int64(1), h, lux, tol, work, rows.reshape((1, rows.shape[0])),
                       stats.reshape((1, stats.shape[0])), trace)
 
 
