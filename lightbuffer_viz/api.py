@@ -24,6 +24,8 @@ from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
 from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows, trace_point
+from .engine.parallel import for_ranges
+from .engine.point_grid import build_point_grid, grid_points_visibility
 from .engine.project import MAX_POLY, project_vertices
 from .engine.reference import reference_visibility
 from .errors import SceneError
@@ -81,8 +83,15 @@ class ShadowSetup:
         self.tolerances = ho.Tolerances(float(self.scale), config.BOUND_SLACK, config.NEAR_PLANE, float(min_area))
         self._buffer = None
         self.hierarchy = None
+        #: a one-luxel light's direction grid (engine "clusters"; engine/point_grid.py), else None
+        self.grid = None
         t0 = time.perf_counter()
-        if engine == "clusters":
+        if engine == "clusters" and lt.n_luxels == 1:
+            j, i = np.argwhere(lt.mask)[0]
+            self.grid = build_point_grid(self._tris_local(), np.arange(len(self.tris_world)), lt.samples[j, i],
+                                         (j, i), config.BOUND_SLACK, config.NEAR_PLANE * self.scale)
+            self.kernel_args = (self.grid, self.luxels, self.tolerances)
+        elif engine == "clusters":
             self.hierarchy = for_light(scene_topology(scene), self.frame, self.luxels.clip)
             self.kernel_args = (self.hierarchy, self.luxels, self.tolerances)
         else:
@@ -120,11 +129,15 @@ class ShadowSetup:
     def n_triangles(self):
         """Caster triangles in the engine's structure (degenerate ones left out; the light buffer also leaves
         out those wholly behind the light's plane)."""
+        if self.grid is not None:
+            return len(self.grid.tri)
         return len(self.hierarchy.plane) if self.hierarchy is not None else len(self.buffer.tri)
 
     @property
     def nbytes(self):
         """Bytes of the engine's structure (beyond the scene's meshes)."""
+        if self.grid is not None:
+            return self.grid.nbytes
         if self.hierarchy is not None:
             return self.hierarchy.nbytes
         b = self.buffer
@@ -142,12 +155,17 @@ class ShadowSetup:
         ``progress(k)`` is called after each chunk of ``k`` points.
         """
         pts = _points(points, self.scene.source)
-        local = np.ascontiguousarray(to_light(pts, self.frame))
+        if self.grid is not None:  # the grid's kernel takes world points to light-local coordinates itself
+            local = np.ascontiguousarray(pts, np.float64)
+        else:
+            local = np.ascontiguousarray(to_light(pts, self.frame))
         gy = len(self.luxels.rows)
         out_rows = np.empty((len(pts), gy), np.uint64)
         clusters = self.engine == "clusters"
         out_stats = np.empty((len(pts), ho.N_STATS if clusters else 3), np.int64)
         kernel = ho.hierarchy_visibility if clusters else lightbuffer_visibility
+        if self.grid is not None:
+            kernel = self._grid_visibility
         chunk = config.POINT_CHUNK if progress is not None else max(1, len(pts))  # chunks only to report progress
         for s in range(0, len(pts), chunk):
             e = min(s + chunk, len(pts))
@@ -155,6 +173,13 @@ class ShadowSetup:
             if progress is not None:
                 progress(e - s)
         return out_rows, out_stats
+
+    def _grid_visibility(self, points, grid, lux, tol, out_rows, out_stats):
+        """A one-luxel light's visibility of world ``points`` through its direction grid, in parallel."""
+        f = self.frame
+        frame = np.stack([f.center, f.u, f.v, f.w])
+        for_ranges(grid_points_visibility, points.shape[0],
+                   (points, grid, out_rows, out_stats, np.zeros(0, np.int64), frame), min_size=ho.TASK)
 
     def occlusion_from_rows(self, rows):
         """(N, gy) uint64 visible rows -> (N,) float64 occlusion."""
@@ -186,7 +211,24 @@ class ShadowSetup:
         local = np.ascontiguousarray(to_light(p, self.frame))
         rows = np.empty(len(self.luxels.rows), np.uint64)
         screen = local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan)
-        if self.engine == "clusters":
+        if self.grid is not None:
+            g = self.grid
+            record = np.full(len(g.tri) + 1, -1, np.int64)
+            stats = np.zeros((1, ho.N_STATS), np.int64)
+            rows2 = rows[None]
+            grid_points_visibility(0, 1, local[None], g, rows2, stats, record, np.zeros((0, 3)))
+            stats = stats[0]
+            tested = record[:np.argmax(record < 0)]
+            hid = tested[-1:] if not rows.any() and local[2] > 0 else tested[:0]
+            z = np.zeros(0, np.int64)
+            index = g.tri_index
+            extra = dict(nodes=np.zeros((0, 2), np.int64), clusters=z, cluster_hid=np.zeros(0, bool),
+                         cluster_triangles=[], cluster_outlines=[], tested=index[tested],
+                         tested_polygons=[self._grid_image(t, local) for t in tested],
+                         regions=np.zeros((0, 2), np.int64), neighbourhood=(-1, -1, -1, -1))
+            cand, scan, cover, polys, sizes = tested, z, hid, np.zeros((0, MAX_POLY, 2)), z
+            nc, ns, nv = len(tested), 0, len(hid)
+        elif self.engine == "clusters":
             h = self.hierarchy
             trace = ho.new_trace(h.n_nodes, len(h.plane))
             stats = np.zeros(ho.N_STATS, np.int64)
@@ -227,6 +269,14 @@ class ShadowSetup:
         §5, clipped to the luxels' rectangle; for drawing a triangle the walk tested against segments)."""
         h = self.hierarchy
         v = h.vert[h.corner[record]]
+        buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
+        m = project_vertices(*v.ravel(), *local, self.luxels.clip, self.tolerances.near, buf, px, py)
+        return np.column_stack([px[:m], py[:m]])
+
+    def _grid_image(self, t, local):
+        """(m, 2) light-plane image, from light-local ``local``, of the direction grid's triangle ``t``."""
+        r = self.grid.tri[t]
+        v = np.array([r[0:3], r[0:3] + r[3:6], r[0:3] + r[6:9]])
         buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
         m = project_vertices(*v.ravel(), *local, self.luxels.clip, self.tolerances.near, buf, px, py)
         return np.column_stack([px[:m], py[:m]])

@@ -175,9 +175,22 @@ def run_point_light(scene, n_points=100_000, repeats=3, log=print):
     point = AreaLight.point(light.center, light.center + light.w, name="point")
     hard = type(scene)(scene.meshes, [point], name=scene.name)
     pts = sample_receivers(hard, n_points, 1)
-    setup = ShadowSetup(hard, 0, engine="clusters")
-    t, cpu, (r, _) = _median_time(lambda: setup.rows(pts), repeats)
-    out = dict(scene=scene.name, n_points=n_points, clusters_s=t)
+    setup = ShadowSetup(hard, 0, engine="clusters")  # a one-luxel light: its direction grid
+    t, cpu, (r, st) = _median_time(lambda: setup.rows(pts), repeats)
+    out = dict(scene=scene.name, n_points=n_points, clusters_s=t, build_s=setup.build_seconds,
+               bytes_per_triangle=setup.nbytes / max(1, setup.n_triangles),
+               tested=float(st[:, ho.STAT_TRIANGLES].mean()))
+    # beside it, the cluster hierarchy's walk that point lights took before, on the same points
+    from ..api import scene_topology
+
+    hier = for_light(scene_topology(hard), setup.frame, setup.luxels.clip)
+    local = np.ascontiguousarray(to_light(pts, setup.frame))
+    h_rows = np.empty((n_points, len(setup.luxels.rows)), np.uint64)
+    h_stats = np.empty((n_points, ho.N_STATS), np.int64)
+    th, _, _ = _median_time(lambda: ho.hierarchy_visibility(local, hier, setup.luxels, setup.tolerances, h_rows,
+                                                             h_stats), repeats)
+    out["hierarchy_s"] = th
+    out["hierarchy_agrees"] = bool(np.array_equal(h_rows, r))
     if embree_available():
         tris, _ = hard.caster_triangles()
         for threads in embree_threads():
@@ -185,7 +198,7 @@ def run_point_light(scene, n_points=100_000, repeats=3, log=print):
             te, _, vis = _median_time(run, repeats)
             out[f"embree_s_{threads}"] = te
             out["agreement"] = min(out.get("agreement", 1.0), float(np.mean(vis == setup.visible(pts))))
-    log(f"  point light: clusters {t:.3f} s, Embree {out.get('embree_s_1', float('nan')):.3f} s (1 thread)")
+    log(f"  point light: grid {t:.3f} s, hierarchy {th:.3f} s, Embree {out.get('embree_s_1', float('nan')):.3f} s (1 thread)")
     return out
 
 
@@ -254,14 +267,18 @@ def format_scale(result):
     if result["point_lights"]:
         out += ["**Point lights** (hard shadows, 100,000 points: one segment per point; Embree: one ray per "
                 "point, from 1 thread and from as many as the Numba engines use)", "",
-                "| scene | clusters s | Embree s, 1 thread | Embree s, same threads | clusters vs Embree 1 thread "
-                "| vs Embree same threads | agreement |",
-                "|---|---:|---:|---:|---:|---:|---:|"]
+                "A one-luxel light goes to its direction grid (`engine/point_grid.py`); the hierarchy walk it "
+                "took before is timed beside it on the same points.", "",
+                "| scene | grid s | build s | B/tri | tested / point | hierarchy s | Embree s, 1 thread "
+                "| Embree s, same threads | grid vs Embree 1 thread | vs Embree same threads | agreement |",
+                "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for p in result["point_lights"]:
             keys = sorted(k for k in p if k.startswith("embree_s_"))
             e1 = p[keys[0]] if keys else float("nan")
             en = p[keys[-1]] if keys else float("nan")
-            out.append(f"| {p['scene']} | {p['clusters_s']:.3f} | {e1:.3f} | {en:.3f} | {e1 / p['clusters_s']:.2f}x | "
+            out.append(f"| {p['scene']} | {p['clusters_s']:.3f} | {p['build_s']:.2f} | {p['bytes_per_triangle']:.0f} | "
+                       f"{p['tested']:.1f} | {p['hierarchy_s']:.3f}{'' if p['hierarchy_agrees'] else ' (differs!)'} | "
+                       f"{e1:.3f} | {en:.3f} | {e1 / p['clusters_s']:.2f}x | "
                        f"{en / p['clusters_s']:.2f}x | {100 * p.get('agreement', float('nan')):.4f}% |")
         out.append("")
     out.append(f"Machine: {result['machine']}; medians of {result['repeats']} runs after a warm-up run; "

@@ -42,6 +42,7 @@ from .light_buffer import LightBuffer
 from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, points_visibility
 from .occlusion import light_total, rows_occlusion
 from .parallel import for_ranges
+from .point_grid import PointGrid, grid_points_visibility
 
 
 def engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
@@ -64,6 +65,12 @@ def _engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, st
             for i in range(n):
                 lb_engine.point_rows(points[i, 0], points[i, 1], points[i, 2], lbuf, lx, tl, sc, stamp,
                                      stamp_id + i, rows[i], stats[i], lb_engine.no_trace())
+        return impl
+
+    if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is PointGrid:
+        def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
+            # (the empty stamp, engine_stamp's for this engine, doubles as "record nothing")
+            grid_points_visibility(np.int64(0), np.int64(n), points, hier, rows, stats, stamp, hier.tri[:0, :3])
         return impl
 
     def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):

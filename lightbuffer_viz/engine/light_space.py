@@ -11,6 +11,7 @@ smallest screen rectangle holding every shadow-casting vertex.
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 
 class LightFrame(NamedTuple):
@@ -30,13 +31,29 @@ class LightFrame(NamedTuple):
 def to_light(points, frame):
     """World points (..., 3) float64 -> light-local ``(a, b, d)`` (..., 3) float64.
 
-    Written out rather than as a matrix product: OpenBLAS's threads keep
+    ``a = (x0 - c0) u0 + (x1 - c1) u1 + (x2 - c2) u2`` (likewise ``b``, ``d``),
+    summed in that order: the kernels that transform points themselves
+    (:func:`.adaptive._to_local`, :func:`.point_grid.grid_points_visibility`)
+    do the same operations, so their coordinates are bit-identical.  A
+    compiled loop rather than a matrix product: OpenBLAS's threads keep
     spinning for a while after a product and took half of the two cores
-    from the Numba kernels that follow (a point-light query ran 2.5x slower).
+    from the Numba kernels that follow (a point-light query ran 2.5x
+    slower), and numpy's temporaries made a million triangles cost 0.5 s.
     """
-    x = np.asarray(points, np.float64) - frame.center
-    m = frame.matrix
-    return x[..., 0:1] * m[0] + x[..., 1:2] * m[1] + x[..., 2:3] * m[2]
+    x = np.asarray(points, np.float64)
+    flat = np.ascontiguousarray(x.reshape(-1, 3))
+    out = np.empty_like(flat)
+    f = np.stack([frame.center, frame.u, frame.v, frame.w]).astype(np.float64)
+    _to_light(flat, f, out)
+    return out.reshape(x.shape)
+
+
+@njit(cache=True, nogil=True)
+def _to_light(x, f, out):
+    for n in range(x.shape[0]):
+        x0, x1, x2 = x[n, 0] - f[0, 0], x[n, 1] - f[0, 1], x[n, 2] - f[0, 2]
+        for k in range(3):
+            out[n, k] = x0 * f[1 + k, 0] + x1 * f[1 + k, 1] + x2 * f[1 + k, 2]
 
 
 def screen(local):

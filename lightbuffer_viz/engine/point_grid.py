@@ -1,0 +1,362 @@
+"""A point light's direction grid: the triangles that can hide the light, found per direction (docs/design.md §9).
+
+A light of one luxel (a point light, or the one-segment variant a render
+uses for a light smaller than a pixel) has its sample ``L = (s_a, s_b, 0)``
+on the light plane, so a point ``p = (a, b, d)`` in front of the plane
+(``d > 0``) is lit iff the segment from ``p`` to ``L`` crosses no triangle.
+Every point of that segment projects from ``L`` to the same place of the
+plane one unit in front of it, ``q = ((a - s_a) / d, (b - s_b) / d)``, so
+only a triangle whose projection contains ``q`` can cross it.  This is the light buffer of Haines and
+Greenberg (1986), which Fossum and Fussell generalised to area lights: a
+grid over the plane ``d = 1`` lists, per cell, the triangles whose
+projection's bounding box meets the cell, and a query tests only its cell's
+triangles, with the reference's own segment test (:mod:`.reference`, as
+:func:`.hierarchy_occlusion._segments_cross` computes it), so the answer is
+the reference's predicate.
+
+Why it is exact:
+
+* A triangle with every vertex at ``d > near`` projects (perspective from
+  the origin, one side of it) onto the convex hull of its vertices'
+  projections, so a triangle that crosses the segment has ``q`` inside its
+  projected box.  Boxes are padded by a relative slack and the cell of
+  ``q`` is found by the same floor as the boxes' cells, so rounding can only
+  add candidates.
+* A triangle with a vertex at ``d <= near`` but one in front (it reaches
+  the light plane) is listed in ``always``, tested for every point (as are
+  the few triangles whose box covers much of the grid).
+  Triangles wholly behind the light plane cannot meet a segment whose
+  points all have ``0 < d <= d_p``.
+* The grid covers a window of the plane; a ``q`` outside it is clamped to
+  the border cell, and every box is clamped the same way, so a box that
+  contains ``q`` still meets the clamped cell (clamping is monotone on each
+  axis).  The window only decides how fine the cells are, never the answer.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+#: cells per listed triangle the grid aims at (finer: fewer candidates per query, more entries)
+CELLS_PER_TRIANGLE = 2.0
+#: the grid's largest side in cells
+MAX_CELLS = 4096
+#: share of the projected triangles' centres left out of the window at each side (outliers near the horizon)
+WINDOW_QUANTILE = 0.002
+#: most list entries per triangle: the cells coarsen until the lists fit
+ITEMS_PER_TRIANGLE = 12.0
+#: a triangle whose box covers more than this share of the cells is tested for every point instead
+BIG_SHARE = 1.0 / 16.0
+#: at most this many such triangles
+MAX_ALWAYS = 32
+
+
+class PointGrid(NamedTuple):
+    """The direction grid of one point light (see the module docstring).
+
+    Attributes
+    ----------
+    tri : (T, 9) float64
+        Light-local ``v0, v1 - v0, v2 - v0`` of each triangle (scene units), in the reference's order of
+        operations.
+    tri_index : (T,) int64
+        Index of each triangle in the caster array it was built from.
+    d_min : (T,) float64
+        Each triangle's least light-local depth: it cannot hide a point nearer the light plane.
+    window : (4,) float64
+        ``a0, b0, 1 / cell width, 1 / cell height`` on the plane ``d = 1``.
+    shape : (2,) int64
+        Cells ``gx, gy``.
+    offsets : (gx * gy + 1,) int64
+        Start of each cell's run in ``items`` (row-major, ``cell = iy * gx + ix``).
+    items : (K,) int32
+        Triangles per cell, each run in increasing index order.
+    always : (M,) int32
+        Triangles tested for every point: those that reach the light plane,
+        and the few whose box covers much of the grid (a ground plane).
+    sample : (2,) float64
+        The luxel's light-plane position ``s_a, s_b``.
+    luxel : (2,) int64
+        Its row ``j`` and bit ``i`` in the luxel bit rows.
+    """
+
+    tri: np.ndarray
+    tri_index: np.ndarray
+    d_min: np.ndarray
+    window: np.ndarray
+    shape: np.ndarray
+    offsets: np.ndarray
+    items: np.ndarray
+    always: np.ndarray
+    sample: np.ndarray
+    luxel: np.ndarray
+
+    @property
+    def nbytes(self):
+        return int(sum(a.nbytes for a in self))
+
+
+def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
+    """The direction grid of the light-local triangles ``tris_local`` (T, 3, 3) float64 for the luxel at
+    light-plane position ``sample`` (2,), bit ``luxel = (j, i)`` of the luxel rows.
+
+    ``near`` is the depth (scene units) below which a triangle counts as
+    reaching the light plane; ``slack`` the relative padding of the boxes.
+    Degenerate triangles may be left in: the segment test never counts them.
+
+    The cells start at ``CELLS_PER_TRIANGLE`` per triangle and coarsen until
+    the lists hold at most ``ITEMS_PER_TRIANGLE`` entries per triangle (long
+    slivers, such as walls seen from above, cross many small cells).  The few
+    triangles whose box covers more than ``BIG_SHARE`` of the grid (a ground
+    plane) go to ``always`` instead of into nearly every cell.
+    """
+    sample = np.array(sample, np.float64).reshape(2)
+    t = np.ascontiguousarray(tris_local, np.float64)
+    keep = t[:, :, 2].max(axis=1) > 0.0  # wholly behind the light plane: never in the way
+    t, idx = np.ascontiguousarray(t[keep]), np.asarray(tri_index, np.int64)[keep]
+    tri, d_min, q, lo, hi = _prepare(t, sample, near, slack)
+    reaching = d_min <= near
+    far = np.flatnonzero(~reaching).astype(np.int32)
+    q, lo, hi = q[far], lo[far], hi[far]
+    if len(far):
+        centre = 0.5 * (lo + hi)
+        w0 = np.quantile(centre, WINDOW_QUANTILE, axis=0)
+        w1 = np.quantile(centre, 1.0 - WINDOW_QUANTILE, axis=0)
+    else:
+        w0, w1 = np.zeros(2), np.ones(2)
+    ext = np.maximum(w1 - w0, 1e-12 * (np.abs(w0) + np.abs(w1) + 1.0))
+    n_cells = max(1.0, CELLS_PER_TRIANGLE * len(far))
+    budget = ITEMS_PER_TRIANGLE * max(1, len(far))
+    while True:
+        nx = int(np.clip(np.ceil(np.sqrt(n_cells * ext[0] / ext[1])), 1, MAX_CELLS))
+        ny = int(np.clip(np.ceil(n_cells / nx), 1, MAX_CELLS))
+        window = np.array([w0[0], w0[1], nx / ext[0], ny / ext[1]])
+        gx, gy = nx + 2, ny + 2  # and the outer ring
+        shape = np.array([gx, gy], np.int64)
+        area = _box_areas(lo, hi, window, shape)
+        big = area > BIG_SHARE * gx * gy
+        if big.sum() > MAX_ALWAYS:  # keep the always-tested list short: only the largest
+            big &= area >= np.sort(area)[-MAX_ALWAYS]
+            big &= np.cumsum(big) <= MAX_ALWAYS
+        counts = np.zeros(gx * gy + 1, np.int64)
+        _raster(q, lo, hi, slack, window, shape, far, ~big, counts, np.zeros(0, np.int32))
+        if counts.sum() <= budget or nx * ny == 1:
+            break
+        # entries beyond one per triangle grow like 1 / cell side (slivers cross cells along their length)
+        base = float((~big).sum())
+        n_cells *= float(np.clip(0.9 * (budget - base) / max(1.0, counts.sum() - base), 0.05, 0.95)) ** 2
+    offsets = np.zeros(gx * gy + 1, np.int64)
+    np.cumsum(counts[:-1], out=offsets[1:])
+    items = np.empty(offsets[-1], np.int32)
+    _raster(q, lo, hi, slack, window, shape, far, ~big, offsets.copy(), items)
+    always = np.sort(np.concatenate([np.flatnonzero(reaching), far[big]])).astype(np.int32)
+    return PointGrid(tri, idx, d_min, window, shape, offsets, items, always, sample,
+                     np.array(luxel, np.int64).reshape(2))
+
+
+@njit(cache=True, nogil=True)
+def _prepare(t, sample, near, slack):
+    """Per triangle of (T, 3, 3) ``t``: its record (T, 9), least depth (T,), and where its depth exceeds
+    ``near`` its projection from the luxel (T, 3, 2) and padded box ``lo, hi`` (T, 2) each."""
+    n = t.shape[0]
+    tri = np.empty((n, 9))
+    d_min = np.empty(n)
+    q = np.zeros((n, 3, 2))
+    lo = np.zeros((n, 2))
+    hi = np.zeros((n, 2))
+    for k in range(n):
+        for c in range(3):
+            tri[k, c] = t[k, 0, c]
+            tri[k, 3 + c] = t[k, 1, c] - t[k, 0, c]
+            tri[k, 6 + c] = t[k, 2, c] - t[k, 0, c]
+        d_min[k] = min(t[k, 0, 2], t[k, 1, 2], t[k, 2, 2])
+        if d_min[k] <= near:
+            continue
+        for e in range(2):
+            a, b = np.inf, -np.inf
+            for m in range(3):
+                x = (t[k, m, e] - sample[e]) / t[k, m, 2]
+                q[k, m, e] = x
+                a, b = min(a, x), max(b, x)
+            pad = slack * (abs(a) + abs(b) + 1.0)
+            lo[k, e], hi[k, e] = a - pad, b + pad
+    return tri, d_min, q, lo, hi
+
+
+@njit(cache=True, nogil=True)
+def _box_areas(lo, hi, window, shape):
+    """(T,) int64 cells of each padded box (clamped to the grid and its outer ring)."""
+    out = np.empty(lo.shape[0], np.int64)
+    for k in range(lo.shape[0]):
+        nx = _cell(hi[k, 0], window[0], window[2], shape[0]) - _cell(lo[k, 0], window[0], window[2], shape[0]) + 1
+        ny = _cell(hi[k, 1], window[1], window[3], shape[1]) - _cell(lo[k, 1], window[1], window[3], shape[1]) + 1
+        out[k] = nx * ny
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _cell(x, origin, inv, g):
+    """Cell index along one axis of plane coordinate ``x``: ``1 .. g - 2`` inside the window, ``0`` and
+    ``g - 1`` the outer ring (everything before / after it; NaN counts as before)."""
+    c = (x - origin) * inv
+    if not c >= 0.0:  # also NaN
+        return 0
+    if c >= g - 2:
+        return g - 1
+    return int(c) + 1
+
+
+@njit(cache=True, nogil=True)
+def _raster(q, lo, hi, slack, window, shape, which, take, cursor, items):
+    """The cells each projected triangle ``k`` with ``take[k]`` meets: count them (``items`` empty:
+    ``cursor[c] += 1``) or list them (``items[cursor[c]++] = which[k]``).
+
+    Per row of cells in its padded box, the triangle's x-extent over that
+    row's strip (its vertices inside the strip and its edges' crossings of
+    the strip's two lines, padded like the box), so a long sliver seen
+    slantwise lists the cells along it, not its whole box.  Rows of the
+    outer ring take the whole box row.
+
+    q : (T, 3, 2) float64 projected vertices; lo, hi : (T, 2) padded boxes.
+    """
+    gx, gy = shape[0], shape[1]
+    listing = items.shape[0] > 0
+    y_cell = 1.0 / window[3]
+    for k in range(q.shape[0]):
+        if not take[k]:
+            continue
+        ix0 = _cell(lo[k, 0], window[0], window[2], gx)
+        ix1 = _cell(hi[k, 0], window[0], window[2], gx)
+        iy0 = _cell(lo[k, 1], window[1], window[3], gy)
+        iy1 = _cell(hi[k, 1], window[1], window[3], gy)
+        for iy in range(iy0, iy1 + 1):
+            a0, a1 = ix0, ix1
+            if iy0 < iy1 and 0 < iy < gy - 1 and 0 < ix0 and ix1 < gx - 1:
+                # the strip of this row, padded as the boxes are
+                y0 = window[1] + (iy - 1) * y_cell
+                y1 = y0 + y_cell
+                pad = slack * (abs(y0) + abs(y1) + 1.0)
+                y0 -= pad
+                y1 += pad
+                xmin, xmax = np.inf, -np.inf
+                for e in range(3):
+                    xa, ya = q[k, e, 0], q[k, e, 1]
+                    xb, yb = q[k, (e + 1) % 3, 0], q[k, (e + 1) % 3, 1]
+                    if y0 <= ya <= y1:
+                        xmin, xmax = min(xmin, xa), max(xmax, xa)
+                    for yl in (y0, y1):
+                        if (ya - yl) * (yb - yl) < 0.0:
+                            x = xa + (xb - xa) * ((yl - ya) / (yb - ya))
+                            xmin, xmax = min(xmin, x), max(xmax, x)
+                if xmin <= xmax:
+                    px = slack * (abs(xmin) + abs(xmax) + 1.0) + 1e-6 / window[2]
+                    a0 = max(ix0, _cell(xmin - px, window[0], window[2], gx))
+                    a1 = min(ix1, _cell(xmax + px, window[0], window[2], gx))
+            for ix in range(a0, a1 + 1):
+                c = iy * gx + ix
+                if listing:
+                    items[cursor[c]] = which[k]
+                cursor[c] += 1
+
+
+@njit(cache=True, nogil=True)
+def _crosses(tri, t, pa, pb, dp, sa_, sb_):
+    """The reference's segment test of triangle ``t`` against the segment from ``(pa, pb, dp)`` to the
+    luxel ``(sa_, sb_, 0)``: Möller–Trumbore on ``p + s (L - p)``, crossing for ``s`` in (0, 1), the
+    closed triangle, no crossing when parallel — operation for operation as
+    :func:`.hierarchy_occlusion._segments_cross` computes it."""
+    e1a, e1b, e1d = tri[t, 3], tri[t, 4], tri[t, 5]
+    e2a, e2b, e2d = tri[t, 6], tri[t, 7], tri[t, 8]
+    da, db, dd = sa_ - pa, sb_ - pb, -dp
+    ha, hb, hd = db * e2d - dd * e2b, dd * e2a - da * e2d, da * e2b - db * e2a
+    det = e1a * ha + e1b * hb + e1d * hd
+    if det == 0.0:
+        return False
+    inv = 1.0 / det
+    sa, sb, sd = pa - tri[t, 0], pb - tri[t, 1], dp - tri[t, 2]
+    u = (sa * ha + sb * hb + sd * hd) * inv
+    if u < 0.0 or u > 1.0:
+        return False
+    qa, qb, qd = sb * e1d - sd * e1b, sd * e1a - sa * e1d, sa * e1b - sb * e1a
+    v = (da * qa + db * qb + dd * qd) * inv
+    if v < 0.0 or u + v > 1.0:
+        return False
+    s = (e2a * qa + e2b * qb + e2d * qd) * inv
+    return s > 0.0 and s < 1.0
+
+
+@njit(cache=True, nogil=True)
+def grid_points_visibility(n0, n1, points, g, out_rows, out_stats, record, frame):
+    """Visibility of the point light from points ``n0 .. n1 - 1``.
+
+    Parameters
+    ----------
+    points : (N, 3) float64
+        Light-local ``(a, b, d)`` (scene units), or world points when ``frame`` is given.
+    g : PointGrid
+    out_rows : (N, gy) uint64
+        Output: the luxel's bit where the light is visible, 0 where not (and where ``d <= 0``).
+    out_stats : (N, 6) int64
+        Output, as the hierarchy's counters: column 1 (triangles examined) and 5 (segment tests) are the
+        triangles tested; the others 0.
+    record : (C,) int64
+        With ``C > 0`` (one point only): the triangles tested, in order, then ``-1``; the one that hid
+        the light, if any, is the last tested.
+    frame : (4, 3) float64
+        Empty (0, 3): ``points`` are light-local.  Else the light's centre
+        and ``u, v, w`` (rows), and ``points`` are world points, taken to
+        light-local coordinates here operation for operation as
+        :func:`.light_space.to_light` does (one pass over the points less).
+    """
+    tri, d_min, window, shape = g.tri, g.d_min, g.window, g.shape
+    offsets, items, always = g.offsets, g.items, g.always
+    gx, gy = shape[0], shape[1]
+    s_a, s_b = g.sample[0], g.sample[1]
+    lj, bit = g.luxel[0], np.uint64(1) << np.uint64(g.luxel[1])
+    recording = record.shape[0] > 0
+    world = frame.shape[0] == 4
+    for n in range(n0, n1):
+        pa, pb, dp = points[n, 0], points[n, 1], points[n, 2]
+        if world:
+            x0, x1, x2 = pa - frame[0, 0], pb - frame[0, 1], dp - frame[0, 2]
+            pa = x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2]
+            pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
+            dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
+        for k in range(out_stats.shape[1]):
+            out_stats[n, k] = 0
+        for j in range(out_rows.shape[1]):
+            out_rows[n, j] = 0
+        if not dp > 0.0:
+            continue
+        tested = 0
+        hidden = False
+        for m in range(always.shape[0]):
+            t = always[m]
+            tested += 1
+            if recording and tested < record.shape[0]:
+                record[tested - 1] = t
+            if _crosses(tri, t, pa, pb, dp, s_a, s_b):
+                hidden = True
+                break
+        if not hidden:
+            inv = 1.0 / dp
+            ix = _cell((pa - s_a) * inv, window[0], window[2], gx)
+            iy = _cell((pb - s_b) * inv, window[1], window[3], gy)
+            c = iy * gx + ix
+            for m in range(offsets[c], offsets[c + 1]):
+                t = items[m]
+                if d_min[t] > dp:  # wholly deeper than the point: behind it as seen from the light
+                    continue
+                tested += 1
+                if recording and tested < record.shape[0]:
+                    record[tested - 1] = t
+                if _crosses(tri, t, pa, pb, dp, s_a, s_b):
+                    hidden = True
+                    break
+        if recording:
+            record[min(tested, record.shape[0] - 1)] = -1
+        if not hidden:
+            out_rows[n, lj] = bit
+        out_stats[n, 1] = tested
+        out_stats[n, 5] = tested
