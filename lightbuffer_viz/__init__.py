@@ -13,10 +13,10 @@ Where things live:
 """
 
 from .api import ShadowSetup, occlusion, occlusion_state, visible_luxels
-from .errors import EngineError, LbvizError, SceneError
+from .errors import EngineError, LbvizError, SceneError, ViewError
 from .scene import AreaLight, Camera, Material, Mesh, Scene
 
-__all__ = ["AreaLight", "Camera", "EngineError", "LbvizError", "Material", "Mesh", "Scene", "SceneError",
+__all__ = ["AreaLight", "Camera", "EngineError", "LbvizError", "Material", "Mesh", "Scene", "SceneError", "ViewError",
            "ShadowSetup", "load_scene", "occlusion", "occlusion_state", "visible_luxels"]
 
 

@@ -29,7 +29,7 @@ from .engine.point_grid import build_point_grid, grid_points_visibility
 from .engine.project import MAX_POLY, project_vertices
 from .engine.reference import reference_visibility
 from .errors import SceneError
-from .scene.validate import integer, real_array
+from .scene.validate import describe, integer, real_array
 
 METHODS = ("clusters", "lightbuffer", "reference")
 #: the exact engines: the cluster hierarchy (default; docs/design.md §9) and the paper's light buffer
@@ -183,6 +183,11 @@ class ShadowSetup:
 
     def occlusion_from_rows(self, rows):
         """(N, gy) uint64 visible rows -> (N,) float64 occlusion."""
+        gy = len(self.luxels.rows)
+        if not isinstance(rows, np.ndarray) or rows.dtype != np.uint64 or rows.ndim != 2 or rows.shape[1] != gy:
+            raise SceneError("ShadowSetup.occlusion_from_rows", "rows",
+                             f"expected the (N, {gy}) uint64 bit rows of ShadowSetup.rows(), got {describe(rows)}")
+        rows = np.ascontiguousarray(rows)
         out = np.empty(len(rows))
         occlusion_from_rows(rows, self.luxels.rows, self.luxels.weights, self.luxels.weighted, out)
         return out
@@ -207,7 +212,7 @@ class ShadowSetup:
             hierarchy's nodes and filled clusters (``engine="clusters"``) or
             the light buffer's regions (``engine="lightbuffer"``).
         """
-        p = _points(np.reshape(point, (1, 3)), self.scene.source)[0]
+        p = real_array(point, "ShadowSetup.explain", "point", (3,))
         local = np.ascontiguousarray(to_light(p, self.frame))
         rows = np.empty(len(self.luxels.rows), np.uint64)
         screen = local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan)
@@ -305,6 +310,11 @@ class ShadowSetup:
 
     def occlusion_from_visible(self, visible):
         """(N, L) bool -> (N,) float64 occlusion, summed in luxel order (same as the kernel)."""
+        n_lux = self.light.n_luxels
+        if not isinstance(visible, np.ndarray) or visible.dtype != bool or visible.ndim != 2 \
+                or visible.shape[1] != n_lux:
+            raise SceneError("ShadowSetup.occlusion_from_visible", "visible",
+                             f"expected an (N, {n_lux}) bool array (one column per luxel), got {describe(visible)}")
         w = self.light.luxel_weights()
         if self.light.weight_grid() is None:
             return 1.0 - visible.sum(axis=1) / visible.shape[1]
@@ -468,8 +478,14 @@ def visible_luxels(scene, points, light=0, method="clusters", lb_resolution=conf
 
 
 def occlusion_state(occ):
-    """(N,) occlusion -> (N,) int8 state: 0 lit (occ == 0), 1 penumbra, 2 umbra (occ == 1)."""
-    occ = np.asarray(occ)
+    """(N,) occlusion in [0, 1] -> (N,) int8 state: 0 lit (occ == 0), 1 penumbra, 2 umbra (occ == 1).
+
+    NaN, infinite or out-of-range values are refused (a NaN is no state)."""
+    occ = real_array(occ, "occlusion_state", "occ", (None,) * np.ndim(occ))
+    bad = (occ < 0.0) | (occ > 1.0)
+    if bad.any():
+        raise SceneError("occlusion_state", "occ", f"{int(bad.sum())} value(s) outside [0, 1], e.g. "
+                         f"{float(occ[bad].flat[0])!r}; occlusion is a fraction of the light")
     return np.where(occ <= 0.0, 0, np.where(occ >= 1.0, 2, 1)).astype(np.int8)
 
 

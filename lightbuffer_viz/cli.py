@@ -49,7 +49,7 @@ def _progress(total, desc):
 def cmd_field(args):
     from .api import warmup
     from .fields import scene_field
-    from .io import save_polydata
+    from .io import atomic_paths
     from .scene.loader import load_scene
 
     scene = load_scene(args.scene)
@@ -69,12 +69,16 @@ def cmd_field(args):
     field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update)
     bar.close()
     t_field = time.perf_counter() - t0
-    save_polydata(field, out)
     t1 = time.perf_counter()
-    if not args.no_png:
-        from .viz.heatmap import heatmap_plotter, save_screenshot
+    # the field and its heatmap are replaced together or not at all
+    with atomic_paths(out, *([] if args.no_png else [png])) as tmps:
+        field.save(tmps[0])
+        if not args.no_png:
+            from .viz.heatmap import heatmap_plotter
 
-        save_screenshot(heatmap_plotter(scene, field), png)
+            plotter = heatmap_plotter(scene, field)
+            plotter.screenshot(str(tmps[1]))
+            plotter.close()
     t_png = time.perf_counter() - t1
     print(f"scene {scene.name!r}: {field.n_points:,} receiver vertices, {len(scene.lights)} light(s), "
           f"{scene.n_triangles:,} triangles, engine clusters")
@@ -95,7 +99,7 @@ def cmd_field(args):
 def cmd_render(args):
     import imageio.v3 as iio
 
-    from .io import atomic_path, save_npz
+    from .io import atomic_paths, write_npz
     from .render import RenderSettings, compare, pass_counts, render
     from .scene.loader import load_scene
 
@@ -109,9 +113,9 @@ def cmd_render(args):
     log = (lambda line: print("  " + line, file=sys.stderr))
     res = render(scene, settings, log=log)
     h, w = res.image.shape[:2]
-    with atomic_path(out) as tmp:
-        iio.imwrite(tmp, res.image, extension=".png")
-    save_npz(out.with_suffix(".npz"), **res.arrays())
+    with atomic_paths(out, out.with_suffix(".npz")) as (tmp_png, tmp_npz):  # replaced together or not at all
+        iio.imwrite(tmp_png, res.image, extension=".png")
+        write_npz(tmp_npz, **res.arrays())
     shaded = int((res.surface >= 0).sum())
     print(f"scene {scene.name!r}: {w} x {h} pixels (supersample {settings.supersample}), {len(scene.lights)} "
           f"light(s), sampling S = {settings.sampling}, engine {settings.engine}"
@@ -422,6 +426,9 @@ def main(argv=None):
     except LbvizError as e:
         print(f"lbviz: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # nothing was written: outputs are renamed into place only when complete
+        print("lbviz: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -25,4 +25,10 @@ class SceneError(LbvizError):
 
 
 class EngineError(LbvizError):
-    """A request the engine cannot answer correctly, refused rather than guessed."""
+    """A request the engine cannot answer correctly, refused rather than guessed (a camera that sees
+    nothing, arrays that disagree in length)."""
+
+
+class ViewError(LbvizError):
+    """A view asked of something it cannot draw (a field without the arrays it needs, a plotter of
+    another shape)."""

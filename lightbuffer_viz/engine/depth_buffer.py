@@ -58,6 +58,7 @@ import numpy as np
 from numba import njit, prange
 
 from .. import config
+from ..errors import EngineError
 
 #: Padding, in pixels, of every triangle's projected bounding box.  Rounding
 #: in the projection and in the hit test is ~1e-12 pixel; half a pixel is far
@@ -134,18 +135,18 @@ def camera_frame(eye, look_at, up, fov_deg, width, height):
     view = look_at - eye
     length = np.linalg.norm(view)
     if not length > 0:
-        raise ValueError("camera: look_at must differ from eye")
+        raise EngineError("camera: look_at must differ from eye")
     forward = view / length
     side = np.cross(forward, up)
     side_len = np.linalg.norm(side)
     if not side_len > 1e-12 * max(np.linalg.norm(up), 1e-300):
-        raise ValueError("camera: up must be non-zero and not parallel to the view direction")
+        raise EngineError("camera: up must be non-zero and not parallel to the view direction")
     right = side / side_len
     true_up = np.cross(right, forward)
     if not (0 < fov_deg < 180):
-        raise ValueError(f"camera: fov must lie in (0, 180) degrees, got {fov_deg}")
+        raise EngineError(f"camera: fov must lie in (0, 180) degrees, got {fov_deg}")
     if int(width) < 1 or int(height) < 1:
-        raise ValueError(f"camera: image size must be positive, got {width} x {height}")
+        raise EngineError(f"camera: image size must be positive, got {width} x {height}")
     tan_half = float(np.tan(np.radians(fov_deg) / 2))
     return eye, forward, right, true_up, tan_half, float(width) / float(height)
 
@@ -214,12 +215,12 @@ def render_depth_buffer(eye, look_at, up, fov_deg, width, height, tris, vertex_n
     normals = np.ascontiguousarray(np.asarray(vertex_normals, np.float64).reshape(-1, 3, 3))
     surf = np.ascontiguousarray(np.asarray(tri_surface).astype(np.int32).reshape(-1))
     if not (len(tris) == len(normals) == len(surf)):
-        raise ValueError(f"tris, vertex_normals and tri_surface disagree in length: "
+        raise EngineError(f"tris, vertex_normals and tri_surface disagree in length: "
                          f"{len(tris)}, {len(normals)}, {len(surf)}")
     scale = scene_extent(tris, eye)
     near = config.EYE_NEAR * scale if near is None else float(near)
     if not near > 0:
-        raise ValueError(f"near must be positive, got {near}")
+        raise EngineError(f"near must be positive, got {near}")
     rays = pixel_rays(eye, look_at, up, fov_deg, w, h)
 
     rec, orig = _triangle_records(tris, eye, f, r, u, tan_half, aspect, w, h, near, scale)

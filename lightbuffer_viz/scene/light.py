@@ -211,6 +211,16 @@ class AreaLight:
         u, v, w = light_frame(center, aim, up, source, field)
         gx, gy = grid
         x0, x1, y0, y1 = (float(e) for e in ext)
+        for n, size, axis in ((gx, x1 - x0, "u (its width)"), (gy, y1 - y0, "v (its height)")):
+            # luxels that coincide would be scan-converted as if a cell apart: refuse rather than guess
+            if n > 1 and not size > 0.0:
+                if shape == "disk":
+                    raise SceneError(source, f"{field}.luxels", f"a disk of radius 0 is a point light, so its "
+                                     f"{n} x {n} luxels would coincide; give luxels = 1 (or a radius > 0)")
+                raise SceneError(source, f"{field}.luxels", f"the light has no extent along {axis}, so its "
+                                 f"{n} luxels across it would coincide; give one luxel across that axis "
+                                 "(luxels = [gx, 1] for a line along u, [1, gy] along v, 1 for a point) "
+                                 "or a size > 0")
         dx, dy = (x1 - x0) / gx, (y1 - y0) / gy
         ci = x0 + (np.arange(gx) + 0.5) * dx
         cj = y0 + (np.arange(gy) + 0.5) * dy

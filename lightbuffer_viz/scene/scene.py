@@ -59,16 +59,21 @@ class Scene:
     background: tuple = (1.0, 1.0, 1.0)  # linear RGB of pixels that see no surface
 
     def __post_init__(self):
-        self.meshes = list(self.meshes)
-        self.lights = list(self.lights)
+        def a(t):
+            return f"an {t.__name__}" if t.__name__[0].lower() in "aeiou" else f"a {t.__name__}"
+
+        for name, one, kind in (("meshes", "mesh", Mesh), ("lights", "light", AreaLight)):
+            value = getattr(self, name)
+            if isinstance(value, (kind, str, bytes, dict)) or not hasattr(value, "__iter__"):
+                hint = f" (a single one goes in a list: [{one}])" if isinstance(value, kind) else ""
+                raise SceneError(self.source, name, f"expected a list of {kind.__name__}, got {a(type(value))}{hint}")
+            items = list(value)
+            for k, m in enumerate(items):
+                if not isinstance(m, kind):
+                    raise SceneError(self.source, f"{name}[{k}]", f"expected {a(kind)}, got {a(type(m))} ({m!r:.40})")
+            setattr(self, name, items)
         if not self.meshes or sum(m.n_faces for m in self.meshes) == 0:
             raise SceneError(self.source, "meshes", "the scene has no triangles; at least one mesh with faces is required")
-        for k, m in enumerate(self.meshes):
-            if not isinstance(m, Mesh):
-                raise SceneError(self.source, f"meshes[{k}]", f"expected a Mesh, got {type(m).__name__}")
-        for k, light in enumerate(self.lights):
-            if not isinstance(light, AreaLight):
-                raise SceneError(self.source, f"lights[{k}]", f"expected an AreaLight, got {type(light).__name__}")
         self.materials = dict(self.materials)
         self.materials.setdefault("default", Material())
         for m in self.meshes:

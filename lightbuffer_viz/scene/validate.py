@@ -112,7 +112,7 @@ def describe(value):
         odd = _first_non_number(value)
         return f"an array of {len(value)} value(s)" if odd is None else f"an array containing {describe(odd)}"
     if isinstance(value, np.ndarray):
-        return f"a {value.dtype} array"
+        return f"a {value.dtype} array of shape {value.shape}"
     if isinstance(value, numbers.Number):
         return f"a number ({value!r})"
     return f"a {type(value).__name__}"

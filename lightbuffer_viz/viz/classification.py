@@ -12,6 +12,7 @@ The view only draws: the states come from the field (i.e. the engine).
 
 import numpy as np
 
+from ..errors import ViewError
 from . import common
 
 #: grey of meshes that do not receive shadows (drawn for context only)
@@ -154,7 +155,7 @@ def classification_plotter(scene, field, light=0, off_screen=True, window_size=(
     k = _light_index(scene, light)
     lt = scene.lights[k]
     if f"state_{k}" not in field.point_data:
-        raise KeyError(f"the field has no state_{k}: was it computed for this scene?")
+        raise ViewError(f"the field has no state_{k}: was it computed for this scene?")
     p = common.new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
     b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
     size = f"radius {lt.radius:g}" if lt.radius is not None else lt.shape

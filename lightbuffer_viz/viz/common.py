@@ -7,6 +7,7 @@ by the engine (``lightbuffer_viz.fields``, ``lightbuffer_viz.render``,
 
 import numpy as np
 
+from ..errors import ViewError
 from . import ensure_offscreen
 
 #: state -> (name, colour): colour-blind-safe (Okabe–Ito) and ordered light to dark
@@ -27,7 +28,7 @@ def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), plotter=
     """
     if plotter is not None:
         if tuple(plotter.shape) != tuple(shape):
-            raise ValueError(f"this view needs a plotter of shape {tuple(shape)}, got {tuple(plotter.shape)}")
+            raise ViewError(f"this view needs a plotter of shape {tuple(shape)}, got {tuple(plotter.shape)}")
         plotter.clear()
         plotter.enable_lightkit()  # clear() removed the lights
         for r in plotter.renderers:
@@ -135,7 +136,7 @@ def penumbra_point(scene, light=0, max_edge=None):
     max_edge = scene.size / 64 if max_edge is None else float(max_edge)
     parts = receiver_meshes(scene, max_edge)
     if not parts:
-        raise ValueError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
+        raise ViewError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
     off = config.RECEIVER_OFFSET * scene.size
     pts = np.vstack([m.vertices + off * m.vertex_normals() for _, m in parts])
     occ = occlusion(scene, pts, light)

@@ -20,6 +20,7 @@ All numbers, outlines and polygons come from
 import numpy as np
 
 from ..api import ShadowSetup
+from ..errors import ViewError
 from ..scene import AreaLight
 from ..scene.variants import scene_with_lights
 from .common import TEXT, attach, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
@@ -74,7 +75,7 @@ def pattern_twin(light, pattern):
         twin = AreaLight.polygon(center, aim, light.outline, luxels=light.grid, intensity=light.intensity,
                                  **common)
     else:
-        raise ValueError(f"cannot rebuild a {light.shape!r} light with another pattern")
+        raise ViewError(f"cannot rebuild a {light.shape!r} light with another pattern")
     twin.color, twin.attenuation = dict(light.color), light.attenuation
     twin.spot_angle, twin.spot_softness = light.spot_angle, light.spot_softness
     return twin

@@ -1,0 +1,198 @@
+"""Bad input and faults (issue 13): the right answer, or one clear refusal naming where and what is allowed.
+
+Classes covered here: degenerate lights (right answer or refused), public entries given arrays of the
+wrong shape or type, type mistakes in constructors, the one error hierarchy, interrupted and killed
+writes (nothing half-written, results replaced together, stale temporaries cleaned).
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import lightbuffer_viz as lb
+from lightbuffer_viz.errors import EngineError, LbvizError, SceneError, ViewError
+from lightbuffer_viz.io import atomic_path, atomic_paths
+from lightbuffer_viz.scene.primitives import plane
+
+DATA = Path(__file__).resolve().parent.parent / "data"
+GROUND = plane(size=(10, 10))
+CARD = plane(center=(0.3, 0.1, 2.0), size=(2.0, 1.5))
+
+
+def refused(fn, kind=LbvizError):
+    with pytest.raises(kind) as e:
+        fn()
+    return str(e.value)
+
+
+# ------------------------------------------------------------------ 1. degenerate lights
+@settings(max_examples=30, deadline=None)
+@given(shape=st.sampled_from(["disk", "rect0x0", "rect_w0", "rect_0h"]), g=st.integers(2, 9),
+       pattern=st.sampled_from(["grid", "jittered"]))
+def test_a_light_of_zero_extent_with_coinciding_luxels_is_refused(shape, g, pattern):
+    make = {"disk": lambda: lb.AreaLight.disk((0, 0, 6), (0, 0, 0), 0.0, luxels=g, pattern=pattern),
+            "rect0x0": lambda: lb.AreaLight.rectangle((0, 0, 6), (0, 0, 0), 0.0, 0.0, luxels=g, pattern=pattern),
+            "rect_w0": lambda: lb.AreaLight.rectangle((0, 0, 6), (0, 0, 0), 0.0, 2.0, luxels=(g, 1)),
+            "rect_0h": lambda: lb.AreaLight.rectangle((0, 0, 6), (0, 0, 0), 2.0, 0.0, luxels=(1, g))}[shape]
+    msg = refused(make, SceneError)
+    assert "light.luxels" in msg and "coincide" in msg and ("luxels = 1" in msg or "[gx, 1]" in msg)
+
+
+@settings(max_examples=20, deadline=None)
+@given(g=st.integers(1, 24), width=st.floats(0.1, 4.0), along_u=st.booleans(),
+       pattern=st.sampled_from(["grid", "jittered"]), engine=st.sampled_from(["clusters", "lightbuffer"]))
+def test_a_line_light_of_zero_width_equals_the_reference(g, width, along_u, pattern, engine):
+    """Zero extent across one axis with one luxel across it is allowed, and exact."""
+    w, h, lux = (width, 0.0, (g, 1)) if along_u else (0.0, width, (1, g))
+    light = lb.AreaLight.rectangle((0, 0, 6), (0, 0, 0), w, h, luxels=lux, pattern=pattern, seed=g)
+    scene = lb.Scene([GROUND, CARD], [light])
+    pts = np.c_[np.random.default_rng(g).uniform(-3, 3, (300, 2)), np.full(300, 1e-3)]
+    setup = lb.ShadowSetup(scene, engine=engine)
+    ref = setup.occlusion_from_visible(setup.reference_visible(pts))
+    occ = setup.occlusion(pts)
+    assert np.array_equal(occ, ref)
+    assert (ref == 1).any() and (ref == 0).any()  # points under the opaque card are in umbra
+
+
+def test_a_zero_radius_in_a_scene_file_is_refused_naming_the_file_and_field(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[[meshes]]\nprimitive = "plane"\nsize = [4.0, 4.0]\n'
+                 '[[lights]]\nshape = "disk"\ncenter = [0.0, 0.0, 5.0]\nradius = 0.0\nluxels = 8\n')
+    msg = refused(lambda: lb.load_scene(f), SceneError)
+    assert str(f) in msg and "lights[0].luxels" in msg and "radius 0" in msg
+    f.write_text(f.read_text().replace("luxels = 8", "luxels = 1"))
+    scene = lb.load_scene(f)  # a point light: allowed
+    assert scene.lights[0].is_point
+
+
+# ------------------------------------------------------------------ 2. arrays of the wrong shape or type
+SCENE = lb.Scene([GROUND, CARD], [lb.AreaLight.disk((0, 0, 6), (0, 0, 0), 1.0, luxels=6)])
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(0, 5), cols=st.integers(0, 12), dtype=st.sampled_from(["uint64", "float64", "int32", "bool"]),
+       ndim=st.sampled_from([1, 2, 3]))
+def test_occlusion_from_rows_refuses_what_rows_did_not_make(n, cols, dtype, ndim):
+    setup = lb.ShadowSetup(SCENE)
+    gy = len(setup.luxels.rows)
+    shape = {1: (cols,), 2: (n, cols), 3: (n, cols, 2)}[ndim]
+    rows = np.zeros(shape, dtype)
+    if dtype == "uint64" and ndim == 2 and cols == gy:
+        assert setup.occlusion_from_rows(rows).shape == (n,)  # the right kind is computed (all hidden: 1)
+        assert np.all(setup.occlusion_from_rows(rows) == 1.0)
+        return
+    msg = refused(lambda: setup.occlusion_from_rows(rows), SceneError)
+    assert "rows" in msg and f"(N, {gy}) uint64" in msg and str(shape) in msg
+
+
+def test_public_entries_refuse_wrong_shapes_with_the_argument_named():
+    setup = lb.ShadowSetup(SCENE)
+    assert "explain: point: expected shape (3,), got (2,)" in refused(lambda: setup.explain([0, 0]))
+    assert "points" in refused(lambda: setup.occlusion(np.zeros((4, 2))))
+    assert "points" in refused(lambda: lb.occlusion(SCENE, [[0, 0, np.nan]]))
+    n = setup.light.n_luxels
+    assert "visible" in refused(lambda: setup.occlusion_from_visible(np.zeros((3, n))))  # floats, not bool
+    assert f"(N, {n}) bool" in refused(lambda: setup.occlusion_from_visible(np.zeros((3, n + 1), bool)))
+    # the right kinds still work
+    vis = setup.visible(np.zeros((3, 3)))
+    assert np.array_equal(setup.occlusion_from_visible(vis), setup.occlusion(np.zeros((3, 3))))
+
+
+@settings(max_examples=30, deadline=None)
+@given(values=st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(0, 1)), min_size=1,
+                       max_size=8))
+def test_occlusion_state_refuses_nan_and_values_outside_0_1(values):
+    occ = np.array(values)
+    if np.all(np.isfinite(occ) & (occ >= 0) & (occ <= 1)):
+        state = lb.occlusion_state(occ)
+        assert np.array_equal(state, np.where(occ == 0, 0, np.where(occ == 1, 2, 1)))
+    else:
+        msg = refused(lambda: lb.occlusion_state(occ), SceneError)
+        assert "occ" in msg and ("NaN" in msg or "outside [0, 1]" in msg)
+
+
+# ------------------------------------------------------------------ 6. type mistakes, one hierarchy
+def test_scene_constructor_refuses_wrong_types_naming_the_argument():
+    light = SCENE.lights[0]
+    assert "meshes[0]: expected a Mesh, got a str" in refused(lambda: lb.Scene(["x"], [light]))
+    assert "meshes: expected a list of Mesh, got a Mesh (a single one goes in a list: [mesh])" in \
+        refused(lambda: lb.Scene(GROUND, [light]))
+    assert "lights: expected a list of AreaLight, got an AreaLight" in refused(lambda: lb.Scene([GROUND], light))
+    assert "lights[1]: expected an AreaLight, got a dict" in refused(lambda: lb.Scene([GROUND], [light, {}]))
+    assert "lights: expected a list of AreaLight, got a str" in refused(lambda: lb.Scene([GROUND], "light"))
+
+
+def test_every_error_raised_on_purpose_is_an_lbviz_error():
+    import dataclasses
+
+    from lightbuffer_viz.render import RenderSettings, render
+
+    for cls in (SceneError, EngineError, ViewError):
+        assert issubclass(cls, LbvizError)
+    bad_camera = dataclasses.replace(SCENE, camera=lb.Camera(eye=(0, 0, 5), look_at=(0, 0, 5), width=8, height=8))
+    assert "look_at must differ from eye" in refused(lambda: render(bad_camera, RenderSettings()), EngineError)
+    import pyvista as pv
+
+    from lightbuffer_viz.viz.classification import classification_plotter
+
+    msg = refused(lambda: classification_plotter(SCENE, pv.Plane()), ViewError)  # a mesh that is no field
+    assert "state_0" in msg
+
+
+# ------------------------------------------------------------------ 5. interrupts and kills
+def test_an_exception_while_writing_leaves_every_old_target_and_no_temporary(tmp_path):
+    a, b = tmp_path / "r.png", tmp_path / "r.npz"
+    a.write_text("old png")
+    b.write_text("old npz")
+    with pytest.raises(RuntimeError):
+        with atomic_paths(a, b) as (ta, tb):
+            ta.write_text("new png")
+            raise RuntimeError("disk full")
+    assert a.read_text() == "old png" and b.read_text() == "old npz"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.npz", "r.png"]
+    with atomic_paths(a, b) as (ta, tb):
+        ta.write_text("new png")
+        tb.write_text("new npz")
+    assert a.read_text() == "new png" and b.read_text() == "new npz"
+
+
+def test_stale_temporaries_of_dead_processes_are_removed_by_the_next_write(tmp_path):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()
+    stale = tmp_path / f".field-lbtmp{dead}-abc123.vtp"
+    stale.write_text("half")
+    live = tmp_path / f".field-lbtmp{os.getppid()}-def456.vtp"  # a live process's: kept
+    live.write_text("in progress")
+    other = tmp_path / ".other-lbtmp1-x.vtp"  # another target's: not ours to touch
+    other.write_text("x")
+    with atomic_path(tmp_path / "field.vtp") as t:
+        t.write_text("done")
+    assert not stale.exists() and live.exists() and other.exists()
+    assert (tmp_path / "field.vtp").read_text() == "done"
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_prints_one_line_exits_130_and_changes_no_output(tmp_path):
+    out = tmp_path / "render.png"
+    out.write_bytes(b"old png")
+    out.with_suffix(".npz").write_bytes(b"old npz")
+    lbviz = Path(sys.executable).parent / "lbviz"
+    proc = subprocess.Popen([str(lbviz), "render", str(DATA / "scenes" / "paper_like.toml"), "-o", str(out),
+                             "--exact"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)  # inside the render (JIT load, then ~1 s per light at S = 1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the render finished before the interrupt")
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1] == "lbviz: interrupted"
+    assert "Traceback" not in err
+    assert out.read_bytes() == b"old png" and out.with_suffix(".npz").read_bytes() == b"old npz"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["render.npz", "render.png"]
