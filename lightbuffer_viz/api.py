@@ -7,7 +7,7 @@ chunks of points.
 
 Points are taken **as given**.  A caller shading a surface should offset
 its points along the surface normal (``lightbuffer_viz.fields`` uses
-``config.RECEIVER_OFFSET`` times the scene size) so the surface does not
+``scene.scene.receiver_offset``: 1e-4 of the surface's own size) so the surface does not
 shadow itself through rounding.
 """
 
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import config
+from . import config, memory
 from .engine import hierarchy_occlusion as ho
 from .engine.bits import rows_to_bool
 from .engine.hierarchy import build_topology, for_light
@@ -71,6 +71,8 @@ class ShadowSetup:
         if engine not in ENGINES:
             raise SceneError(scene.source, "engine", f"must be one of {', '.join(map(repr, ENGINES))}; got {engine!r}")
         self.engine = engine
+        memory.require(scene.n_triangles * memory.BYTES_PER_TRIANGLE, f"the light structures of {scene.n_triangles:,} "
+                       "triangles", "use coarser meshes (a primitive's resolution, or a decimated mesh)")
         lt = self.light
         self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
         self.scale = scene.size
@@ -193,12 +195,25 @@ class ShadowSetup:
         return out
 
     def occlusion(self, points, progress=None):
-        """(N,) float64 occlusion in [0, 1] by this setup's engine."""
-        return self.occlusion_from_rows(self.rows(points, progress)[0])
+        """(N,) float64 occlusion in [0, 1] by this setup's engine.
+
+        Streams: points go through :meth:`rows` in runs of ``config.STREAM_POINTS``, so the memory is the
+        input, the output and one run's bit rows and counters."""
+        pts = _points(points, self.scene.source)
+        out = np.empty(len(pts))
+        for s in range(0, len(pts), config.STREAM_POINTS):
+            e = min(s + config.STREAM_POINTS, len(pts))
+            out[s:e] = self.occlusion_from_rows(self.rows(pts[s:e], progress)[0])
+        return out
 
     def visible(self, points):
-        """(N, L) bool luxel visibility by this setup's engine, in luxel order."""
-        return rows_to_bool(self.rows(points)[0], self.light.mask)
+        """(N, L) bool luxel visibility by this setup's engine, in luxel order (streamed like :meth:`occlusion`)."""
+        pts = _points(points, self.scene.source)
+        out = np.empty((len(pts), self.light.n_luxels), bool)
+        for s in range(0, len(pts), config.STREAM_POINTS):
+            e = min(s + config.STREAM_POINTS, len(pts))
+            out[s:e] = rows_to_bool(self.rows(pts[s:e])[0], self.light.mask)
+        return out
 
     def explain(self, point):
         """What the engine did for one world point: what it examined, filled, projected and hid.
@@ -463,8 +478,13 @@ def occlusion(scene, points, light=0, method="clusters", lb_resolution=config.DE
     """
     _method(method, scene)
     setup = ShadowSetup(scene, light, lb_resolution, engine="clusters" if method == "reference" else method)
-    if method == "reference":
-        return setup.occlusion_from_visible(setup.reference_visible(points))
+    if method == "reference":  # streamed like the engines: (N, L) visibility per run only
+        pts = _points(points, scene.source)
+        out = np.empty(len(pts))
+        for s in range(0, len(pts), config.STREAM_POINTS // 16):
+            e = min(s + config.STREAM_POINTS // 16, len(pts))
+            out[s:e] = setup.occlusion_from_visible(setup.reference_visible(pts[s:e]))
+        return out
     return setup.occlusion(points)
 
 

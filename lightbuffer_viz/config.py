@@ -34,13 +34,15 @@ DEGENERATE_AREA = 1e-15
 #: reference may legitimately disagree.
 TIE_TOLERANCE = 1e-9
 
-#: A light whose every vertex lies less than this fraction of the scene
+#: A light with no mesh reaching more than this fraction of that mesh's own
 #: diagonal in front of its plane faces away from the scene and is refused.
 MIN_CASTER_DEPTH = 1e-9
 
 #: Default receiver offset along the surface normal, as a fraction of the
-#: scene diagonal (fields and the CLI shade points slightly above surfaces so
-#: a surface does not shadow itself by rounding).
+#: receiving mesh's own bounding diagonal (fields, renders and the GUI shade
+#: points slightly above surfaces so a surface does not shadow itself by
+#: rounding; relative to the mesh, not the scene, so a far object added to
+#: the scene changes nothing: scene.scene.receiver_offset).
 RECEIVER_OFFSET = 1e-4
 
 #: Default number of lb-regions per side of a light buffer.
@@ -50,13 +52,17 @@ MAX_LB_RESOLUTION = 256
 #: Largest luxel grid per side: one luxel row is one uint64.
 MAX_LUXELS = 64
 
+#: Points per run of ShadowSetup.occlusion / .visible: each run's bit rows and counters (8 x (gy + 6)
+#: bytes per point) are the whole workspace, so memory is input + output + about 0.5 GB at most.
+STREAM_POINTS = 1 << 20
+
 #: Points per chunk handed to a kernel by the orchestration (progress bars
 #: advance per chunk; each chunk is independent work).
 POINT_CHUNK = 16384
 
-#: Default near distance of the eye depth buffer, as a fraction of the extent
-#: of the triangles' bounds together with the eye: only hits farther than this
-#: along the view axis count.  Small enough never to cut visible geometry,
+#: Default near distance of the eye depth buffer, as a fraction of the eye's
+#: distance to the camera's look-at point: only hits farther than this along
+#: the view axis count.  Small enough never to cut visible geometry,
 #: large enough (vs. ~1e-16 rounding) that geometry passing through the eye
 #: is clipped cleanly.
 EYE_NEAR = 1e-9

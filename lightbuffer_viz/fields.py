@@ -1,9 +1,11 @@
 """Occlusion fields on the vertices of a scene's receiving meshes.
 
 Receivers are the vertices of every mesh with ``receives_shadows``, offset
-along their vertex normal by ``offset`` (default ``config.RECEIVER_OFFSET``
-times the scene size, i.e. 1e-4 of the scene diagonal) so that a surface
-does not shadow itself through rounding.  The side that is shaded is the
+along their vertex normal by ``offset`` (default: each mesh's own,
+``config.RECEIVER_OFFSET`` = 1e-4 of that mesh's diagonal, see
+:func:`.scene.scene.receiver_offset`) so that a surface does not shadow
+itself through rounding; point array ``receiver_offset`` records it, and
+:func:`receiver_points` gives the points evaluated.  The side that is shaded is the
 side the normals point to (outward for closed primitives, "up" for the
 sheets of the shipped scenes).
 
@@ -18,9 +20,10 @@ import time
 
 import numpy as np
 
-from . import config
+from . import config, memory
 from .api import ShadowSetup, occlusion_state
 from .scene.mesh import levels_for_edge, subdivide, subdivided_counts
+from .scene.scene import receiver_offset
 
 
 def receiver_meshes(scene, max_edge=None):
@@ -52,7 +55,8 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     max_edge : float, optional
         Subdivide receivers until no edge is longer (scene units); None keeps them.
     offset : float, optional
-        Normal offset of the receiver points (scene units).
+        Normal offset of the receiver points (scene units); default each
+        receiving mesh's own (:func:`.scene.scene.receiver_offset`).
     progress : callable, optional
         ``progress(k)`` after each chunk of ``k`` point evaluations.
     adaptive, compare : bool
@@ -69,6 +73,10 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
 
     from .errors import SceneError
 
+    n_vert = receiver_count(scene, max_edge)
+    memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
+                   f"a field of {n_vert:,} receiver vertices" + (f" (edges of at most {max_edge:g})" if max_edge else ""),
+                   "raise the largest edge (max_edge, lbviz field --max-edge) or use coarser receivers")
     parts = receiver_meshes(scene, max_edge)
     if not parts:
         raise SceneError(scene.source, "meshes", "no mesh receives shadows (receives_shadows = false on all): "
@@ -83,12 +91,22 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     v, f, n = np.vstack(verts), np.vstack(faces), np.vstack(normals)
     pd = pv.PolyData(v, np.hstack([np.full((len(f), 1), 3), f]).ravel())
     pd.point_data["Normals"] = n
+    if offset is None:  # each receiving mesh's own (a far, unrelated mesh changes nothing)
+        own = scene.receiver_offsets()
+        offset = np.concatenate([np.full(m.n_vertices, own[k]) for k, m in parts])
     field = occlusion_field(pd, scene, lb_resolution, offset, adaptive=adaptive, compare=compare, progress=progress)
     field.cell_data["mesh_id"] = np.concatenate(mesh_id)
     field.field_data["max_edge"] = [np.nan if max_edge is None else float(max_edge)]
     timings = {k: float(field.field_data[k][0]) for k in field.field_data.keys()
                if k.startswith("light_") and k.endswith(("_build_s", "_occlusion_s", "_mean_candidates"))}
     return field, timings
+
+
+def receiver_points(field):
+    """(N, 3) float64: the points a field was evaluated at, its vertices lifted along ``Normals`` by
+    ``receiver_offset``."""
+    return np.asarray(field.points) + np.asarray(field.point_data["receiver_offset"])[:, None] * \
+        np.asarray(field.point_data["Normals"])
 
 
 # ---------------------------------------------------------------- fields on any mesh
@@ -120,8 +138,9 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
     ----------
     mesh : lightbuffer_viz.Mesh or pyvista.DataSet
         The receiving surface (triangulated if needed).  Its points are
-        offset along their normals by ``offset`` (default
-        ``config.RECEIVER_OFFSET`` x the scene size) before evaluation.
+        offset along their normals by ``offset`` (scene units: one number,
+        or one per point; default :func:`.scene.scene.receiver_offset` of
+        the mesh's own points) before evaluation.
     scene : Scene
         Supplies the lights and the shadow casters.
     lb_resolution : int
@@ -154,8 +173,10 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
     import pyvista as pv
 
     pts, faces, normals = _mesh_arrays(mesh)
-    offset = config.RECEIVER_OFFSET * scene.size if offset is None else float(offset)
-    points = pts + offset * normals
+    if offset is None:
+        offset = receiver_offset(pts)
+    lift = np.broadcast_to(np.asarray(offset, np.float64), (len(pts),)) if np.ndim(offset) else float(offset)
+    points = pts + (lift[:, None] if np.ndim(lift) else lift) * normals
     out = pv.PolyData(pts, np.hstack([np.full((len(faces), 1), 3), faces]).ravel() if len(faces) else None)
     out.point_data["Normals"] = normals
     if adaptive:
@@ -193,7 +214,7 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
         out.point_data["state"] = out.point_data["state_0"]
     out.field_data["scene"] = [scene.name]
     out.field_data["lb_resolution"] = [int(lb_resolution)]
-    out.field_data["receiver_offset"] = [offset]
+    out.point_data["receiver_offset"] = np.broadcast_to(np.asarray(lift, np.float64), (len(pts),)).copy()
     out.field_data["adaptive"] = [int(bool(adaptive))]
     return out
 

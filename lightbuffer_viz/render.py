@@ -10,8 +10,8 @@ everything runs at ``K`` times the resolution and is box-filtered in linear
 light.
 
 Shaded points are the depth buffer's exact ray hits, offset along the
-normal turned toward the eye by ``config.RECEIVER_OFFSET`` times the scene
-size (the visible side of a two-sided surface is the one shaded).  Where
+normal turned toward the eye by the mesh's own receiver offset
+(:func:`.scene.scene.receiver_offset`; the visible side of a two-sided surface is the one shaded).  Where
 the triangle came from a B-spline patch (a mesh with ``uv``), the normal is
 the patch's exact one at the pixel's ``(u, v)`` — the vertices' ``(u, v)``
 interpolated with the depth buffer's barycentrics — as in the paper's Phong
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import config
+from . import config, memory
 from .api import ShadowSetup, occlusion_state, warmup
 from .colour import box_downsample, ciede2000, light_rgb
 from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, surface_labels
@@ -198,6 +198,10 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     cam = scene.camera or default_camera(scene)
     k = settings.supersample
     w, h = cam.width * k, cam.height * k
+    memory.require(w * h * (memory.BYTES_PER_PIXEL + len(scene.lights) * memory.BYTES_PER_PIXEL_LIGHT)
+                   + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
+                   f"a render of {cam.width} x {cam.height} pixels (supersample {k}: {w * h:,} samples) and "
+                   f"{scene.n_triangles:,} triangles", "lower camera.width / camera.height or --supersample")
 
     t0 = time.perf_counter()
     tris = np.concatenate([m.triangles() for m in scene.meshes])
@@ -214,7 +218,8 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     n = normal.copy()
     back = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0  # the back face is seen
     n[back] *= -1.0
-    points = db.position + (config.RECEIVER_OFFSET * scene.size) * n
+    lift = np.append(scene.receiver_offsets(), 0.0)[db.surface]  # each surface's own (background: -1 -> 0)
+    points = db.position + lift[..., None] * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
     # surfaces for the interpolation: the mesh and which of its faces is seen
     label = tri_label[np.where(hit, db.tri, 0)] if len(tri_label) else db.surface
@@ -390,9 +395,12 @@ def shade_surface(scene, position, normal, surface, eye, occ):
     rgb = np.array([light_rgb(x.color) for x in lights])
     kinds = np.array([ATTENUATION[x.attenuation] for x in lights], np.int64)
     params = np.zeros((len(lights), 3))
+    # an inverse-square light has its nominal intensity at the point the camera looks at (the scene's
+    # centre without a camera): a far object added to the scene changes no pixel
+    target = np.asarray(scene.camera.look_at, float) if scene.camera is not None else scene.center
     for i, x in enumerate(lights):
         if x.attenuation == "inverse_square":
-            params[i, 0] = float(np.linalg.norm(scene.center - x.center))
+            params[i, 0] = float(np.linalg.norm(target - x.center))
         elif x.attenuation == "spot":
             params[i, 0] = np.cos(np.radians(x.spot_angle))
             params[i, 1] = np.cos(np.radians(x.spot_angle - x.spot_softness))

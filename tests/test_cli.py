@@ -28,7 +28,12 @@ def test_field_writes_vtp_matching_the_reference_and_a_heatmap(tmp_path, capsys)
     occ = np.asarray(field.point_data["occlusion"])
     # independent check: brute force at the documented receiver points (vertex + offset * normal)
     scene = lb.load_scene(SPHERE)
-    pts = np.asarray(field.points) + config.RECEIVER_OFFSET * scene.size * np.asarray(field.point_data["Normals"])
+    # (each receiving mesh is lifted by 1e-4 of its own diagonal, recorded per vertex in receiver_offset)
+    lift = np.asarray(field.point_data["receiver_offset"])
+    own = {round(config.RECEIVER_OFFSET * float(np.linalg.norm(np.ptp(m.vertices, axis=0))), 15)
+           for m in scene.meshes if m.receives_shadows}
+    assert {round(float(x), 15) for x in np.unique(lift)} <= own
+    pts = np.asarray(field.points) + lift[:, None] * np.asarray(field.point_data["Normals"])
     ref = lb.occlusion(scene, pts, method="reference")
     assert np.mean(occ == ref) > 0.999  # equal but for tie pairs
     assert np.max(np.abs(occ - ref)) <= 2 / scene.lights[0].n_luxels

@@ -28,7 +28,8 @@ def ground():
 
 def test_field_is_the_engines_occlusion_at_the_offset_vertices(scene, ground):
     field = occlusion_field(ground, scene)
-    pts = np.asarray(ground.points) + config.RECEIVER_OFFSET * scene.size * np.asarray(field.point_data["Normals"])
+    diag = float(np.linalg.norm(np.ptp(np.asarray(ground.points), axis=0)))  # the mesh's own size
+    pts = np.asarray(ground.points) + config.RECEIVER_OFFSET * diag * np.asarray(field.point_data["Normals"])
     ref = lb.occlusion(scene, pts, method="reference")
     assert np.mean(field.point_data["occlusion"] == ref) > 0.999
     assert np.array_equal(field.point_data["state"], lb.occlusion_state(field.point_data["occlusion"]))

@@ -115,8 +115,9 @@ def test_opens_a_scene_runs_and_shows_every_view(qtbot, window):
 
 
 def _offset_receivers(field):
-    off = float(field.field_data["receiver_offset"][0])
-    return np.asarray(field.points) + off * np.asarray(field.point_data["Normals"])
+    from lightbuffer_viz.fields import receiver_points
+
+    return receiver_points(field)
 
 
 def test_fields_shown_equal_brute_force(qtbot, window):

@@ -9,6 +9,7 @@ from hypothesis import given, settings, strategies as st
 
 import lightbuffer_viz as lb
 from lightbuffer_viz.bench.occlusion import sample_receivers
+from lightbuffer_viz.fields import receiver_points
 from lightbuffer_viz.scene.variants import scaled_scene
 from tests.test_engine import compare
 
@@ -109,7 +110,7 @@ def test_fields_and_renders_of_every_hard_case(path):
     scene = lb.load_scene(path)
     b = scene.bounds(with_lights=False)
     field, _ = scene_field(scene, 16, max_edge=float(np.linalg.norm(b[1] - b[0])) / 40)
-    pts = np.asarray(field.points) + float(field.field_data["receiver_offset"][0]) * np.asarray(field.point_data["Normals"])
+    pts = receiver_points(field)
     pick = np.random.default_rng(1).choice(len(pts), min(300, len(pts)), replace=False)
     for k in range(len(scene.lights)):
         occ = np.asarray(field.point_data[f"occlusion_{k}"])[pick]

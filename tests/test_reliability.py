@@ -196,3 +196,99 @@ def test_ctrl_c_prints_one_line_exits_130_and_changes_no_output(tmp_path):
     assert "Traceback" not in err
     assert out.read_bytes() == b"old png" and out.with_suffix(".npz").read_bytes() == b"old npz"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["render.npz", "render.png"]
+
+
+# ------------------------------------------------------------------ 2. parts far apart
+@pytest.mark.parametrize("far", [1e6, 1e12], ids=["1e6", "1e12"])
+def test_a_far_invisible_object_changes_no_pixel_and_no_field_value(far):
+    import dataclasses
+
+    from lightbuffer_viz.fields import scene_field
+    from lightbuffer_viz.render import RenderSettings, render
+    from lightbuffer_viz.scene.primitives import box
+
+    base = lb.load_scene(DATA / "scenes" / "sphere_on_plane.toml")
+    base = dataclasses.replace(base, camera=dataclasses.replace(base.camera, width=72, height=54))
+    with_far = dataclasses.replace(base, meshes=base.meshes + [box(center=(far, -far, 0.5), size=(1, 1, 1))])
+    with_far.__post_init__()  # (re-validated as a new scene)
+    assert with_far.size > 0.5 * far
+    for s in (1, 8):
+        a, b = render(base, RenderSettings(sampling=s)), render(with_far, RenderSettings(sampling=s))
+        assert np.array_equal(a.surface, b.surface) and np.array_equal(a.occlusion, b.occlusion)
+        assert np.array_equal(a.image, b.image)
+        assert 0 < a.occlusion[0][a.surface >= 0].mean() < 1
+    # the render's points are the API's: the same occlusion there, in both scenes
+    shaded = a.passes[0] != 0
+    for sc in (base, with_far):
+        assert np.array_equal(lb.occlusion(sc, a.points[shaded]), a.occlusion[0][shaded])
+    # fields: the same vertices and values (the far box receives shadows too: its own values are extra)
+    fa, _ = scene_field(base, 16, max_edge=0.25)
+    fb, _ = scene_field(with_far, 16, max_edge=0.25)
+    n = fa.n_points
+    assert np.array_equal(np.asarray(fb.points)[:n], np.asarray(fa.points))
+    assert np.array_equal(np.asarray(fb.point_data["occlusion"])[:n], np.asarray(fa.point_data["occlusion"]))
+
+
+# ------------------------------------------------------------------ 3. memory
+def lbviz(*args, limit=None, cwd=None):
+    """Run the CLI in a new process (optionally under ``LBVIZ_MEMORY_LIMIT``); (rc, stdout, stderr)."""
+    env = dict(os.environ)
+    if limit is not None:
+        env["LBVIZ_MEMORY_LIMIT"] = limit
+    p = subprocess.run([str(Path(sys.executable).parent / "lbviz"), *map(str, args)], capture_output=True, text=True,
+                       env=env, cwd=cwd, timeout=300)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_the_budget_follows_the_environment_and_the_process_limit(monkeypatch):
+    from lightbuffer_viz import memory
+
+    monkeypatch.setenv("LBVIZ_MEMORY_LIMIT", "3G")
+    assert memory.budget() <= 3 * 2 ** 30
+    monkeypatch.setenv("LBVIZ_MEMORY_LIMIT", "100M")
+    msg = refused(lambda: memory.require(200 * 2 ** 20, "a test", "ask for less"), EngineError)
+    assert "needs about 200 MB" in msg and "ask for less" in msg
+
+
+@pytest.mark.parametrize("case", ["sphere", "camera", "max_edge"])
+def test_requests_too_big_for_the_memory_are_refused_before_they_allocate(tmp_path, case):
+    scene = tmp_path / "big.toml"
+    sphere = "[4096, 4096]" if case == "sphere" else "[32, 16]"
+    side = 8192 if case == "camera" else 64
+    scene.write_text(f'[[meshes]]\nprimitive = "plane"\nsize = [8.0, 8.0]\n'
+                     f'[[meshes]]\nprimitive = "sphere"\ntranslate = [0.0, 0.0, 1.5]\nresolution = {sphere}\n'
+                     f'[[lights]]\nshape = "disk"\ncenter = [1.0, -2.0, 9.0]\nradius = 1.0\n'
+                     f'[camera]\neye = [0.0, -9.0, 6.0]\nlook_at = [0.0, 0.0, 0.0]\nwidth = {side}\nheight = {side}\n')
+    out = tmp_path / ("r.png" if case == "camera" else "f.vtp")
+    if case == "camera":
+        args = ["render", scene, "-o", out]
+    else:
+        args = ["field", scene, "-o", out] + (["--max-edge", "1e-4"] if case == "max_edge" else [])
+    t0 = time.perf_counter()
+    rc, _, err = lbviz(*args, limit="4G")
+    assert rc == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    assert "of memory" in err and "Refused before allocating" in err
+    want = {"sphere": "meshes[1].resolution", "camera": "camera.width", "max_edge": "--max-edge"}[case]
+    assert want in err
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["big.toml"]
+    assert time.perf_counter() - t0 < 120  # refused up front, not after building gigabytes
+
+
+def test_occlusion_of_many_points_streams_within_input_output_and_a_bounded_workspace():
+    """5e6 points: peak memory growth stays near input + output (the (N, gy) rows are never whole)."""
+    code = ("import resource, numpy as np, lightbuffer_viz as lb\n"
+            "from lightbuffer_viz.scene.primitives import plane\n"
+            "sc = lb.Scene([plane(size=(10, 10)), plane(center=(0, 0, 2), size=(1, 1))],"
+            " [lb.AreaLight.disk((0, 0, 6), (0, 0, 0), 1.0, luxels=64)])\n"
+            "lb.occlusion(sc, np.zeros((10, 3)))\n"
+            "n = 5_000_000\n"
+            "pts = np.column_stack([np.linspace(-4, 4, n), np.zeros(n), np.full(n, 1e-3)])\n"
+            "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024\n"
+            "occ = lb.occlusion(sc, pts)\n"
+            "grew = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 - before\n"
+            "print(grew, occ.nbytes, (occ == 1).sum() > 0, (occ == 0).sum() > 0)\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    grew, out_bytes, has_umbra, has_lit = p.stdout.split()
+    rows_whole = 5_000_000 * (64 + 6) * 8  # what the (N, gy) rows and counters would take at once: 2.8 GB
+    assert has_umbra == "True" and has_lit == "True"
+    assert int(grew) < int(out_bytes) + 5_000_000 * 24 + 2 ** 30 < rows_whole

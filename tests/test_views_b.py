@@ -116,7 +116,7 @@ def _check_luxels_panel(scene, point, p, col, pattern, engine):
     n_vis = int(np.count_nonzero(setup.visible([point])[0]))
     assert int(m.group(2)) == n_vis == int(np.count_nonzero(info.visible))
     assert int(m.group(3)) == twin.n_luxels
-    assert float(m.group(4)) == pytest.approx(lb.occlusion(sub, [point])[0], abs=5e-4)
+    assert float(m.group(4)) == pytest.approx(lb.occlusion(sub, [point])[0], abs=5e-4 + 1e-9)  # (3 decimals shown)
     labels = sampling.legend_labels(ren.actors["legend"])
     assert labels[0] == f"visible luxel ({n_vis})"
     if engine == "clusters":

@@ -350,11 +350,12 @@ def probe(scene, settings, point):
     return Probe(point=point, light=settings.light, explanations=explanations)
 
 
-def surface_point(scene, position, normal, eye):
-    """A picked surface position made a receiver point: offset along the normal toward the eye.
+def surface_point(position, normal, eye, offset):
+    """A picked surface position made a receiver point: lifted by ``offset`` along the normal, toward the eye.
 
-    Same offset as the fields and the renderer (``config.RECEIVER_OFFSET``
-    times the scene size), on the side of the surface that was seen.
+    ``offset`` is the receiver offset of the surface picked (the fields' and
+    the renderer's: :func:`lightbuffer_viz.scene.scene.receiver_offset`), on
+    the side of the surface that was seen.
     """
     position, n = np.asarray(position, float), np.asarray(normal, float)
     nn = np.linalg.norm(n)
@@ -363,4 +364,4 @@ def surface_point(scene, position, normal, eye):
     n = n / nn
     if np.dot(n, np.asarray(eye, float) - position) < 0:
         n = -n
-    return position + config.RECEIVER_OFFSET * scene.size * n
+    return position + float(offset) * n

@@ -455,9 +455,9 @@ class Window(QtWidgets.QMainWindow):
         if self._tree is None:
             from scipy.spatial import cKDTree
 
-            f = self.results.field
-            off = float(f.field_data["receiver_offset"][0])
-            pts = np.asarray(f.points) + off * np.asarray(f.point_data["Normals"])
+            from lightbuffer_viz.fields import receiver_points
+
+            pts = receiver_points(self.results.field)
             self._tree = (pts, cKDTree(pts))
         return self._tree
 
@@ -508,9 +508,10 @@ class Window(QtWidgets.QMainWindow):
             self._probe_pixel(data, picker.GetCellId())
             return
         pos = np.array(picker.GetPickPosition())
-        point = model.surface_point(self.results.scene, pos, picker.GetPickNormal(),
-                                    ren.GetActiveCamera().GetPosition())
         pts, tree = self._receiver_points()
+        _, near = tree.query(pos)  # the receiver vertex nearest the pick: its surface's offset
+        offset = float(self.results.field.point_data["receiver_offset"][near])
+        point = model.surface_point(pos, picker.GetPickNormal(), ren.GetActiveCamera().GetPosition(), offset)
         dist, _ = tree.query(point)
         if dist > 2.0 * model.field_max_edge(self.results.scene, self.results.settings):
             self.statusBar().showMessage("not a receiving surface (a light or a mesh that receives no shadows)", 4000)

@@ -192,9 +192,11 @@ def render_depth_buffer(eye, look_at, up, fov_deg, width, height, tris, vertex_n
         Surface id of each triangle (e.g. its mesh index).
     near : float, optional
         Only hits with view-axis depth ``t > near`` count (scene units, > 0).
-        Default ``config.EYE_NEAR`` times :func:`scene_extent`.  Binning clips
-        triangles at ``near / 2``, so ``near`` should stay well above rounding
-        (~1e-15 of the extent); the default is 1e-9 of it.
+        Default ``config.EYE_NEAR`` (1e-9) times the eye's distance to
+        ``look_at``, plus 64 ulps of the eye's largest coordinate: relative to
+        the camera, not to the scene's extent, so an object far away changes
+        nothing.  Binning clips triangles at ``near / 2``, so ``near`` stays
+        well above rounding.
 
     Returns
     -------
@@ -217,8 +219,11 @@ def render_depth_buffer(eye, look_at, up, fov_deg, width, height, tris, vertex_n
     if not (len(tris) == len(normals) == len(surf)):
         raise EngineError(f"tris, vertex_normals and tri_surface disagree in length: "
                          f"{len(tris)}, {len(normals)}, {len(surf)}")
-    scale = scene_extent(tris, eye)
-    near = config.EYE_NEAR * scale if near is None else float(near)
+    scale = scene_extent(tris, eye)  # for the conservative bounds only
+    if near is None:  # the camera's own scale: a far, unrelated object changes nothing here
+        near = config.EYE_NEAR * float(np.linalg.norm(np.asarray(look_at, np.float64) - eye)) \
+            + 64 * np.finfo(np.float64).eps * float(np.abs(eye).max())
+    near = float(near)
     if not near > 0:
         raise EngineError(f"near must be positive, got {near}")
     rays = pixel_rays(eye, look_at, up, fov_deg, w, h)

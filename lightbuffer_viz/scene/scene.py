@@ -91,9 +91,10 @@ class Scene:
         plane go to the light buffer's near window.
         """
         light = self.lights[k]
-        tol = config.MIN_CASTER_DEPTH * self.size
-        depths = [float(((m.vertices - light.center) @ light.w).max()) for m in self.meshes if m.n_vertices]
-        if max(depths) <= tol:
+        # each mesh against a tolerance of its own size (a far, unrelated mesh must not change the verdict)
+        ahead = [float(((m.vertices - light.center) @ light.w).max()) > config.MIN_CASTER_DEPTH * _diagonal(m.vertices)
+                 for m in self.meshes if m.n_vertices]
+        if not any(ahead):
             raise SceneError(self.source, f"lights[{k}].aim",
                              f"light {light.name!r} faces away from the scene: every vertex is behind its plane; "
                              "aim it at the scene (e.g. aim = the scene centre)")
@@ -117,6 +118,10 @@ class Scene:
         b = self.bounds()
         d = float(np.linalg.norm(b[1] - b[0]))
         return d if d > 0 else 1.0
+
+    def receiver_offsets(self):
+        """(M,) float64: per mesh, how far receiver points are lifted off it (:func:`receiver_offset`)."""
+        return np.array([receiver_offset(m.vertices) for m in self.meshes])
 
     @property
     def center(self):
@@ -164,3 +169,24 @@ class Scene:
         if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.lights):
             raise SceneError(self.source, "light", f"light index must be 0..{len(self.lights) - 1}, got {index!r}")
         return self.lights[int(index)]
+
+
+def _diagonal(vertices):
+    v = np.asarray(vertices, np.float64).reshape(-1, 3)
+    return float(np.linalg.norm(v.max(axis=0) - v.min(axis=0))) if len(v) else 0.0
+
+
+def receiver_offset(vertices):
+    """Distance (scene units) receiver points on a surface are lifted along its normals.
+
+    ``config.RECEIVER_OFFSET`` times the surface's *own* bounding diagonal,
+    so a far, unrelated object added to the scene changes nothing here; and
+    never less than 1e-10 of its largest coordinate, well above rounding
+    (~1e-16 of it) for a surface far from the origin.
+    """
+    v = np.asarray(vertices, np.float64).reshape(-1, 3)
+    if len(v) == 0:
+        return 0.0
+    diag = _diagonal(v)
+    floor = 1e-10 * float(np.abs(v).max())
+    return max(config.RECEIVER_OFFSET * diag, floor) or config.RECEIVER_OFFSET

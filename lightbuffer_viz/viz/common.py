@@ -117,30 +117,41 @@ def light_outline_polydata(light):
 
 
 def penumbra_point(scene, light=0, max_edge=None):
-    """A receiver point in the penumbra of ``light``: the receiver vertex whose occlusion is nearest 0.5.
+    """A receiver point in the penumbra of ``light`` that shows the engine at work.
 
-    Receivers are subdivided to edges of at most ``max_edge`` (default 1/64
-    of the scene size) and offset along their normals like
-    :func:`lightbuffer_viz.fields.scene_field`; the engine computes the
-    occlusion (:func:`lightbuffer_viz.occlusion`).  If no vertex is in
-    penumbra, the vertex nearest 0.5 is returned anyway.
+    Among the receiver vertices with occlusion in [0.25, 0.75], the one whose
+    walk filled the most clusters (ties: occlusion nearest 0.5, then the
+    first), so the views that draw one point's explanation have something
+    to show; with no fill anywhere (a point light, or nothing to fill), the
+    vertex whose occlusion is nearest 0.5.  Receivers are subdivided to
+    edges of at most ``max_edge`` (default 1/64 of the scene size) and
+    offset along their normals like :func:`lightbuffer_viz.fields.scene_field`;
+    the engine computes everything (:class:`lightbuffer_viz.ShadowSetup`).
 
     Returns
     -------
     (3,) float64 world point.
     """
-    from .. import config
-    from ..api import occlusion
+    from ..api import ShadowSetup
+    from ..engine.hierarchy_occlusion import STAT_CLUSTERS
     from ..fields import receiver_meshes
 
     max_edge = scene.size / 64 if max_edge is None else float(max_edge)
     parts = receiver_meshes(scene, max_edge)
     if not parts:
         raise ViewError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
-    off = config.RECEIVER_OFFSET * scene.size
-    pts = np.vstack([m.vertices + off * m.vertex_normals() for _, m in parts])
-    occ = occlusion(scene, pts, light)
-    return pts[int(np.argmin(np.abs(occ - 0.5)))].copy()
+    own = scene.receiver_offsets()
+    pts = np.vstack([m.vertices + own[k] * m.vertex_normals() for k, m in parts])
+    setup = ShadowSetup(scene, light)
+    rows, stats = setup.rows(pts)
+    occ = setup.occlusion_from_rows(rows)
+    near = np.abs(occ - 0.5)
+    mid = np.flatnonzero(near <= 0.25)
+    if len(mid) and stats[mid, STAT_CLUSTERS].max() > 0:
+        best = mid[np.lexsort((mid, near[mid], -stats[mid, STAT_CLUSTERS]))[0]]
+    else:
+        best = int(np.argmin(near))
+    return pts[best].copy()
 
 
 def save_screenshot(plotter, path):
