@@ -48,7 +48,7 @@ def _progress(total, desc):
 
 def cmd_field(args):
     from .api import warmup
-    from .fields import scene_field
+    from .fields import require_memory, scene_field
     from .io import atomic_paths
     from .scene.loader import load_scene
 
@@ -57,9 +57,10 @@ def cmd_field(args):
     if out.suffix.lower() != ".vtp":
         raise LbvizError(f"{out}: the output must be a .vtp file")
     png = Path(args.png) if args.png else out.with_suffix(".png")
-    t_compile = warmup(engines=("clusters",), reference=False)  # what a field computes
     mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
     max_edge = args.max_edge if args.max_edge is not None else mesh_diag / 300
+    require_memory(scene, max_edge)  # before anything is compiled or allocated
+    t_compile = warmup(engines=("clusters",), reference=False)  # what a field computes
     bar = None
     t0 = time.perf_counter()
     from .fields import receiver_count

@@ -43,6 +43,14 @@ def receiver_count(scene, max_edge=None):
                for m in (scene.meshes[k] for k in scene.receivers()))
 
 
+def require_memory(scene, max_edge):
+    """Refuse (:class:`.errors.EngineError`) a field whose vertices at ``max_edge`` would not fit in memory."""
+    n_vert = receiver_count(scene, max_edge)
+    memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
+                   f"a field of {n_vert:,} receiver vertices" + (f" (edges of at most {max_edge:g})" if max_edge else ""),
+                   "raise the largest edge (max_edge, lbviz field --max-edge) or use coarser receivers")
+
+
 def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None, offset=None,
                 progress=None, adaptive=False, compare=False):
     """Occlusion of every light at every receiver vertex, as a PyVista PolyData.
@@ -73,10 +81,7 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
 
     from .errors import SceneError
 
-    n_vert = receiver_count(scene, max_edge)
-    memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
-                   f"a field of {n_vert:,} receiver vertices" + (f" (edges of at most {max_edge:g})" if max_edge else ""),
-                   "raise the largest edge (max_edge, lbviz field --max-edge) or use coarser receivers")
+    require_memory(scene, max_edge)
     parts = receiver_meshes(scene, max_edge)
     if not parts:
         raise SceneError(scene.source, "meshes", "no mesh receives shadows (receives_shadows = false on all): "

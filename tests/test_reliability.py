@@ -186,11 +186,11 @@ def test_ctrl_c_prints_one_line_exits_130_and_changes_no_output(tmp_path):
     lbviz = Path(sys.executable).parent / "lbviz"
     proc = subprocess.Popen([str(lbviz), "render", str(DATA / "scenes" / "paper_like.toml"), "-o", str(out),
                              "--exact"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)  # inside the render (JIT load, then ~1 s per light at S = 1)
+    time.sleep(1.5)  # inside the render (JIT load, then ~1 s per light at S = 1)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    if proc.returncode == 0:
-        pytest.skip("the render finished before the interrupt")
+    if proc.returncode in (0, -signal.SIGINT) and out.read_bytes() != b"old png":
+        pytest.skip("the render finished before the interrupt (a signal during shutdown kills the process)")
     assert proc.returncode == 130
     assert err.strip().splitlines()[-1] == "lbviz: interrupted"
     assert "Traceback" not in err

@@ -86,6 +86,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import memory
 from ..errors import SceneError
 from .light import ATTENUATIONS, AreaLight, load_mask
 from .mesh import Mesh
@@ -292,6 +293,13 @@ def _mesh(t, k, base, materials):
         build, params = PRIMITIVES[prim]
         t.allow(_MESH_COMMON + ("primitive",) + tuple(params))
         kwargs = {p: _PRIMITIVE_PARAMETERS[p](t.data[p], src, t.at(p), prim) for p in params if p in t}
+        if "resolution" in kwargs:  # refuse before building what could not be shadowed in memory
+            res = kwargs["resolution"]
+            cells = int(np.prod(res)) if np.ndim(res) else 6 * int(res) ** 2
+            n_tri = 2 * cells
+            memory.require(n_tri * (memory.BYTES_PER_TRIANGLE + 64),
+                           f"{src}: {t.at('resolution')} = {list(np.atleast_1d(res))} ({prim}: about {n_tri:,} triangles)",
+                           f"lower {t.at('resolution')}")
         mesh = build(**kwargs, **options)
     elif kind in ("patch", "control_points"):
         t.allow(_MESH_COMMON + (kind, "rotate_deg", "tolerance"))
