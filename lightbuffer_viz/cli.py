@@ -29,12 +29,60 @@
 """
 
 import argparse
+import math
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 from . import config
 from .errors import LbvizError
+
+
+def _number(kind, low=None, strict=True, high=None):
+    """An argparse type: a finite ``kind`` (int or float) above ``low`` (``strict``: > low, else >= low)."""
+    def parse(text):
+        try:
+            x = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}, "
+                                             f"got {text!r}") from None
+        bound = "" if low is None else (f" > {low}" if strict else f" >= {low}")
+        if kind is float and not math.isfinite(x):
+            raise argparse.ArgumentTypeError(f"expected a finite number{bound}, got {text!r}")
+        if low is not None and (x <= low if strict else x < low) or high is not None and x > high:
+            allowed = f"{bound.strip()}" + (f" and <= {high}" if high is not None else "")
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}")
+        return x
+    parse.__name__ = kind.__name__  # argparse names the type in its messages
+    return parse
+
+
+def check_output(path, option, suffixes=None, folder=False):
+    """Refuse an output path that cannot be written, before any work: named by its option.
+
+    ``suffixes``: the allowed file suffixes; ``folder``: the path is a directory to write into.
+    """
+    if path is None:
+        return
+    p = Path(path)
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise LbvizError(f"{option} {path}: the output must be a {' or '.join(suffixes)} file")
+    if p.exists() and p.is_dir() != folder:
+        raise LbvizError(f"{option} {path}: is {'a file' if folder else 'a directory'}; give a "
+                         f"{'directory' if folder else 'file name'}")
+    parent = p if folder else p.parent
+    while not parent.exists():  # the folders that will be made: the nearest existing one must be writable
+        parent = parent.parent
+    if not parent.is_dir():
+        raise LbvizError(f"{option} {path}: {parent} is a file, not a directory")
+    try:  # a real write, not os.access: right for root, read-only mounts and pseudo file systems too
+        fd, probe = tempfile.mkstemp(prefix=".lbviz-probe-", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise LbvizError(f"{option} {path}: cannot write in {parent} ({e.strerror or e})") from None
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 
@@ -52,11 +100,12 @@ def cmd_field(args):
     from .io import atomic_paths
     from .scene.loader import load_scene
 
-    scene = load_scene(args.scene)
     out = Path(args.output)
-    if out.suffix.lower() != ".vtp":
-        raise LbvizError(f"{out}: the output must be a .vtp file")
+    check_output(out, "--output", (".vtp",))
     png = Path(args.png) if args.png else out.with_suffix(".png")
+    if not args.no_png:
+        check_output(png, "--png", (".png",))
+    scene = load_scene(args.scene)
     mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
     max_edge = args.max_edge if args.max_edge is not None else mesh_diag / 300
     require_memory(scene, max_edge)  # before anything is compiled or allocated
@@ -104,10 +153,10 @@ def cmd_render(args):
     from .render import RenderSettings, compare, pass_counts, render
     from .scene.loader import load_scene
 
-    scene = load_scene(args.scene)
     out = Path(args.output)
-    if out.suffix.lower() != ".png":
-        raise LbvizError(f"{out}: the output must be a .png file")
+    check_output(out, "--output", (".png",))
+    check_output(out.with_suffix(".npz"), "--output (its .npz)")
+    scene = load_scene(args.scene)
     settings = RenderSettings(sampling=1 if args.exact else args.sampling, lb_resolution=args.lb,
                               luxels=args.luxels, supersample=args.supersample,
                               engine=args.engine).validated(args.scene)
@@ -166,9 +215,8 @@ def cmd_view(args):
     from .fields import scene_field
     from .scene.loader import load_scene
 
+    check_output(args.output, "--output", (".png",))
     scene = load_scene(args.scene)
-    if args.output and Path(args.output).suffix.lower() != ".png":
-        raise LbvizError(f"{args.output}: the output must be a .png file")
     light = args.light
     scene.light(light)  # a clear error for a bad index, before any work
     off = args.output is not None
@@ -230,6 +278,7 @@ def cmd_bench(args):
     from .bench.occlusion import fresh_compile_seconds, machine_line
     from .scene.loader import load_scene
 
+    check_output(args.output, "--output")
     if args.what == "scale":
         return cmd_bench_scale(args)
     scenes = [load_scene(path) for path in args.scene or [str(DATA / "scenes" / "paper_like.toml")]]
@@ -295,6 +344,7 @@ def cmd_bench_scale(args):
 def cmd_study(args):
     from .bench.study import run_study
 
+    check_output(args.output, "--output", folder=True)
     scene = args.scene or str(DATA / "scenes" / "paper_like.toml")
     t0 = time.perf_counter()
     out = run_study(scene, args.output, quick=args.quick, with_embree=not args.no_embree,
@@ -309,8 +359,7 @@ def cmd_gui(args):
     if args.scene is not None and not Path(args.scene).is_file():
         raise LbvizError(f"{args.scene}: no such scene file")
     if args.screenshot is not None:
-        if Path(args.screenshot).suffix.lower() != ".png":
-            raise LbvizError(f"{args.screenshot}: the screenshot must be a .png file")
+        check_output(args.screenshot, "--screenshot", (".png",))
         if args.scene is None:
             raise LbvizError("gui --screenshot needs a scene file")
     from apps.gui import main as gui_main
@@ -319,6 +368,7 @@ def cmd_gui(args):
 
 
 def cmd_teach(args):
+    check_output(args.output, "--output", folder=True)
     from apps.teaching import run_steps
 
     t0 = time.perf_counter()
@@ -339,22 +389,22 @@ def build_parser():
     f.add_argument("-o", "--output", default="out/field.vtp", help="output .vtp (default out/field.vtp)")
     f.add_argument("--png", help="heatmap PNG (default: beside the .vtp)")
     f.add_argument("--no-png", action="store_true", help="skip the heatmap")
-    f.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
-    f.add_argument("--max-edge", type=float, help="subdivide receivers to this edge length "
+    f.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    f.add_argument("--max-edge", type=_number(float, 0), help="subdivide receivers to this edge length "
                    "(default: the meshes' diagonal / 300)")
-    f.add_argument("--offset", type=float, help="receiver offset along the normal (default 1e-4 of the scene size)")
+    f.add_argument("--offset", type=_number(float, 0, False), help="receiver offset along the normal (default 1e-4 of each receiving mesh's diagonal)")
     f.set_defaults(func=cmd_field)
 
     r = sub.add_parser("render", help="a soft-shadow image (adaptive interpolation, Phong shading)")
     r.add_argument("scene", help="scene file (.toml)")
     r.add_argument("-o", "--output", default="out/render.png", help="output PNG (default out/render.png); "
                    "per-pixel occlusion, state and sampling passes go to a .npz beside it")
-    r.add_argument("--sampling", type=int, default=8, help="adaptive strip height S (1 = exact everywhere)")
-    r.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    r.add_argument("--sampling", type=_number(int, 1, False), default=8, help="adaptive strip height S (1 = exact everywhere)")
+    r.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
     r.add_argument("--engine", choices=["clusters", "lightbuffer"], default="clusters",
                    help="exact engine: the cluster hierarchy (default) or the paper's light buffer")
-    r.add_argument("--luxels", type=int, help="replace every light's grid by G x G luxels")
-    r.add_argument("--supersample", type=int, default=1, help="K x K samples per pixel")
+    r.add_argument("--luxels", type=_number(int, 1, False, config.MAX_LUXELS), help="replace every light's grid by G x G luxels")
+    r.add_argument("--supersample", type=_number(int, 1, False, 8), default=1, help="K x K samples per pixel")
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
     r.set_defaults(func=cmd_render)
@@ -362,20 +412,20 @@ def build_parser():
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
     pl.add_argument("scene", help="scene file (.toml)")
     pl.add_argument("--json", action="store_true", help="print the plan as JSON")
-    pl.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION)
-    pl.add_argument("--sampling", type=int, default=8)
-    pl.add_argument("--supersample", type=int, default=1)
+    pl.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION)
+    pl.add_argument("--sampling", type=_number(int, 1, False), default=8)
+    pl.add_argument("--supersample", type=_number(int, 1, False, 8), default=1)
     pl.set_defaults(func=cmd_plan)
 
     v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render, "
                                     "wireframe, anaglyph")
     v.add_argument("scene", help="scene file (.toml)")
     v.add_argument("--view", required=True, choices=VIEWS)
-    v.add_argument("--light", type=int, default=0, help="light index (default 0)")
-    v.add_argument("--point", nargs=3, metavar=("X", "Y", "Z"), help="receiver point for lightbuffer / luxels "
+    v.add_argument("--light", type=_number(int, 0, False), default=0, help="light index (default 0)")
+    v.add_argument("--point", nargs=3, type=_number(float), metavar=("X", "Y", "Z"), help="receiver point for lightbuffer / luxels "
                    "(default: a penumbra point)")
-    v.add_argument("--lb", type=int, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
-    v.add_argument("--sampling", type=int, default=8, help="adaptive strip height S for sampling / render")
+    v.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    v.add_argument("--sampling", type=_number(int, 1, False), default=8, help="adaptive strip height S for sampling / render")
     v.add_argument("-o", "--output", help="export the view as PNG (headless); without it, open a window")
     v.set_defaults(func=cmd_view)
 
@@ -383,11 +433,11 @@ def build_parser():
                        "scale (meshes of 2e4 .. 1.3e6 triangles)")
     b.add_argument("what", choices=["occlusion", "render", "scale"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene)")
-    b.add_argument("--points", type=int, default=100_000)
-    b.add_argument("--ref-points", type=int, default=None,
+    b.add_argument("--points", type=_number(int, 1, False), default=100_000)
+    b.add_argument("--ref-points", type=_number(int, 1, False), default=None,
                    help="run the brute-force reference on only this many points (default: all)")
-    b.add_argument("--repeats", type=int, default=5)
-    b.add_argument("--light", type=int, default=None, help="occlusion: one light (default: each light in turn)")
+    b.add_argument("--repeats", type=_number(int, 1, False), default=5)
+    b.add_argument("--light", type=_number(int, 0, False), default=None, help="occlusion: one light (default: each light in turn)")
     b.add_argument("--family", action="append", help="scale: scene family (repeatable; default all: sphere, "
                    "city, terrain, nut)")
     b.add_argument("--tier", action="append", help="scale: size (repeatable; 20k, 300k, 1.3M, 5M; "
@@ -413,7 +463,7 @@ def build_parser():
     g.set_defaults(func=cmd_gui)
 
     t = sub.add_parser("teach", help="the method step by step: pictures, animations and captions")
-    t.add_argument("steps", nargs="*", type=int, metavar="STEP", help="step numbers (default: all)")
+    t.add_argument("steps", nargs="*", type=_number(int, 1, False), metavar="STEP", help="step numbers (default: all)")
     t.add_argument("-o", "--output", help="write PNG / GIF files and README.md here (e.g. out/teach/); "
                    "without it, show each step in a window")
     t.set_defaults(func=cmd_teach)

@@ -96,11 +96,19 @@ def test_render_writes_png_and_npz_and_reports_the_error(tmp_path, capsys):
 @pytest.mark.parametrize("flag, value, field", [("--sampling", "0", "sampling"), ("--lb", "300", "lb_resolution"),
                                                 ("--luxels", "65", "luxels"), ("--supersample", "9", "supersample")])
 def test_render_refuses_bad_settings_and_writes_nothing(tmp_path, capsys, flag, value, field):
+    """The option is checked where it is parsed (named, with what is allowed), before the scene is read."""
     out = tmp_path / "r"
-    assert main(["render", str(SPHERE), "-o", str(out / "x.png"), flag, value]) == 2
+    with pytest.raises(SystemExit) as e:
+        main(["render", str(SPHERE), "-o", str(out / "x.png"), flag, value])
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert err.startswith("lbviz: error:") and field in err and "sphere_on_plane.toml" in err
+    assert e.value.code == 2 and err.startswith("lbviz render: error: argument") and flag in err and "must be" in err
     assert not out.exists() or not any(out.iterdir())
+    # the same setting from Python is refused by RenderSettings, naming the field
+    from lightbuffer_viz.render import RenderSettings
+
+    kwargs = {"sampling": int(value), "lb_resolution": int(value), "luxels": int(value), "supersample": int(value)}
+    with pytest.raises(lb.LbvizError, match=field):
+        RenderSettings(**{field: kwargs[field]}).validated(str(SPHERE))
 
 
 @pytest.mark.parametrize("view", ["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render",

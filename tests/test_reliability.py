@@ -292,3 +292,82 @@ def test_occlusion_of_many_points_streams_within_input_output_and_a_bounded_work
     rows_whole = 5_000_000 * (64 + 6) * 8  # what the (N, gy) rows and counters would take at once: 2.8 GB
     assert has_umbra == "True" and has_lit == "True"
     assert int(grew) < int(out_bytes) + 5_000_000 * 24 + 2 ** 30 < rows_whole
+
+
+# ------------------------------------------------------------------ 4. validation before the work
+SPHERE = DATA / "scenes" / "sphere_on_plane.toml"
+BAD_ARGS = [
+    (["field", SPHERE, "--max-edge", "0"], "--max-edge", "must be > 0"),
+    (["field", SPHERE, "--max-edge", "-1"], "--max-edge", "must be > 0"),
+    (["field", SPHERE, "--max-edge", "nan"], "--max-edge", "finite number"),
+    (["field", SPHERE, "--offset", "nan"], "--offset", "finite number >= 0"),
+    (["field", SPHERE, "--lb", "0"], "--lb", "must be >= 1 and <= 256"),
+    (["render", SPHERE, "--sampling", "0"], "--sampling", "must be >= 1"),
+    (["render", SPHERE, "--supersample", "99"], "--supersample", "<= 8"),
+    (["render", SPHERE, "--luxels", "65"], "--luxels", "<= 64"),
+    (["bench", "occlusion", "--points", "-5"], "--points", "must be >= 1"),
+    (["bench", "occlusion", "--points", "0"], "--points", "must be >= 1"),
+    (["bench", "occlusion", "--repeats", "0"], "--repeats", "must be >= 1"),
+    (["bench", "occlusion", "--ref-points", "-3"], "--ref-points", "must be >= 1"),
+    (["view", SPHERE, "--view", "luxels", "--point", "a", "b", "c"], "--point", "expected a number, got 'a'"),
+    (["view", SPHERE, "--view", "luxels", "--light", "-1"], "--light", "must be >= 0"),
+    (["teach", "0"], "STEP", "must be >= 1"),
+]
+
+
+@pytest.mark.parametrize("args, option, words", BAD_ARGS, ids=[" ".join(map(str, a[0][:1] + a[0][2:])) for a in BAD_ARGS])
+def test_bad_options_are_refused_by_name_before_any_work(args, option, words, capsys):
+    from lightbuffer_viz.cli import main
+
+    t0 = time.perf_counter()
+    with pytest.raises(SystemExit) as e:
+        main([str(a) for a in args])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and option in err and words in err and "Traceback" not in err, err
+    assert time.perf_counter() - t0 < 5  # nothing compiled or computed
+
+
+def test_output_paths_that_cannot_be_written_are_refused_before_any_work(tmp_path, capsys):
+    from lightbuffer_viz.cli import main
+
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("x")
+    (tmp_path / "dir.png").mkdir()
+    cases = [(["render", SPHERE, "-o", tmp_path / "dir.png"], "is a directory"),
+             (["render", SPHERE, "-o", a_file / "x.png"], "is a file, not a directory"),
+             (["render", SPHERE, "-o", "/proc/lbviz/x.png"], "cannot write in /proc"),
+             (["render", SPHERE, "-o", tmp_path / "x.jpg"], "must be a .png file"),
+             (["field", SPHERE, "-o", tmp_path / "f.vtp", "--png", tmp_path / "dir.png"], "--png"),
+             (["view", SPHERE, "--view", "heatmap", "-o", a_file / "v.png"], "is a file"),
+             (["study", "--quick", "-o", a_file], "is a file; give a directory"),
+             (["teach", "1", "-o", a_file], "is a file; give a directory"),
+             (["bench", "render", "-o", tmp_path / "dir.png"], "is a directory")]
+    for args, words in cases:
+        t0 = time.perf_counter()
+        assert main([str(a) for a in args]) == 2, args
+        err = capsys.readouterr().err
+        assert err.startswith("lbviz: error: --") and words in err and err.count("\n") == 1, (args, err)
+        assert time.perf_counter() - t0 < 5, args
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir.png", "file.txt"]  # nothing written, no probe left
+    # missing parents are fine: they are made when the result is written
+    assert main(["render", str(SPHERE), "-o", str(tmp_path / "new" / "deeper" / "r.png"), "--sampling", "16"]) == 0
+    assert (tmp_path / "new" / "deeper" / "r.png").exists() and (tmp_path / "new" / "deeper" / "r.npz").exists()
+
+
+# ------------------------------------------------------------------ 7. noise and wording
+@pytest.mark.parametrize("name, content, reason", [
+    ("empty.stl", b"solid x\nendsolid\n", "no triangles"),
+    ("noise.ply", bytes(range(256)) * 2, "Could not open PLY file"),
+    ("empty.obj", b"", "no triangles (it holds no polygons)"),
+    ("garbage.vtp", b"garbage", "Error parsing XML"),
+    ("zero.stl", b"", "no triangles"),
+])
+def test_unreadable_mesh_files_give_one_line_without_vtk_noise(tmp_path, name, content, reason):
+    (tmp_path / name).write_bytes(content)
+    scene = tmp_path / "s.toml"
+    scene.write_text(f'[[meshes]]\nfile = "{name}"\n[[lights]]\nshape = "disk"\ncenter = [0.0, 0.0, 5.0]\n'
+                     'radius = 0.5\n')
+    rc, out, err = lbviz("plan", scene)
+    assert rc == 2 and out == "" and err.count("\n") == 1, err
+    assert err.startswith(f"lbviz: error: {scene}: meshes[0].file: cannot read mesh file") and reason in err, err
+    assert "deprecat" not in err.lower() and "algorithm" not in err

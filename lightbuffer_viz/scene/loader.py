@@ -80,6 +80,7 @@ A patch is subdivided to its tolerance (:func:`.patches.tessellate`) into
 one mesh whose faces keep their patch id and vertices their ``(u, v)``.
 """
 
+import contextlib
 import tomllib
 import warnings
 from pathlib import Path
@@ -411,21 +412,50 @@ def _example_surface(name, source, field):
     return _surface_arrays(getattr(examples, EXAMPLES[name]), source, field, f"pyvista example {name!r}")
 
 
+@contextlib.contextmanager
+def _quiet_vtk():
+    """Keep VTK's own error output (its logger on stderr, PyVista's log records) off the terminal while a
+    file is read; yields the list of VTK's error messages, for the one clear message we print instead."""
+    import logging
+
+    import vtk
+    from pyvista.core.utilities.observers import VtkErrorCatcher
+
+    cutoff = vtk.vtkLogger.GetCurrentVerbosityCutoff()
+    vtk.vtkLogger.SetStderrVerbosity(vtk.vtkLogger.VERBOSITY_OFF)
+    logging.disable(logging.CRITICAL)
+    messages = []
+    try:
+        with VtkErrorCatcher(raise_errors=False, send_to_logging=False) as catcher:
+            yield messages
+            messages.extend(str(e).split("): ", 1)[-1].strip().splitlines()[0] for e in catcher.events)
+    finally:
+        logging.disable(logging.NOTSET)
+        vtk.vtkLogger.SetStderrVerbosity(cutoff)
+
+
 def _surface_arrays(load, source, field, what):
     """Run ``load()``, take ``.extract_surface().triangulate()``; (V, 3) points, (F, 3) faces.
 
     Warnings of the reader (VTK reports unreadable files that way) are caught
     and quoted in the error when no triangles come out.
     """
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught, _quiet_vtk() as vtk_errors:
         warnings.simplefilter("always")
         try:
-            surface = load().extract_surface().triangulate()
+            data = load()
+            try:  # PyVista >= 0.49 asks for the algorithm (None: chosen per dataset, its recommendation)
+                surface = data.extract_surface(algorithm=None).triangulate()
+            except TypeError:
+                surface = data.extract_surface().triangulate()
         except Exception as e:  # PyVista / VTK raise many kinds for unreadable data
             first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
             raise SceneError(source, field, f"cannot read {what}: {first}") from None
     if surface.n_cells == 0:
-        note = str(caught[0].message).strip().splitlines()[0] if caught else "it holds no polygons"
+        # the reader's own complaint if it made one (not an unrelated deprecation notice)
+        notes = vtk_errors + [str(w.message).strip().splitlines()[-1].strip(' "') for w in caught
+                              if not issubclass(w.category, (DeprecationWarning, FutureWarning))]
+        note = notes[0] if notes else "it holds no polygons"
         raise SceneError(source, field, f"cannot read {what}: no triangles ({note})")
     faces = np.asarray(surface.faces).reshape(-1, 4)[:, 1:]
     return np.asarray(surface.points, dtype=np.float64), faces
