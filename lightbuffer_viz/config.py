@@ -70,3 +70,10 @@ EYE_NEAR = 1e-9
 #: Pixels per side of the screen tiles the depth buffer bins triangles into
 #: (speed only: a tile's list only decides which triangles are ray-tested).
 DEPTH_TILE = 16
+
+#: The supported range of lengths (scene units): every coordinate within +-MAX_COORDINATE and every
+#: nonzero size (a light's extent, a scene's diagonal) at least MIN_LENGTH.  Measured: the sphere scene
+#: scaled by 1e-60 .. 1e100 gives occlusion identical to the unscaled scene, 1e-100 and 1e150 do not
+#: (products of three or four coordinates underflow or overflow); the range leaves a margin.
+MAX_COORDINATE = 1e50
+MIN_LENGTH = 1e-50

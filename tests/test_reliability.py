@@ -371,3 +371,51 @@ def test_unreadable_mesh_files_give_one_line_without_vtk_noise(tmp_path, name, c
     assert rc == 2 and out == "" and err.count("\n") == 1, err
     assert err.startswith(f"lbviz: error: {scene}: meshes[0].file: cannot read mesh file") and reason in err, err
     assert "deprecat" not in err.lower() and "algorithm" not in err
+
+
+@settings(max_examples=12, deadline=None)
+@given(exponent=st.integers(-150, 150))
+def test_scenes_scaled_within_the_supported_range_agree_and_beyond_it_are_refused(exponent):
+    from lightbuffer_viz.bench.occlusion import sample_receivers
+    from lightbuffer_viz.scene.variants import scaled_scene
+
+    base = lb.load_scene(DATA / "scenes" / "sphere_on_plane.toml")
+    pts = sample_receivers(base, 400, 1)
+    s = 10.0 ** exponent
+    if -40 <= exponent <= 40:
+        assert np.array_equal(lb.occlusion(scaled_scene(base, s), pts * s), lb.occlusion(base, pts))
+    elif exponent < -52 or exponent > 50:
+        msg = refused(lambda: scaled_scene(base, s), SceneError)
+        assert "supported" in msg and ("1e+50" in msg or "1e-50" in msg)
+
+
+@pytest.mark.parametrize("radius, words", [(1e300, "supported: up to 1e+50"), (1e-60, "or at least 1e-50")])
+def test_light_sizes_beyond_the_supported_range_are_refused_without_overflow(radius, words, tmp_path):
+    import warnings
+
+    f = tmp_path / "s.toml"
+    f.write_text(f'[[meshes]]\nprimitive = "plane"\nsize = [4.0, 4.0]\n'
+                 f'[[lights]]\nshape = "disk"\ncenter = [0.0, 0.0, 5.0]\nradius = {radius!r}\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow warning on the way to the message
+        msg = refused(lambda: lb.load_scene(f), SceneError)
+    assert str(f) in msg and "lights[0].radius" in msg and words in msg
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS as Linux counts it")
+def test_under_a_real_address_space_cap_a_huge_render_is_refused_not_killed(tmp_path):
+    import resource
+
+    scene = tmp_path / "cam.toml"
+    scene.write_text('[[meshes]]\nprimitive = "plane"\nsize = [8.0, 8.0]\n[[lights]]\nshape = "disk"\n'
+                     'center = [1.0, -2.0, 9.0]\nradius = 1.0\n[camera]\neye = [0.0, -9.0, 6.0]\n'
+                     'look_at = [0.0, 0.0, 0.0]\nwidth = 8192\nheight = 8192\n')
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (6 << 30, 6 << 30))
+
+    p = subprocess.run([str(Path(sys.executable).parent / "lbviz"), "render", str(scene), "-o", str(tmp_path / "r.png")],
+                       preexec_fn=cap, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
+    assert "8192 x 8192 pixels" in p.stderr and "camera.width" in p.stderr and "GB is available" in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["cam.toml"]

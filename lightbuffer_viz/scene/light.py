@@ -211,6 +211,17 @@ class AreaLight:
         u, v, w = light_frame(center, aim, up, source, field)
         gx, gy = grid
         x0, x1, y0, y1 = (float(e) for e in ext)
+        size_field = f"{field}.radius" if shape == "disk" else f"{field}.{'vertices' if shape == 'polygon' else 'width'}"
+        span = max(x1 - x0, y1 - y0)
+        if not max(abs(x0), abs(x1), abs(y0), abs(y1)) <= config.MAX_COORDINATE:
+            raise SceneError(source, size_field, f"the light extends {span:.3g}; supported: up to "
+                             f"{config.MAX_COORDINATE:g} (scale the scene's units)")
+        if 0.0 < span < config.MIN_LENGTH:
+            raise SceneError(source, size_field, f"the light spans {span:.3g}; supported: 0 (a point or line "
+                             f"light) or at least {config.MIN_LENGTH:g}")
+        if not float(np.abs(np.asarray(center, float)).max()) <= config.MAX_COORDINATE:
+            raise SceneError(source, f"{field}.center", f"a coordinate beyond +-{config.MAX_COORDINATE:g} "
+                             "(the supported range; scale the scene's units)")
         for n, size, axis in ((gx, x1 - x0, "u (its width)"), (gy, y1 - y0, "v (its height)")):
             # luxels that coincide would be scan-converted as if a cell apart: refuse rather than guess
             if n > 1 and not size > 0.0:

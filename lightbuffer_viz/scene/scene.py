@@ -74,6 +74,15 @@ class Scene:
             setattr(self, name, items)
         if not self.meshes or sum(m.n_faces for m in self.meshes) == 0:
             raise SceneError(self.source, "meshes", "the scene has no triangles; at least one mesh with faces is required")
+        for k, m in enumerate(self.meshes):
+            big = float(np.abs(m.vertices).max()) if m.n_vertices else 0.0
+            if not big <= config.MAX_COORDINATE:
+                raise SceneError(self.source, f"meshes[{k}]", f"mesh {m.name!r} has a coordinate of {big:.3g}; "
+                                 f"supported: within +-{config.MAX_COORDINATE:g} (scale the scene's units)")
+        diag = float(np.linalg.norm(np.ptp(np.vstack([m.vertices for m in self.meshes if m.n_vertices]), axis=0)))
+        if not diag >= config.MIN_LENGTH:
+            raise SceneError(self.source, "meshes", f"the meshes span {diag:.3g}; supported: at least "
+                             f"{config.MIN_LENGTH:g} (scale the scene's units)")
         self.materials = dict(self.materials)
         self.materials.setdefault("default", Material())
         for m in self.meshes:
