@@ -38,6 +38,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .parallel import for_ranges
+
 #: cells per listed triangle the grid aims at (finer: fewer candidates per query, more entries)
 CELLS_PER_TRIANGLE = 2.0
 #: the grid's largest side in cells
@@ -50,6 +52,8 @@ ITEMS_PER_TRIANGLE = 12.0
 BIG_SHARE = 1.0 / 16.0
 #: at most this many such triangles
 MAX_ALWAYS = 32
+
+_NO_CELLS = np.zeros(0, np.int64)
 
 
 class PointGrid(NamedTuple):
@@ -113,12 +117,15 @@ def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
     """
     sample = np.array(sample, np.float64).reshape(2)
     t = np.ascontiguousarray(tris_local, np.float64)
-    keep = t[:, :, 2].max(axis=1) > 0.0  # wholly behind the light plane: never in the way
-    t, idx = np.ascontiguousarray(t[keep]), np.asarray(tri_index, np.int64)[keep]
+    idx = np.asarray(tri_index, np.int64)
+    keep = _in_front(t)  # wholly behind the light plane: never in the way
+    if not keep.all():  # (copies only when some are dropped: a million triangles cost 0.1 s each copy)
+        t, idx = np.ascontiguousarray(t[keep]), idx[keep]
     tri, d_min, q, lo, hi = _prepare(t, sample, near, slack)
     reaching = d_min <= near
     far = np.flatnonzero(~reaching).astype(np.int32)
-    q, lo, hi = q[far], lo[far], hi[far]
+    if len(far) < len(t):
+        q, lo, hi = q[far], lo[far], hi[far]
     if len(far):
         centre = 0.5 * (lo + hi)
         w0 = np.quantile(centre, WINDOW_QUANTILE, axis=0)
@@ -139,20 +146,32 @@ def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
         if big.sum() > MAX_ALWAYS:  # keep the always-tested list short: only the largest
             big &= area >= np.sort(area)[-MAX_ALWAYS]
             big &= np.cumsum(big) <= MAX_ALWAYS
-        counts = np.zeros(gx * gy + 1, np.int64)
-        _raster(q, lo, hi, slack, window, shape, far, ~big, counts, np.zeros(0, np.int32))
-        if counts.sum() <= budget or nx * ny == 1:
+        per_tri = np.zeros(len(far) + 1, np.int64)  # entries of triangle k at [k + 1], counted in parallel
+        take = ~big
+        for_ranges(_raster, len(far), (q, lo, hi, slack, window, shape, take, per_tri, _NO_CELLS), min_size=4096)
+        total = int(per_tri.sum())
+        if total <= budget or nx * ny == 1:
             break
         # entries beyond one per triangle grow like 1 / cell side (slivers cross cells along their length)
-        base = float((~big).sum())
-        n_cells *= float(np.clip(0.9 * (budget - base) / max(1.0, counts.sum() - base), 0.05, 0.95)) ** 2
-    offsets = np.zeros(gx * gy + 1, np.int64)
-    np.cumsum(counts[:-1], out=offsets[1:])
-    items = np.empty(offsets[-1], np.int32)
-    _raster(q, lo, hi, slack, window, shape, far, ~big, offsets.copy(), items)
+        base = float(take.sum())
+        n_cells *= float(np.clip(0.9 * (budget - base) / max(1.0, total - base), 0.05, 0.95)) ** 2
+    np.cumsum(per_tri, out=per_tri)
+    cells = np.empty(total, np.int64)
+    if total:  # (an empty ``cells`` would mean "count" to _raster)
+        for_ranges(_raster, len(far), (q, lo, hi, slack, window, shape, take, per_tri, cells), min_size=4096)
+    offsets, items = _bucket(per_tri, cells, far, gx * gy)
     always = np.sort(np.concatenate([np.flatnonzero(reaching), far[big]])).astype(np.int32)
     return PointGrid(tri, idx, d_min, window, shape, offsets, items, always, sample,
                      np.array(luxel, np.int64).reshape(2))
+
+
+@njit(cache=True, nogil=True)
+def _in_front(t):
+    """(T,) bool: some vertex of triangle k is in front of the light plane (d > 0)."""
+    out = np.empty(t.shape[0], np.bool_)
+    for k in range(t.shape[0]):
+        out[k] = t[k, 0, 2] > 0.0 or t[k, 1, 2] > 0.0 or t[k, 2, 2] > 0.0
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -208,9 +227,10 @@ def _cell(x, origin, inv, g):
 
 
 @njit(cache=True, nogil=True)
-def _raster(q, lo, hi, slack, window, shape, which, take, cursor, items):
-    """The cells each projected triangle ``k`` with ``take[k]`` meets: count them (``items`` empty:
-    ``cursor[c] += 1``) or list them (``items[cursor[c]++] = which[k]``).
+def _raster(k0, k1, q, lo, hi, slack, window, shape, take, offsets, cells):
+    """The cells projected triangles ``k0 .. k1 - 1`` (those with ``take[k]``) meet: count them into
+    ``offsets[k + 1]`` (``cells`` empty), or write them to ``cells[offsets[k] ..]`` (a parallel range:
+    each triangle writes only its own entries).
 
     Per row of cells in its padded box, the triangle's x-extent over that
     row's strip (its vertices inside the strip and its edges' crossings of
@@ -221,10 +241,13 @@ def _raster(q, lo, hi, slack, window, shape, which, take, cursor, items):
     q : (T, 3, 2) float64 projected vertices; lo, hi : (T, 2) padded boxes.
     """
     gx, gy = shape[0], shape[1]
-    listing = items.shape[0] > 0
+    listing = cells.shape[0] > 0
     y_cell = 1.0 / window[3]
-    for k in range(q.shape[0]):
+    for k in range(k0, k1):
+        n = 0
         if not take[k]:
+            if not listing:
+                offsets[k + 1] = 0
             continue
         ix0 = _cell(lo[k, 0], window[0], window[2], gx)
         ix1 = _cell(hi[k, 0], window[0], window[2], gx)
@@ -253,11 +276,32 @@ def _raster(q, lo, hi, slack, window, shape, which, take, cursor, items):
                     px = slack * (abs(xmin) + abs(xmax) + 1.0) + 1e-6 / window[2]
                     a0 = max(ix0, _cell(xmin - px, window[0], window[2], gx))
                     a1 = min(ix1, _cell(xmax + px, window[0], window[2], gx))
-            for ix in range(a0, a1 + 1):
-                c = iy * gx + ix
-                if listing:
-                    items[cursor[c]] = which[k]
-                cursor[c] += 1
+            if listing:
+                for ix in range(a0, a1 + 1):
+                    cells[offsets[k] + n] = iy * gx + ix
+                    n += 1
+            elif a1 >= a0:
+                n += a1 - a0 + 1
+        if not listing:
+            offsets[k + 1] = n
+
+
+@njit(cache=True, nogil=True)
+def _bucket(offsets, cells, which, n_cells):
+    """Per cell, the triangles whose entries name it, in increasing triangle order: (cell offsets, items)."""
+    starts = np.zeros(n_cells + 1, np.int64)
+    for m in range(cells.shape[0]):
+        starts[cells[m] + 1] += 1
+    for c in range(n_cells):
+        starts[c + 1] += starts[c]
+    cursor = starts[:-1].copy()
+    items = np.empty(cells.shape[0], np.int32)
+    for k in range(offsets.shape[0] - 1):
+        for m in range(offsets[k], offsets[k + 1]):
+            c = cells[m]
+            items[cursor[c]] = which[k]
+            cursor[c] += 1
+    return starts, items
 
 
 @njit(cache=True, nogil=True)
