@@ -185,8 +185,8 @@ def test_ctrl_c_prints_one_line_exits_130_and_changes_no_output(tmp_path):
     out.with_suffix(".npz").write_bytes(b"old npz")
     lbviz = Path(sys.executable).parent / "lbviz"
     proc = subprocess.Popen([str(lbviz), "render", str(DATA / "scenes" / "paper_like.toml"), "-o", str(out),
-                             "--exact"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)  # inside the render (JIT load, then ~1 s per light at S = 1)
+                             "--exact", "--supersample", "3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(2.0)  # inside the render (JIT load, then ~5 s per light at S = 1 and 9 samples per pixel)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     if proc.returncode in (0, -signal.SIGINT) and out.read_bytes() != b"old png":
