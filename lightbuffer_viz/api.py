@@ -103,6 +103,18 @@ class ShadowSetup:
                                 tuple(self.tolerances))
         self.build_seconds = time.perf_counter() - t0
 
+    def __repr__(self):
+        lt = self.light
+        if self.grid is not None:
+            structure = f"direction grid {self.grid.shape[0]} x {self.grid.shape[1]} cells (a one-luxel light)"
+        elif self.hierarchy is not None:
+            structure = f"cluster hierarchy of {self.hierarchy.n_nodes:,} nodes"
+        else:
+            structure = f"light buffer B = {self.lb_resolution}"
+        return (f"ShadowSetup: light {self.light_index} {lt.name!r} ({lt.shape}, {lt.n_luxels} luxels) of scene "
+                f"{self.scene.name!r}; engine {self.engine!r}: {structure}, {self.n_triangles:,} caster triangles, "
+                f"{self.nbytes / 2 ** 20:.1f} MB, built in {self.build_seconds:.3f} s")
+
     def _tris_local(self):
         return to_light(self.tris_world, self.frame)
 

@@ -122,6 +122,13 @@ class RenderResult:
     counters: list = field(default_factory=list)
     plan: object = None
 
+    def __repr__(self):
+        h, w = self.image.shape[:2]
+        total = sum(v for k, v in self.timings.items() if k != "jit warm-up")
+        shaded = int((self.surface >= 0).sum())
+        return (f"RenderResult: {w} x {h} pixels, {len(self.occlusion)} light(s), {self.n_exact:,} exact evaluations "
+                f"over {shaded:,} shaded samples, {total:.3f} s after JIT")
+
     @property
     def n_exact(self):
         return int(sum(self.evaluations))

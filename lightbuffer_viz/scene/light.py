@@ -16,6 +16,7 @@ Luxel order (used by :meth:`AreaLight.luxel_positions` and by
 in the engine, with bit ``i`` for column ``i``.
 """
 
+from . import reprs
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -261,6 +262,19 @@ class AreaLight:
         return cls(center=np.asarray(center, float), u=u, v=v, w=w, shape=shape,
                    cell_origin=np.array([x0, y0]), cell_size=np.array([dx, dy]), mask=mask,
                    samples=samples, intensity=inten, pattern=pattern, seed=seed, name=name, radius=radius)
+
+    def __repr__(self):
+        x0, x1, y0, y1 = self.extent
+        size = f"{x1 - x0:.4g} x {y1 - y0:.4g}"
+        if self.radius is not None and self.shape in ("disk", "mask"):
+            size = f"radius {self.radius:.4g}" if self.shape == "disk" else f"{size} (equal-area radius {self.radius:.4g})"
+        if self.is_point and not x1 > x0:
+            size = "a point"
+        gx, gy = self.grid
+        kind = "weighted" if self.intensity is not None else "homogeneous"
+        return (f"AreaLight {self.name!r}: {self.shape}, {size}, at {reprs.vec(self.center)} facing "
+                f"{reprs.vec(self.w)}; {self.n_luxels} luxel{'s' if self.n_luxels != 1 else ''} on {gx} x {gy} ({self.pattern}, {kind})"
+                + (f", attenuation {self.attenuation}" if self.attenuation != "none" else ""))
 
     # ----------------------------------------------------------------- queries
     @property

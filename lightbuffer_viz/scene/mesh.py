@@ -1,5 +1,6 @@
 """Triangle meshes as struct-of-arrays: float64 vertices, int64 faces, optional normals."""
 
+from . import reprs
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -54,6 +55,13 @@ class Mesh:
     uv: np.ndarray | None = field(default=None, repr=False)
     patch: np.ndarray | None = field(default=None, repr=False)
     patch_nets: tuple | None = field(default=None, repr=False)
+
+    def __repr__(self):
+        roles = ", ".join(r for r, on in (("casts", self.casts_shadows), ("receives", self.receives_shadows)) if on)
+        lo, hi = self.bounds() if self.n_vertices else (np.zeros(3), np.zeros(3))
+        extra = ", B-spline patches" if self.patch is not None else ""
+        return (f"Mesh {self.name!r}: {self.n_faces:,} triangles, {self.n_vertices:,} vertices, material "
+                f"{self.material!r}, {roles or 'neither casts nor receives'}{extra}; {reprs.bounds(lo, hi)}")
 
     def __post_init__(self):
         where = f"mesh {self.name!r}"

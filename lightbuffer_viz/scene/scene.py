@@ -6,6 +6,7 @@ import numpy as np
 
 from .. import config
 from ..errors import SceneError
+from . import reprs
 from .light import AreaLight
 from .mesh import Mesh
 
@@ -91,6 +92,22 @@ class Scene:
                                  f"unknown material {m.material!r}; defined: {', '.join(sorted(self.materials))}")
         for k in range(len(self.lights)):
             self.check_light(k)
+
+    def __repr__(self):
+        lo, hi = self.bounds(with_lights=False)
+        rows = [("source", self.source), ("meshes", f"{len(self.meshes)} ({self.n_triangles:,} triangles)")]
+        rows += [("", repr(m)[5:]) for m in self.meshes[:8]]
+        if len(self.meshes) > 8:
+            rows.append(("", f"... and {len(self.meshes) - 8} more"))
+        rows.append(("lights", str(len(self.lights))))
+        rows += [("", repr(x)[10:]) for x in self.lights]
+        rows.append(("materials", ", ".join(sorted(self.materials))))
+        if self.camera is not None:
+            c = self.camera
+            rows.append(("camera", f"{c.width} x {c.height}, eye {reprs.vec(c.eye)}, looking at {reprs.vec(c.look_at)}, "
+                                   f"fov {c.fov:g} deg"))
+        rows.append(("bounds", f"{reprs.bounds(lo, hi)} (size {self.size:.4g}, with the lights)"))
+        return reprs.table(f"Scene {self.name!r}", rows)
 
     def check_light(self, k):
         """Refuse a light that faces away from the whole scene (every vertex behind its plane).
