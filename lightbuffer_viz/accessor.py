@@ -4,8 +4,9 @@ Registered through the ``pyvista.accessors`` entry point (``pyproject.toml``),
 so it is there as soon as ``lightbuffer_viz`` is installed, without importing
 it first::
 
-    field = mesh.lightbuffer.occlusion(scene)              # exact at every vertex
-    field = mesh.lightbuffer.occlusion(scene, adaptive=True)
+    field = mesh.lightbuffer.occlusion(scene)                # a new PolyData, exact at every vertex
+    mesh.lightbuffer.occlusion(scene, inplace=True)          # the arrays added to ``mesh`` itself
+    field = mesh.lightbuffer.occlusion(scene, casts=True)    # ``mesh`` also shadows itself and the scene
 """
 
 import pyvista as pv
@@ -18,8 +19,82 @@ class LightBufferAccessor:
     def __init__(self, dataset):
         self._dataset = dataset
 
-    def occlusion(self, scene, **kwargs):
-        """:func:`lightbuffer_viz.fields.occlusion_field` of this dataset under ``scene``'s lights."""
-        from .fields import occlusion_field
+    def occlusion(self, scene, *, inplace=False, casts=False, lb_resolution=None, offset=None, adaptive=False,
+                  coarse_spacing=None, compare=False, progress=None):
+        """Occlusion of every light of ``scene`` at this surface's vertices.
 
-        return occlusion_field(self._dataset, scene, **kwargs)
+        Parameters
+        ----------
+        scene : lightbuffer_viz.Scene
+            Supplies the lights and the shadow casters.
+        inplace : bool, default False
+            Add the point and field arrays to this dataset and return it, as
+            PyVista filters do.  It must be a triangulated surface
+            (:class:`pyvista.PolyData` of triangles), whose points are then
+            the field's; otherwise a new PolyData is the only answer and
+            ``inplace=True`` is refused.
+        casts : bool, default False
+            Make this surface an occluder too, so it shadows itself and the
+            scene's receivers: the same as building the scene with it
+            included.  By default it only receives.
+        lb_resolution : int, optional
+            ``B`` of the paper's light buffer where one is used (no effect on
+            the result; default ``config.DEFAULT_LB_RESOLUTION``).
+        offset : float or (N,) array_like, optional
+            Distance (scene units) the vertices are lifted along their
+            normals before evaluation; default 1e-4 of this surface's own
+            diagonal (:func:`lightbuffer_viz.scene.scene.receiver_offset`).
+        adaptive : bool, default False
+            Mesh-space adaptive evaluation: exact on a coarse subset and
+            along every edge whose ends differ in state, interpolated
+            elsewhere (:func:`lightbuffer_viz.fields.adaptive_vertex_occlusion`).
+        coarse_spacing : float, optional
+            With ``adaptive``: spacing of the coarse subset (scene units).
+        compare : bool, default False
+            With ``adaptive``: also compute the exact field and record the error.
+        progress : callable, optional
+            ``progress(k)`` after each chunk of ``k`` point evaluations.
+
+        Returns
+        -------
+        pyvista.PolyData
+            This dataset (``inplace=True``) or a new surface, with
+
+            * point data ``occlusion_<k>`` (float64 in [0, 1]: the share of
+              light ``k`` hidden) and ``state_<k>`` (int8: 0 lit, 1 penumbra,
+              2 umbra) for each light, ``occlusion`` / ``state`` for light 0
+              with one light (else the mean occlusion and its state),
+              ``receiver_offset`` (float64, scene units), ``Normals``, and
+              with ``adaptive`` ``exact_<k>`` (uint8: 1 where computed exactly);
+            * field data: the settings (``lb_resolution``, ``adaptive``,
+              ``casts``), per light its name, build and occlusion seconds and
+              mean candidates, and with ``compare`` the errors.
+        """
+        import dataclasses
+
+        from . import config
+        from .errors import SceneError
+        from .fields import _mesh_arrays, occlusion_field
+        from .scene.mesh import Mesh
+
+        ds = self._dataset
+        if inplace and not (isinstance(ds, pv.PolyData) and ds.n_cells and ds.is_all_triangles):
+            raise SceneError("mesh.lightbuffer.occlusion", "inplace",
+                             f"needs a triangulated surface (pyvista.PolyData of triangles), got a "
+                             f"{type(ds).__name__}{' that is not all triangles' if isinstance(ds, pv.PolyData) else ''};"
+                             " use the returned field instead (inplace=False), or triangulate() first")
+        if casts:
+            pts, faces, normals = _mesh_arrays(ds)
+            own = Mesh(pts, faces, normals, name="accessor surface")
+            scene = dataclasses.replace(scene, meshes=list(scene.meshes) + [own])  # (validated as a new scene)
+        field = occlusion_field(ds, scene, config.DEFAULT_LB_RESOLUTION if lb_resolution is None else lb_resolution,
+                                offset, adaptive=adaptive, coarse_spacing=coarse_spacing, compare=compare,
+                                progress=progress)
+        field.field_data["casts"] = [bool(casts)]
+        if not inplace:
+            return field
+        for name in field.point_data.keys():
+            ds.point_data[name] = field.point_data[name]
+        for name in field.field_data.keys():
+            ds.field_data[name] = field.field_data[name]
+        return ds

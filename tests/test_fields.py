@@ -89,3 +89,50 @@ def test_receiver_count_equals_the_subdivided_receivers(path):
     b = scene.bounds(with_lights=False)
     for max_edge in (None, float(np.linalg.norm(b[1] - b[0])) / 60):
         assert receiver_count(scene, max_edge) == sum(m.n_vertices for _, m in receiver_meshes(scene, max_edge))
+
+
+def test_accessor_inplace_adds_the_arrays_to_the_callers_mesh(scene):
+    import pyvista as pv
+
+    mesh = pv.Plane(i_size=8, j_size=8, i_resolution=30, j_resolution=30).triangulate()
+    before = mesh.points.copy()
+    field = mesh.lightbuffer.occlusion(scene)
+    out = mesh.lightbuffer.occlusion(scene, inplace=True)
+    assert out is mesh and np.array_equal(mesh.points, before)
+    for name in ("occlusion", "state", "occlusion_0", "state_0", "receiver_offset"):
+        assert np.array_equal(mesh.point_data[name], field.point_data[name]), name
+    assert mesh.field_data["lb_resolution"][0] == field.field_data["lb_resolution"][0]
+    assert 0 < np.mean(mesh.point_data["occlusion"]) < 1
+    # a dataset that is not a triangulated surface: refused by name, nothing added
+    grid = pv.ImageData(dimensions=(4, 4, 4))
+    with pytest.raises(lb.LbvizError, match="inplace: needs a triangulated surface"):
+        grid.lightbuffer.occlusion(scene, inplace=True)
+    assert "occlusion" not in grid.point_data
+
+
+def test_accessor_casts_equals_building_the_scene_with_the_mesh(scene):
+    """A ball held above the ground shadows it, and itself, only with casts=True; then exactly as if it were
+    part of the scene (the scene field's values at the same receivers)."""
+    import dataclasses
+
+    import pyvista as pv
+
+    from lightbuffer_viz.fields import receiver_points
+
+    ball = pv.Sphere(radius=0.6, center=(2.2, -1.6, 0.9), theta_resolution=24, phi_resolution=12)
+    ground = pv.Plane(i_size=8, j_size=8, i_resolution=40, j_resolution=40).triangulate()
+    without = ground.lightbuffer.occlusion(scene)
+    with_ball = ground.lightbuffer.occlusion(dataclasses.replace(
+        scene, meshes=list(scene.meshes) + [lb.Mesh(ball.points, ball.regular_faces, name="ball")]))
+    own = ball.lightbuffer.occlusion(scene, casts=True)
+    assert own.field_data["casts"][0] and not without.field_data["casts"][0]
+    # the ball shadows the ground: more occlusion there than without it
+    assert with_ball.point_data["occlusion"].sum() > without.point_data["occlusion"].sum()
+    # and itself: its far side is in umbra, which only happens when it is an occluder
+    only_receives = ball.lightbuffer.occlusion(scene)
+    assert (own.point_data["state"] == 2).sum() > (only_receives.point_data["state"] == 2).sum()
+    # casts=True equals the scene built with the ball in it, at the ball's receiver points
+    built = dataclasses.replace(scene, meshes=list(scene.meshes) + [lb.Mesh(ball.points, ball.regular_faces,
+                                                                           ball.point_normals, name="ball")])
+    ref = lb.occlusion(built, receiver_points(own))
+    assert np.array_equal(own.point_data["occlusion"], ref)
