@@ -96,7 +96,7 @@ def _progress(total, desc):
 
 def cmd_field(args):
     from .api import warmup
-    from .fields import require_memory, scene_field
+    from .fields import require_memory, scene_field, state_area_shares
     from .io import atomic_paths
     from .scene.loader import load_scene
 
@@ -135,11 +135,11 @@ def cmd_field(args):
     print(f"  JIT compile / cache load      {t_compile:8.3f} s")
     for k, light in enumerate(scene.lights):
         occ = field.point_data[f"occlusion_{k}"]
-        st = field.point_data[f"state_{k}"]
+        lit, pen, umb = state_area_shares(field, k)
         print(f"  light {k} {light.name!r:<14} build {timings[f'light_{k}_build_s']:.3f} s, occlusion "
               f"{timings[f'light_{k}_occlusion_s']:.3f} s, {timings[f'light_{k}_mean_candidates']:.1f} leaf triangles"
-              f"/point; lit {100 * (st == 0).mean():.1f}% penumbra {100 * (st == 1).mean():.1f}% umbra "
-              f"{100 * (st == 2).mean():.1f}%, mean occlusion {occ.mean():.3f}")
+              f"/point; of the area lit {100 * lit:.1f}% penumbra {100 * pen:.1f}% umbra "
+              f"{100 * umb:.1f}%, mean occlusion {occ.mean():.3f}")
     print(f"  field total                   {t_field:8.3f} s")
     print(f"  heatmap render                {t_png:8.3f} s")
     print(f"wrote {out}" + ("" if args.no_png else f" and {png}"))

@@ -107,6 +107,35 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     return field, timings
 
 
+def vertex_areas(field):
+    """(N,) float64: each vertex's share of the surface, a third of the area of every triangle around it
+    (scene units squared; the weights of :func:`state_area_shares`)."""
+    pts = np.asarray(field.points, np.float64)
+    out = np.zeros(len(pts))
+    if field.n_cells:
+        f = np.asarray(field.regular_faces)
+        area = 0.5 * np.linalg.norm(np.cross(pts[f[:, 1]] - pts[f[:, 0]], pts[f[:, 2]] - pts[f[:, 0]]), axis=1)
+        for c in range(3):
+            np.add.at(out, f[:, c], area / 3.0)
+    return out
+
+
+def state_area_shares(field, light=0):
+    """(3,) float64: the shares of the field's surface *area* lit, in penumbra and in umbra for ``light``.
+
+    Each vertex stands for a third of the triangles around it
+    (:func:`vertex_areas`), so the shares do not depend on how finely a
+    region happens to be subdivided, as counts of vertices would; they sum
+    to 1 (zeros for a surface without area).
+    """
+    state = np.asarray(field.point_data[f"state_{light}"])
+    w = vertex_areas(field)
+    total = w.sum()
+    if not total > 0:
+        return np.zeros(3)
+    return np.array([w[state == s].sum() / total for s in range(3)])
+
+
 def receiver_points(field):
     """(N, 3) float64: the points a field was evaluated at, its vertices lifted along ``Normals`` by
     ``receiver_offset``."""

@@ -136,3 +136,15 @@ def test_accessor_casts_equals_building_the_scene_with_the_mesh(scene):
                                                                            ball.point_normals, name="ball")])
     ref = lb.occlusion(built, receiver_points(own))
     assert np.array_equal(own.point_data["occlusion"], ref)
+
+
+def test_area_shares_sum_to_one_and_agree_across_subdivisions(scene):
+    """Shares of area barely move when the receivers are subdivided 2x finer; shares of vertices would."""
+    from lightbuffer_viz.fields import scene_field, state_area_shares
+
+    coarse, _ = scene_field(scene, max_edge=0.2)
+    fine, _ = scene_field(scene, max_edge=0.1)
+    a, b = state_area_shares(coarse), state_area_shares(fine)
+    assert np.isclose(a.sum(), 1.0) and np.isclose(b.sum(), 1.0)
+    assert 0 < a[1] < 1 and 0 < a[2] < 1
+    assert np.abs(a - b).max() < 0.01, (a, b)  # the stated tolerance: 1 % of the area

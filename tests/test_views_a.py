@@ -48,7 +48,11 @@ def test_classification_image(scene, field, verify_image_cache):
 def test_classification_numbers(scene, field):
     p = classification_plotter(scene, field, window_size=SIZE)
     state = np.asarray(field["state_0"])
-    want = [np.mean(state == s) for s in (0, 1, 2)]
+    # area shares, independently: each triangle's area (PyVista's cell sizes) split among its three vertices
+    area = np.asarray(field.compute_cell_sizes(length=False, volume=False).cell_data["Area"])
+    faces = np.asarray(field.regular_faces)
+    want = [sum(float(np.sum(area * (state[faces[:, c]] == s))) for c in range(3)) / (3 * area.sum())
+            for s in (0, 1, 2)]
     assert np.allclose(state_shares(field, 0), want) and np.isclose(sum(want), 1.0)
     assert 0 < want[1] < 1 and 0 < want[2] < 1  # the scene really has a penumbra and an umbra
     p.subplot(0, 0)

@@ -13,6 +13,7 @@ import numpy as np
 
 from lightbuffer_viz import config
 from lightbuffer_viz.api import ShadowSetup, occlusion_state
+from lightbuffer_viz.fields import state_area_shares
 from lightbuffer_viz.scene.variants import light_variant, scene_with_lights
 
 MODES = ("adaptive", "exact")
@@ -178,10 +179,10 @@ class Results:
         lines.append(f"exact occlusion evaluations: {r.n_exact:,} of {shaded * len(self.scene.lights):,} "
                      f"pixel x light ({100 * r.n_exact / max(1, shaded * len(self.scene.lights)):.1f}%)")
         for k, light in enumerate(self.scene.lights if self.field is not None else []):
-            st = np.asarray(self.field.point_data[f"state_{k}"])
-            lines.append(f"  light {k} {light.name!r}: {light.n_luxels} luxels; receivers lit "
-                         f"{100 * (st == 0).mean():.1f}%, penumbra {100 * (st == 1).mean():.1f}%, "
-                         f"umbra {100 * (st == 2).mean():.1f}% of {len(st):,} vertices")
+            lit, pen, umb = state_area_shares(self.field, k)
+            lines.append(f"  light {k} {light.name!r}: {light.n_luxels} luxels; of the receivers' area lit "
+                         f"{100 * lit:.1f}%, penumbra {100 * pen:.1f}%, umbra {100 * umb:.1f}% "
+                         f"({self.field.n_points:,} vertices)")
         if self.image_error is not None:
             e = self.image_error
             t_exact = sum(v for k, v in self.exact_render.timings.items() if k != "jit warm-up")

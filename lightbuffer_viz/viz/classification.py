@@ -23,15 +23,18 @@ LIGHT_EDGE = "#7A5C00"
 
 
 def state_shares(field, light=0):
-    """(3,) float64: fraction of the field's vertices lit, in penumbra, in umbra for ``light``."""
-    state = np.asarray(field.point_data[f"state_{light}"])
-    return np.array([np.mean(state == s) for s, _, _ in common.STATES]) if len(state) else np.zeros(3)
+    """(3,) float64: shares of the field's surface area lit, in penumbra, in umbra for ``light``
+    (:func:`lightbuffer_viz.fields.state_area_shares`)."""
+    from ..fields import state_area_shares
+
+    shares = state_area_shares(field, light)
+    return np.array([shares[s] for s, _, _ in common.STATES])
 
 
 def legend_labels(field, light=0):
-    """The legend's entries ``[(label, colour), ...]``, one per state, e.g. ``"penumbra   3.5 %"``."""
+    """The legend's entries ``[(label, colour), ...]``, one per state, e.g. ``"penumbra   3.5 % of area"``."""
     shares = state_shares(field, light)
-    return [(f"{name:<8} {100.0 * s:5.1f} % of vertices", colour)
+    return [(f"{name:<8} {100.0 * s:5.1f} % of area", colour)
             for (_, name, colour), s in zip(common.STATES, shares)]
 
 
