@@ -81,7 +81,8 @@ class LightBufferAccessor:
         if inplace and not (isinstance(ds, pv.PolyData) and ds.n_cells and ds.is_all_triangles):
             raise SceneError("mesh.lightbuffer.occlusion", "inplace",
                              f"needs a triangulated surface (pyvista.PolyData of triangles), got a "
-                             f"{type(ds).__name__}{' that is not all triangles' if isinstance(ds, pv.PolyData) else ''};"
+                             f"{type(ds).__name__}"
+                             f"{' that is not all triangles' if isinstance(ds, pv.PolyData) else ''};"
                              " use the returned field instead (inplace=False), or triangulate() first")
         if casts:
             pts, faces, normals = _mesh_arrays(ds)

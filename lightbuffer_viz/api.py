@@ -168,7 +168,10 @@ class ShadowSetup:
         segment-triangle tests (leaf triangles against the last few segments).
         ``progress(k)`` is called after each chunk of ``k`` points.
         """
-        pts = _points(points, self.scene.source)
+        return self._rows(_points(points, self.scene.source), progress)
+
+    def _rows(self, pts, progress=None):
+        """:meth:`rows` of points already validated ((N, 3) contiguous float64)."""
         if self.grid is not None:  # the grid's kernel takes world points to light-local coordinates itself
             local = np.ascontiguousarray(pts, np.float64)
         else:
@@ -215,7 +218,7 @@ class ShadowSetup:
         out = np.empty(len(pts))
         for s in range(0, len(pts), config.STREAM_POINTS):
             e = min(s + config.STREAM_POINTS, len(pts))
-            out[s:e] = self.occlusion_from_rows(self.rows(pts[s:e], progress)[0])
+            out[s:e] = self.occlusion_from_rows(self._rows(pts[s:e], progress)[0])
         return out
 
     def visible(self, points):
@@ -224,7 +227,7 @@ class ShadowSetup:
         out = np.empty((len(pts), self.light.n_luxels), bool)
         for s in range(0, len(pts), config.STREAM_POINTS):
             e = min(s + config.STREAM_POINTS, len(pts))
-            out[s:e] = rows_to_bool(self.rows(pts[s:e])[0], self.light.mask)
+            out[s:e] = rows_to_bool(self._rows(pts[s:e])[0], self.light.mask)
         return out
 
     def explain(self, point):
@@ -300,15 +303,15 @@ class ShadowSetup:
         """(m, 2) light-plane image, from light-local ``local``, of leaf record ``record`` (the projection of
         §5, clipped to the luxels' rectangle; for drawing a triangle the walk tested against segments)."""
         h = self.hierarchy
-        v = h.vert[h.corner[record]]
-        buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
-        m = project_vertices(*v.ravel(), *local, self.luxels.clip, self.tolerances.near, buf, px, py)
-        return np.column_stack([px[:m], py[:m]])
+        return self._project(h.vert[h.corner[record]], local)
 
     def _grid_image(self, t, local):
         """(m, 2) light-plane image, from light-local ``local``, of the direction grid's triangle ``t``."""
         r = self.grid.tri[t]
-        v = np.array([r[0:3], r[0:3] + r[3:6], r[0:3] + r[6:9]])
+        return self._project(np.array([r[0:3], r[0:3] + r[3:6], r[0:3] + r[6:9]]), local)
+
+    def _project(self, v, local):
+        """(m, 2) image of light-local triangle ``v`` (3, 3) projected from ``local``, clipped (§5)."""
         buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
         m = project_vertices(*v.ravel(), *local, self.luxels.clip, self.tolerances.near, buf, px, py)
         return np.column_stack([px[:m], py[:m]])

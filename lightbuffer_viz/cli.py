@@ -59,6 +59,13 @@ def _number(kind, low=None, strict=True, high=None):
     return parse
 
 
+#: the option types used more than once
+B_TYPE = _number(int, 1, False, config.MAX_LB_RESOLUTION)  # light-buffer regions per side
+AT_LEAST_1 = _number(int, 1, False)
+INDEX = _number(int, 0, False)
+SUPERSAMPLE = _number(int, 1, False, 8)
+
+
 def check_output(path, option, suffixes=None, folder=False):
     """Refuse an output path that cannot be written, before any work: named by its option.
 
@@ -389,22 +396,24 @@ def build_parser():
     f.add_argument("-o", "--output", default="out/field.vtp", help="output .vtp (default out/field.vtp)")
     f.add_argument("--png", help="heatmap PNG (default: beside the .vtp)")
     f.add_argument("--no-png", action="store_true", help="skip the heatmap")
-    f.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    f.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
     f.add_argument("--max-edge", type=_number(float, 0), help="subdivide receivers to this edge length "
                    "(default: the meshes' diagonal / 300)")
-    f.add_argument("--offset", type=_number(float, 0, False), help="receiver offset along the normal (default 1e-4 of each receiving mesh's diagonal)")
+    f.add_argument("--offset", type=_number(float, 0, False),
+                   help="receiver offset along the normal (default 1e-4 of each receiving mesh's diagonal)")
     f.set_defaults(func=cmd_field)
 
     r = sub.add_parser("render", help="a soft-shadow image (adaptive interpolation, Phong shading)")
     r.add_argument("scene", help="scene file (.toml)")
     r.add_argument("-o", "--output", default="out/render.png", help="output PNG (default out/render.png); "
                    "per-pixel occlusion, state and sampling passes go to a .npz beside it")
-    r.add_argument("--sampling", type=_number(int, 1, False), default=8, help="adaptive strip height S (1 = exact everywhere)")
-    r.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    r.add_argument("--sampling", type=AT_LEAST_1, default=8, help="adaptive strip height S (1 = exact everywhere)")
+    r.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
     r.add_argument("--engine", choices=["clusters", "lightbuffer"], default="clusters",
                    help="exact engine: the cluster hierarchy (default) or the paper's light buffer")
-    r.add_argument("--luxels", type=_number(int, 1, False, config.MAX_LUXELS), help="replace every light's grid by G x G luxels")
-    r.add_argument("--supersample", type=_number(int, 1, False, 8), default=1, help="K x K samples per pixel")
+    r.add_argument("--luxels", type=_number(int, 1, False, config.MAX_LUXELS),
+                   help="replace every light's grid by G x G luxels")
+    r.add_argument("--supersample", type=SUPERSAMPLE, default=1, help="K x K samples per pixel")
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
     r.set_defaults(func=cmd_render)
@@ -412,20 +421,21 @@ def build_parser():
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
     pl.add_argument("scene", help="scene file (.toml)")
     pl.add_argument("--json", action="store_true", help="print the plan as JSON")
-    pl.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION)
-    pl.add_argument("--sampling", type=_number(int, 1, False), default=8)
-    pl.add_argument("--supersample", type=_number(int, 1, False, 8), default=1)
+    pl.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION)
+    pl.add_argument("--sampling", type=AT_LEAST_1, default=8)
+    pl.add_argument("--supersample", type=SUPERSAMPLE, default=1)
     pl.set_defaults(func=cmd_plan)
 
     v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render, "
                                     "wireframe, anaglyph")
     v.add_argument("scene", help="scene file (.toml)")
     v.add_argument("--view", required=True, choices=VIEWS)
-    v.add_argument("--light", type=_number(int, 0, False), default=0, help="light index (default 0)")
-    v.add_argument("--point", nargs=3, type=_number(float), metavar=("X", "Y", "Z"), help="receiver point for lightbuffer / luxels "
+    v.add_argument("--light", type=INDEX, default=0, help="light index (default 0)")
+    v.add_argument("--point", nargs=3, type=_number(float), metavar=("X", "Y", "Z"),
+                   help="receiver point for lightbuffer / luxels "
                    "(default: a penumbra point)")
-    v.add_argument("--lb", type=_number(int, 1, False, config.MAX_LB_RESOLUTION), default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
-    v.add_argument("--sampling", type=_number(int, 1, False), default=8, help="adaptive strip height S for sampling / render")
+    v.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    v.add_argument("--sampling", type=AT_LEAST_1, default=8, help="adaptive strip height S for sampling / render")
     v.add_argument("-o", "--output", help="export the view as PNG (headless); without it, open a window")
     v.set_defaults(func=cmd_view)
 
@@ -433,11 +443,11 @@ def build_parser():
                        "scale (meshes of 2e4 .. 1.3e6 triangles)")
     b.add_argument("what", choices=["occlusion", "render", "scale"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene)")
-    b.add_argument("--points", type=_number(int, 1, False), default=100_000)
-    b.add_argument("--ref-points", type=_number(int, 1, False), default=None,
+    b.add_argument("--points", type=AT_LEAST_1, default=100_000)
+    b.add_argument("--ref-points", type=AT_LEAST_1, default=None,
                    help="run the brute-force reference on only this many points (default: all)")
-    b.add_argument("--repeats", type=_number(int, 1, False), default=5)
-    b.add_argument("--light", type=_number(int, 0, False), default=None, help="occlusion: one light (default: each light in turn)")
+    b.add_argument("--repeats", type=AT_LEAST_1, default=5)
+    b.add_argument("--light", type=INDEX, default=None, help="occlusion: one light (default: each light in turn)")
     b.add_argument("--family", action="append", help="scale: scene family (repeatable; default all: sphere, "
                    "city, terrain, nut)")
     b.add_argument("--tier", action="append", help="scale: size (repeatable; 20k, 300k, 1.3M, 5M; "
@@ -463,7 +473,7 @@ def build_parser():
     g.set_defaults(func=cmd_gui)
 
     t = sub.add_parser("teach", help="the method step by step: pictures, animations and captions")
-    t.add_argument("steps", nargs="*", type=_number(int, 1, False), metavar="STEP", help="step numbers (default: all)")
+    t.add_argument("steps", nargs="*", type=AT_LEAST_1, metavar="STEP", help="step numbers (default: all)")
     t.add_argument("-o", "--output", help="write PNG / GIF files and README.md here (e.g. out/teach/); "
                    "without it, show each step in a window")
     t.set_defaults(func=cmd_teach)

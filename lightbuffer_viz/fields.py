@@ -47,7 +47,8 @@ def require_memory(scene, max_edge):
     """Refuse (:class:`.errors.EngineError`) a field whose vertices at ``max_edge`` would not fit in memory."""
     n_vert = receiver_count(scene, max_edge)
     memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
-                   f"a field of {n_vert:,} receiver vertices" + (f" (edges of at most {max_edge:g})" if max_edge else ""),
+                   f"a field of {n_vert:,} receiver vertices"
+                   + (f" (edges of at most {max_edge:g})" if max_edge else ""),
                    "raise the largest edge (max_edge, lbviz field --max-edge) or use coarser receivers")
 
 
@@ -207,10 +208,9 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
     import pyvista as pv
 
     pts, faces, normals = _mesh_arrays(mesh)
-    if offset is None:
-        offset = receiver_offset(pts)
-    lift = np.broadcast_to(np.asarray(offset, np.float64), (len(pts),)) if np.ndim(offset) else float(offset)
-    points = pts + (lift[:, None] if np.ndim(lift) else lift) * normals
+    lift = np.broadcast_to(np.asarray(receiver_offset(pts) if offset is None else offset, np.float64),
+                           (len(pts),)).copy()  # per point, scene units
+    points = pts + lift[:, None] * normals
     out = pv.PolyData(pts, np.hstack([np.full((len(faces), 1), 3), faces]).ravel() if len(faces) else None)
     out.point_data["Normals"] = normals
     if adaptive:
@@ -248,7 +248,7 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
         out.point_data["state"] = out.point_data["state_0"]
     out.field_data["scene"] = [scene.name]
     out.field_data["lb_resolution"] = [int(lb_resolution)]
-    out.point_data["receiver_offset"] = np.broadcast_to(np.asarray(lift, np.float64), (len(pts),)).copy()
+    out.point_data["receiver_offset"] = lift
     out.field_data["adaptive"] = [int(bool(adaptive))]
     return out
 

@@ -89,7 +89,8 @@ def test_random_point_lights_match_the_reference(seed, kind, res, height):
 
 def test_the_grid_resolution_and_window_never_change_the_answer(monkeypatch):
     bmp = bump((0, 0, 2.5), (4, 4), 0.9, (32, 32))
-    scene = lb.Scene([GROUND, bmp, sphere((1.5, 1.0, 1.0), 0.7, (30, 15))], [lb.AreaLight.point((0.7, -1.1, 9), (0, 0, 0))])
+    scene = lb.Scene([GROUND, bmp, sphere((1.5, 1.0, 1.0), 0.7, (30, 15))],
+                     [lb.AreaLight.point((0.7, -1.1, 9), (0, 0, 0))])
     pts = np.vstack([ground_points(3000, 8, half=6), surface_points([bmp], 1000, 9, 1e-4 * scene.size)])
     base = lb.ShadowSetup(scene)
     rows, stats = base.rows(pts)

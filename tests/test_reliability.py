@@ -185,7 +185,8 @@ def test_ctrl_c_prints_one_line_exits_130_and_changes_no_output(tmp_path):
     out.with_suffix(".npz").write_bytes(b"old npz")
     lbviz = Path(sys.executable).parent / "lbviz"
     proc = subprocess.Popen([str(lbviz), "render", str(DATA / "scenes" / "paper_like.toml"), "-o", str(out),
-                             "--exact", "--supersample", "3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--exact", "--supersample", "3"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(2.0)  # inside the render (JIT load, then ~5 s per light at S = 1 and 9 samples per pixel)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
@@ -315,7 +316,8 @@ BAD_ARGS = [
 ]
 
 
-@pytest.mark.parametrize("args, option, words", BAD_ARGS, ids=[" ".join(map(str, a[0][:1] + a[0][2:])) for a in BAD_ARGS])
+@pytest.mark.parametrize("args, option, words", BAD_ARGS,
+                         ids=[" ".join(map(str, a[0][:1] + a[0][2:])) for a in BAD_ARGS])
 def test_bad_options_are_refused_by_name_before_any_work(args, option, words, capsys):
     from lightbuffer_viz.cli import main
 
@@ -414,7 +416,8 @@ def test_under_a_real_address_space_cap_a_huge_render_is_refused_not_killed(tmp_
     def cap():
         resource.setrlimit(resource.RLIMIT_AS, (6 << 30, 6 << 30))
 
-    p = subprocess.run([str(Path(sys.executable).parent / "lbviz"), "render", str(scene), "-o", str(tmp_path / "r.png")],
+    lbviz_exe = str(Path(sys.executable).parent / "lbviz")
+    p = subprocess.run([lbviz_exe, "render", str(scene), "-o", str(tmp_path / "r.png")],
                        preexec_fn=cap, capture_output=True, text=True, timeout=300)
     assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
     assert "8192 x 8192 pixels" in p.stderr and "camera.width" in p.stderr and "GB is available" in p.stderr

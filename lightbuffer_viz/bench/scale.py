@@ -198,7 +198,8 @@ def run_point_light(scene, n_points=100_000, repeats=3, log=print):
             te, _, vis = _median_time(run, repeats)
             out[f"embree_s_{threads}"] = te
             out["agreement"] = min(out.get("agreement", 1.0), float(np.mean(vis == setup.visible(pts))))
-    log(f"  point light: grid {t:.3f} s, hierarchy {th:.3f} s, Embree {out.get('embree_s_1', float('nan')):.3f} s (1 thread)")
+    log(f"  point light: grid {t:.3f} s, hierarchy {th:.3f} s, "
+        f"Embree {out.get('embree_s_1', float('nan')):.3f} s (1 thread)")
     return out
 
 

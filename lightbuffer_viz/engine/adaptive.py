@@ -39,6 +39,7 @@ from numba.extending import overload
 
 from . import occlusion as lb_engine
 from .light_buffer import LightBuffer
+from .light_space import light_local
 from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, points_visibility
 from .occlusion import light_total, rows_occlusion
 from .parallel import for_ranges
@@ -136,12 +137,7 @@ def _known(r, c, surface, passes):
 @njit(cache=True, nogil=True)
 def _to_local(points, r, c, frame, out, i):
     """Pixel (r, c)'s world point in the light's coordinates, into ``out[i]``."""
-    x0 = points[r, c, 0] - frame[0, 0]
-    x1 = points[r, c, 1] - frame[0, 1]
-    x2 = points[r, c, 2] - frame[0, 2]
-    out[i, 0] = x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2]
-    out[i, 1] = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
-    out[i, 2] = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
+    out[i, 0], out[i, 1], out[i, 2] = light_local(points[r, c, 0], points[r, c, 1], points[r, c, 2], frame)
 
 
 @njit(cache=True, nogil=True, inline="always")

@@ -32,9 +32,10 @@ def to_light(points, frame):
     """World points (..., 3) float64 -> light-local ``(a, b, d)`` (..., 3) float64.
 
     ``a = (x0 - c0) u0 + (x1 - c1) u1 + (x2 - c2) u2`` (likewise ``b``, ``d``),
-    summed in that order: the kernels that transform points themselves
-    (:func:`.adaptive._to_local`, :func:`.point_grid.grid_points_visibility`)
-    do the same operations, so their coordinates are bit-identical.  A
+    summed in that order (:func:`light_local`): the kernels that transform
+    points themselves (:func:`.adaptive._to_local`,
+    :func:`.point_grid.grid_points_visibility`) call the same function, so
+    their coordinates are bit-identical.  A
     compiled loop rather than a matrix product: OpenBLAS's threads keep
     spinning for a while after a product and took half of the two cores
     from the Numba kernels that follow (a point-light query ran 2.5x
@@ -48,12 +49,19 @@ def to_light(points, frame):
     return out.reshape(x.shape)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def light_local(p0, p1, p2, f):
+    """World point ``(p0, p1, p2)`` -> light-local ``(a, b, d)``; ``f`` (4, 3) the light's centre and
+    ``u, v, w`` (rows).  The one definition every path uses (see :func:`to_light`)."""
+    x0, x1, x2 = p0 - f[0, 0], p1 - f[0, 1], p2 - f[0, 2]
+    return (x0 * f[1, 0] + x1 * f[1, 1] + x2 * f[1, 2], x0 * f[2, 0] + x1 * f[2, 1] + x2 * f[2, 2],
+            x0 * f[3, 0] + x1 * f[3, 1] + x2 * f[3, 2])
+
+
 @njit(cache=True, nogil=True)
 def _to_light(x, f, out):
     for n in range(x.shape[0]):
-        x0, x1, x2 = x[n, 0] - f[0, 0], x[n, 1] - f[0, 1], x[n, 2] - f[0, 2]
-        for k in range(3):
-            out[n, k] = x0 * f[1 + k, 0] + x1 * f[1 + k, 1] + x2 * f[1 + k, 2]
+        out[n, 0], out[n, 1], out[n, 2] = light_local(x[n, 0], x[n, 1], x[n, 2], f)
 
 
 def screen(local):

@@ -38,6 +38,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .light_space import light_local
 from .parallel import for_ranges
 
 #: cells per listed triangle the grid aims at (finer: fewer candidates per query, more entries)
@@ -350,7 +351,7 @@ def grid_points_visibility(n0, n1, points, g, out_rows, out_stats, record, frame
     frame : (4, 3) float64
         Empty (0, 3): ``points`` are light-local.  Else the light's centre
         and ``u, v, w`` (rows), and ``points`` are world points, taken to
-        light-local coordinates here operation for operation as
+        light-local coordinates here by :func:`.light_space.light_local`, as
         :func:`.light_space.to_light` does (one pass over the points less).
     """
     tri, d_min, window, shape = g.tri, g.d_min, g.window, g.shape
@@ -363,10 +364,7 @@ def grid_points_visibility(n0, n1, points, g, out_rows, out_stats, record, frame
     for n in range(n0, n1):
         pa, pb, dp = points[n, 0], points[n, 1], points[n, 2]
         if world:
-            x0, x1, x2 = pa - frame[0, 0], pb - frame[0, 1], dp - frame[0, 2]
-            pa = x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2]
-            pb = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
-            dp = x0 * frame[3, 0] + x1 * frame[3, 1] + x2 * frame[3, 2]
+            pa, pb, dp = light_local(pa, pb, dp, frame)
         for k in range(out_stats.shape[1]):
             out_stats[n, k] = 0
         for j in range(out_rows.shape[1]):

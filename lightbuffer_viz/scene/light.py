@@ -212,7 +212,7 @@ class AreaLight:
         u, v, w = light_frame(center, aim, up, source, field)
         gx, gy = grid
         x0, x1, y0, y1 = (float(e) for e in ext)
-        size_field = f"{field}.radius" if shape == "disk" else f"{field}.{'vertices' if shape == 'polygon' else 'width'}"
+        size_field = f"{field}." + {"disk": "radius", "polygon": "vertices"}.get(shape, "width")
         span = max(x1 - x0, y1 - y0)
         if not max(abs(x0), abs(x1), abs(y0), abs(y1)) <= config.MAX_COORDINATE:
             raise SceneError(source, size_field, f"the light extends {span:.3g}; supported: up to "
@@ -267,13 +267,15 @@ class AreaLight:
         x0, x1, y0, y1 = self.extent
         size = f"{x1 - x0:.4g} x {y1 - y0:.4g}"
         if self.radius is not None and self.shape in ("disk", "mask"):
-            size = f"radius {self.radius:.4g}" if self.shape == "disk" else f"{size} (equal-area radius {self.radius:.4g})"
+            size = f"radius {self.radius:.4g}" if self.shape == "disk" else \
+                f"{size} (equal-area radius {self.radius:.4g})"
         if self.is_point and not x1 > x0:
             size = "a point"
         gx, gy = self.grid
         kind = "weighted" if self.intensity is not None else "homogeneous"
         return (f"AreaLight {self.name!r}: {self.shape}, {size}, at {reprs.vec(self.center)} facing "
-                f"{reprs.vec(self.w)}; {self.n_luxels} luxel{'s' if self.n_luxels != 1 else ''} on {gx} x {gy} ({self.pattern}, {kind})"
+                f"{reprs.vec(self.w)}; {self.n_luxels} luxel{'s' if self.n_luxels != 1 else ''} on {gx} x {gy} "
+                f"({self.pattern}, {kind})"
                 + (f", attenuation {self.attenuation}" if self.attenuation != "none" else ""))
 
     # ----------------------------------------------------------------- queries

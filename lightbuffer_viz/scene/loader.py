@@ -299,7 +299,8 @@ def _mesh(t, k, base, materials):
             cells = int(np.prod(res)) if np.ndim(res) else 6 * int(res) ** 2
             n_tri = 2 * cells
             memory.require(n_tri * (memory.BYTES_PER_TRIANGLE + 64),
-                           f"{src}: {t.at('resolution')} = {list(np.atleast_1d(res))} ({prim}: about {n_tri:,} triangles)",
+                           f"{src}: {t.at('resolution')} = {list(np.atleast_1d(res))} "
+                           f"({prim}: about {n_tri:,} triangles)",
                            f"lower {t.at('resolution')}")
         mesh = build(**kwargs, **options)
     elif kind in ("patch", "control_points"):

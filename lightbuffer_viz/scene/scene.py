@@ -104,7 +104,8 @@ class Scene:
         rows.append(("materials", ", ".join(sorted(self.materials))))
         if self.camera is not None:
             c = self.camera
-            rows.append(("camera", f"{c.width} x {c.height}, eye {reprs.vec(c.eye)}, looking at {reprs.vec(c.look_at)}, "
+            rows.append(("camera", f"{c.width} x {c.height}, eye {reprs.vec(c.eye)}, "
+                                   f"looking at {reprs.vec(c.look_at)}, "
                                    f"fov {c.fov:g} deg"))
         rows.append(("bounds", f"{reprs.bounds(lo, hi)} (size {self.size:.4g}, with the lights)"))
         return reprs.table(f"Scene {self.name!r}", rows)
