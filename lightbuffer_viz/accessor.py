@@ -19,7 +19,8 @@ class LightBufferAccessor:
     def __init__(self, dataset):
         self._dataset = dataset
 
-    def occlusion(self, scene, *, inplace=False, casts=False, lb_resolution=None, offset=None, adaptive=False,
+    def occlusion(self, scene, *, refine=None, inplace=False, casts=False, max_edge=None, min_edge=None,
+                  tolerance=None, terminator="smooth", lb_resolution=None, offset=None, adaptive=False,
                   coarse_spacing=None, compare=False, progress=None):
         """Occlusion of every light of ``scene`` at this surface's vertices.
 
@@ -27,16 +28,39 @@ class LightBufferAccessor:
         ----------
         scene : lightbuffer_viz.Scene
             Supplies the lights and the shadow casters.
+        refine : bool, optional
+            Refinement that follows the shadow (default, unless ``inplace``):
+            a new surface, this one subdivided to ``max_edge`` and then split
+            conformingly along every edge whose ends differ in state, or in
+            occlusion by more than ``tolerance``, down to ``min_edge``
+            (:func:`lightbuffer_viz.fields.occlusion_field`, docs/design.md
+            §13).  False: the occlusion at this surface's own vertices.
         inplace : bool, default False
             Add the point and field arrays to this dataset and return it, as
-            PyVista filters do.  It must be a triangulated surface
-            (:class:`pyvista.PolyData` of triangles), whose points are then
-            the field's; otherwise a new PolyData is the only answer and
-            ``inplace=True`` is refused.
+            PyVista filters do (with ``refine=False``, the default then).  It
+            must be a triangulated surface (:class:`pyvista.PolyData` of
+            triangles), whose points are then the field's; otherwise a new
+            PolyData is the only answer and ``inplace=True`` is refused.
         casts : bool, default False
             Make this surface an occluder too, so it shadows itself and the
             scene's receivers: the same as building the scene with it
             included.  By default it only receives.
+        max_edge : float, optional
+            Subdivide uniformly first, to edges of at most this (scene units);
+            with refinement default 1/100 of this surface's diagonal.
+        min_edge : float or sequence of float, optional
+            Per light, the shortest edge refinement splits (scene units);
+            default a quarter of the light's typical penumbra width
+            (:func:`lightbuffer_viz.fields.refinement_edges`).
+        tolerance : float, optional
+            Largest occlusion difference refinement leaves along an edge
+            longer than ``min_edge`` (default ``config.FIELD_TOLERANCE``, 0.1).
+        terminator : {"smooth", "none"}, default "smooth"
+            Shadow-terminator treatment: "smooth" evaluates the smooth surface
+            the vertex normals describe (Hanika's shift of the query points,
+            and nothing seen behind the tangent plane); "none" the flat
+            triangles themselves, with their faceted self-shadows near the
+            terminator (:func:`lightbuffer_viz.refine.query_points`).
         lb_resolution : int, optional
             ``B`` of the paper's light buffer where one is used (no effect on
             the result; default ``config.DEFAULT_LB_RESOLUTION``).
@@ -65,10 +89,15 @@ class LightBufferAccessor:
               2 umbra) for each light, ``occlusion`` / ``state`` for light 0
               with one light (else the mean occlusion and its state),
               ``receiver_offset`` (float64, scene units), ``Normals``, and
-              with ``adaptive`` ``exact_<k>`` (uint8: 1 where computed exactly);
+              ``query_points`` ((N, 3) float64: where each vertex's occlusion
+              was computed), and with ``adaptive`` ``exact_<k>`` (uint8: 1
+              where computed exactly);
             * field data: the settings (``lb_resolution``, ``adaptive``,
-              ``casts``), per light its name, build and occlusion seconds and
-              mean candidates, and with ``compare`` the errors.
+              ``casts``, ``refine``, ``terminator``, ``tolerance``,
+              ``max_edge``, ``min_edge_<k>``), the refinement's
+              ``start_vertices``, ``refine_passes``, ``refine_stopped`` and
+              ``refine_s``, per light its name, build and occlusion seconds
+              and mean candidates, and with ``compare`` the errors.
         """
         import dataclasses
 
@@ -78,6 +107,12 @@ class LightBufferAccessor:
         from .scene.mesh import Mesh
 
         ds = self._dataset
+        if refine is None:
+            refine = not inplace
+        if inplace and refine:
+            raise SceneError("mesh.lightbuffer.occlusion", "inplace",
+                             "refinement makes a new surface with more vertices, so it cannot be added in place; "
+                             "use refine=False with inplace=True, or keep the returned field")
         if inplace and not (isinstance(ds, pv.PolyData) and ds.n_cells and ds.is_all_triangles):
             raise SceneError("mesh.lightbuffer.occlusion", "inplace",
                              f"needs a triangulated surface (pyvista.PolyData of triangles), got a "
@@ -90,7 +125,9 @@ class LightBufferAccessor:
             scene = dataclasses.replace(scene, meshes=list(scene.meshes) + [own])  # (validated as a new scene)
         field = occlusion_field(ds, scene, config.DEFAULT_LB_RESOLUTION if lb_resolution is None else lb_resolution,
                                 offset, adaptive=adaptive, coarse_spacing=coarse_spacing, compare=compare,
-                                progress=progress)
+                                progress=progress, refine=refine, max_edge=max_edge, min_edge=min_edge,
+                                tolerance=config.FIELD_TOLERANCE if tolerance is None else tolerance,
+                                terminator=terminator)
         field.field_data["casts"] = [bool(casts)]
         if not inplace:
             return field

@@ -77,3 +77,21 @@ DEPTH_TILE = 16
 #: (products of three or four coordinates underflow or overflow); the range leaves a margin.
 MAX_COORDINATE = 1e50
 MIN_LENGTH = 1e-50
+
+# ---------------------------------------------------------------- refined fields (docs/design.md §13)
+#: Uniform subdivision a refined field starts from: edges of at most this fraction of the meshes'
+#: bounding diagonal (shadow features smaller than it between two vertices can be missed).
+FIELD_START_EDGE = 1 / 100
+
+#: Edge of the uniform field (``lbviz field --uniform``, ``refine=False`` with the CLI's default).
+FIELD_UNIFORM_EDGE = 1 / 300
+
+#: Largest occlusion difference refinement leaves along an edge longer than the minimum edge.
+FIELD_TOLERANCE = 0.1
+
+#: The typical occluder-to-receiver distance the default minimum edge assumes, as a fraction of the
+#: meshes' diagonal: a light's typical penumbra is its angular size times this distance.
+PENUMBRA_GAP = 1 / 20
+
+#: Edges across a typical penumbra at the default minimum edge.
+EDGES_PER_PENUMBRA = 4

@@ -26,34 +26,76 @@ from .scene.mesh import levels_for_edge, subdivide, subdivided_counts
 from .scene.scene import receiver_offset
 
 
+def _per_receiver(scene, max_edge):
+    """``max_edge`` (None, one length, or one per receiving mesh) as a list, one per receiving mesh."""
+    ks = scene.receivers()
+    if max_edge is None or np.ndim(max_edge) == 0:
+        return [max_edge] * len(ks)
+    return [float(e) for e in np.broadcast_to(np.asarray(max_edge, np.float64), (len(ks),))]
+
+
 def receiver_meshes(scene, max_edge=None):
-    """The scene's receiving meshes, subdivided so no edge is longer than ``max_edge`` (if given)."""
+    """The scene's receiving meshes ``(index, mesh)``, subdivided uniformly so no edge is longer than
+    ``max_edge`` (if given: one length, or one per receiving mesh)."""
     out = []
-    for k in scene.receivers():
+    for k, e in zip(scene.receivers(), _per_receiver(scene, max_edge)):
         m = scene.meshes[k]
-        if max_edge is not None and m.n_faces:
-            m = subdivide(m, levels_for_edge(m, max_edge))
+        if e is not None and m.n_faces:
+            m = subdivide(m, levels_for_edge(m, e))
         out.append((k, m))
     return out
 
 
 def receiver_count(scene, max_edge=None):
     """Number of receiver vertices :func:`receiver_meshes` gives, counted without subdividing (progress bars)."""
-    return sum(subdivided_counts(m, levels_for_edge(m, max_edge) if max_edge is not None and m.n_faces else 0)[0]
-               for m in (scene.meshes[k] for k in scene.receivers()))
+    return sum(subdivided_counts(m, levels_for_edge(m, e) if e is not None and m.n_faces else 0)[0]
+               for m, e in zip((scene.meshes[k] for k in scene.receivers()), _per_receiver(scene, max_edge)))
 
 
 def require_memory(scene, max_edge):
     """Refuse (:class:`.errors.EngineError`) a field whose vertices at ``max_edge`` would not fit in memory."""
     n_vert = receiver_count(scene, max_edge)
+    shortest = min((e for e in _per_receiver(scene, max_edge) if e is not None), default=None)
     memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
                    f"a field of {n_vert:,} receiver vertices"
-                   + (f" (edges of at most {max_edge:g})" if max_edge else ""),
+                   + (f" (edges of at most {shortest:g})" if shortest else ""),
                    "raise the largest edge (max_edge, lbviz field --max-edge) or use coarser receivers")
 
 
+def refinement_edges(scene, vertices):
+    """Default edges of a field refined on a surface with these ``vertices``: ``(start_edge, min_edge)``.
+
+    Both follow the receiving surface's own size, not the scene's (a far,
+    unrelated object changes nothing), like its receiver offset:
+
+    * ``start_edge`` (float, scene units): the uniform subdivision
+      refinement starts from, ``config.FIELD_START_EDGE`` of the surface's
+      bounding diagonal ``D``;
+    * ``min_edge`` ((L,) float64, per light): the shortest edge split for
+      that light, ``1 / config.EDGES_PER_PENUMBRA`` of its *typical penumbra
+      width* there: its angular size seen from the surface's centre (the
+      larger side of its luxel grid over its distance) times an occluder
+      ``config.PENUMBRA_GAP x D`` away.  Narrower penumbrae (contact
+      shadows) are traced down to ``min_edge``; a point light's hard edge to
+      ``start_edge / 32``.  Always within ``[start_edge / 64, start_edge]``.
+    """
+    v = np.asarray(vertices, np.float64).reshape(-1, 3)
+    lo, hi = (v.min(0), v.max(0)) if len(v) else (np.zeros(3), np.zeros(3))
+    diag = float(np.linalg.norm(hi - lo))
+    start = diag * config.FIELD_START_EDGE
+    out = []
+    for light in scene.lights:
+        x0, x1, y0, y1 = light.extent
+        dist = float(np.linalg.norm(light.center - 0.5 * (lo + hi)))
+        width = 0.0 if light.is_point else max(x1 - x0, y1 - y0) / max(dist, 1e-300) * diag * config.PENUMBRA_GAP
+        edge = width / config.EDGES_PER_PENUMBRA if width > 0 else start / 32
+        out.append(min(max(edge, start / 64), start))
+    return start, np.array(out, np.float64)
+
+
 def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None, offset=None,
-                progress=None, adaptive=False, compare=False):
+                progress=None, adaptive=False, compare=False, refine=True, min_edge=None,
+                tolerance=config.FIELD_TOLERANCE, terminator="smooth", max_vertices=None):
     """Occlusion of every light at every receiver vertex, as a PyVista PolyData.
 
     Parameters
@@ -62,13 +104,15 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     lb_resolution : int
         ``B`` of each light buffer.
     max_edge : float, optional
-        Subdivide receivers until no edge is longer (scene units); None keeps them.
+        Subdivide receivers uniformly until no edge is longer (scene units).
+        With ``refine`` this is the start (default
+        :func:`refinement_edges`); without, None keeps the receivers as they are.
     offset : float, optional
         Normal offset of the receiver points (scene units); default each
         receiving mesh's own (:func:`.scene.scene.receiver_offset`).
     progress : callable, optional
         ``progress(k)`` after each chunk of ``k`` point evaluations.
-    adaptive, compare : bool
+    refine, min_edge, tolerance, terminator, max_vertices, adaptive, compare
         As for :func:`occlusion_field`.
 
     Returns
@@ -76,35 +120,33 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     pyvista.PolyData
         The field (see :func:`occlusion_field`), with cell array ``mesh_id``.
     timings : dict
-        ``light_<k>_build_s``, ``light_<k>_occlusion_s`` (and ``light_<k>_mean_candidates`` when not adaptive).
+        ``light_<k>_build_s``, ``light_<k>_occlusion_s``, ``light_<k>_mean_candidates`` (not adaptive),
+        and ``refine_s`` (the splitting, with refinement).
     """
-    import pyvista as pv
-
     from .errors import SceneError
+    from .refine import Base
 
-    require_memory(scene, max_edge)
-    parts = receiver_meshes(scene, max_edge)
-    if not parts:
+    ks = scene.receivers()
+    if not ks:
         raise SceneError(scene.source, "meshes", "no mesh receives shadows (receives_shadows = false on all): "
                          "a field needs at least one receiving mesh")
-    verts, faces, normals, mesh_id, base = [], [], [], [], 0
-    for k, m in parts:
-        verts.append(m.vertices)
-        normals.append(m.vertex_normals())
-        faces.append(m.faces + base)
-        mesh_id.append(np.full(m.n_faces, k, np.int32))
-        base += m.n_vertices
-    v, f, n = np.vstack(verts), np.vstack(faces), np.vstack(normals)
-    pd = pv.PolyData(v, np.hstack([np.full((len(f), 1), 3), f]).ravel())
-    pd.point_data["Normals"] = n
-    if offset is None:  # each receiving mesh's own (a far, unrelated mesh changes nothing)
-        own = scene.receiver_offsets()
-        offset = np.concatenate([np.full(m.n_vertices, own[k]) for k, m in parts])
-    field = occlusion_field(pd, scene, lb_resolution, offset, adaptive=adaptive, compare=compare, progress=progress)
-    field.cell_data["mesh_id"] = np.concatenate(mesh_id)
-    field.field_data["max_edge"] = [np.nan if max_edge is None else float(max_edge)]
+    own = scene.receiver_offsets()
+    lift = [own[k] if offset is None else float(offset) for k in ks]
+    base = Base.from_meshes([scene.meshes[k] for k in ks], lift)
+    if refine:
+        edges = [refinement_edges(scene, scene.meshes[k].vertices) for k in ks]
+        if max_edge is None:
+            max_edge = np.array([e[0] for e in edges])
+        if min_edge is None:
+            min_edge = np.stack([e[1] for e in edges]).reshape(len(ks), len(scene.lights))
+    require_memory(scene, max_edge)
+    field = _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, terminator, max_vertices,
+                   adaptive, None, compare, progress)
+    field.cell_data["mesh_id"] = np.asarray(ks, np.int32)[np.asarray(field.cell_data["base_part"])]
+    del field.cell_data["base_part"]
     timings = {k: float(field.field_data[k][0]) for k in field.field_data.keys()
-               if k.startswith("light_") and k.endswith(("_build_s", "_occlusion_s", "_mean_candidates"))}
+               if k == "refine_s" or k.startswith("light_") and k.endswith(("_build_s", "_occlusion_s",
+                                                                                "_mean_candidates"))}
     return field, timings
 
 
@@ -138,10 +180,9 @@ def state_area_shares(field, light=0):
 
 
 def receiver_points(field):
-    """(N, 3) float64: the points a field was evaluated at, its vertices lifted along ``Normals`` by
-    ``receiver_offset``."""
-    return np.asarray(field.points) + np.asarray(field.point_data["receiver_offset"])[:, None] * \
-        np.asarray(field.point_data["Normals"])
+    """(N, 3) float64: the points a field was evaluated at (point array ``query_points``: its vertices
+    after the terminator treatment, lifted along ``Normals`` by ``receiver_offset``)."""
+    return np.asarray(field.point_data["query_points"], np.float64)
 
 
 # ---------------------------------------------------------------- fields on any mesh
@@ -166,37 +207,68 @@ def _mesh_arrays(mesh):
 
 
 def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, offset=None, adaptive=False,
-                    coarse_spacing=None, compare=False, progress=None):
-    """Occlusion and state of every light of ``scene`` at the vertices of ``mesh``.
+                    coarse_spacing=None, compare=False, progress=None, refine=True, max_edge=None, min_edge=None,
+                    tolerance=config.FIELD_TOLERANCE, terminator="smooth", max_vertices=None):
+    """Occlusion and state of every light of ``scene`` on the surface ``mesh``.
 
     Parameters
     ----------
     mesh : lightbuffer_viz.Mesh or pyvista.DataSet
-        The receiving surface (triangulated if needed).  Its points are
-        offset along their normals by ``offset`` (scene units: one number,
-        or one per point; default :func:`.scene.scene.receiver_offset` of
-        the mesh's own points) before evaluation.
+        The receiving surface (triangulated if needed).  The shadow-query
+        point of each vertex is lifted along its normal by ``offset`` (scene
+        units: one number, or one per point when the mesh is used as it is;
+        default :func:`.scene.scene.receiver_offset` of the mesh's own points).
     scene : Scene
         Supplies the lights and the shadow casters.
     lb_resolution : int
         ``B`` of each light buffer.
+    refine : bool, default True
+        Refinement that follows the shadow (:mod:`lightbuffer_viz.refine`,
+        docs/design.md §13): start from ``mesh`` subdivided to ``max_edge``,
+        compute exactly at every vertex, and split (conformingly) every edge
+        whose ends differ in state or in occlusion by more than ``tolerance``,
+        down to ``min_edge``.  False: the vertices of ``mesh`` (subdivided
+        uniformly to ``max_edge`` if given).
+    max_edge : float, optional
+        Uniform subdivision first, to edges of at most this (scene units);
+        with ``refine`` default ``config.FIELD_START_EDGE`` of the mesh's diagonal.
+    min_edge : float or (L,) array_like, optional
+        Per light, the shortest edge refinement splits (scene units); default
+        :func:`refinement_edges`' (a quarter of the light's typical penumbra width).
+    tolerance : float, default ``config.FIELD_TOLERANCE``
+        Largest occlusion difference left along an edge longer than ``min_edge``.
+    terminator : {"smooth", "none"}, default "smooth"
+        Shadow-terminator treatment of the query points
+        (:func:`lightbuffer_viz.refine.query_points`): "smooth" shifts them
+        toward the smooth surface the vertex normals describe (Hanika 2021)
+        and puts vertices on B-spline patches on the true surface; "none"
+        queries the flat triangles themselves (faceted self-shadows).
+    max_vertices : int, optional
+        Stop refining before exceeding this many vertices (default: what fits in memory).
     adaptive : bool
         Mesh-space adaptive evaluation (:func:`adaptive_vertex_occlusion`):
         exact on a coarse subset and along every edge whose ends differ in
-        state, interpolated elsewhere.
+        state, interpolated elsewhere (with ``refine=False`` only).
     coarse_spacing : float, optional
         Spacing of the coarse subset (default: the scene's mesh diagonal / 40).
     compare : bool
         With ``adaptive``, also compute the all-exact field and record the
         error (field data ``light_<k>_max_error``, ``..._rms_error``,
         ``..._state_differs``).
+    progress : callable, optional
+        ``progress(k)`` after each chunk of ``k`` point evaluations.
 
     Returns
     -------
     pyvista.PolyData
-        Point arrays ``occlusion_<k>``, ``state_<k>`` (and ``occlusion`` /
-        ``state`` for one light), ``exact_<k>`` (uint8, adaptive only: 1 where
-        computed exactly); field data with the settings, timings and counts.
+        Point arrays ``occlusion_<k>`` (float64, the share of light ``k``
+        hidden), ``state_<k>`` (int8: 0 lit, 1 penumbra, 2 umbra) per light,
+        ``occlusion`` / ``state`` for one light, ``Normals``,
+        ``receiver_offset`` (float64, scene units), ``query_points`` ((N, 3)
+        float64, where the occlusion was computed), ``exact_<k>`` (uint8,
+        adaptive only: 1 where computed exactly); field data with the
+        settings (``refine``, ``min_edge_<k>``, ``tolerance``, ``terminator``,
+        ``start_vertices``, ``refine_passes``, ``refine_stopped``), timings and counts.
 
     Examples
     --------
@@ -205,55 +277,167 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
     >>> ground = pv.Plane(i_size=10, j_size=10, i_resolution=100, j_resolution=100)  # doctest: +SKIP
     >>> field = ground.lightbuffer.occlusion(scene)       # doctest: +SKIP
     """
-    import pyvista as pv
+    from .refine import Base
+    from .scene.mesh import Mesh
 
     pts, faces, normals = _mesh_arrays(mesh)
-    lift = np.broadcast_to(np.asarray(receiver_offset(pts) if offset is None else offset, np.float64),
-                           (len(pts),)).copy()  # per point, scene units
-    points = pts + lift[:, None] * normals
-    out = pv.PolyData(pts, np.hstack([np.full((len(faces), 1), 3), faces]).ravel() if len(faces) else None)
-    out.point_data["Normals"] = normals
-    if adaptive:
-        edges = np.unique(np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1),
-                          axis=0) if len(faces) else np.zeros((0, 2), np.int64)
+    if not np.all(np.linalg.norm(normals, axis=1) > 0):
+        normals = None  # some vertex has no normal (no face around it): computed ones, zero there
+    m = mesh if isinstance(mesh, Mesh) else Mesh(pts, faces, normals, name="receiver", source="occlusion_field")
+    lift = None
+    if offset is None:
+        offset = receiver_offset(pts)
+    elif np.ndim(offset):
+        if refine or max_edge is not None:
+            from .errors import SceneError
+
+            raise SceneError("occlusion_field", "offset", "one offset per point needs the mesh used as it is "
+                             "(refine=False and no max_edge); give one number instead")
+        lift = np.broadcast_to(np.asarray(offset, np.float64), (len(pts),)).copy()
+        offset = 0.0
+    base = Base.from_meshes([m], [float(offset)])
+    if refine:
+        start, shortest = refinement_edges(scene, pts)
+        max_edge = start if max_edge is None else max_edge
+        min_edge = shortest if min_edge is None else min_edge
+    field = _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, terminator, max_vertices,
+                   adaptive, coarse_spacing, compare, progress, lift)
+    del field.cell_data["base_part"]
+    return field
+
+
+def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, terminator, max_vertices,
+           adaptive, coarse_spacing, compare, progress, lift=None):
+    """The field of ``scene``'s lights on ``base`` (a :class:`.refine.Base`): subdivided to ``max_edge``
+    (None, or one or (P,) per mesh of ``base``), then refined (``min_edge``: one, (L,) per light or (P, L))
+    or not; see :func:`occlusion_field`.  Cell array ``base_part`` indexes ``base.meshes``."""
+    import pyvista as pv
+
+    from .engine.bits import rows_to_bool
+    from .errors import SceneError
+    from .refine import TERMINATORS, query_points, refine as refine_surface, start_surface, tangent_cut, vertex_lifts, curved_vertices
+
+    if terminator not in TERMINATORS:
+        raise SceneError("field", "terminator", f"allowed: {', '.join(TERMINATORS)}; got {terminator!r}")
+    if refine and adaptive:
+        raise SceneError("field", "adaptive", "mesh-adaptive interpolation works on given vertices: "
+                         "use it with refine=False (refinement computes every vertex exactly)")
+    if not (np.isfinite(tolerance) and 0 < tolerance <= 1):
+        raise SceneError("field", "tolerance", f"an occlusion difference in (0, 1], got {tolerance!r}")
+    n_lights = len(scene.lights)
+    t_start = time.perf_counter()
+    n_parts = len(base.meshes)
+    if max_edge is not None:
+        max_edge = np.broadcast_to(np.asarray(max_edge, np.float64), (n_parts,)).copy()
+        if not np.all(np.isfinite(max_edge) & (max_edge > 0)):
+            raise SceneError("field", "max_edge", f"positive lengths (scene units), got {max_edge.tolist()}")
+    meshes = [subdivide(m, levels_for_edge(m, max_edge[k])) if max_edge is not None and m.n_faces else m
+              for k, m in enumerate(base.meshes)]
+    on_surface = terminator == "smooth"
+    surf = start_surface(base, meshes, on_surface)
+    setups, build_s = [], []
+    for li in range(n_lights):
+        t = time.perf_counter()
+        setups.append(ShadowSetup(scene, li, lb_resolution))
+        build_s.append(time.perf_counter() - t)
+    occ_s, candidates = np.zeros(n_lights), np.zeros(n_lights)
+
+    def occlusion(li, q, normals, curved):
+        """Light ``li``'s occlusion at query points ``q`` (with the smooth normals there, and whether on a
+        curved face)."""
+        t = time.perf_counter()
+        setup = setups[li]
+        rows, stats = setup.rows(q, progress)
+        out = setup.occlusion_from_rows(rows)
+        if terminator == "smooth":  # nothing behind the smooth surface's tangent plane is seen
+            cut, above = tangent_cut(q, normals, scene.lights[li].luxel_positions(), curved)
+            if len(cut):
+                out[cut] = setup.occlusion_from_visible(rows_to_bool(rows[cut], setup.light.mask) & above)
+        candidates[li] += float(stats[:, 1].sum()) if len(stats) else 0.0
+        occ_s[li] += time.perf_counter() - t
+        return out
+
+    def evaluate(s, idx):
+        q = query_points(base, s, terminator, lift, idx)
+        curved = curved_vertices(base, s, idx)
+        return np.stack([occlusion(li, q, s.normals[idx], curved) for li in range(n_lights)], axis=1) \
+            if n_lights else np.zeros((len(idx), 0))
+
+    info = {"passes": 0, "start_vertices": surf.n_vertices, "stopped": ""}
+    exact = None
+    if refine:
+        min_edge = np.asarray(min_edge, np.float64)
+        min_edge = np.broadcast_to(min_edge if min_edge.ndim == 2 else min_edge.reshape(1, -1),
+                                   (n_parts, n_lights)).copy()
+        if not np.all(np.isfinite(min_edge) & (min_edge > 0)):
+            raise SceneError("field", "min_edge", f"positive lengths (scene units), got {min_edge.tolist()}")
+        if max_vertices is None:
+            max_vertices = max(surf.n_vertices, int(memory.budget() // memory.BYTES_PER_FIELD_VERTEX))
+        surf, occ, info = refine_surface(base, surf, evaluate, min_edge, tolerance, on_surface, max_vertices)
+    elif adaptive:
+        from .refine import edge_table
+
+        points = query_points(base, surf, terminator, lift)
+        curved = curved_vertices(base, surf)
+        edges = edge_table(surf.faces, surf.n_vertices)[0]
         b = scene.bounds(with_lights=False)
         spacing = coarse_spacing or float(np.linalg.norm(b[1] - b[0])) / 40
+        occ, exact = np.empty((surf.n_vertices, n_lights)), np.empty((surf.n_vertices, n_lights), bool)
+        for li in range(n_lights):
+            occ[:, li], exact[:, li] = adaptive_vertex_occlusion(
+                lambda idx, li=li: occlusion(li, points[idx], surf.normals[idx], curved[idx]), points, edges, spacing)
+    else:
+        occ = evaluate(surf, np.arange(surf.n_vertices))
+    total_s = time.perf_counter() - t_start
+
+    f = surf.faces
+    out = pv.PolyData(surf.vertices, np.hstack([np.full((len(f), 1), 3), f]).ravel() if len(f) else None)
+    out.point_data["Normals"] = surf.normals
+    q = query_points(base, surf, terminator, lift)
     for li, light in enumerate(scene.lights):
-        t0 = time.perf_counter()
-        setup = ShadowSetup(scene, li, lb_resolution)
-        t1 = time.perf_counter()
-        if adaptive:
-            occ, exact = adaptive_vertex_occlusion(setup, points, edges, spacing, progress)
-            out.point_data[f"exact_{li}"] = exact.astype(np.uint8)
-            out.field_data[f"light_{li}_exact_vertices"] = [int(exact.sum())]
+        o = occ[:, li].copy()
+        out.point_data[f"occlusion_{li}"] = o
+        out.point_data[f"state_{li}"] = occlusion_state(o)
+        if exact is not None:
+            out.point_data[f"exact_{li}"] = exact[:, li].astype(np.uint8)
+            out.field_data[f"light_{li}_exact_vertices"] = [int(exact[:, li].sum())]
             if compare:
-                full = setup.occlusion(points)
-                err = np.abs(occ - full)
+                full = occlusion(li, q, surf.normals, curved_vertices(base, surf))
+                err = np.abs(o - full)
                 out.field_data[f"light_{li}_max_error"] = [float(err.max()) if len(err) else 0.0]
                 out.field_data[f"light_{li}_rms_error"] = [float(np.sqrt(np.mean(err ** 2))) if len(err) else 0.0]
                 out.field_data[f"light_{li}_state_differs"] = [
-                    float(np.mean(occlusion_state(occ) != occlusion_state(full))) if len(err) else 0.0]
+                    float(np.mean(occlusion_state(o) != occlusion_state(full))) if len(err) else 0.0]
         else:
-            rows, stats = setup.rows(points, progress)
-            occ = setup.occlusion_from_rows(rows)
-            out.field_data[f"light_{li}_mean_candidates"] = [float(stats[:, 1].mean()) if len(stats) else 0.0]
-        out.point_data[f"occlusion_{li}"] = occ
-        out.point_data[f"state_{li}"] = occlusion_state(occ)
-        out.field_data[f"light_{li}_build_s"] = [t1 - t0]
-        out.field_data[f"light_{li}_occlusion_s"] = [time.perf_counter() - t1]
+            out.field_data[f"light_{li}_mean_candidates"] = [candidates[li] / max(surf.n_vertices, 1)]
+        out.field_data[f"light_{li}_build_s"] = [build_s[li]]
+        out.field_data[f"light_{li}_occlusion_s"] = [occ_s[li]]
         out.field_data[f"light_{li}_name"] = [light.name]
         out.field_data[f"light_{li}_luxels"] = [light.n_luxels]
-    if len(scene.lights) == 1:
+        if refine:
+            out.field_data[f"min_edge_{li}"] = min_edge[:, li]  # per receiving mesh
+    if n_lights == 1:
         out.point_data["occlusion"] = out.point_data["occlusion_0"]
         out.point_data["state"] = out.point_data["state_0"]
+    out.point_data["receiver_offset"] = vertex_lifts(base, surf) if lift is None else lift
+    out.point_data["query_points"] = q
+    out.point_data["curved"] = curved_vertices(base, surf).astype(np.uint8)
+    out.cell_data["base_part"] = base.part[surf.base] if len(f) else np.zeros(0, np.int64)
     out.field_data["scene"] = [scene.name]
     out.field_data["lb_resolution"] = [int(lb_resolution)]
-    out.point_data["receiver_offset"] = lift
     out.field_data["adaptive"] = [int(bool(adaptive))]
+    out.field_data["refine"] = [int(bool(refine))]
+    out.field_data["terminator"] = [terminator]
+    out.field_data["max_edge"] = [np.nan] if max_edge is None else max_edge  # per receiving mesh
+    out.field_data["tolerance"] = [float(tolerance)]
+    out.field_data["start_vertices"] = [int(info["start_vertices"])]
+    out.field_data["refine_passes"] = [int(info["passes"])]
+    out.field_data["refine_stopped"] = [info["stopped"] or "no"]
+    out.field_data["refine_s"] = [max(0.0, total_s - float(occ_s.sum()) - float(sum(build_s)))]
     return out
 
 
-def adaptive_vertex_occlusion(setup, points, edges, spacing, progress=None):
+def adaptive_vertex_occlusion(exact_occlusion, points, edges, spacing):
     """Mesh-space adaptive evaluation (the image method's idea on a mesh; docs/design.md §7).
 
     1. Exact occlusion at a coarse subset: one vertex per cube of side ``spacing``.
@@ -265,6 +449,16 @@ def adaptive_vertex_occlusion(setup, points, edges, spacing, progress=None):
        computed.  State boundaries are thus traced exactly along the mesh
        and penumbrae computed exactly; only regions of one state (lit or
        umbra, where occlusion is constant) are interpolated.
+
+    Parameters
+    ----------
+    exact_occlusion : callable
+        ``exact_occlusion(idx) -> (len(idx),) float64``: the exact occlusion at ``points[idx]``.
+    points : (N, 3) float64
+    edges : (E, 2) int64
+        The mesh's edges.
+    spacing : float
+        Side of the cubes of the coarse subset (scene units).
 
     Returns
     -------
@@ -287,7 +481,7 @@ def adaptive_vertex_occlusion(setup, points, edges, spacing, progress=None):
     def evaluate(mask):
         idx = np.nonzero(mask & ~exact)[0]
         if len(idx):
-            occ[idx] = setup.occlusion(points[idx], progress)
+            occ[idx] = exact_occlusion(idx)
             exact[idx] = True
         return len(idx)
 

@@ -10,6 +10,23 @@ import pytest
 import lightbuffer_viz as lb
 from lightbuffer_viz import config
 from lightbuffer_viz.fields import export_field, occlusion_field
+from lightbuffer_viz.fields import receiver_points
+
+
+def smooth_reference(scene, field, light=0, method="clusters", pick=slice(None)):
+    """The occlusion a field with ``terminator="smooth"`` stands for, computed apart from it: the engine's (or
+    the brute-force reference's) visible luxels at the field's query points, less every luxel on or behind
+    the tangent plane of the vertex normal there (the smooth surface hides what is behind it); at the
+    vertices ``pick`` (default all)."""
+    q = receiver_points(field)[pick]
+    setup = lb.ShadowSetup(scene, light)
+    vis = setup.reference_visible(q) if method == "reference" else setup.visible(q)
+    if field.field_data["terminator"][0] == "smooth":  # on curved faces, with a normal
+        n = np.asarray(field.point_data["Normals"])[pick]
+        cut = (np.asarray(field.point_data["curved"])[pick] == 1) & (n != 0).any(axis=1)
+        d = scene.lights[light].luxel_positions()[None, :, :] - q[cut, None, :]
+        vis[cut] &= (d * n[cut, None, :]).sum(axis=2) > 0
+    return setup.occlusion_from_visible(vis)
 
 SCENE = Path(__file__).resolve().parent.parent / "data" / "scenes" / "sphere_on_plane.toml"
 
@@ -27,7 +44,7 @@ def ground():
 
 
 def test_field_is_the_engines_occlusion_at_the_offset_vertices(scene, ground):
-    field = occlusion_field(ground, scene)
+    field = occlusion_field(ground, scene, refine=False)
     diag = float(np.linalg.norm(np.ptp(np.asarray(ground.points), axis=0)))  # the mesh's own size
     pts = np.asarray(ground.points) + config.RECEIVER_OFFSET * diag * np.asarray(field.point_data["Normals"])
     ref = lb.occlusion(scene, pts, method="reference")
@@ -37,8 +54,8 @@ def test_field_is_the_engines_occlusion_at_the_offset_vertices(scene, ground):
 
 
 def test_adaptive_field_computes_few_vertices_and_matches_the_exact_one(scene, ground):
-    exact = occlusion_field(ground, scene)
-    adaptive = occlusion_field(ground, scene, adaptive=True, compare=True)
+    exact = occlusion_field(ground, scene, refine=False)
+    adaptive = occlusion_field(ground, scene, adaptive=True, compare=True, refine=False)
     n_exact = int(adaptive.field_data["light_0_exact_vertices"][0])
     assert n_exact == int(adaptive.point_data["exact_0"].sum()) and n_exact < 0.35 * adaptive.n_points
     diff = np.abs(adaptive.point_data["occlusion_0"] - exact.point_data["occlusion_0"])
@@ -96,7 +113,7 @@ def test_accessor_inplace_adds_the_arrays_to_the_callers_mesh(scene):
 
     mesh = pv.Plane(i_size=8, j_size=8, i_resolution=30, j_resolution=30).triangulate()
     before = mesh.points.copy()
-    field = mesh.lightbuffer.occlusion(scene)
+    field = mesh.lightbuffer.occlusion(scene, refine=False)
     out = mesh.lightbuffer.occlusion(scene, inplace=True)
     assert out is mesh and np.array_equal(mesh.points, before)
     for name in ("occlusion", "state", "occlusion_0", "state_0", "receiver_offset"):
@@ -108,6 +125,13 @@ def test_accessor_inplace_adds_the_arrays_to_the_callers_mesh(scene):
     with pytest.raises(lb.LbvizError, match="inplace: needs a triangulated surface"):
         grid.lightbuffer.occlusion(scene, inplace=True)
     assert "occlusion" not in grid.point_data
+    # refinement makes a new surface: refused in place, by name, nothing added
+    other = pv.Plane(i_size=8, j_size=8, i_resolution=4, j_resolution=4).triangulate()
+    with pytest.raises(lb.LbvizError, match="inplace: refinement makes a new surface"):
+        other.lightbuffer.occlusion(scene, inplace=True, refine=True)
+    assert "occlusion" not in other.point_data
+    refined = other.lightbuffer.occlusion(scene)  # the default: refined along the shadow, a new surface
+    assert refined.n_points > other.n_points and refined.field_data["refine"][0] == 1
 
 
 def test_accessor_casts_equals_building_the_scene_with_the_mesh(scene):
@@ -128,13 +152,16 @@ def test_accessor_casts_equals_building_the_scene_with_the_mesh(scene):
     assert own.field_data["casts"][0] and not without.field_data["casts"][0]
     # the ball shadows the ground: more occlusion there than without it
     assert with_ball.point_data["occlusion"].sum() > without.point_data["occlusion"].sum()
-    # and itself: its far side is in umbra, which only happens when it is an occluder
-    only_receives = ball.lightbuffer.occlusion(scene)
-    assert (own.point_data["state"] == 2).sum() > (only_receives.point_data["state"] == 2).sum()
+    # and itself: on the flat triangles (no smooth surface hiding what is behind its tangent planes), its
+    # far side is in umbra only when it is an occluder
+    only_receives = ball.lightbuffer.occlusion(scene, terminator="none")
+    faceted = ball.lightbuffer.occlusion(scene, casts=True, terminator="none")
+    assert (faceted.point_data["state"] == 2).sum() > 0.3 * faceted.n_points
+    assert (only_receives.point_data["state"] == 2).sum() == 0
     # casts=True equals the scene built with the ball in it, at the ball's receiver points
     built = dataclasses.replace(scene, meshes=list(scene.meshes) + [lb.Mesh(ball.points, ball.regular_faces,
                                                                            ball.point_normals, name="ball")])
-    ref = lb.occlusion(built, receiver_points(own))
+    ref = smooth_reference(built, own)
     assert np.array_equal(own.point_data["occlusion"], ref)
 
 

@@ -12,6 +12,7 @@ from lightbuffer_viz.bench.occlusion import sample_receivers
 from lightbuffer_viz.fields import receiver_points
 from lightbuffer_viz.scene.variants import scaled_scene
 from tests.test_engine import compare
+from tests.test_fields import smooth_reference
 
 HARD = Path(__file__).resolve().parent.parent / "data" / "hard"
 CASES = sorted(HARD.glob("*.toml"))
@@ -103,7 +104,6 @@ def test_a_light_level_with_a_ground_plane_is_exact():
 def test_fields_and_renders_of_every_hard_case(path):
     """What the CLI and the GUI do with a scene works on every hard case: subdivided receiver fields
     (vertices of zero-area triangles have no normal) equal the reference, and an S = 4 render is finite."""
-    from lightbuffer_viz.api import ShadowSetup
     from lightbuffer_viz.fields import scene_field
     from lightbuffer_viz.render import RenderSettings, render
 
@@ -114,8 +114,7 @@ def test_fields_and_renders_of_every_hard_case(path):
     pick = np.random.default_rng(1).choice(len(pts), min(300, len(pts)), replace=False)
     for k in range(len(scene.lights)):
         occ = np.asarray(field.point_data[f"occlusion_{k}"])[pick]
-        setup = ShadowSetup(scene, k, 16)
-        ref = setup.occlusion_from_visible(setup.reference_visible(pts[pick]))
+        ref = smooth_reference(scene, field, k, "reference", pick)
         n = scene.lights[k].n_luxels
         assert np.abs(occ - ref).max() <= 1.0 / n + 1e-12  # a luxel at most, on a tie
         assert np.mean(np.abs(occ - ref) > 1e-12) < 0.02

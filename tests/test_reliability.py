@@ -222,12 +222,19 @@ def test_a_far_invisible_object_changes_no_pixel_and_no_field_value(far):
     shaded = a.passes[0] != 0
     for sc in (base, with_far):
         assert np.array_equal(lb.occlusion(sc, a.points[shaded]), a.occlusion[0][shaded])
-    # fields: the same vertices and values (the far box receives shadows too: its own values are extra)
-    fa, _ = scene_field(base, 16, max_edge=0.25)
-    fb, _ = scene_field(with_far, 16, max_edge=0.25)
-    n = fa.n_points
-    assert np.array_equal(np.asarray(fb.points)[:n], np.asarray(fa.points))
-    assert np.array_equal(np.asarray(fb.point_data["occlusion"])[:n], np.asarray(fa.point_data["occlusion"]))
+    # fields, uniform and refined: the same vertices and values (the far box receives shadows too: its own
+    # vertices are extra, and refinement numbers them among the others, so compare them sorted)
+    for refine in (False, True):
+        fa, _ = scene_field(base, 16, max_edge=None if refine else 0.25, refine=refine)
+        fb, _ = scene_field(with_far, 16, max_edge=None if refine else 0.25, refine=refine)
+        near = np.zeros(fb.n_points, bool)
+        near[np.asarray(fb.regular_faces)[np.asarray(fb.cell_data["mesh_id"]) < len(base.meshes)].ravel()] = True
+        assert near.sum() == fa.n_points
+
+        def rows(f, sel):
+            table = np.column_stack([np.asarray(f.points)[sel], np.asarray(f.point_data["occlusion"])[sel]])
+            return table[np.lexsort(table.T[::-1])]
+        assert np.array_equal(rows(fb, near), rows(fa, slice(None)))
 
 
 # ------------------------------------------------------------------ 3. memory

@@ -3,6 +3,7 @@ or (``combined=True``) one panel of the occlusion averaged over the lights."""
 
 import numpy as np
 
+from ..fields import state_area_shares, vertex_areas
 from .common import OCCLUSION_CMAP as CMAP
 from .common import apply_camera as _camera
 from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)
@@ -41,7 +42,6 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
     w, h = window_size
     p = new_plotter(off_screen=off_screen, window_size=(w if n > 1 else w // 2, h), plotter=plotter,
                     **layout(scene))
-    b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
     for k, light in enumerate(scene.lights):
         p.subplot(0, k)
         p.set_background("white")
@@ -53,15 +53,24 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
                          color="black", vertical=False, position_x=0.15, position_y=0.04, width=0.7,
                          height=0.06, title_font_size=18, label_font_size=16)
         size = f"radius {light.radius:g}" if light.radius is not None else light.shape
-        state = np.asarray(field.point_data[f"state_{k}"])
-        shares = [100.0 * np.mean(state == s) for s in (0, 1, 2)]
-        head = title or f"{scene.name}: exact occlusion, light buffer" + (f" B = {b}" if b else "")
+        shares = 100.0 * state_area_shares(field, k)
+        head = title or f"{scene.name}: exact occlusion at every vertex"
         text = (f"{head}\nlight {k} '{light.name}': {size}, {light.n_luxels} luxels ({light.pattern})\n"
-                f"lit {shares[0]:.0f}%  penumbra {shares[1]:.0f}%  umbra {shares[2]:.0f}% of "
-                f"{len(occ):,} vertices")
+                f"lit {shares[0]:.0f}%  penumbra {shares[1]:.0f}%  umbra {shares[2]:.0f}% of the area; "
+                f"{len(occ):,} vertices{_how(field)}")
         p.add_text(text, position="upper_left", font_size=12, color="black")
         _camera(p, scene)
     return p
+
+
+def _how(field):
+    """How the field's vertices were made, for a caption: refined (to which minimum edge) or uniform."""
+    fd = field.field_data
+    if "refine" in fd and int(fd["refine"][0]):
+        return ", refined along the shadows"
+    if "max_edge" in fd and np.isfinite(float(fd["max_edge"][0])):
+        return f", uniform edges <= {float(fd['max_edge'][0]):.3g}"
+    return ""
 
 
 def mean_occlusion(scene, field):
@@ -76,7 +85,6 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
     w, h = window_size
     p = new_plotter(off_screen=off_screen, window_size=(w // 2 if w > h else w, h), plotter=plotter)
     n = len(scene.lights)
-    b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
     mesh = field.copy()
     occ = mean_occlusion(scene, field)
     mesh.point_data["occlusion_mean"] = occ
@@ -88,16 +96,17 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
     p.add_scalar_bar(title=bar, n_labels=6, fmt="%.1f", color="black", vertical=False,
                      position_x=0.12, position_y=0.04, width=0.76, height=0.06, title_font_size=14,
                      label_font_size=12, unconstrained_font_size=True)
-    head = title or (f"{scene.name}: combined occlusion of {n} light{'s' if n > 1 else ''}"
-                     + (f", light buffer B = {b}" if b else ""))
+    head = title or f"{scene.name}: combined occlusion of {n} light{'s' if n > 1 else ''}"
+    w = vertex_areas(field)
+    w = w / w.sum() if w.sum() > 0 else np.full(len(w), 1.0 / max(len(w), 1))  # area weights
     lights = "\n".join(
         f"light {k} '{lt.name}': "
         + (f"radius {lt.radius:g}" if lt.radius is not None else lt.shape)
-        + f", {lt.n_luxels} luxels, mean occlusion {np.mean(field.point_data[f'occlusion_{k}']):.2f}"
+        + f", {lt.n_luxels} luxels, mean occlusion {np.dot(w, field.point_data[f'occlusion_{k}']):.2f}"
         for k, lt in enumerate(scene.lights))
-    fully = 100.0 * np.mean(occ <= 0.0), 100.0 * np.mean(occ >= 1.0)
-    text = (f"{head}\n{lights}\nlit by all {fully[0]:.0f}%   in every umbra {fully[1]:.0f}% of "
-            f"{len(occ):,} vertices")
+    fully = 100.0 * w[occ <= 0.0].sum(), 100.0 * w[occ >= 1.0].sum()
+    text = (f"{head}\n{lights}\nlit by all {fully[0]:.0f}%   in every umbra {fully[1]:.0f}% of the area; "
+            f"{len(occ):,} vertices{_how(field)}")
     p.add_text(text, position="upper_left", font_size=11, color="black", name="title")
     _camera(p, scene)
     return p
