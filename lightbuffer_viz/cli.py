@@ -94,16 +94,19 @@ def check_output(path, option, suffixes=None, folder=False):
 DATA = Path(__file__).resolve().parent.parent / "data"
 
 
-def _progress(total, desc):
+def _progress(total, desc, size=None):
+    """A tqdm bar on stderr for ``total`` points (None: open-ended, as refinement is), shown only for work
+    of at least 200,000 points (``size``, default ``total``)."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="pt", unit_scale=True, leave=False, disable=total < 200_000,
+    size = total if size is None else size
+    return tqdm(total=total, desc=desc, unit="pt", unit_scale=True, leave=False, disable=size < 200_000,
                 file=sys.stderr)
 
 
 def cmd_field(args):
     from .api import warmup
-    from .fields import require_memory, scene_field, state_area_shares
+    from .fields import require_memory, scene_field, state_area_shares, vertex_areas
     from .io import atomic_paths
     from .scene.loader import load_scene
 
@@ -113,17 +116,21 @@ def cmd_field(args):
     if not args.no_png:
         check_output(png, "--png", (".png",))
     scene = load_scene(args.scene)
-    mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
-    max_edge = args.max_edge if args.max_edge is not None else mesh_diag / 300
-    require_memory(scene, max_edge)  # before anything is compiled or allocated
+    refine = not args.uniform
+    max_edge = args.max_edge
+    if not refine and max_edge is None:
+        mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
+        max_edge = mesh_diag * config.FIELD_UNIFORM_EDGE
+    if not refine:
+        require_memory(scene, max_edge)  # before anything is compiled or allocated
     t_compile = warmup(engines=("clusters",), reference=False)  # what a field computes
-    bar = None
     t0 = time.perf_counter()
     from .fields import receiver_count
 
-    n_pts = receiver_count(scene, max_edge) * len(scene.lights)
-    bar = _progress(n_pts, "occlusion")
-    field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update)
+    n_start = receiver_count(scene, max_edge if not refine else None) * len(scene.lights)
+    bar = _progress(None if refine else n_start, "occlusion", n_start)
+    field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update, refine=refine,
+                                 min_edge=args.min_edge, tolerance=args.tolerance, terminator=args.terminator)
     bar.close()
     t_field = time.perf_counter() - t0
     t1 = time.perf_counter()
@@ -137,16 +144,29 @@ def cmd_field(args):
             plotter.screenshot(str(tmps[1]))
             plotter.close()
     t_png = time.perf_counter() - t1
-    print(f"scene {scene.name!r}: {field.n_points:,} receiver vertices, {len(scene.lights)} light(s), "
+    import numpy as np
+
+    fd = field.field_data
+    how = (f"refined along the shadows from {int(fd['start_vertices'][0]):,} in {int(fd['refine_passes'][0])} "
+           f"passes (tolerance {float(fd['tolerance'][0]):g}), terminator {fd['terminator'][0]}" if refine else
+           f"uniform, edges <= {min(np.atleast_1d(max_edge)):.4g}, terminator {fd['terminator'][0]}")
+    print(f"scene {scene.name!r}: {field.n_points:,} receiver vertices, {how}; {len(scene.lights)} light(s), "
           f"{scene.n_triangles:,} triangles, engine clusters")
+    if refine and fd["refine_stopped"][0] != "no":
+        print(f"  warning: refinement stopped early: {fd['refine_stopped'][0]}", file=sys.stderr)
     print(f"  JIT compile / cache load      {t_compile:8.3f} s")
+    w = vertex_areas(field)
+    w = w / w.sum() if w.sum() > 0 else w
     for k, light in enumerate(scene.lights):
-        occ = field.point_data[f"occlusion_{k}"]
+        occ = np.asarray(field.point_data[f"occlusion_{k}"])
         lit, pen, umb = state_area_shares(field, k)
         print(f"  light {k} {light.name!r:<14} build {timings[f'light_{k}_build_s']:.3f} s, occlusion "
               f"{timings[f'light_{k}_occlusion_s']:.3f} s, {timings[f'light_{k}_mean_candidates']:.1f} leaf triangles"
               f"/point; of the area lit {100 * lit:.1f}% penumbra {100 * pen:.1f}% umbra "
-              f"{100 * umb:.1f}%, mean occlusion {occ.mean():.3f}")
+              f"{100 * umb:.1f}%, mean occlusion {np.dot(w, occ):.3f}"
+              + (f", min edge {float(np.min(fd[f'min_edge_{k}'])):.3g}" if refine else ""))
+    if refine:
+        print(f"  refinement (geometry)         {timings['refine_s']:8.3f} s")
     print(f"  field total                   {t_field:8.3f} s")
     print(f"  heatmap render                {t_png:8.3f} s")
     print(f"wrote {out}" + ("" if args.no_png else f" and {png}"))
@@ -230,8 +250,7 @@ def cmd_view(args):
     point = None if args.point is None else [float(x) for x in args.point]
 
     def field():
-        b = scene.bounds(with_lights=False)
-        return scene_field(scene, args.lb, max_edge=float(((b[1] - b[0]) ** 2).sum() ** 0.5) / 200)[0]
+        return scene_field(scene, args.lb)[0]  # refined along the shadows, as lbviz field
 
     def result():
         from .render import RenderSettings, render
@@ -288,6 +307,8 @@ def cmd_bench(args):
     check_output(args.output, "--output")
     if args.what == "scale":
         return cmd_bench_scale(args)
+    if args.what == "field":
+        return cmd_bench_field(args)
     scenes = [load_scene(path) for path in args.scene or [str(DATA / "scenes" / "paper_like.toml")]]
     compile_s = fresh_compile_seconds()
     cache_s = warmup()
@@ -348,6 +369,26 @@ def cmd_bench_scale(args):
     return 0
 
 
+def cmd_bench_field(args):
+    from .api import warmup
+    from .bench.field import USER, format_table, run_field_bench
+    from .bench.occlusion import machine_line
+
+    scenes = [s if s == USER else str(Path(s)) for s in args.scene] if args.scene else None
+    t_compile = warmup(engines=("clusters",), reference=False)
+    repeats = args.repeats if args.repeats != 5 else 3
+    rows = run_field_bench(scenes, repeats=repeats, log=lambda s: print(s, file=sys.stderr))
+    text = (format_table(rows, repeats) + f"\n\nMachine: {machine_line()}; JIT compile / cache load "
+            f"{t_compile:.2f} s, not in the times.")
+    print(text)
+    if args.output:
+        from .io import atomic_path
+
+        with atomic_path(args.output) as tmp:
+            tmp.write_text(text + "\n")
+    return 0
+
+
 def cmd_study(args):
     from .bench.study import run_study
 
@@ -397,8 +438,19 @@ def build_parser():
     f.add_argument("--png", help="heatmap PNG (default: beside the .vtp)")
     f.add_argument("--no-png", action="store_true", help="skip the heatmap")
     f.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
-    f.add_argument("--max-edge", type=_number(float, 0), help="subdivide receivers to this edge length "
-                   "(default: the meshes' diagonal / 300)")
+    f.add_argument("--uniform", action="store_true", help="subdivide receivers uniformly (to --max-edge) "
+                   "instead of refining along the shadows")
+    f.add_argument("--max-edge", type=_number(float, 0), help="uniform subdivision to this edge length first: "
+                   "the start of refinement (default 1/100 of each receiving mesh's diagonal) or, with --uniform, "
+                   "the whole subdivision (default the meshes' diagonal / 300)")
+    f.add_argument("--min-edge", type=_number(float, 0), help="shortest edge refinement splits (default per "
+                   "light and mesh: a quarter of the light's typical penumbra width)")
+    f.add_argument("--tolerance", type=_number(float, 0), default=config.FIELD_TOLERANCE,
+                   help=f"largest occlusion step refinement leaves along a longer edge (default "
+                   f"{config.FIELD_TOLERANCE:g}, at most 1)")
+    f.add_argument("--terminator", choices=("smooth", "none"), default="smooth",
+                   help="shadow-terminator treatment on curved meshes: 'smooth' evaluates the smooth surface the "
+                   "normals (or B-spline patches) describe, 'none' the flat triangles (default smooth)")
     f.add_argument("--offset", type=_number(float, 0, False),
                    help="receiver offset along the normal (default 1e-4 of each receiving mesh's diagonal)")
     f.set_defaults(func=cmd_field)
@@ -440,9 +492,11 @@ def build_parser():
     v.set_defaults(func=cmd_view)
 
     b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density), "
-                       "scale (meshes of 2e4 .. 1.3e6 triangles)")
-    b.add_argument("what", choices=["occlusion", "render", "scale"])
-    b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene)")
+                       "scale (meshes of 2e4 .. 1.3e6 triangles), field (refined against uniform fields)")
+    b.add_argument("what", choices=["occlusion", "render", "scale", "field"])
+    b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene; "
+                   "field: also 'user', a 10^4-vertex STL terrain under a PLY ball, and by default the "
+                   "paper-like scene, the sphere on a plane and 'user')")
     b.add_argument("--points", type=AT_LEAST_1, default=100_000)
     b.add_argument("--ref-points", type=AT_LEAST_1, default=None,
                    help="run the brute-force reference on only this many points (default: all)")

@@ -94,4 +94,4 @@ FIELD_TOLERANCE = 0.1
 PENUMBRA_GAP = 1 / 20
 
 #: Edges across a typical penumbra at the default minimum edge.
-EDGES_PER_PENUMBRA = 4
+EDGES_PER_PENUMBRA = 8

@@ -66,11 +66,12 @@ def refinement_edges(scene, vertices):
     """Default edges of a field refined on a surface with these ``vertices``: ``(start_edge, min_edge)``.
 
     Both follow the receiving surface's own size, not the scene's (a far,
-    unrelated object changes nothing), like its receiver offset:
+    unrelated object changes nothing), like its receiver offset; a scene's
+    field uses its largest receiver's (:func:`largest_receiver`):
 
-    * ``start_edge`` (float, scene units): the uniform subdivision
-      refinement starts from, ``config.FIELD_START_EDGE`` of the surface's
-      bounding diagonal ``D``;
+    * ``start_edge`` (float, scene units): refinement starts from the
+      receivers with every edge longer than this bisected,
+      ``config.FIELD_START_EDGE`` of the surface's bounding diagonal ``D``;
     * ``min_edge`` ((L,) float64, per light): the shortest edge split for
       that light, ``1 / config.EDGES_PER_PENUMBRA`` of its *typical penumbra
       width* there: its angular size seen from the surface's centre (the
@@ -91,6 +92,13 @@ def refinement_edges(scene, vertices):
         edge = width / config.EDGES_PER_PENUMBRA if width > 0 else start / 32
         out.append(min(max(edge, start / 64), start))
     return start, np.array(out, np.float64)
+
+
+def largest_receiver(scene):
+    """The receiving mesh with the largest bounding diagonal: the size the defaults of a scene's refined
+    field follow (:func:`refinement_edges`), so a small or far object added changes nothing."""
+    return max((scene.meshes[k] for k in scene.receivers()),
+               key=lambda m: float(np.linalg.norm(np.ptp(m.vertices, axis=0))) if m.n_vertices else -1.0)
 
 
 def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None, offset=None,
@@ -134,12 +142,11 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     lift = [own[k] if offset is None else float(offset) for k in ks]
     base = Base.from_meshes([scene.meshes[k] for k in ks], lift)
     if refine:
-        edges = [refinement_edges(scene, scene.meshes[k].vertices) for k in ks]
-        if max_edge is None:
-            max_edge = np.array([e[0] for e in edges])
-        if min_edge is None:
-            min_edge = np.stack([e[1] for e in edges]).reshape(len(ks), len(scene.lights))
-    require_memory(scene, max_edge)
+        start, shortest = refinement_edges(scene, largest_receiver(scene).vertices)
+        max_edge = start if max_edge is None else max_edge
+        min_edge = shortest if min_edge is None else min_edge
+    else:
+        require_memory(scene, max_edge)
     field = _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, terminator, max_vertices,
                    adaptive, None, compare, progress)
     field.cell_data["mesh_id"] = np.asarray(ks, np.int32)[np.asarray(field.cell_data["base_part"])]
@@ -315,7 +322,7 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
 
     from .engine.bits import rows_to_bool
     from .errors import SceneError
-    from .refine import TERMINATORS, query_points, refine as refine_surface, start_surface, tangent_cut, vertex_lifts, curved_vertices
+    from .refine import TERMINATORS, query_points, refine as refine_surface, split_longer, start_surface, tangent_cut, vertex_lifts, curved_vertices
 
     if terminator not in TERMINATORS:
         raise SceneError("field", "terminator", f"allowed: {', '.join(TERMINATORS)}; got {terminator!r}")
@@ -331,10 +338,24 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         max_edge = np.broadcast_to(np.asarray(max_edge, np.float64), (n_parts,)).copy()
         if not np.all(np.isfinite(max_edge) & (max_edge > 0)):
             raise SceneError("field", "max_edge", f"positive lengths (scene units), got {max_edge.tolist()}")
-    meshes = [subdivide(m, levels_for_edge(m, max_edge[k])) if max_edge is not None and m.n_faces else m
-              for k, m in enumerate(base.meshes)]
     on_surface = terminator == "smooth"
-    surf = start_surface(base, meshes, on_surface)
+    if max_vertices is None:
+        max_vertices = int(memory.budget() // memory.BYTES_PER_FIELD_VERTEX)
+    if refine:  # a modest start: only the edges longer than max_edge are split
+        surf = start_surface(base, base.meshes, on_surface)
+        if max_edge is not None:
+            try:
+                surf = split_longer(base, surf, max_edge, on_surface, max_vertices)
+            except MemoryError:
+                from .errors import EngineError
+
+                raise EngineError(f"a refined field starting from edges of at most {float(np.min(max_edge)):g} "
+                                  f"would pass {max_vertices:,} vertices (what fits in memory): raise the start "
+                                  "edge (max_edge, lbviz field --max-edge) or use coarser receivers") from None
+    else:
+        meshes = [subdivide(m, levels_for_edge(m, max_edge[k])) if max_edge is not None and m.n_faces else m
+                  for k, m in enumerate(base.meshes)]
+        surf = start_surface(base, meshes, on_surface)
     setups, build_s = [], []
     for li in range(n_lights):
         t = time.perf_counter()
@@ -371,8 +392,6 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
                                    (n_parts, n_lights)).copy()
         if not np.all(np.isfinite(min_edge) & (min_edge > 0)):
             raise SceneError("field", "min_edge", f"positive lengths (scene units), got {min_edge.tolist()}")
-        if max_vertices is None:
-            max_vertices = max(surf.n_vertices, int(memory.budget() // memory.BYTES_PER_FIELD_VERTEX))
         surf, occ, info = refine_surface(base, surf, evaluate, min_edge, tolerance, on_surface, max_vertices)
     elif adaptive:
         from .refine import edge_table

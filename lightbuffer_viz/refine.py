@@ -383,6 +383,27 @@ def vertex_lifts(base, s, vb=None):
                     base.lift[0])
 
 
+def split_longer(base, s, max_edge, on_surface=True, max_vertices=None):
+    """Bisect (newest-vertex, conformingly) until no edge is longer than ``max_edge`` ((P,) per mesh of
+    ``base``, scene units): a start for :func:`refine` that leaves a fine enough mesh alone and splits
+    only what is coarse.  Raises MemoryError past ``max_vertices``."""
+    max_edge = np.asarray(max_edge, np.float64).reshape(len(base.meshes))
+    while True:
+        edges, fe = edge_table(s.faces, s.n_vertices)
+        if len(edges) == 0:
+            return s
+        edge_face = np.empty(len(edges), np.int64)
+        edge_face[fe.ravel()] = np.repeat(np.arange(len(fe)), 3)
+        length = np.linalg.norm(s.vertices[edges[:, 0]] - s.vertices[edges[:, 1]], axis=1)
+        marked = length > max_edge[base.part[s.base[edge_face]]]
+        if not marked.any():
+            return s
+        close_marks(fe, marked)
+        if max_vertices is not None and s.n_vertices + int(marked.sum()) > max_vertices:
+            raise MemoryError(f"more than {max_vertices:,} vertices")
+        s = bisect(base, s, edges, fe, marked, on_surface)
+
+
 def refine(base, s, evaluate, min_edge, tolerance=0.1, on_surface=True, max_vertices=None, max_passes=64):
     """Refine ``s`` where the occlusion changes; the exact occlusion at every vertex.
 
