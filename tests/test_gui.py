@@ -23,6 +23,7 @@ from PySide6 import QtCore, QtGui, QtWidgets  # noqa: E402
 import lightbuffer_viz as lb  # noqa: E402
 from lightbuffer_viz.api import ShadowSetup, occlusion_state  # noqa: E402
 from lightbuffer_viz.viz.common import STATES  # noqa: E402
+from tests.test_fields import smooth_reference  # noqa: E402
 
 from pathlib import Path  # noqa: E402
 
@@ -128,17 +129,25 @@ def test_fields_shown_equal_brute_force(qtbot, window):
     rng = np.random.default_rng(3)
     occ = np.asarray(f.point_data["occlusion_0"])
     pick = np.concatenate([rng.choice(len(pts), 150, replace=False), np.nonzero((occ > 0) & (occ < 1))[0][:150]])
-    setup = ShadowSetup(res.scene, 0, res.settings.lb_resolution)
     n_lux = res.scene.lights[0].n_luxels
-    ref = setup.occlusion_from_visible(setup.reference_visible(pts[pick]))
-    # exact fields (the default): every vertex is the brute-force answer (up to a luxel on a tie)
+    ref = smooth_reference(res.scene, f, 0, "reference", pick)
+    # refined fields (the default, as lbviz field's): every vertex is the brute-force answer (up to a
+    # luxel on a tie), and the field is the command line's, vertex for vertex
+    assert f.field_data["refine"][0] == 1
     diff = np.abs(occ[pick] - ref)
     assert diff.max() <= 1.0 / n_lux + 1e-12 and (diff > 1e-12).mean() < 0.01
+    from lightbuffer_viz.fields import scene_field
+
+    cli, _ = scene_field(res.scene, res.settings.lb_resolution)
+    assert np.array_equal(cli.points, f.points) and np.array_equal(cli.point_data["occlusion_0"], occ)
     # mesh-adaptive fields: the exact vertices are the brute-force answer, the states almost everywhere
     with qtbot.waitSignal(window.computed, timeout=RUN_TIMEOUT_MS):
         window.field_mode.setCurrentText("adaptive")
     f = window.results.field
+    pts = _offset_receivers(f)
     occ = np.asarray(f.point_data["occlusion_0"])
+    pick = np.concatenate([rng.choice(len(pts), 150, replace=False), np.nonzero((occ > 0) & (occ < 1))[0][:150]])
+    ref = smooth_reference(res.scene, f, 0, "reference", pick)
     exact = np.asarray(f.point_data["exact_0"]).astype(bool)[pick]
     assert 20 < exact.sum() < len(pick)
     diff = np.abs(occ[pick] - ref)
@@ -148,16 +157,17 @@ def test_fields_shown_equal_brute_force(qtbot, window):
 
 def test_changing_controls_recomputes_with_them(qtbot, window):
     open_and_wait(qtbot, window, SPHERE)
+    from lightbuffer_viz.fields import state_area_shares
+
     before = window.results
-    st0 = np.asarray(before.field.point_data["state_0"])
+    pen0 = state_area_shares(before.field)[1]
     r0 = before.scene.lights[0].radius
     # a bigger light: more penumbra (a property, not a stored number)
     with qtbot.waitSignal(window.computed, timeout=RUN_TIMEOUT_MS):
         window.radius.setValue(2.5 * r0)
     after = window.results
     assert after.scene.lights[0].radius == pytest.approx(2.5 * r0, rel=1e-6)
-    st1 = np.asarray(after.field.point_data["state_0"])
-    assert (st1 == 1).mean() > 1.5 * (st0 == 1).mean()
+    assert state_area_shares(after.field)[1] > 1.5 * pen0  # of the area
     # luxels, pattern, B, S, K reach the computation
     with qtbot.waitSignal(window.computed, timeout=RUN_TIMEOUT_MS):
         window.luxels.setCurrentIndex(window.luxels.findData(8))
@@ -400,7 +410,9 @@ def test_switching_light_shows_its_values(qtbot, window):
     assert window.radius.value() == pytest.approx(scene.lights[1].radius, abs=1e-3)
     assert window.probe.light == 1
     occ1 = np.asarray(window.results.field.point_data["occlusion_1"])
-    assert window.probe.explanation.occlusion == pytest.approx(occ1[np.argmin(np.abs(occ1 - 0.5))], abs=1e-9)
+    flat = np.asarray(window.results.field.point_data["curved"]) == 0  # the default probe is on a flat face
+    assert window.probe.explanation.occlusion == pytest.approx(occ1[flat][np.argmin(np.abs(occ1[flat] - 0.5))],
+                                                                abs=1e-9)
     tab = window.tabs.currentWidget()
     assert not tab.dirty
     # no new run for a change of the light shown

@@ -17,6 +17,8 @@ from lightbuffer_viz.fields import state_area_shares
 from lightbuffer_viz.scene.variants import light_variant, scene_with_lights
 
 MODES = ("adaptive", "exact")
+#: the receiver fields: refined along the shadows (the default, as ``lbviz field``), uniform, mesh-adaptive
+FIELD_MODES = ("refined", "uniform", "adaptive")
 #: luxel grids offered for a light (None = the light's own grid, e.g. the paper's 100-luxel mask)
 LUXEL_CHOICES = (None, 4, 8, 16, 32, 64)
 
@@ -54,17 +56,20 @@ class Settings:
         The image: ``"adaptive"`` (adaptive interpolation along strips) or
         ``"exact"`` (every pixel exact).
     field_mode : str
-        The receiver fields: ``"exact"`` (every vertex) or ``"adaptive"``
-        (mesh-space: exact along state changes and in penumbrae,
-        interpolated inside lit and umbra regions).  On meshes of this size
+        The receiver fields: ``"refined"`` (the default, exactly the field
+        ``lbviz field`` computes with its defaults: refined along the
+        shadows, exact at every vertex), ``"uniform"`` (receivers subdivided
+        uniformly, see ``field_detail``, exact at every vertex) or
+        ``"adaptive"`` (that uniform mesh, exact along state changes and in
+        penumbrae, interpolated inside lit and umbra regions).  On meshes of this size
         the exact field is usually the faster (the interpolation's KD-tree
         costs more than the kernel); the status area shows both times.
     compare : bool
         Also compute the adaptive results exactly and report the error.
     field_detail : int
-        Receivers are subdivided to edges of at most (mesh diagonal /
-        ``field_detail``) for the fields, coarser if that would make more
-        than ``field_faces`` triangles.
+        Uniform and adaptive fields: receivers are subdivided to edges of at
+        most (mesh diagonal / ``field_detail``), coarser if that would make
+        more than ``field_faces`` triangles.
     field_faces : int
         Budget of receiver triangles: the 3-D views are rendered in software
         on machines without a GPU, where a million triangles take a second
@@ -77,7 +82,7 @@ class Settings:
     sampling: int = 8
     supersample: int = 1
     mode: str = "adaptive"
-    field_mode: str = "exact"
+    field_mode: str = "refined"
     compare: bool = False
     field_detail: int = 200
     field_faces: int = 300_000
@@ -99,8 +104,8 @@ class Settings:
 
 
 def field_max_edge(scene, settings):
-    """Receiver edge length for the fields: mesh diagonal / ``field_detail``, doubled until the
-    subdivided receivers have at most ``field_faces`` triangles (each subdivision level makes 4)."""
+    """Receiver edge length for uniform and adaptive fields: mesh diagonal / ``field_detail``, doubled until
+    the subdivided receivers have at most ``field_faces`` triangles (each subdivision level makes 4)."""
     from lightbuffer_viz.scene.mesh import levels_for_edge
 
     b = scene.bounds(with_lights=False)
@@ -243,11 +248,13 @@ def compute(base, settings, progress=None):
     timings.update({f"render: {k}": v for k, v in res.timings.items()})
 
     rep = stage("field")
-    max_edge = field_max_edge(scene, settings)
+    refined = settings.field_mode == "refined"
+    max_edge = None if refined else field_max_edge(scene, settings)
     n_points = [0]
     from lightbuffer_viz.fields import receiver_count
 
-    expected = max(1, receiver_count(scene, max_edge) * len(scene.lights))
+    # (a refined field's count is known only at its end: its start's, twice, is the estimate)
+    expected = max(1, receiver_count(scene, max_edge) * len(scene.lights) * (2 if refined else 1))
 
     def field_progress(k):
         n_points[0] += k
@@ -258,7 +265,8 @@ def compute(base, settings, progress=None):
     field = None
     if scene.receivers():
         field, _ = scene_field(scene, settings.lb_resolution, max_edge=max_edge, progress=field_progress,
-                               adaptive=field_adaptive, compare=settings.compare and field_adaptive)
+                               adaptive=field_adaptive, compare=settings.compare and field_adaptive,
+                               refine=refined)
     timings["field (receiver vertices)"] = time.perf_counter() - t0
 
     out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings)

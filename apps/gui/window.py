@@ -36,6 +36,15 @@ PROBE_COLOUR = "#009E73"  # Okabe–Ito bluish green: apart from the lit / penum
 FIELD_FILTER = "VTK PolyData (*.vtp);;NumPy arrays (*.npz);;CSV table (*.csv)"
 
 
+def _longest_edge(field):
+    """The longest edge of a field's mesh (scene units): how far a pick may be from its nearest vertex."""
+    f = np.asarray(field.regular_faces)
+    p = np.asarray(field.points)
+    if len(f) == 0:
+        return 0.0
+    return float(max(np.linalg.norm(p[f[:, k]] - p[f[:, (k + 1) % 3]], axis=1).max() for k in range(3)))
+
+
 class ViewTab(QtWidgets.QWidget):
     """One tab: a message until the first draw, then an embedded PyVista plotter of the view's layout."""
 
@@ -173,9 +182,11 @@ class Window(QtWidgets.QMainWindow):
         self.mode.addItems(model.MODES)
         self.mode.setToolTip("the image: adaptive (exact only where shadows change) or exact at every pixel")
         self.field_mode = QtWidgets.QComboBox()
-        self.field_mode.addItems(model.MODES[::-1])
-        self.field_mode.setToolTip("receiver fields: exact at every vertex, or mesh-adaptive (exact along state "
-                                   "changes and in penumbrae, interpolated inside lit and umbra regions)")
+        self.field_mode.addItems(model.FIELD_MODES)
+        self.field_mode.setToolTip("receiver fields: refined along the shadows and exact at every vertex (as "
+                                   "lbviz field), uniform subdivision exact at every vertex, or mesh-adaptive "
+                                   "(uniform, exact along state changes and in penumbrae, interpolated inside "
+                                   "lit and umbra regions)")
         self.sampling = QtWidgets.QSpinBox(minimum=1, maximum=64)
         self.sampling.setToolTip("sampling density: the adaptive strip height S in pixels (1 = exact)")
         self.supersample = QtWidgets.QSpinBox(minimum=1, maximum=4)
@@ -462,14 +473,19 @@ class Window(QtWidgets.QMainWindow):
         return self._tree
 
     def _default_probe(self):
-        """Probe the receiver vertex whose occlusion of the selected light is nearest 0.5 (a penumbra point)."""
+        """Probe the receiver vertex whose occlusion of the selected light is nearest 0.5 (a penumbra point),
+        on a flat face where there is one: there the field's value is the engine's walk the probe draws (on
+        curved faces the smooth terminator treatment also hides the luxels behind the tangent plane)."""
         if self.results.field is None or self.results.field.n_points == 0:
             self.probe = None
             self.probe_label.setText("No mesh receives shadows in this scene: nothing to probe.")
             return
         pts, _ = self._receiver_points()
-        occ = np.asarray(self.results.field.point_data[f"occlusion_{self.settings.light}"])
-        self.set_probe(pts[int(np.argmin(np.abs(occ - 0.5)))], draw=False)
+        field = self.results.field
+        occ = np.asarray(field.point_data[f"occlusion_{self.settings.light}"])
+        curved = np.asarray(field.point_data["curved"]) == 1 if "curved" in field.point_data else np.zeros(len(occ), bool)
+        score = np.abs(occ - 0.5) + np.where(curved & ~curved.all(), 2.0, 0.0)  # flat faces first
+        self.set_probe(pts[int(np.argmin(score))], draw=False)
 
     def set_probe(self, point, draw=True):
         """Probe ``point`` (world, a receiver point): the engine's walk, then the point views."""
@@ -513,7 +529,7 @@ class Window(QtWidgets.QMainWindow):
         offset = float(self.results.field.point_data["receiver_offset"][near])
         point = model.surface_point(pos, picker.GetPickNormal(), ren.GetActiveCamera().GetPosition(), offset)
         dist, _ = tree.query(point)
-        if dist > 2.0 * model.field_max_edge(self.results.scene, self.results.settings):
+        if dist > 2.0 * _longest_edge(self.results.field):
             self.statusBar().showMessage("not a receiving surface (a light or a mesh that receives no shadows)", 4000)
             return
         self.set_probe(point)
