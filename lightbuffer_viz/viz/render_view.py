@@ -65,8 +65,7 @@ def render_plotter(scene, result=None, field=None, off_screen=True, window_size=
     result : RenderResult, optional
         Rendered if not given (``render(scene)``).
     field : pyvista.PolyData, optional
-        Occlusion field; default ``scene_field(scene, max_edge=scene.size / 64)``
-        (receivers subdivided so the per-vertex shadows are not too coarse).
+        Occlusion field; default ``scene_field(scene)`` (refined along the shadows, as ``lbviz field``).
     off_screen : bool
     window_size : (int, int)
     plotter : pyvista.Plotter, optional
@@ -82,7 +81,7 @@ def render_plotter(scene, result=None, field=None, off_screen=True, window_size=
     if result is None:
         result = render(scene)
     if field is None:
-        field, _ = scene_field(scene, max_edge=scene.size / 64)
+        field, _ = scene_field(scene)
     p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
 
     p.subplot(0, 0)
