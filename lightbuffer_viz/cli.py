@@ -121,8 +121,7 @@ def cmd_field(args):
     if not refine and max_edge is None:
         mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
         max_edge = mesh_diag * config.FIELD_UNIFORM_EDGE
-    if not refine:
-        require_memory(scene, max_edge)  # before anything is compiled or allocated
+    require_memory(scene, max_edge, refine)  # before anything is compiled or allocated (refined: its start)
     t_compile = warmup(engines=("clusters",), reference=False)  # what a field computes
     t0 = time.perf_counter()
     from .fields import receiver_count

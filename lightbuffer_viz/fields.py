@@ -52,9 +52,22 @@ def receiver_count(scene, max_edge=None):
                for m, e in zip((scene.meshes[k] for k in scene.receivers()), _per_receiver(scene, max_edge)))
 
 
-def require_memory(scene, max_edge):
-    """Refuse (:class:`.errors.EngineError`) a field whose vertices at ``max_edge`` would not fit in memory."""
-    n_vert = receiver_count(scene, max_edge)
+def start_count(scene, max_edge):
+    """About how many vertices a refined field's start has: the receivers with every edge longer than
+    ``max_edge`` (one, or one per receiving mesh) bisected — a right triangle of hypotenuse ``e`` has area
+    ``e^2 / 4`` and there are about half as many vertices as triangles, so a face adds ``2 area / e^2``."""
+    n = 0
+    for m, e in zip((scene.meshes[k] for k in scene.receivers()), _per_receiver(scene, max_edge)):
+        n += m.n_vertices
+        if e is not None and m.n_faces:
+            n += int(np.ceil((2.0 * m.face_areas() / (e * e)).sum()))
+    return n
+
+
+def require_memory(scene, max_edge, refine=False):
+    """Refuse (:class:`.errors.EngineError`) a field whose vertices at ``max_edge`` would not fit in memory
+    (uniformly subdivided, or with ``refine`` the start of refinement, :func:`start_count`)."""
+    n_vert = start_count(scene, max_edge) if refine else receiver_count(scene, max_edge)
     shortest = min((e for e in _per_receiver(scene, max_edge) if e is not None), default=None)
     memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
                    f"a field of {n_vert:,} receiver vertices"
@@ -145,8 +158,7 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
         start, shortest = refinement_edges(scene, largest_receiver(scene).vertices)
         max_edge = start if max_edge is None else max_edge
         min_edge = shortest if min_edge is None else min_edge
-    else:
-        require_memory(scene, max_edge)
+    require_memory(scene, max_edge, refine)
     field = _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, terminator, max_vertices,
                    adaptive, None, compare, progress)
     field.cell_data["mesh_id"] = np.asarray(ks, np.int32)[np.asarray(field.cell_data["base_part"])]
@@ -378,8 +390,11 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         occ_s[li] += time.perf_counter() - t
         return out
 
+    recorded = []  # the query points, as evaluated: every vertex's once, in vertex order
+
     def evaluate(s, idx):
         q = query_points(base, s, terminator, lift, idx)
+        recorded.append(q)
         curved = curved_vertices(base, s, idx)
         return np.stack([occlusion(li, q, s.normals[idx], curved) for li in range(n_lights)], axis=1) \
             if n_lights else np.zeros((len(idx), 0))
@@ -412,7 +427,8 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
     f = surf.faces
     out = pv.PolyData(surf.vertices, np.hstack([np.full((len(f), 1), 3), f]).ravel() if len(f) else None)
     out.point_data["Normals"] = surf.normals
-    q = query_points(base, surf, terminator, lift)
+    q = np.concatenate(recorded) if recorded else query_points(base, surf, terminator, lift)
+    assert len(q) == surf.n_vertices
     for li, light in enumerate(scene.lights):
         o = occ[:, li].copy()
         out.point_data[f"occlusion_{li}"] = o

@@ -318,14 +318,8 @@ def query_points(base, s, terminator="smooth", lift=None, idx=None):
             below = np.minimum(0.0, ((q[:, None, :] - t) * nn).sum(2))     # (n, 3): min(0, (p - p_i) . n_i)
             p[flat] = q - ((w * below)[:, :, None] * nn).sum(1)
         curved = used & ~flat
-        if curved.any():
-            t = base.vertices[base.faces[vb[curved]]]
-            fn = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-            length = np.linalg.norm(fn, axis=1, keepdims=True)
-            fn = fn / np.where(length > 0, length, 1.0)
-            fn *= np.where((fn * normals[curved]).sum(1, keepdims=True) < 0, -1.0, 1.0)  # the normals' side
-            h = ((p[curved] - t[:, 0]) * fn).sum(1)                        # height above the facet's plane
-            p[curved] += np.maximum(0.0, -h)[:, None] * fn
+        if curved.any():  # lifted along the normal above every facet around the vertex (two on a base edge)
+            p[curved] += below_facets(base, s)[idx[curved]][:, None] * normals[curved]
     return p + lift[:, None] * normals
 
 
@@ -372,6 +366,34 @@ def curved_vertices(base, s, idx=None):
     out = np.zeros(s.n_vertices, bool)
     out[vb >= 0] = base.curved[vb[vb >= 0]]
     return out if idx is None else out[idx]
+
+
+def below_facets(base, s):
+    """(V,) float64: how far (scene units, along its normal) each vertex of ``s`` on a patch must rise to be
+    on or above the plane of every base facet it lies in (0 where it already is, and off patches).
+
+    A vertex on the true surface dips below its chord facets where the surface is concave; on a base edge
+    it lies in two facets, and taking every facet's plane makes the answer independent of which face is
+    asked (for a facet of unit normal ``f`` and a vertex at height ``h`` above its plane, ``-h / (n . f)``).
+    """
+    out = np.zeros(s.n_vertices)
+    on_patch = base.patch[s.base] >= 0
+    if not on_patch.any():
+        return out
+    faces, fb = s.faces[on_patch], s.base[on_patch]
+    t = base.vertices[base.faces[fb]]
+    fn = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    length = np.linalg.norm(fn, axis=1, keepdims=True)
+    fn = fn / np.where(length > 0, length, 1.0)
+    for c in range(3):
+        v = faces[:, c]
+        n = s.normals[v]
+        cos = (n * fn).sum(1)
+        f = fn * np.where(cos < 0, -1.0, 1.0)[:, None]  # the facet's normal on the normals' side
+        h = ((s.vertices[v] - t[:, 0]) * f).sum(1)
+        need = np.where(np.abs(cos) > 1e-6, -h / np.maximum(np.abs(cos), 1e-6), 0.0)
+        np.maximum.at(out, v, need)
+    return out
 
 
 def vertex_lifts(base, s, vb=None):

@@ -18,6 +18,8 @@ SPHERE = DATA / "scenes" / "sphere_on_plane.toml"
 def test_field_writes_vtp_matching_the_reference_and_a_heatmap(tmp_path, capsys):
     import pyvista as pv
 
+    from tests.test_fields import smooth_reference
+
     out = tmp_path / "out" / "field.vtp"
     assert main(["field", str(SPHERE), "-o", str(out), "--max-edge", "0.4"]) == 0
     printed = capsys.readouterr().out
@@ -34,7 +36,9 @@ def test_field_writes_vtp_matching_the_reference_and_a_heatmap(tmp_path, capsys)
            for m in scene.meshes if m.receives_shadows}
     assert {round(float(x), 15) for x in np.unique(lift)} <= own
     pts = np.asarray(field.points) + lift[:, None] * np.asarray(field.point_data["Normals"])
-    ref = lb.occlusion(scene, pts, method="reference")
+    flat = np.asarray(field.point_data["curved"]) == 0  # (curved faces: the terminator treatment's points)
+    assert flat.mean() > 0.3 and np.array_equal(np.asarray(field.point_data["query_points"])[flat], pts[flat])
+    ref = smooth_reference(scene, field, 0, "reference")
     assert np.mean(occ == ref) > 0.999  # equal but for tie pairs
     assert np.max(np.abs(occ - ref)) <= 2 / scene.lights[0].n_luxels
     state = np.asarray(field.point_data["state"])
