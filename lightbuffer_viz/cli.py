@@ -234,10 +234,13 @@ def cmd_plan(args):
     return 0
 
 
-VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "render", "wireframe", "anaglyph")
+VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "render", "wireframe", "anaglyph",
+         "terminator")
 
 
 def cmd_view(args):
+    import numpy as np
+
     from .fields import scene_field
     from .scene.loader import load_scene
 
@@ -280,6 +283,15 @@ def cmd_view(args):
         from .viz.render_view import render_plotter
 
         p = render_plotter(scene, result=result(), field=field(), off_screen=off)
+    elif args.view == "terminator":
+        from .viz.heatmap import terminator_plotter
+
+        smooth = field()
+        if not np.asarray(smooth.point_data["curved"]).any():
+            raise LbvizError(f"{args.scene}: --view terminator: no receiving mesh of this scene is curved (B-spline "
+                             "patches, or vertex normals off the face normals): the treatment changes nothing here")
+        faceted = scene_field(scene, args.lb, terminator="none")[0]
+        p = terminator_plotter(scene, faceted, smooth, light=light, off_screen=off)
     elif args.view == "wireframe":
         from .viz.wireframe import subdivision_wireframe
 
@@ -521,7 +533,7 @@ def build_parser():
     g = sub.add_parser("gui", help="the desktop analysis window (Qt)")
     g.add_argument("scene", nargs="?", help="scene file to open (.toml); File > Open scene... opens others")
     g.add_argument("--screenshot", metavar="PNG", help="save a picture of the window after the first run, then quit")
-    g.add_argument("--view", choices=[x for x in VIEWS if x != "anaglyph"],  # a tab per view, but the anaglyph
+    g.add_argument("--view", choices=[x for x in VIEWS if x not in ("anaglyph", "terminator")],  # a tab per view, but the anaglyph
                    help="the tab shown (with --screenshot)")
     g.set_defaults(func=cmd_gui)
 

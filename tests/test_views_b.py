@@ -259,3 +259,29 @@ def test_vertex_colours_match_the_renderer(small):
     encode_srgb8(lin, want)
     np.testing.assert_array_equal(got, want[0])
     assert got[0].sum() > got[1].sum() > got[2].sum()
+
+
+# ----------------------------------------------------------------------------- terminator view
+def test_terminator_view_draws_both_fields_and_their_shadowed_curved_area():
+    """The two panels draw the given fields' occlusion as they are; each caption's share of the curved
+    area in shadow is computed here from the triangles' areas."""
+    from lightbuffer_viz.fields import occlusion_field
+    from lightbuffer_viz.viz.heatmap import terminator_plotter
+
+    scene = lb.load_scene("data/scenes/sphere_on_plane.toml")
+    sphere = next(m for m in scene.meshes if m.name == "sphere")
+    smooth = occlusion_field(sphere, scene, refine=False)
+    faceted = occlusion_field(sphere, scene, refine=False, terminator="none")
+    p = terminator_plotter(scene, faceted, smooth, window_size=(800, 400))
+    for col, field in enumerate((faceted, smooth)):
+        drawn = p.renderers[col].actors["receivers"].mapper.dataset
+        np.testing.assert_array_equal(drawn["occlusion_0"], field["occlusion_0"])
+        f = np.asarray(field.regular_faces)
+        pts = np.asarray(field.points)
+        area = 0.5 * np.linalg.norm(np.cross(pts[f[:, 1]] - pts[f[:, 0]], pts[f[:, 2]] - pts[f[:, 0]]), axis=1)
+        shadowed = np.asarray(field["state_0"])[f] > 0  # (F, 3): a third of each triangle per corner
+        want = 100 * (area[:, None] * shadowed).sum() / (3 * area.sum())
+        text = p.renderers[col].actors["title"].GetText(2)
+        assert f"{want:.1f}% of the curved surfaces' area in shadow" in text, text
+    # the faceted terminator shadows more of the sphere's lit side than the smooth one: not the same field
+    assert not np.array_equal(faceted["occlusion_0"], smooth["occlusion_0"])

@@ -110,3 +110,50 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
     p.add_text(text, position="upper_left", font_size=11, color="black", name="title")
     _camera(p, scene)
     return p
+
+
+def terminator_plotter(scene, faceted, smooth, light=0, window_size=(1600, 800), off_screen=True, plotter=None):
+    """The shadow terminator, side by side: light ``light``'s occlusion on the flat triangles (left,
+    ``faceted``: a field computed with ``terminator="none"``) and on the smooth surface (right, ``smooth``:
+    ``terminator="smooth"``), looking at the curved receivers from the scene's camera direction.
+
+    The difference is drawn from the fields only (point array ``curved`` says where the treatment
+    applied); each panel's caption (actor ``title``) gives the share of the curved area in shadow, and
+    actor ``receivers`` is the field drawn.
+    """
+    from .common import new_plotter
+
+    w, h = window_size
+    p = new_plotter(off_screen=off_screen, window_size=(w, h), plotter=plotter, shape=(1, 2))
+    curved = np.asarray(smooth.point_data["curved"]) == 1
+    pts = np.asarray(smooth.points)[curved] if curved.any() else np.asarray(smooth.points)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    focus, size = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
+    cam = scene.camera
+    direction = (np.asarray(cam.eye) - np.asarray(cam.look_at)) if cam is not None else np.array([1.0, -1.0, 1.0])
+    direction = direction / np.linalg.norm(direction)
+    up = tuple(cam.up) if cam is not None else (0.0, 0.0, 1.0)
+    light_obj = scene.lights[light]
+    for col, (field, label) in enumerate(((faceted, "flat triangles (terminator none): their own spots"),
+                                          (smooth, "smooth surface (terminator smooth, the default): only\n"
+                                                   "shadows the smooth surface casts, and its soft terminator"))):
+        p.subplot(0, col)
+        p.set_background("white")
+        name = f"occlusion_{light}"
+        p.add_mesh(field.copy(), scalars=name, cmap=CMAP, clim=(0.0, 1.0), smooth_shading=True,
+                   show_scalar_bar=False, name="receivers")
+        w_area = vertex_areas(field) * (np.asarray(field.point_data["curved"]) == 1)
+        state = np.asarray(field.point_data[f"state_{light}"])
+        shadowed = 100.0 * w_area[state > 0].sum() / max(w_area.sum(), 1e-300)
+        p.add_text(f"{scene.name}, light {light} '{light_obj.name}': {label}\n"
+                   f"{shadowed:.1f}% of the curved surfaces' area in shadow; {field.n_points:,} vertices",
+                   position="upper_left", font_size=11, color="black", name="title")
+        if col == 1:  # one colour bar for both panels, clear of the surfaces
+            p.add_scalar_bar(title="occlusion\n(0 lit, 1 umbra)", n_labels=6, fmt="%.1f", color="black",
+                             vertical=True, position_x=0.9, position_y=0.25, width=0.05, height=0.5,
+                             title_font_size=14, label_font_size=14)
+        p.camera_position = [tuple(focus + 1.6 * size * direction), tuple(focus), up]
+        if cam is not None:
+            p.camera.view_angle = cam.fov
+    p.link_views()
+    return p
