@@ -116,7 +116,7 @@ def test_render_refuses_bad_settings_and_writes_nothing(tmp_path, capsys, flag, 
 
 
 @pytest.mark.parametrize("view", ["classification", "heatmap", "lightbuffer", "luxels", "sampling", "render",
-                                  "wireframe", "anaglyph"])
+                                  "wireframe", "anaglyph", "terminator"])
 def test_view_exports_every_view_headless(tmp_path, capsys, view):
     out = tmp_path / f"{view}.png"
     assert main(["view", str(SPHERE), "--view", view, "-o", str(out)]) == 0
@@ -124,6 +124,32 @@ def test_view_exports_every_view_headless(tmp_path, capsys, view):
     assert img.ndim == 3 and img.shape[0] >= 400 and img.shape[1] >= 600
     assert img[..., :3].std() > 10  # a picture, not a blank window
     assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_terminator_view_of_a_scene_without_curved_receivers_says_so(tmp_path, capsys):
+    scene = tmp_path / "flat.toml"
+    scene.write_text('[[meshes]]\nprimitive = "plane"\nsize = [8.0, 8.0]\n[[meshes]]\nprimitive = "box"\n'
+                     'center = [0.0, 0.0, 1.0]\n[[lights]]\nshape = "disk"\ncenter = [1.0, -2.0, 9.0]\nradius = 1.0\n')
+    assert main(["view", str(scene), "--view", "terminator", "-o", str(tmp_path / "t.png")]) == 2
+    err = capsys.readouterr().err
+    assert "--view terminator: no receiving mesh of this scene is curved" in err and "Traceback" not in err
+    assert not (tmp_path / "t.png").exists()
+
+
+def test_field_refines_by_default_and_is_uniform_on_request(tmp_path, capsys):
+    """The summary says how the vertices were made; --uniform gives the uniform subdivision's count."""
+    from lightbuffer_viz.fields import receiver_count
+
+    out = tmp_path / "f.vtp"
+    assert main(["field", str(SPHERE), "-o", str(out), "--no-png"]) == 0
+    printed = capsys.readouterr().out
+    assert "refined along the shadows from" in printed and "min edge" in printed
+    assert main(["field", str(SPHERE), "-o", str(out), "--no-png", "--uniform", "--max-edge", "0.4"]) == 0
+    printed = capsys.readouterr().out
+    scene = lb.load_scene(SPHERE)
+    assert f"{receiver_count(scene, 0.4):,} receiver vertices, uniform" in printed
+    assert main(["field", str(SPHERE), "-o", str(out), "--no-png", "--tolerance", "2"]) == 2
+    assert "tolerance" in capsys.readouterr().err
 
 
 def test_gui_without_a_display_says_so(monkeypatch, capsys):
