@@ -29,6 +29,7 @@
 """
 
 import argparse
+import dataclasses
 import math
 import os
 import sys
@@ -185,7 +186,7 @@ def cmd_render(args):
     scene = load_scene(args.scene)
     settings = RenderSettings(sampling=1 if args.exact else args.sampling, lb_resolution=args.lb,
                               luxels=args.luxels, supersample=args.supersample,
-                              engine=args.engine).validated(args.scene)
+                              engine=args.engine, terminator=args.terminator).validated(args.scene)
     log = (lambda line: print("  " + line, file=sys.stderr))
     res = render(scene, settings, log=log)
     h, w = res.image.shape[:2]
@@ -206,8 +207,7 @@ def cmd_render(args):
     for k, counts in enumerate(pass_counts(res)):
         print(f"  light {k}: " + ", ".join(f"{name} {n:,}" for name, n in counts.items()))
     if args.compare_exact:
-        exact = render(scene, RenderSettings(1, settings.lb_resolution, settings.luxels, settings.supersample,
-                                             settings.engine))
+        exact = render(scene, dataclasses.replace(settings, sampling=1))
         m = compare(res, exact)
         print("error against the exact render (S = 1):")
         print(f"  occlusion error: max {m['max_occlusion_error']:.4f}, RMS {m['rms_occlusion_error']:.5f}")
@@ -474,6 +474,9 @@ def build_parser():
     r.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
     r.add_argument("--engine", choices=["clusters", "lightbuffer"], default="clusters",
                    help="exact engine: the cluster hierarchy (default) or the paper's light buffer")
+    r.add_argument("--terminator", choices=("smooth", "none"), default="smooth",
+                   help="shadow-terminator treatment on curved triangles: 'smooth' shifts the shaded points toward "
+                   "the smooth surface (Hanika), 'none' shades the flat triangles (default smooth)")
     r.add_argument("--luxels", type=_number(int, 1, False, config.MAX_LUXELS),
                    help="replace every light's grid by G x G luxels")
     r.add_argument("--supersample", type=SUPERSAMPLE, default=1, help="K x K samples per pixel")

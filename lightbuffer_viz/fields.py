@@ -1,13 +1,18 @@
-"""Occlusion fields on the vertices of a scene's receiving meshes.
+"""Occlusion fields on the vertices of a scene's receiving meshes, or of any mesh.
 
-Receivers are the vertices of every mesh with ``receives_shadows``, offset
-along their vertex normal by ``offset`` (default: each mesh's own,
-``config.RECEIVER_OFFSET`` = 1e-4 of that mesh's diagonal, see
-:func:`.scene.scene.receiver_offset`) so that a surface does not shadow
-itself through rounding; point array ``receiver_offset`` records it, and
-:func:`receiver_points` gives the points evaluated.  The side that is shaded is the
-side the normals point to (outward for closed primitives, "up" for the
-sheets of the shipped scenes).
+The receivers are every mesh with ``receives_shadows``.  By default they
+are *refined along the shadow* (:mod:`.refine`, docs/design.md §13): a
+modest start, then conforming bisection of every edge across which the
+state changes, down to each light's minimum edge, with the exact occlusion
+at every vertex; ``refine=False`` keeps them (or subdivides them uniformly
+to ``max_edge``).  Each vertex's query point is the vertex after the
+shadow-terminator treatment (``terminator``), lifted along its normal by
+``offset`` (default: each mesh's own, ``config.RECEIVER_OFFSET`` = 1e-4 of
+that mesh's diagonal, see :func:`.scene.scene.receiver_offset`) so that a
+surface does not shadow itself through rounding; point arrays
+``receiver_offset`` and ``query_points`` record them (:func:`receiver_points`).
+The side that is shaded is the side the normals point to (outward for
+closed primitives, "up" for the sheets of the shipped scenes).
 
 The result is a :class:`pyvista.PolyData` (all receivers merged) with point
 arrays ``occlusion_<k>`` (float64) and ``state_<k>`` (int8: 0 lit,

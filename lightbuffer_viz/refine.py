@@ -294,7 +294,8 @@ def query_points(base, s, terminator="smooth", lift=None, idx=None):
       alone where it dips in; zero at the base's vertices, and not applied
       on flat faces (``base.curved`` False), which stay exactly as given.
       On patches the vertex already lies on the true surface; where that
-      dips below the facet (concave parts) it is lifted to the facet's plane.
+      dips below the facets (concave parts) it is lifted along its normal
+      onto the planes of the facets it lies in (:func:`below_facets`).
     * ``"none"``: the vertex itself (on the flat triangle).
 
     ``lift`` (V,) overrides the per-mesh lifts (scene units); ``idx`` gives only those vertices' points.
@@ -313,14 +314,35 @@ def query_points(base, s, terminator="smooth", lift=None, idx=None):
         flat[used] = base.patch[vb[used]] < 0
         if flat.any():
             corner = base.faces[vb[flat]]
-            q, t, nn = p[flat], base.vertices[corner], base.normals[corner]   # (n, 3), (n, 3, 3), (n, 3, 3)
-            w = barycentric(q, t)
-            below = np.minimum(0.0, ((q[:, None, :] - t) * nn).sum(2))     # (n, 3): min(0, (p - p_i) . n_i)
-            p[flat] = q - ((w * below)[:, :, None] * nn).sum(1)
+            t = base.vertices[corner]
+            p[flat] = hanika_shift(p[flat], t, base.normals[corner], barycentric(p[flat], t))
         curved = used & ~flat
         if curved.any():  # lifted along the normal above every facet around the vertex (two on a base edge)
             p[curved] += below_facets(base, s)[idx[curved]][:, None] * normals[curved]
     return p + lift[:, None] * normals
+
+
+def hanika_shift(points, tri, normals, bary):
+    """Points on flat triangles moved toward the smooth surface their vertex normals describe.
+
+    Hanika, *Hacking the Shadow Terminator* (Ray Tracing Gems II, ch. 4,
+    2021): ``p' = sum_i b_i (p - min(0, (p - p_i) . n_i) n_i)``, the
+    barycentric mean of the point's projections onto the vertices' tangent
+    planes, each only where that plane lies above the point (convex parts);
+    zero at the vertices and where the three normals are the face normal.
+
+    Parameters
+    ----------
+    points : (N, 3) float64
+    tri : (N, 3, 3) float64
+        Each point's triangle (vertex ``i`` is ``tri[:, i]``).
+    normals : (N, 3, 3) float64
+        Its unit vertex normals, on the side to shade.
+    bary : (N, 3) float64
+        The point's barycentric coordinates in it.
+    """
+    below = np.minimum(0.0, ((points[:, None, :] - tri) * normals).sum(2))  # (N, 3): min(0, (p - p_i) . n_i)
+    return points - ((bary * below)[:, :, None] * normals).sum(1)
 
 
 def tangent_cut(points, normals, luxels, where=None):

@@ -57,6 +57,11 @@ class RenderSettings:
         Replace every light's grid by ``G x G`` luxels (mask lights become disks of their radius).
     supersample : int
         ``K``: render ``K x K`` samples per pixel and average them in linear light.
+    terminator : {"smooth", "none"}
+        Shadow-terminator treatment of the shaded points on curved triangles (vertex normals off the face
+        normal): ``"smooth"`` moves each toward the smooth surface by Hanika's shift
+        (:func:`lightbuffer_viz.refine.hanika_shift`, docs/design.md §13), which removes the dark pixels
+        that flat triangles leave along terminators and silhouettes; ``"none"`` shades the flat triangles.
     """
 
     sampling: int = 8
@@ -64,12 +69,17 @@ class RenderSettings:
     luxels: int | None = None
     supersample: int = 1
     engine: str = "clusters"
+    terminator: str = "smooth"
 
     def validated(self, source="<arrays>"):
         from .api import ENGINES
+        from .refine import TERMINATORS
 
         if self.engine not in ENGINES:
             raise SceneError(source, "engine", f"must be one of {', '.join(map(repr, ENGINES))}; got {self.engine!r}")
+        if self.terminator not in TERMINATORS:
+            raise SceneError(source, "terminator", f"must be one of {', '.join(map(repr, TERMINATORS))}; "
+                             f"got {self.terminator!r}")
         integer(self.sampling, source, "sampling", 1, 1024)
         integer(self.lb_resolution, source, "lb_resolution", 1, config.MAX_LB_RESOLUTION)
         integer(self.supersample, source, "supersample", 1, 8)
@@ -223,10 +233,19 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     eye = np.asarray(cam.eye, float)
     hit = db.surface >= 0
     n = normal.copy()
-    back = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0  # the back face is seen
+    # the back face is seen: by the triangle's own orientation, not the interpolated normal, which at a
+    # smooth-shaded silhouette can face away from the eye on a triangle seen from the front (flipping it
+    # there pushed the shaded point inside the surface: the dark pixels along silhouettes)
+    fn = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]) if len(tris) else np.zeros((0, 3))
+    face_n = fn[np.where(hit, db.tri, 0)] if len(fn) else np.zeros_like(n)
+    along = np.where(np.einsum("hwc,hwc->hw", n, face_n) < 0, -1.0, 1.0)  # normals against the winding
+    back = along * np.einsum("hwc,hwc->hw", face_n, eye - db.position) < 0
     n[back] *= -1.0
     lift = np.append(scene.receiver_offsets(), 0.0)[db.surface]  # each surface's own (background: -1 -> 0)
-    points = db.position + lift[..., None] * n
+    position = db.position
+    if settings.terminator == "smooth":
+        position = smooth_positions(scene, db, back)
+    points = position + lift[..., None] * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
     # surfaces for the interpolation: the mesh and which of its faces is seen
     label = tri_label[np.where(hit, db.tri, 0)] if len(tri_label) else db.surface
@@ -289,6 +308,34 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
                         settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights],
                         counters=counters, plan=plan)
+
+
+def smooth_positions(scene, db, back):
+    """(H, W, 3) float64: the depth buffer's hits, those on curved triangles (some vertex normal off the
+    face normal) moved by Hanika's shift toward the smooth surface, on the side seen (``back``: the
+    back face is seen, the normals are flipped)."""
+    from .refine import hanika_shift
+
+    pos = db.position.copy()
+    tris = np.concatenate([m.triangles() for m in scene.meshes])
+    vn = np.concatenate([m.vertex_normals()[m.faces] for m in scene.meshes])  # (T, 3, 3)
+    if len(tris) == 0:
+        return pos
+    fn = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    length = np.linalg.norm(fn, axis=1, keepdims=True)
+    fn = fn / np.where(length > 0, length, 1.0)
+    curved = (length[:, 0] > 0) & (np.abs(np.einsum("tk,tck->tc", fn, vn)).min(axis=1) < 1.0 - 1e-9)
+    hit = db.tri >= 0
+    sel = hit.copy()
+    sel[hit] = curved[db.tri[hit]]
+    if not sel.any():
+        return pos
+    t = db.tri[sel]
+    b = db.bary[sel]
+    bary = np.stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]], axis=1)
+    normals = vn[t] * np.where(back[sel], -1.0, 1.0)[:, None, None]
+    pos[sel] = hanika_shift(db.position[sel], tris[t], normals, bary)
+    return pos
 
 
 def patch_normals(scene, db):

@@ -312,3 +312,34 @@ def test_terminator_treatment_changes_nothing_on_flat_geometry(refine):
             assert np.array_equal(a.point_data["query_points"], b.point_data["query_points"])
             for k in range(len(scene.lights)):
                 assert np.array_equal(a.point_data[f"occlusion_{k}"], b.point_data[f"occlusion_{k}"])
+
+
+def test_render_terminator_treatment_removes_self_shadow_spots_on_a_coarse_sphere():
+    """Rendered pixels of a 12 x 6 sphere whose true normal faces every luxel (by a margin) can only be
+    shadowed by the flat triangles themselves (nothing else is above them): many with terminator="none",
+    none with Hanika's shift (the default); shading and every pixel off the sphere are unchanged."""
+    import dataclasses
+
+    from lightbuffer_viz.render import RenderSettings, render
+
+    scene = lb.load_scene(DATA / "scenes" / "sphere_on_plane.toml")
+    k = next(i for i, m in enumerate(scene.meshes) if m.name == "sphere")
+    from lightbuffer_viz.scene.primitives import sphere
+
+    coarse = sphere(center=(0.0, 0.0, 1.5), radius=1.0, resolution=(12, 6), name="sphere")
+    scene = dataclasses.replace(scene, meshes=[coarse if i == k else m for i, m in enumerate(scene.meshes)],
+                                camera=dataclasses.replace(scene.camera, width=256, height=256))
+    lux = scene.lights[0].luxel_positions()
+    spots, results = {}, {}
+    for term in ("none", "smooth"):
+        r = render(scene, RenderSettings(sampling=1, terminator=term))
+        on = r.surface == k
+        p = r.points[on]
+        n = (p - [0.0, 0.0, 1.5]) / np.linalg.norm(p - [0.0, 0.0, 1.5], axis=1)[:, None]
+        d = lux[None] - p[:, None]
+        facing = ((d * n[:, None]).sum(2) > 0.02 * np.linalg.norm(d, axis=2)).all(axis=1)
+        spots[term] = int((facing & (r.occlusion[0][on] > 0)).sum())
+        results[term] = r
+    assert spots["none"] >= 50 and spots["smooth"] == 0, spots
+    off = results["none"].surface != k
+    assert np.array_equal(results["none"].occlusion[0][off], results["smooth"].occlusion[0][off])
