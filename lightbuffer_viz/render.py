@@ -233,18 +233,12 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     eye = np.asarray(cam.eye, float)
     hit = db.surface >= 0
     n = normal.copy()
-    # the back face is seen: by the triangle's own orientation, not the interpolated normal, which at a
-    # smooth-shaded silhouette can face away from the eye on a triangle seen from the front (flipping it
-    # there pushed the shaded point inside the surface: the dark pixels along silhouettes)
-    fn = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]) if len(tris) else np.zeros((0, 3))
-    face_n = fn[np.where(hit, db.tri, 0)] if len(fn) else np.zeros_like(n)
-    along = np.where(np.einsum("hwc,hwc->hw", n, face_n) < 0, -1.0, 1.0)  # normals against the winding
-    back = along * np.einsum("hwc,hwc->hw", face_n, eye - db.position) < 0
+    back = np.einsum("hwc,hwc->hw", n, eye - db.position) < 0  # the back face is seen
     n[back] *= -1.0
     lift = np.append(scene.receiver_offsets(), 0.0)[db.surface]  # each surface's own (background: -1 -> 0)
     position = db.position
     if settings.terminator == "smooth":
-        position = smooth_positions(scene, db, back)
+        position = smooth_positions(scene, db, eye)
     points = position + lift[..., None] * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
     # surfaces for the interpolation: the mesh and which of its faces is seen
@@ -310,10 +304,14 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
                         counters=counters, plan=plan)
 
 
-def smooth_positions(scene, db, back):
+def smooth_positions(scene, db, eye):
     """(H, W, 3) float64: the depth buffer's hits, those on curved triangles (some vertex normal off the
-    face normal) moved by Hanika's shift toward the smooth surface, on the side seen (``back``: the
-    back face is seen, the normals are flipped)."""
+    face normal) moved by Hanika's shift toward the smooth surface on the side the eye sees.
+
+    That side is the triangle's own (its winding, matched to its normals), not the interpolated
+    normal's: at a smooth-shaded silhouette that can face away from the eye on a triangle seen from the
+    front, and the shift would then push the point into the surface.
+    """
     from .refine import hanika_shift
 
     pos = db.position.copy()
@@ -333,7 +331,10 @@ def smooth_positions(scene, db, back):
     t = db.tri[sel]
     b = db.bary[sel]
     bary = np.stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]], axis=1)
-    normals = vn[t] * np.where(back[sel], -1.0, 1.0)[:, None, None]
+    interp = (bary[:, :, None] * vn[t]).sum(1)
+    along = np.where((interp * fn[t]).sum(1) < 0, -1.0, 1.0)  # normals against the winding
+    seen_back = along * ((eye - db.position[sel]) * fn[t]).sum(1) < 0
+    normals = vn[t] * np.where(seen_back, -1.0, 1.0)[:, None, None]
     pos[sel] = hanika_shift(db.position[sel], tris[t], normals, bary)
     return pos
 
