@@ -141,8 +141,6 @@ def test_accessor_casts_equals_building_the_scene_with_the_mesh(scene):
 
     import pyvista as pv
 
-    from lightbuffer_viz.fields import receiver_points
-
     ball = pv.Sphere(radius=0.6, center=(2.2, -1.6, 0.9), theta_resolution=24, phi_resolution=12)
     ground = pv.Plane(i_size=8, j_size=8, i_resolution=40, j_resolution=40).triangulate()
     without = ground.lightbuffer.occlusion(scene)
