@@ -34,6 +34,11 @@ from .scene.scene import receiver_offset
 def _per_receiver(scene, max_edge):
     """``max_edge`` (None, one length, or one per receiving mesh) as a list, one per receiving mesh."""
     ks = scene.receivers()
+    if max_edge is not None and not np.all(np.isfinite(np.asarray(max_edge, np.float64))
+                                           & (np.asarray(max_edge, np.float64) > 0)):
+        from .errors import SceneError
+
+        raise SceneError(scene.source, "max_edge", f"positive lengths (scene units), got {max_edge!r}")
     if max_edge is None or np.ndim(max_edge) == 0:
         return [max_edge] * len(ks)
     return [float(e) for e in np.broadcast_to(np.asarray(max_edge, np.float64), (len(ks),))]
@@ -339,7 +344,8 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
 
     from .engine.bits import rows_to_bool
     from .errors import SceneError
-    from .refine import TERMINATORS, query_points, refine as refine_surface, split_longer, start_surface, tangent_cut, vertex_lifts, curved_vertices
+    from .refine import (TERMINATORS, curved_vertices, query_points, refine as refine_surface, split_longer,
+                         start_surface, tangent_cut, vertex_lifts)
 
     if terminator not in TERMINATORS:
         raise SceneError("field", "terminator", f"allowed: {', '.join(TERMINATORS)}; got {terminator!r}")
