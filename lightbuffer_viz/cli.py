@@ -536,7 +536,8 @@ def build_parser():
     g = sub.add_parser("gui", help="the desktop analysis window (Qt)")
     g.add_argument("scene", nargs="?", help="scene file to open (.toml); File > Open scene... opens others")
     g.add_argument("--screenshot", metavar="PNG", help="save a picture of the window after the first run, then quit")
-    g.add_argument("--view", choices=[x for x in VIEWS if x not in ("anaglyph", "terminator")],  # a tab per view, but the anaglyph
+    # a tab per view, but the anaglyph and the terminator comparison
+    g.add_argument("--view", choices=[x for x in VIEWS if x not in ("anaglyph", "terminator")],
                    help="the tab shown (with --screenshot)")
     g.set_defaults(func=cmd_gui)
 

@@ -31,14 +31,22 @@ from .scene.mesh import levels_for_edge, subdivide, subdivided_counts
 from .scene.scene import receiver_offset
 
 
+def _lengths(value, source, name, shape):
+    """``value`` as a float64 array of ``shape`` (broadcast), every entry a positive finite length; else a
+    :class:`.errors.SceneError` naming ``name``."""
+    out = np.broadcast_to(np.asarray(value, np.float64), shape).copy()
+    if not np.all(np.isfinite(out) & (out > 0)):
+        from .errors import SceneError
+
+        raise SceneError(source, name, f"positive lengths (scene units), got {np.asarray(value).tolist()}")
+    return out
+
+
 def _per_receiver(scene, max_edge):
     """``max_edge`` (None, one length, or one per receiving mesh) as a list, one per receiving mesh."""
     ks = scene.receivers()
-    if max_edge is not None and not np.all(np.isfinite(np.asarray(max_edge, np.float64))
-                                           & (np.asarray(max_edge, np.float64) > 0)):
-        from .errors import SceneError
-
-        raise SceneError(scene.source, "max_edge", f"positive lengths (scene units), got {max_edge!r}")
+    if max_edge is not None:
+        _lengths(max_edge, scene.source, "max_edge", np.shape(max_edge))
     if max_edge is None or np.ndim(max_edge) == 0:
         return [max_edge] * len(ks)
     return [float(e) for e in np.broadcast_to(np.asarray(max_edge, np.float64), (len(ks),))]
@@ -358,9 +366,7 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
     t_start = time.perf_counter()
     n_parts = len(base.meshes)
     if max_edge is not None:
-        max_edge = np.broadcast_to(np.asarray(max_edge, np.float64), (n_parts,)).copy()
-        if not np.all(np.isfinite(max_edge) & (max_edge > 0)):
-            raise SceneError("field", "max_edge", f"positive lengths (scene units), got {max_edge.tolist()}")
+        max_edge = _lengths(max_edge, "field", "max_edge", (n_parts,))
     on_surface = terminator == "smooth"
     if max_vertices is None:
         max_vertices = int(memory.budget() // memory.BYTES_PER_FIELD_VERTEX)
@@ -401,12 +407,12 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         occ_s[li] += time.perf_counter() - t
         return out
 
-    recorded = []  # the query points, as evaluated: every vertex's once, in vertex order
+    recorded = []  # (query points, curved) as evaluated: every vertex's once, in vertex order
 
     def evaluate(s, idx):
         q = query_points(base, s, terminator, lift, idx)
-        recorded.append(q)
         curved = curved_vertices(base, s, idx)
+        recorded.append((q, curved))
         return np.stack([occlusion(li, q, s.normals[idx], curved) for li in range(n_lights)], axis=1) \
             if n_lights else np.zeros((len(idx), 0))
 
@@ -414,10 +420,8 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
     exact = None
     if refine:
         min_edge = np.asarray(min_edge, np.float64)
-        min_edge = np.broadcast_to(min_edge if min_edge.ndim == 2 else min_edge.reshape(1, -1),
-                                   (n_parts, n_lights)).copy()
-        if not np.all(np.isfinite(min_edge) & (min_edge > 0)):
-            raise SceneError("field", "min_edge", f"positive lengths (scene units), got {min_edge.tolist()}")
+        min_edge = _lengths(min_edge if min_edge.ndim == 2 else min_edge.reshape(1, -1), "field", "min_edge",
+                            (n_parts, n_lights))
         surf, occ, info = refine_surface(base, surf, evaluate, min_edge, tolerance, on_surface, max_vertices)
     elif adaptive:
         from .refine import edge_table
@@ -430,7 +434,8 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         occ, exact = np.empty((surf.n_vertices, n_lights)), np.empty((surf.n_vertices, n_lights), bool)
         for li in range(n_lights):
             occ[:, li], exact[:, li] = adaptive_vertex_occlusion(
-                lambda idx, li=li: occlusion(li, points[idx], surf.normals[idx], curved[idx]), points, edges, spacing)
+                lambda idx, li=li: occlusion(li, points[idx], surf.normals[idx], curved[idx]), points, edges,
+                spacing)
     else:
         occ = evaluate(surf, np.arange(surf.n_vertices))
     total_s = time.perf_counter() - t_start
@@ -438,7 +443,10 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
     f = surf.faces
     out = pv.PolyData(surf.vertices, np.hstack([np.full((len(f), 1), 3), f]).ravel() if len(f) else None)
     out.point_data["Normals"] = surf.normals
-    q = np.concatenate(recorded) if recorded else query_points(base, surf, terminator, lift)
+    if recorded:
+        q, curved = np.concatenate([r[0] for r in recorded]), np.concatenate([r[1] for r in recorded])
+    else:  # (mesh-adaptive: computed once above)
+        q = points
     assert len(q) == surf.n_vertices
     for li, light in enumerate(scene.lights):
         o = occ[:, li].copy()
@@ -448,7 +456,7 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
             out.point_data[f"exact_{li}"] = exact[:, li].astype(np.uint8)
             out.field_data[f"light_{li}_exact_vertices"] = [int(exact[:, li].sum())]
             if compare:
-                full = occlusion(li, q, surf.normals, curved_vertices(base, surf))
+                full = occlusion(li, q, surf.normals, curved)
                 err = np.abs(o - full)
                 out.field_data[f"light_{li}_max_error"] = [float(err.max()) if len(err) else 0.0]
                 out.field_data[f"light_{li}_rms_error"] = [float(np.sqrt(np.mean(err ** 2))) if len(err) else 0.0]
@@ -467,7 +475,7 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         out.point_data["state"] = out.point_data["state_0"]
     out.point_data["receiver_offset"] = vertex_lifts(base, surf) if lift is None else lift
     out.point_data["query_points"] = q
-    out.point_data["curved"] = curved_vertices(base, surf).astype(np.uint8)
+    out.point_data["curved"] = curved.astype(np.uint8)
     out.cell_data["base_part"] = base.part[surf.base] if len(f) else np.zeros(0, np.int64)
     out.field_data["scene"] = [scene.name]
     out.field_data["lb_resolution"] = [int(lb_resolution)]

@@ -78,13 +78,7 @@ class Base:
 
     def __post_init__(self):
         if self.curved is None:
-            t = self.vertices[self.faces]
-            fn = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-            length = np.linalg.norm(fn, axis=1, keepdims=True)
-            fn = fn / np.where(length > 0, length, 1.0)
-            cos = np.einsum("fk,fck->fc", fn, self.normals[self.faces]) if len(self.faces) else np.zeros((0, 3))
-            self.curved = (self.patch >= 0) | ((length[:, 0] > 0) & (np.abs(cos).min(axis=1, initial=1.0)
-                                                                   < 1.0 - 1e-9))
+            self.curved = (self.patch >= 0) | curved_faces(self.vertices[self.faces], self.normals[self.faces])
 
     @classmethod
     def from_meshes(cls, meshes, lift):
@@ -101,6 +95,19 @@ class Base:
         return cls(cat(verts, (0, 3)), cat(faces, (0, 3)).astype(np.int64), cat(normals, (0, 3)),
                    cat(part, 0).astype(np.int64), cat(patch, 0).astype(np.int64), list(meshes),
                    np.asarray(lift, np.float64).reshape(len(meshes)))
+
+
+def curved_faces(tri, normals):
+    """(T,) bool: triangles ``tri`` (T, 3, 3) whose vertex ``normals`` (T, 3, 3) are not all the face's own
+    normal (either side) within 1e-9 in cosine: where a smooth surface differs from the flat triangle.
+    Zero-area triangles are not curved."""
+    if len(tri) == 0:
+        return np.zeros(0, bool)
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    length = np.linalg.norm(fn, axis=1, keepdims=True)
+    fn = fn / np.where(length > 0, length, 1.0)
+    cos = np.abs(np.einsum("tk,tck->tc", fn, normals)).min(axis=1)
+    return (length[:, 0] > 0) & (cos < 1.0 - 1e-9)
 
 
 @dataclass

@@ -60,8 +60,9 @@ class RenderSettings:
     terminator : {"smooth", "none"}
         Shadow-terminator treatment of the shaded points on curved triangles (vertex normals off the face
         normal): ``"smooth"`` moves each toward the smooth surface by Hanika's shift
-        (:func:`lightbuffer_viz.refine.hanika_shift`, docs/design.md §13), which removes the dark pixels
-        that flat triangles leave along terminators and silhouettes; ``"none"`` shades the flat triangles.
+        (:func:`lightbuffer_viz.refine.hanika_shift`, docs/design.md §13), which removes most of the dark
+        pixels flat triangles leave along terminators (not those along silhouettes, §13); ``"none"`` shades
+        the flat triangles.
     """
 
     sampling: int = 8
@@ -238,7 +239,7 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     lift = np.append(scene.receiver_offsets(), 0.0)[db.surface]  # each surface's own (background: -1 -> 0)
     position = db.position
     if settings.terminator == "smooth":
-        position = smooth_positions(scene, db, eye)
+        position = smooth_positions(db, tris, vnorm, eye)
     points = position + lift[..., None] * n
     receives = np.array([m.receives_shadows for m in scene.meshes] + [False])  # [-1] -> background
     # surfaces for the interpolation: the mesh and which of its faces is seen
@@ -304,25 +305,21 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
                         counters=counters, plan=plan)
 
 
-def smooth_positions(scene, db, eye):
+def smooth_positions(db, tris, vnorm, eye):
     """(H, W, 3) float64: the depth buffer's hits, those on curved triangles (some vertex normal off the
     face normal) moved by Hanika's shift toward the smooth surface on the side the eye sees.
+
+    ``tris`` (T, 3, 3) and ``vnorm`` (T, 3, 3) are the triangles and their vertex normals the depth buffer
+    ``db`` was made of.
 
     That side is the triangle's own (its winding, matched to its normals), not the interpolated
     normal's: at a smooth-shaded silhouette that can face away from the eye on a triangle seen from the
     front, and the shift would then push the point into the surface.
     """
-    from .refine import hanika_shift
+    from .refine import curved_faces, hanika_shift
 
     pos = db.position.copy()
-    tris = np.concatenate([m.triangles() for m in scene.meshes])
-    vn = np.concatenate([m.vertex_normals()[m.faces] for m in scene.meshes])  # (T, 3, 3)
-    if len(tris) == 0:
-        return pos
-    fn = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
-    length = np.linalg.norm(fn, axis=1, keepdims=True)
-    fn = fn / np.where(length > 0, length, 1.0)
-    curved = (length[:, 0] > 0) & (np.abs(np.einsum("tk,tck->tc", fn, vn)).min(axis=1) < 1.0 - 1e-9)
+    curved = curved_faces(tris, vnorm)
     hit = db.tri >= 0
     sel = hit.copy()
     sel[hit] = curved[db.tri[hit]]
@@ -331,10 +328,11 @@ def smooth_positions(scene, db, eye):
     t = db.tri[sel]
     b = db.bary[sel]
     bary = np.stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]], axis=1)
-    interp = (bary[:, :, None] * vn[t]).sum(1)
-    along = np.where((interp * fn[t]).sum(1) < 0, -1.0, 1.0)  # normals against the winding
-    seen_back = along * ((eye - db.position[sel]) * fn[t]).sum(1) < 0
-    normals = vn[t] * np.where(seen_back, -1.0, 1.0)[:, None, None]
+    fn = np.cross(tris[t, 1] - tris[t, 0], tris[t, 2] - tris[t, 0])  # (unnormalised: only signs are used)
+    interp = (bary[:, :, None] * vnorm[t]).sum(1)
+    along = np.where((interp * fn).sum(1) < 0, -1.0, 1.0)  # normals against the winding
+    seen_back = along * ((eye - db.position[sel]) * fn).sum(1) < 0
+    normals = vnorm[t] * np.where(seen_back, -1.0, 1.0)[:, None, None]
     pos[sel] = hanika_shift(db.position[sel], tris[t], normals, bary)
     return pos
 

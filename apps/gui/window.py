@@ -483,8 +483,8 @@ class Window(QtWidgets.QMainWindow):
         pts, _ = self._receiver_points()
         field = self.results.field
         occ = np.asarray(field.point_data[f"occlusion_{self.settings.light}"])
-        curved = np.asarray(field.point_data["curved"]) == 1 if "curved" in field.point_data else np.zeros(len(occ), bool)
-        score = np.abs(occ - 0.5) + np.where(curved & ~curved.all(), 2.0, 0.0)  # flat faces first
+        curved = np.asarray(field.point_data["curved"]) == 1
+        score = np.abs(occ - 0.5) + (2.0 * curved if not curved.all() else 0.0)  # flat faces first
         self.set_probe(pts[int(np.argmin(score))], draw=False)
 
     def set_probe(self, point, draw=True):

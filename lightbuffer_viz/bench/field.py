@@ -22,7 +22,6 @@ under a finely tessellated PLY ball, written to a temporary folder and read
 through the scene loader like any user's files.
 """
 
-import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -32,6 +31,7 @@ import numpy as np
 from .. import config
 from ..fields import scene_field, state_area_shares, vertex_areas
 from ..scene.loader import load_scene
+from .occlusion import _median_time
 
 #: ``--scene user`` (the default list's last entry) is :func:`user_mesh_scene`'s.
 USER = "user"
@@ -117,13 +117,8 @@ def run_field_bench(scenes=None, repeats=3, with_reference=True, log=print):
             runs = {}
             for method, kw in (("refined", {}), ("uniform", {"refine": False, "max_edge": uniform_edge})):
                 log(f"bench field: {scene.name}: {method} ...")
-                scene_field(scene, **kw)  # warm-up
-                times, field = [], None
-                for _ in range(repeats):
-                    t0 = time.perf_counter()
-                    field, timings = scene_field(scene, **kw)
-                    times.append(time.perf_counter() - t0)
-                runs[method] = (field, statistics.median(times), timings)
+                seconds, _, (field, timings) = _median_time(lambda kw=kw: scene_field(scene, **kw), repeats)
+                runs[method] = (field, seconds, timings)
             refined = runs["refined"][0]
             min_edge = min(float(np.min(refined.field_data[f"min_edge_{k}"])) for k in range(len(scene.lights)))
             ref, ref_s = None, float("nan")

@@ -64,7 +64,7 @@ def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, titl
 
 
 def _how(field):
-    """How the field's vertices were made, for a caption: refined (to which minimum edge) or uniform."""
+    """How the field's vertices were made, for a caption: refined along the shadows, or uniform to which edge."""
     fd = field.field_data
     if "refine" in fd and int(fd["refine"][0]):
         return ", refined along the shadows"
