@@ -9,6 +9,7 @@ Where things live:
 * :mod:`lightbuffer_viz.fields` — occlusion fields on mesh vertices (PyVista PolyData)
 * :mod:`lightbuffer_viz.viz`    — PyVista views and image export
 * :mod:`lightbuffer_viz.bench`  — benchmarks (``lbviz bench``)
+* :mod:`lightbuffer_viz.examples` — the shipped scenes by name (``data/`` inside the package)
 * :mod:`lightbuffer_viz.cli`    — the ``lbviz`` command
 """
 
@@ -21,7 +22,8 @@ __all__ = ["AreaLight", "Camera", "EngineError", "LbvizError", "Material", "Mesh
 
 
 def load_scene(path):
-    """Load a TOML scene file (see :mod:`lightbuffer_viz.scene.loader`)."""
+    """Load a TOML scene file, or a shipped scene by name (``load_scene("paper_like")``; the names are
+    :func:`lightbuffer_viz.examples.scene_names`). See :func:`lightbuffer_viz.scene.loader.load_scene`."""
     from .scene.loader import load_scene as _load
 
     return _load(path)

@@ -1,5 +1,8 @@
 """The ``lbviz`` command.
 
+Every ``SCENE.toml`` may also be a shipped scene's name (``lbviz render paper_like``; the names are
+:func:`lightbuffer_viz.examples.scene_names`).
+
 ``lbviz field SCENE.toml -o out/field.vtp``
     Occlusion and state of every light at the vertices of the receiving
     meshes: a ``.vtp`` (point arrays ``occlusion_<k>``, ``state_<k>``), a PNG
@@ -37,7 +40,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import config
+from . import config, examples
 from .errors import LbvizError
 
 
@@ -92,7 +95,11 @@ def check_output(path, option, suffixes=None, folder=False):
     except OSError as e:
         raise LbvizError(f"{option} {path}: cannot write in {parent} ({e.strerror or e})") from None
 
-DATA = Path(__file__).resolve().parent.parent / "data"
+
+
+#: what a scene argument may be: a file, or a shipped scene's name (lightbuffer_viz.examples)
+SCENE_HELP = ("scene file (.toml), or a shipped scene's name: " + ", ".join(examples.scene_names(include_hard=False))
+              + " (and the hard cases under data/hard)")
 
 
 def _progress(total, desc, size=None):
@@ -320,7 +327,7 @@ def cmd_bench(args):
         return cmd_bench_scale(args)
     if args.what == "field":
         return cmd_bench_field(args)
-    scenes = [load_scene(path) for path in args.scene or [str(DATA / "scenes" / "paper_like.toml")]]
+    scenes = [load_scene(path) for path in args.scene or [str(examples.scene_path(examples.DEFAULT_SCENE))]]
     compile_s = fresh_compile_seconds()
     cache_s = warmup()
     jit = (f"JIT: compiling every kernel from scratch took {compile_s:.2f} s (a new process, empty Numba "
@@ -404,7 +411,7 @@ def cmd_study(args):
     from .bench.study import run_study
 
     check_output(args.output, "--output", folder=True)
-    scene = args.scene or str(DATA / "scenes" / "paper_like.toml")
+    scene = args.scene or str(examples.scene_path(examples.DEFAULT_SCENE))
     t0 = time.perf_counter()
     out = run_study(scene, args.output, quick=args.quick, with_embree=not args.no_embree,
                     log=lambda s: print(s, file=sys.stderr))
@@ -444,7 +451,7 @@ def build_parser():
     sub = p.add_subparsers(dest="command", required=True)
 
     f = sub.add_parser("field", help="occlusion fields on the receiving meshes' vertices (.vtp + PNG heatmap)")
-    f.add_argument("scene", help="scene file (.toml)")
+    f.add_argument("scene", help=SCENE_HELP)
     f.add_argument("-o", "--output", default="out/field.vtp", help="output .vtp (default out/field.vtp)")
     f.add_argument("--png", help="heatmap PNG (default: beside the .vtp)")
     f.add_argument("--no-png", action="store_true", help="skip the heatmap")
@@ -467,7 +474,7 @@ def build_parser():
     f.set_defaults(func=cmd_field)
 
     r = sub.add_parser("render", help="a soft-shadow image (adaptive interpolation, Phong shading)")
-    r.add_argument("scene", help="scene file (.toml)")
+    r.add_argument("scene", help=SCENE_HELP)
     r.add_argument("-o", "--output", default="out/render.png", help="output PNG (default out/render.png); "
                    "per-pixel occlusion, state and sampling passes go to a .npz beside it")
     r.add_argument("--sampling", type=AT_LEAST_1, default=8, help="adaptive strip height S (1 = exact everywhere)")
@@ -485,7 +492,7 @@ def build_parser():
     r.set_defaults(func=cmd_render)
 
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
-    pl.add_argument("scene", help="scene file (.toml)")
+    pl.add_argument("scene", help=SCENE_HELP)
     pl.add_argument("--json", action="store_true", help="print the plan as JSON")
     pl.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION)
     pl.add_argument("--sampling", type=AT_LEAST_1, default=8)
@@ -494,7 +501,7 @@ def build_parser():
 
     v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render, "
                                     "wireframe, anaglyph")
-    v.add_argument("scene", help="scene file (.toml)")
+    v.add_argument("scene", help=SCENE_HELP)
     v.add_argument("--view", required=True, choices=VIEWS)
     v.add_argument("--light", type=INDEX, default=0, help="light index (default 0)")
     v.add_argument("--point", nargs=3, type=_number(float), metavar=("X", "Y", "Z"),

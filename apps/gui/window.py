@@ -275,8 +275,9 @@ class Window(QtWidgets.QMainWindow):
     def _data_dir(self):
         if self.scene_path is not None:
             return Path(self.scene_path).parent
-        d = Path(__file__).resolve().parents[2] / "data" / "scenes"
-        return d if d.is_dir() else Path.cwd()
+        from lightbuffer_viz.examples import data_dir
+
+        return data_dir() / "scenes"
 
     def open_scene(self, path):
         """Load a scene file; a bad one gives a dialog with the loader's message and keeps the current scene."""

@@ -20,13 +20,14 @@ import statistics
 import time
 from pathlib import Path
 
+from lightbuffer_viz.examples import scene_path
 from lightbuffer_viz.render import RenderSettings, compare, render
 from lightbuffer_viz.scene import load_scene
 
 from . import common as c
 
 ROOT = Path(__file__).resolve().parents[2]
-SCENE = ROOT / "data" / "scenes" / "paper_like.toml"
+SCENE = scene_path("paper_like")
 STUDY_CSV = ROOT / "docs" / "study" / "results.csv"
 STUDY_REPORT = "docs/study/report.md"
 SIZE = 192

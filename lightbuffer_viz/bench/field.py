@@ -30,6 +30,7 @@ import numpy as np
 
 from .. import config
 from ..fields import scene_field, state_area_shares, vertex_areas
+from ..examples import scene_path
 from ..scene.loader import load_scene
 from .occlusion import _median_time
 
@@ -106,8 +107,7 @@ def run_field_bench(scenes=None, repeats=3, with_reference=True, log=print):
     ``scenes``: paths of scene files, or :data:`USER` for :func:`user_mesh_scene` (default: the paper-like
     scene, the sphere on a plane and the user meshes).
     """
-    data = Path(__file__).resolve().parents[2] / "data" / "scenes"
-    scenes = scenes or [str(data / "paper_like.toml"), str(data / "sphere_on_plane.toml"), USER]
+    scenes = scenes or [str(scene_path("paper_like")), str(scene_path("sphere_on_plane")), USER]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for path in scenes:

@@ -139,7 +139,8 @@ def load_scene(path):
     Parameters
     ----------
     path : str or os.PathLike
-        The scene file.  Relative paths inside it are taken from its folder.
+        The scene file, or the name of a shipped scene (``"paper_like"``; see
+        :mod:`lightbuffer_viz.examples`).  Relative paths inside it are taken from its folder.
 
     Returns
     -------
@@ -156,10 +157,13 @@ def load_scene(path):
 
     Examples
     --------
-    >>> scene = load_scene("data/scenes/sphere_on_plane.toml")  # doctest: +SKIP
+    >>> scene = load_scene("sphere_on_plane")  # doctest: +SKIP
     >>> scene.n_triangles  # doctest: +SKIP
     2210
     """
+    from ..examples import resolve_scene
+
+    path = resolve_scene(path)
     source = str(path)
     data = _Table(_read_toml(Path(path), source), source, "")
     data.allow(_TOP_KEYS)
