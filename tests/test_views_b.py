@@ -10,7 +10,7 @@ import lightbuffer_viz as lb
 from lightbuffer_viz.engine.adaptive import PASS_NAMES
 from lightbuffer_viz.engine.hierarchy_occlusion import STAT_CLUSTERS, STAT_EDGES
 from lightbuffer_viz.render import RenderSettings, render
-from lightbuffer_viz.scene.variants import scene_with_lights
+from lightbuffer_viz.scene.variants import scene_with_lights, with_pattern
 from lightbuffer_viz.viz import luxels_view, render_view, sampling
 from tests.naive_fill import covered
 
@@ -47,19 +47,19 @@ def test_default_point_is_in_penumbra(scene):
 
 def test_pattern_twin_keeps_frame_and_grid(scene):
     light = scene.lights[0]
-    twin = luxels_view.pattern_twin(light, "jittered")
+    twin = with_pattern(light, "jittered")
     assert twin.pattern == "jittered" and light.pattern == "grid"
     for a in ("center", "u", "v", "w", "cell_origin", "cell_size", "mask"):
         np.testing.assert_allclose(getattr(twin, a), getattr(light, a), atol=1e-12)
     assert twin.radius == light.radius and twin.name == light.name
     assert not np.allclose(twin.luxel_offsets(), light.luxel_offsets())  # the samples did move
-    assert luxels_view.pattern_twin(light, "grid") is light
+    assert with_pattern(light, "grid") is light
 
 
 def _check_luxels_panel(scene, point, p, col, pattern, engine):
     """One viewport of the luxel view against the engine's own answer, computed independently of the view;
     returns that explanation."""
-    twin = luxels_view.pattern_twin(scene.lights[0], pattern)
+    twin = with_pattern(scene.lights[0], pattern)
     sub = scene_with_lights(scene, [twin])
     setup = lb.ShadowSetup(sub, 0, 64, engine=engine)
     info = setup.explain(point)
@@ -156,7 +156,7 @@ def test_luxels_view_lightbuffer(scene, verify_image_cache):
              for col, pattern in enumerate(luxels_view.PATTERNS)]
     # both engines hide the same luxels (the clusters engine's view is checked above)
     for col, info in enumerate(infos):
-        twin = luxels_view.pattern_twin(scene.lights[0], luxels_view.PATTERNS[col])
+        twin = with_pattern(scene.lights[0], luxels_view.PATTERNS[col])
         other = lb.ShadowSetup(scene_with_lights(scene, [twin]), 0, 64, engine="clusters").explain(point)
         np.testing.assert_array_equal(info.visible, other.visible)
     p.show()

@@ -2,7 +2,9 @@
 
 Each returns new lights (the scene model is plain data; nothing is modified
 in place) that keep every other property of the original: frame, pattern,
-seed, colour, attenuation.
+seed, name, colour, attenuation, spot cone, window, and the per-luxel intensity
+table wherever the luxel grid stays the same.  This module is the one place
+that rebuilds a light (the views, the GUI, the CLI and the study call it).
 """
 
 import dataclasses
@@ -24,7 +26,7 @@ def with_radius(light, radius):
     """The same light with another radius (disk and round mask lights only)."""
     if light.shape == "disk":
         built = AreaLight.disk(light.center, light.center + light.w, radius, luxels=light.grid[0],
-                               pattern=light.pattern, seed=light.seed, up=light.v)
+                               pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
     elif light.shape == "mask" and light.radius is not None:
         built = AreaLight.from_mask(light.center, light.center + light.w, light.mask, radius=radius,
                                     pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
@@ -34,40 +36,60 @@ def with_radius(light, radius):
     return _rebuilt(light, built)
 
 
-def _flat_rebuilt(light, luxels):
+def _flat_rebuilt(light, luxels, intensity=None):
     """A rectangle or polygon light rebuilt on ``luxels`` (g or [gx, gy]) with its own pattern; else None."""
     if light.shape == "rectangle":
         x0, x1, y0, y1 = light.extent
         built = AreaLight.rectangle(light.center, light.center + light.w, x1 - x0, y1 - y0, luxels=luxels,
-                                    pattern=light.pattern, seed=light.seed, up=light.v)
+                                    pattern=light.pattern, seed=light.seed, intensity=intensity, up=light.v)
     elif light.shape == "polygon":
         built = AreaLight.polygon(light.center, light.center + light.w, light.outline, luxels=luxels,
-                                  pattern=light.pattern, seed=light.seed, up=light.v)
+                                  pattern=light.pattern, seed=light.seed, intensity=intensity, up=light.v)
     else:
         return None
     return _rebuilt(light, built)
 
 
+def _regrid_intensity(light, g):
+    """Refuse to move a per-luxel intensity table onto another grid (there is no right way to guess it)."""
+    if light.intensity is not None and tuple(light.grid) != (g, g):
+        gx, gy = light.grid
+        raise SceneError("<arrays>", f"light {light.name!r}.intensity",
+                         f"a per-luxel intensity table is given for its {gx} x {gy} luxels and cannot be moved to "
+                         f"{g} x {g}; keep luxels = [{gx}, {gy}], or give a table for the new grid")
+
+
 def with_luxels(light, g):
-    """The same light on a ``g x g`` grid; a mask light becomes a disk of its equal-area radius."""
+    """The same light on a ``g x g`` grid; a mask light becomes a disk of its equal-area radius.
+
+    A light with a per-luxel intensity table keeps it when the grid is unchanged and is refused otherwise.
+    """
+    _regrid_intensity(light, g)
     if light.shape in ("disk", "mask") and light.radius is not None:
         built = AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=g,
-                               pattern=light.pattern, seed=light.seed, up=light.v)
+                               pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
         return _rebuilt(light, built)
-    built = _flat_rebuilt(light, g)
+    built = _flat_rebuilt(light, g, light.intensity)
     if built is None:
         raise SceneError("<arrays>", f"light {light.name!r}.luxels", f"cannot regrid a {light.shape} light")
     return built
 
 
 def with_pattern(light, pattern):
-    """The same light with luxels placed by another pattern (``"grid"`` or ``"jittered"``)."""
+    """The same light with luxels placed by another pattern (``"grid"`` or ``"jittered"``): same frame, size,
+    grid, seed, intensity table, name and appearance; only the samples move."""
     if light.is_point or pattern == light.pattern:
         return light
     light = dataclasses.replace(light, pattern=pattern)
     if light.shape in ("disk", "mask") and light.radius is not None:
         return with_radius(light, light.radius)
-    built = _flat_rebuilt(light, list(light.grid))
+    if light.shape == "mask":  # a mask of given width and height
+        x0, x1, y0, y1 = light.extent
+        built = AreaLight.from_mask(light.center, light.center + light.w, light.mask.astype(np.uint8),
+                                    width=x1 - x0, height=y1 - y0, pattern=pattern, seed=light.seed,
+                                    intensity=light.intensity, up=light.v)
+        return _rebuilt(light, built)
+    built = _flat_rebuilt(light, list(light.grid), light.intensity)
     if built is None:
         raise SceneError("<arrays>", f"light {light.name!r}.pattern", f"cannot re-place a {light.shape} light's luxels")
     return built

@@ -20,9 +20,7 @@ All numbers, outlines and polygons come from
 import numpy as np
 
 from ..api import ShadowSetup
-from ..errors import ViewError
-from ..scene import AreaLight
-from ..scene.variants import scene_with_lights
+from ..scene.variants import scene_with_lights, with_pattern
 from .common import TEXT, attach, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
 
@@ -48,37 +46,6 @@ def luxel_colours(visible):
     """(L, 3) uint8 RGB of each luxel square: :data:`VISIBLE_COLOUR` or :data:`HIDDEN_COLOUR`."""
     visible = np.asarray(visible, bool)
     return np.where(visible[:, None], hex_rgb(VISIBLE_COLOUR)[None], hex_rgb(HIDDEN_COLOUR)[None]).astype(np.uint8)
-
-
-def pattern_twin(light, pattern):
-    """``light`` rebuilt with luxel ``pattern`` (same frame, size, grid, seed, intensities, name).
-
-    Disk, mask, rectangle and polygon lights are rebuilt with their own
-    constructor; the frame is kept exactly (aim = centre + w, up = v).
-    """
-    if light.pattern == pattern:
-        return light
-    center, aim, up = light.center, light.center + light.w, light.v
-    common = dict(pattern=pattern, seed=light.seed, up=up, name=light.name)
-    if light.shape == "disk":
-        twin = AreaLight.disk(center, aim, light.radius, luxels=light.grid[0], intensity=light.intensity, **common)
-    elif light.shape == "mask":
-        x0, x1, y0, y1 = light.extent
-        size = dict(radius=light.radius) if light.radius is not None else dict(width=x1 - x0, height=y1 - y0)
-        twin = AreaLight.from_mask(center, aim, light.mask.astype(np.uint8), intensity=light.intensity,
-                                   **size, **common)
-    elif light.shape == "rectangle":
-        x0, x1, y0, y1 = light.extent
-        twin = AreaLight.rectangle(center, aim, x1 - x0, y1 - y0, luxels=light.grid, intensity=light.intensity,
-                                   **common)
-    elif light.shape == "polygon":
-        twin = AreaLight.polygon(center, aim, light.outline, luxels=light.grid, intensity=light.intensity,
-                                 **common)
-    else:
-        raise ViewError(f"cannot rebuild a {light.shape!r} light with another pattern")
-    twin.color, twin.attenuation = dict(light.color), light.attenuation
-    twin.spot_angle, twin.spot_softness = light.spot_angle, light.spot_softness
-    return twin
 
 
 #: a receiver point in the light's penumbra (shared with the other point views)
@@ -203,7 +170,7 @@ def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True
     half = 0.5 * max(x1 - x0, y1 - y0)
     mid = 0.5 * np.array([x0 + x1, y0 + y1])
     for col, pattern in enumerate(PATTERNS):
-        twin = pattern_twin(base, pattern)
+        twin = with_pattern(base, pattern)
         lights = list(scene.lights)
         lights[index] = twin
         setup = ShadowSetup(scene_with_lights(scene, lights), index, lb_resolution, engine=engine)
