@@ -543,7 +543,7 @@ def warmup(engines=ENGINES, reference=True):
 
 
 def _points(points, source):
-    pts = real_array(points, source if source != "<arrays>" else "<arrays>", "points", (None, 3))
+    pts = real_array(points, source, "points", (None, 3))
     return np.ascontiguousarray(pts)
 
 

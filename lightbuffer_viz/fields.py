@@ -429,8 +429,7 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         points = query_points(base, surf, terminator, lift)
         curved = curved_vertices(base, surf)
         edges = edge_table(surf.faces, surf.n_vertices)[0]
-        b = scene.bounds(with_lights=False)
-        spacing = coarse_spacing or float(np.linalg.norm(b[1] - b[0])) / 40
+        spacing = coarse_spacing or scene.geometry_size / 40
         occ, exact = np.empty((surf.n_vertices, n_lights)), np.empty((surf.n_vertices, n_lights), bool)
         for li in range(n_lights):
             occ[:, li], exact[:, li] = adaptive_vertex_occlusion(

@@ -108,8 +108,7 @@ def field_max_edge(scene, settings):
     the subdivided receivers have at most ``field_faces`` triangles (each subdivision level makes 4)."""
     from lightbuffer_viz.scene.mesh import levels_for_edge
 
-    b = scene.bounds(with_lights=False)
-    max_edge = float(np.linalg.norm(b[1] - b[0])) / settings.field_detail
+    max_edge = scene.geometry_size / settings.field_detail
     meshes = [scene.meshes[k] for k in scene.receivers()]
     for _ in range(32):
         faces = sum(m.n_faces * 4 ** levels_for_edge(m, max_edge) for m in meshes if m.n_faces)

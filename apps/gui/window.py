@@ -559,8 +559,7 @@ class Window(QtWidgets.QMainWindow):
             return
         import pyvista as pv
 
-        b = self.results.scene.bounds(with_lights=False)
-        r = 0.005 * float(np.linalg.norm(b[1] - b[0]))
+        r = 0.005 * self.results.scene.geometry_size
         subplots = PICKABLE[tab.key]
         if subplots is None:
             subplots = [(0, k) for k in range(tab.plotter.shape[1])]

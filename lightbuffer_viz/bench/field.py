@@ -112,8 +112,7 @@ def run_field_bench(scenes=None, repeats=3, with_reference=True, log=print):
     with tempfile.TemporaryDirectory() as tmp:
         for path in scenes:
             scene = load_scene(user_mesh_scene(tmp) if path == USER else path)
-            b = scene.bounds(with_lights=False)
-            uniform_edge = float(np.linalg.norm(b[1] - b[0])) * config.FIELD_UNIFORM_EDGE
+            uniform_edge = scene.geometry_size * config.FIELD_UNIFORM_EDGE
             runs = {}
             for method, kw in (("refined", {}), ("uniform", {"refine": False, "max_edge": uniform_edge})):
                 log(f"bench field: {scene.name}: {method} ...")

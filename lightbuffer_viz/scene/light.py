@@ -27,6 +27,7 @@ from ..errors import SceneError
 from .validate import integer, positive, real_array, vec3
 
 PATTERNS = ("grid", "jittered")
+#: the shapes a light may have (the loader's [[lights]] shape = ...)
 SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
 #: how a light's intensity falls off with the point lit (the paper's "attenuation factor", §4;
 #: see :mod:`lightbuffer_viz.engine.shading`)

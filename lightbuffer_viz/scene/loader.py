@@ -89,7 +89,7 @@ import numpy as np
 
 from .. import memory
 from ..errors import SceneError
-from .light import ATTENUATIONS, AreaLight, load_mask
+from .light import ATTENUATIONS, SHAPES, AreaLight, load_mask
 from .mesh import Mesh
 from .patches import DEFAULT_TOLERANCE, check_tolerance, control_net, patch_mesh, read_patch_file
 from .primitives import PRIMITIVES
@@ -100,7 +100,6 @@ from .validate import boolean, choice, describe, integer, number, positive, real
 #: data shipped inside PyVista (never ``download_*``), so scenes load offline.
 EXAMPLES = {"airplane": "load_airplane", "ant": "load_ant", "nut": "load_nut", "sphere": "load_sphere"}
 
-LIGHT_SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
 
 #: Largest primitive ``resolution`` per axis: a typo should not ask for
 #: billions of triangles.
@@ -335,7 +334,7 @@ def _light(t, k, base, centre):
     src = t.source
     t.allow(_ANY_LIGHT_KEY)
     t.require("shape")
-    shape = t.get("shape", choice, None, LIGHT_SHAPES)
+    shape = t.get("shape", choice, None, SHAPES)
     own, required = _LIGHT_SHAPE_KEYS[shape]
     if "luxels" in t and shape in ("mask", "point"):
         why = "the mask file sets the luxel grid" if shape == "mask" else "a point light is one luxel"

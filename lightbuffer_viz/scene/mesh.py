@@ -120,9 +120,6 @@ class Mesh:
         """Whether the faces came from B-spline patches (``uv``, ``patch``, ``patch_nets`` set)."""
         return self.patch_nets is not None
 
-    def _patch_fields(self):
-        return {"uv": self.uv, "patch": self.patch, "patch_nets": self.patch_nets}
-
     # ------------------------------------------------------------------ queries
     @property
     def n_vertices(self):

@@ -80,7 +80,7 @@ class Scene:
             if not big <= config.MAX_COORDINATE:
                 raise SceneError(self.source, f"meshes[{k}]", f"mesh {m.name!r} has a coordinate of {big:.3g}; "
                                  f"supported: within +-{config.MAX_COORDINATE:g} (scale the scene's units)")
-        diag = float(np.linalg.norm(np.ptp(np.vstack([m.vertices for m in self.meshes if m.n_vertices]), axis=0)))
+        diag = self.geometry_size
         if not diag >= config.MIN_LENGTH:
             raise SceneError(self.source, "meshes", f"the meshes span {diag:.3g}; supported: at least "
                              f"{config.MIN_LENGTH:g} (scale the scene's units)")
@@ -138,6 +138,14 @@ class Scene:
             pts += [light.outline_world(16) for light in self.lights]
         allp = np.vstack(pts)
         return np.stack([allp.min(0), allp.max(0)])
+
+    @property
+    def geometry_size(self):
+        """Length of the meshes' bounding-box diagonal, without the lights (at least ``config.MIN_LENGTH``,
+        checked when the scene is made): what views frame and what field edge lengths follow, so a far light
+        changes neither."""
+        b = self.bounds(with_lights=False)
+        return float(np.linalg.norm(b[1] - b[0]))
 
     @property
     def size(self):

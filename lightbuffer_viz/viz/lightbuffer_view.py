@@ -124,8 +124,7 @@ def _frustum_camera(p, scene, light, point, cand_tris):
     up = np.asarray(scene.camera.up if scene.camera is not None else (0.0, 0.0, 1.0), float)
     near = point if cand_tris is None else 0.5 * (point + cand_tris.reshape(-1, 3).mean(0))
     reach = 0.0 if cand_tris is None else float(np.linalg.norm(cand_tris.reshape(-1, 3) - near, axis=1).max())
-    b = scene.bounds(with_lights=False)
-    reach = max(reach, 0.08 * float(np.linalg.norm(b[1] - b[0])))
+    reach = max(reach, 0.08 * scene.geometry_size)
     if scene.camera is not None:
         d = np.asarray(scene.camera.eye, float) - near
     else:
@@ -244,8 +243,7 @@ def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen
         cpd.cell_data["role"] = role
         p.add_mesh(cpd, scalars="role", cmap=_cmap(c for _, _, c in ROLES), clim=(-0.5, 2.5), n_colors=3,
                    show_scalar_bar=False, name="candidates")  # examined triangles: exactly info.candidates
-    b = scene.bounds(with_lights=False)
-    radius = 0.006 * float(np.linalg.norm(b[1] - b[0]))  # of the geometry, not of the far lights
+    radius = 0.006 * scene.geometry_size  # of the geometry, not of the far lights
     p.add_mesh(pv.Sphere(radius=radius, center=point), color=POINT, name="point")
     outline = lt.outline_world(24)
     rays = np.vstack([[point, q] for q in outline])
