@@ -81,3 +81,91 @@ def test_the_computed_conclusion_holds_in_the_csv(study):
     for r in rows:
         if r["part"] == "grid" and r["S"] == "1":
             assert float(r["max_occlusion_error"]) == 0 and float(r["de2000_mean"]) == 0, r["id"]
+
+
+# ----------------------------------------------------------------------------- the pieces, without running the study
+def test_row_ids_are_made_from_the_key():
+    from lightbuffer_viz.bench.study import StudyRow
+
+    def row(part, kind, **key):
+        return StudyRow(part=part, light_size=key.pop("light_size", "medium"), kind=kind, method="m", **key)
+
+    assert row("grid", "lightbuffer", B=64, S=8).id == "grid/medium/B64/S8"
+    assert row("luxels-render", "lightbuffer", B=64, S=1, G=16).id == "luxels/render/G16"
+    assert row("luxels-points", "mask", B=64).id == "luxels/points/mask100"
+    assert row("peers", "bruteforce", light_size="large").id == "peers/large/bruteforce"
+    assert row("peers", "lightbuffer", B=128).id == "peers/medium/lightbuffer/B128"
+    assert row("peers", "embree", light_size="point").id == "peers/point/embree"
+    assert row("peers", "montecarlo", N=16).id == "peers/medium/montecarlo/N16"
+    with pytest.raises(ValueError):
+        row("grids", "lightbuffer")
+
+
+def test_csv_columns_are_row_fields_and_cells_are_written_as_before(tmp_path):
+    import dataclasses
+
+    from lightbuffer_viz.bench.study import CSV_COLUMNS, StudyRow, find, select, write_csv
+
+    fields = {f.name for f in dataclasses.fields(StudyRow)}
+    assert set(CSV_COLUMNS) - {"id"} <= fields
+    rows = [StudyRow(part="grid", light_size="medium", kind="lightbuffer", method="light buffer + adaptive", B=64,
+                     S=8, runs=1, seconds=0.123456789, cpu_per_wall=float("nan"), lit_umbra_swaps=0,
+                     paper_minutes=11.7),
+            StudyRow(part="peers", light_size="medium", kind="montecarlo", method="Monte Carlo + Embree, N=4", N=4,
+                     equal_time=True)]
+    write_csv(tmp_path / "r.csv", rows)
+    with open(tmp_path / "r.csv", newline="") as fh:
+        back = list(csv.DictReader(fh))
+    assert tuple(back[0]) == CSV_COLUMNS
+    assert back[0]["id"] == "grid/medium/B64/S8" and back[0]["seconds"] == "0.123457"
+    assert back[0]["cpu_per_wall"] == "" and back[0]["lit_umbra_swaps"] == "0" and back[0]["paper_minutes"] == "11.7"
+    assert back[1]["N"] == "4" and back[1]["B"] == "" and "equal_time" not in back[1]
+    assert find(rows, part="peers", N=4) is rows[1] and find(rows, part="luxels-points") is None
+    assert select(rows, light_size="medium") == rows
+    with pytest.raises(ValueError):
+        find(rows, light_size="medium")
+
+
+def test_plans_keep_their_names_apart_from_the_render_plan():
+    from lightbuffer_viz.bench.study import FULL, QUICK, StudyPlan
+    from lightbuffer_viz.plan import Plan
+
+    assert isinstance(FULL, StudyPlan) and isinstance(QUICK, StudyPlan) and StudyPlan is not Plan
+    assert QUICK.quick and QUICK.runs_after_warmup == 0 and FULL.runs_after_warmup == FULL.repeats == 3
+    assert FULL.figure_b == 64 and StudyPlan(b_values=(1, 16)).figure_b == 16
+
+
+def test_the_shared_timer_warms_up_then_repeats_and_runs_a_slow_configuration_once():
+    from lightbuffer_viz.bench.occlusion import measure, timed
+
+    calls = []
+
+    def run(seconds):
+        def one():
+            calls.append(seconds)
+            return seconds, seconds / 2, len(calls)
+        return one
+
+    times, cpu, out = measure(run(0.5), 3)
+    assert times == [0.5, 0.5, 0.5] and cpu == 0.5 and out == 4 and len(calls) == 4  # warm-up + 3
+    calls.clear()
+    assert measure(run(0.5), 3, slow_s=0.1) == ([0.5], 0.5, 1)  # slower than slow_s: the first run alone
+    calls.clear()
+    assert measure(run(0.5), 0) == ([0.5], 0.5, 1)  # no repeats: the first run alone
+    t, c, out = timed(lambda: "x")()
+    assert out == "x" and t >= 0 and c >= 0
+
+
+def test_the_shared_embree_occluder_sees_a_triangle_between_origin_and_target():
+    import numpy as np
+
+    from lightbuffer_viz.bench.occlusion import EmbreeOccluder, embree_available, embree_visible
+
+    if not embree_available():
+        pytest.skip("embreex not installed")
+    tris = np.array([[[-1.0, -1.0, 1.0], [1.0, -1.0, 1.0], [0.0, 1.0, 1.0]]])
+    origins = np.zeros((3, 3))
+    targets = np.array([[0.0, 0.0, 2.0], [0.0, 0.0, 0.5], [5.0, 5.0, 2.0]])
+    assert EmbreeOccluder(tris).occluded(origins, targets).tolist() == [True, False, False]
+    vis = embree_visible(tris, origins[:2], targets, threads=2)()
+    assert vis.shape == (2, 3) and vis.tolist() == [[False, True, True]] * 2

@@ -8,6 +8,7 @@ which a method equals the brute-force reference, over the points the
 reference was run on.
 """
 
+import math
 import platform
 import statistics
 import time
@@ -41,31 +42,101 @@ def sample_receivers(scene, n, seed=0, offset=None):
     return pts + off * normals[pick]
 
 
-def fresh_compile_seconds():
-    """Seconds :func:`warmup` takes in a new process with an empty Numba cache (true compile time)."""
+def fresh_compile_seconds(warmup="lightbuffer_viz.api:warmup"):
+    """Seconds a warm-up takes in a new process with an empty Numba cache (true compile time).
+
+    Parameters
+    ----------
+    warmup : str
+        ``"module:function"`` of the warm-up to run there; it must return its
+        seconds.  The default, :func:`lightbuffer_viz.api.warmup`, compiles
+        every occlusion kernel; the study passes
+        ``"lightbuffer_viz.render:warmup_render"`` (the renderer's kernels too).
+
+    Returns
+    -------
+    float
+        The seconds the warm-up function reported.
+    """
     import os
     import subprocess
     import sys
     import tempfile
 
+    module, function = warmup.split(":")
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        out = subprocess.run([sys.executable, "-c", "from lightbuffer_viz.api import warmup; print(warmup())"],
+        out = subprocess.run([sys.executable, "-c", f"from {module} import {function}; print({function}())"],
                              env=env, capture_output=True, text=True, check=True)
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def _median_time(fn, repeats):
-    """(median wall seconds, median CPU seconds / wall seconds, last result) after one warm-up call."""
-    fn()  # warm-up: caches, page faults, thread pool start
-    times, cpu = [], []
-    for _ in range(repeats):
+def timed(fn):
+    """Wrap ``fn() -> out`` as ``run() -> (wall seconds, CPU seconds, out)``, the form :func:`measure` times.
+
+    Parameters
+    ----------
+    fn : callable
+        Called with no arguments.
+
+    Returns
+    -------
+    callable
+        ``run()``: calls ``fn`` once and returns its wall-clock and process
+        CPU seconds beside its result.
+    """
+
+    def run():
         t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
+        return time.perf_counter() - t0, time.process_time() - c0, out
+
+    return run
+
+
+def measure(run, repeats, slow_s=math.inf):
+    """Time ``run() -> (seconds, CPU seconds, out)``: one warm-up run, then ``repeats`` runs.
+
+    The warm-up run is timed as well: it is the only run kept when it took
+    longer than ``slow_s`` (a slow configuration runs once) or when
+    ``repeats < 1``.  ``run`` reports its own seconds, so a caller can time
+    part of what it does (the study sums a render's stages); wrap a plain
+    callable with :func:`timed`.
+
+    Parameters
+    ----------
+    run : callable
+        ``run() -> (seconds, cpu_seconds, out)``.
+    repeats : int
+        Timed runs after the warm-up run; below 1, the warm-up run alone.
+    slow_s : float
+        A warm-up run slower than this is kept alone.
+
+    Returns
+    -------
+    times : list of float
+        The kept runs' seconds.
+    cpu_per_wall : float
+        Median CPU seconds over median seconds of the kept runs (NaN for 0 s).
+    out
+        The last run's result.
+    """
+    t, c, out = run()
+    if repeats < 1 or t > slow_s:
+        return [t], (c / t if t > 0 else float("nan")), out
+    times, cpus = [], []
+    for _ in range(repeats):
+        t, c, out = run()
+        times.append(t)
+        cpus.append(c)
     wall = statistics.median(times)
-    return wall, statistics.median(cpu) / wall if wall > 0 else float("nan"), out
+    return times, (statistics.median(cpus) / wall if wall > 0 else float("nan")), out
+
+
+def _median_time(fn, repeats):
+    """(median wall seconds, median CPU seconds / wall seconds, last result) after one warm-up call."""
+    times, cpu, out = measure(timed(fn), repeats)  # warm-up: caches, page faults, thread pool start
+    return statistics.median(times), cpu, out
 
 
 def embree_available():
@@ -74,6 +145,55 @@ def embree_available():
     except ImportError:
         return False
     return True
+
+
+class EmbreeOccluder:
+    """One Embree scene of triangles, for occlusion rays (float32, as Embree computes).
+
+    Embree builds the BVH at the first query.
+
+    Parameters
+    ----------
+    tris : (T, 3, 3) float array
+        The casters' triangles in world coordinates.
+    """
+
+    def __init__(self, tris):
+        from embreex import rtcore_scene as rtcs
+        from embreex.mesh_construction import TriangleMesh
+
+        self.scene = rtcs.EmbreeScene()
+        TriangleMesh(self.scene, tris.astype(np.float32))
+
+    def visible_rays(self, origins, directions, tfar):
+        """(n,) bool: True where no triangle lies on ``origins + t directions``, ``0 < t < tfar``.
+
+        Parameters
+        ----------
+        origins, directions : (n, 3) float32 arrays
+        tfar : (n,) float32 array
+            Ray lengths in units of ``directions`` (1 reaches the target).
+
+        Returns
+        -------
+        (n,) bool array
+        """
+        return np.asarray(self.scene.run(origins, directions, dists=tfar, query="OCCLUDED")) == -1
+
+    def occluded(self, origins, targets):
+        """(n,) bool: True where a triangle lies between each origin and its target.
+
+        Parameters
+        ----------
+        origins, targets : (n, 3) float arrays
+
+        Returns
+        -------
+        (n,) bool array
+        """
+        o = origins.astype(np.float32)
+        d = (targets - origins).astype(np.float32)
+        return ~self.visible_rays(o, d, np.ones(len(o), np.float32))
 
 
 def embree_visible(tris, points, luxels, threads=1):
@@ -87,22 +207,17 @@ def embree_visible(tris, points, luxels, threads=1):
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    from embreex import rtcore_scene as rtcs
-    from embreex.mesh_construction import TriangleMesh
-
-    scene = rtcs.EmbreeScene()
-    TriangleMesh(scene, tris.astype(np.float32))
+    occluder = EmbreeOccluder(tris)
     n_lux = len(luxels)
     origins = np.repeat(points, n_lux, axis=0).astype(np.float32)
     dirs = (np.tile(luxels, (len(points), 1)) - np.repeat(points, n_lux, axis=0)).astype(np.float32)
     tfar = np.ones(len(origins), np.float32)
-    scene.run(origins[:1], dirs[:1], dists=tfar[:1], query="OCCLUDED")
+    occluder.visible_rays(origins[:1], dirs[:1], tfar[:1])
     cuts = np.linspace(0, len(points), max(1, int(threads)) + 1).astype(np.int64) * n_lux
     parts = [(origins[a:b], dirs[a:b], tfar[a:b]) for a, b in zip(cuts[:-1], cuts[1:])]
 
     def one(part):
-        o, d, f = part
-        return np.asarray(scene.run(o, d, dists=f, query="OCCLUDED")) == -1
+        return occluder.visible_rays(*part)
 
     if len(parts) == 1:
         def run():
