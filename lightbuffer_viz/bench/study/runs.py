@@ -391,13 +391,14 @@ def run_peers(base, pts: np.ndarray, plan: StudyPlan, with_embree: bool, log: Ca
 
 # ----------------------------------------------------------------------------- the whole study
 def _scene_path_label(scene_path):
-    """``scene_path`` relative to the repository when it is inside it, else as given."""
-    root = Path(__file__).resolve().parents[3]  # lightbuffer_viz/bench/study/runs.py -> the repository
-    try:
-        label = os.path.relpath(scene_path, root)
-    except ValueError:  # pragma: no cover (another drive)
-        return str(scene_path)
-    return str(scene_path) if label.startswith("..") else label
+    """A shipped scene as ``lightbuffer_viz/data/...`` (the same in a checkout and an installed wheel), any
+    other scene file as given."""
+    from ...examples import data_dir
+
+    path, data = Path(scene_path).resolve(), data_dir().resolve()
+    if data in path.parents:
+        return path.relative_to(data.parent.parent).as_posix()
+    return str(scene_path)
 
 
 def run_study(scene_path, out_dir, quick: bool = False, with_embree: bool = True,
