@@ -1,6 +1,7 @@
 # Everything sets itself up: Debian libraries for headless VTK and OpenMP, a .venv, the package.
 #   make demo   the paper-like scene: soft-shadow render + occlusion fields and heatmap, into out/
 #   make test   the test suite (on a virtual X screen: the GUI tests open real windows)
+#   make docs   the documentation site (Sphinx + PyData theme + sphinx-gallery, warnings as errors), into docs/_build/html
 #   make bench  the benchmarks: occlusion on the shipped scenes, scale (meshes to 1.3M triangles), render (installs the optional Embree peer)
 PYTHON ?= python3
 VENV   := .venv
@@ -13,7 +14,7 @@ SYSDEPS := libegl1 libgl1-mesa-dri libgomp1 xvfb xauth libxcb-icccm4 libxcb-keys
 XVFB   := xvfb-run -a -s "-screen 0 1600x1200x24"
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: demo test bench setup sysdeps clean
+.PHONY: demo test docs bench setup sysdeps clean
 
 sysdeps:
 	@dpkg -s $(SYSDEPS) >/dev/null 2>&1 || { $(SUDO) apt-get update -q && \
@@ -25,6 +26,10 @@ $(BIN)/python:
 
 $(VENV)/.stamp-dev: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -q -e '.[dev]'
+	touch $@
+
+$(VENV)/.stamp-docs: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e '.[dev,docs]'
 	touch $@
 
 $(VENV)/.stamp-peers: pyproject.toml | $(BIN)/python
@@ -40,6 +45,10 @@ demo: setup
 test: setup
 	$(XVFB) $(BIN)/python -m pytest -q
 
+# the gallery's examples run during the build, rendering headless through VTK's EGL window
+docs: sysdeps $(VENV)/.stamp-docs
+	VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow MPLBACKEND=Agg $(BIN)/python -m sphinx -W --keep-going -b html docs docs/_build/html
+
 bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench occlusion --scene data/scenes/paper_like.toml --scene data/scenes/sphere_on_plane.toml \
 	  --scene data/scenes/airplane_on_plane.toml --ref-points 5000 -o out/bench_occlusion.md
@@ -47,4 +56,4 @@ bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench render -o out/bench_render.md
 
 clean:
-	rm -rf out $(VENV)
+	rm -rf out $(VENV) docs/_build docs/gallery docs/api/generated docs/_generated docs/sg_execution_times.rst
