@@ -50,7 +50,7 @@ class LightBufferAccessor:
             with refinement default 1/100 of this surface's diagonal.
         min_edge : float or sequence of float, optional
             Per light, the shortest edge refinement splits (scene units);
-            default a quarter of the light's typical penumbra width
+            default an eighth of the light's typical penumbra width
             (:func:`lightbuffer_viz.fields.refinement_edges`).
         tolerance : float, optional
             Largest occlusion difference refinement leaves along an edge

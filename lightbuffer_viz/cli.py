@@ -13,7 +13,7 @@ Every ``SCENE.toml`` may also be a shipped scene's name (``lbviz render paper_li
     ``--compare-exact``, the error against the exact image.
 ``lbviz plan SCENE.toml [--json]``
     The effects plan: per light and mesh, which stages run and why, and the estimated work.
-``lbviz view SCENE.toml --view classification|heatmap|lightbuffer|luxels|sampling|render [-o out/view.png]``
+``lbviz view SCENE.toml --view classification|heatmap|lightbuffer|luxels|sampling|render|wireframe|anaglyph|terminator [-o out/view.png]``
     Any view, exported headless with ``-o`` or in an interactive window.
 ``lbviz gui [SCENE.toml]``
     The desktop analysis window (``apps/gui``): controls, every view in a
@@ -462,7 +462,7 @@ def build_parser():
                    "the start of refinement (default 1/100 of each receiving mesh's diagonal) or, with --uniform, "
                    "the whole subdivision (default the meshes' diagonal / 300)")
     f.add_argument("--min-edge", type=_number(float, 0), help="shortest edge refinement splits (default per "
-                   "light and mesh: a quarter of the light's typical penumbra width)")
+                   "light and mesh: an eighth of the light's typical penumbra width)")
     f.add_argument("--tolerance", type=_number(float, 0), default=config.FIELD_TOLERANCE,
                    help=f"largest occlusion step refinement leaves along a longer edge (default "
                    f"{config.FIELD_TOLERANCE:g}, at most 1)")

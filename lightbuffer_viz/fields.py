@@ -271,7 +271,7 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
         with ``refine`` default ``config.FIELD_START_EDGE`` of the mesh's diagonal.
     min_edge : float or (L,) array_like, optional
         Per light, the shortest edge refinement splits (scene units); default
-        :func:`refinement_edges`' (a quarter of the light's typical penumbra width).
+        :func:`refinement_edges`' (an eighth of the light's typical penumbra width).
     tolerance : float, default ``config.FIELD_TOLERANCE``
         Largest occlusion difference left along an edge longer than ``min_edge``.
     terminator : {"smooth", "none"}, default "smooth"
