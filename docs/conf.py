@@ -55,9 +55,9 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-# only docs/design.md is a Markdown page; the other .md files under docs/ (benchmark tables, the study's
-# report, the teaching run's README) are data the README links to, not pages of this site
-exclude_patterns = ["_build", "_generated", "bench", "study", "images", "gallery/*.ipynb",
+# Markdown pages: the design, the benchmarks (with the full tables under bench/ and the study's report),
+# the layout; the teaching run's README under images/ is data the teaching page draws from, not a page
+exclude_patterns = ["_build", "_generated", "images", "gallery/*.ipynb",
                     "**/*.py.md5", "sg_execution_times.rst"]
 templates_path = ["_templates"]
 

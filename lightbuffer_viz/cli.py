@@ -317,6 +317,21 @@ def cmd_view(args):
     return 0
 
 
+#: the title of each benchmark's markdown file (``-o``): docs/benchmarks.md lists these files as pages
+BENCH_TITLES = {"occlusion": "The shipped scenes: which luxels each point sees, every method",
+                "render": "Images: what the sampling density costs and saves",
+                "scale": "Real meshes: exact occlusion at growing tessellation",
+                "field": "Fields: refined along the shadow against uniform subdivision"}
+
+
+def _write_tables(path, what, text):
+    """A benchmark's tables as markdown at ``path`` (atomically), under a title naming the command."""
+    from .io import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(f"# {BENCH_TITLES[what]} (`lbviz bench {what}`)\n\n{text}\n")
+
+
 def cmd_bench(args):
     from .api import warmup
     from .bench.occlusion import fresh_compile_seconds, machine_line
@@ -354,10 +369,7 @@ def cmd_bench(args):
     footer = f"Machine: {machine_line()}; medians of {args.repeats} runs after a warm-up run.\n\n{jit}"
     print(footer)
     if args.output:
-        from .io import atomic_path
-
-        with atomic_path(args.output) as tmp:
-            tmp.write_text("\n\n".join(tables) + "\n\n" + footer + "\n")
+        _write_tables(args.output, args.what, "\n\n".join(tables) + "\n\n" + footer)
     return 0
 
 
@@ -380,10 +392,7 @@ def cmd_bench_scale(args):
     text = format_scale(res)
     print(text)
     if args.output:
-        from .io import atomic_path
-
-        with atomic_path(args.output) as tmp:
-            tmp.write_text(text + "\n")
+        _write_tables(args.output, args.what, text)
     return 0
 
 
@@ -400,10 +409,7 @@ def cmd_bench_field(args):
             f"{t_compile:.2f} s, not in the times.")
     print(text)
     if args.output:
-        from .io import atomic_path
-
-        with atomic_path(args.output) as tmp:
-            tmp.write_text(text + "\n")
+        _write_tables(args.output, args.what, text)
     return 0
 
 
