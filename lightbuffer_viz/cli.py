@@ -184,7 +184,7 @@ def cmd_render(args):
     import imageio.v3 as iio
 
     from .io import atomic_paths, write_npz
-    from .render import RenderSettings, compare, pass_counts, render
+    from .render import RenderSettings, compare, pass_counts, render, seconds_after_jit
     from .scene.loader import load_scene
 
     out = Path(args.output)
@@ -207,7 +207,7 @@ def cmd_render(args):
     print("timing (s):")
     for stage, sec in res.timings.items():
         print(f"  {stage:<24} {sec:8.3f}")
-    total = sum(v for k, v in res.timings.items() if k != "jit warm-up")
+    total = seconds_after_jit(res.timings)
     print(f"  {'total (after JIT)':<24} {total:8.3f}")
     print(f"exact occlusion evaluations: {res.n_exact:,} for {len(scene.lights)} light(s) over {shaded:,} "
           f"pixels with a surface ({100 * res.n_exact / max(1, shaded * len(scene.lights)):.1f}%)")
@@ -222,7 +222,7 @@ def cmd_render(args):
               f"{m['lit_umbra_swaps']}")
         print(f"  CIEDE2000: mean {m['de2000_mean']:.3f}, 95th percentile {m['de2000_p95']:.3f}, "
               f"max {m['de2000_max']:.2f}")
-        t_exact = sum(v for k, v in exact.timings.items() if k != "jit warm-up")
+        t_exact = seconds_after_jit(exact.timings)
         print(f"  exact render took {t_exact:.3f} s ({t_exact / max(total, 1e-9):.1f}x this one)")
     print(f"wrote {out} and {out.with_suffix('.npz')}")
     return 0

@@ -67,6 +67,25 @@ POINT_CHUNK = 16384
 #: is clipped cleanly.
 EYE_NEAR = 1e-9
 
+#: A camera's ``up`` must make a sine of more than this with its view direction
+#: (``|view x up| > CAMERA_UP_SINE |view| |up|``; :class:`~lightbuffer_viz.scene.Camera`).  The
+#: image's right axis is ``normalize(view x up)``: as ``up`` nears the view direction that cross
+#: product shrinks toward rounding (~1e-16 relative) and its direction, so the image's roll, would
+#: be decided by the last bits; 1e-9 is far above that and far below any tilt meant (6e-8 degrees).
+CAMERA_UP_SINE = 1e-9
+
+#: Largest camera image side, in pixels (a typo should not ask for gigapixels).
+MAX_IMAGE_SIDE = 8192
+
+#: Relative slack of a disk light's "cell centre inside the circle" test
+#: (``x^2 + y^2 <= r^2 (1 + DISK_EDGE_SLACK)``; ``AreaLight.disk``): a centre that rounding of its
+#: coordinates (~1e-16 relative) alone would put outside the circle stays inside.  A guard: on the
+#: disk's G x G grid the centres' squared distances are ``r^2 (a^2 + b^2) / G^2`` with integers a, b
+#: of the parity opposite to G's, so ``a^2 + b^2`` is never G^2 and every centre lies at least
+#: ``r^2 / G^2`` (>= 2.4e-4 r^2 for G <= MAX_LUXELS) from the circle: no mask depends on it today
+#: (checked for every G from 1 to 64), and it is far too small to admit a centre that is outside.
+DISK_EDGE_SLACK = 1e-12
+
 #: Pixels per side of the screen tiles the depth buffer bins triangles into
 #: (speed only: a tile's list only decides which triangles are ray-tested).
 DEPTH_TILE = 16

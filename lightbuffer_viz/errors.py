@@ -25,8 +25,8 @@ class SceneError(LbvizError):
 
 
 class EngineError(LbvizError):
-    """A request the engine cannot answer correctly, refused rather than guessed (a camera that sees
-    nothing, arrays that disagree in length)."""
+    """A request the engine cannot answer correctly, refused rather than guessed (arrays that disagree
+    in length, more memory than the process may use)."""
 
 
 class ViewError(LbvizError):

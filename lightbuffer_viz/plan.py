@@ -28,6 +28,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .api import ShadowSetup
+from .scene.scene import default_camera, sample_receivers
+from .settings import RenderSettings
+from .stages import STAGE_LIGHT_BUFFERS, untimed
+
 
 @dataclass
 class LightPlan:
@@ -143,7 +148,7 @@ def light_angular_size(light, points):
     return float(2.0 * np.arctan(half / max(dist.min(), 1e-300)))
 
 
-def make_plan(scene, settings=None, sample=2000, seed=0):
+def make_plan(scene, settings=None, sample=2000, seed=0, skip_unlit=True, setups=None, stages=None):
     """Decide what a render of ``scene`` with ``settings`` (RenderSettings) computes.
 
     Parameters
@@ -152,12 +157,18 @@ def make_plan(scene, settings=None, sample=2000, seed=0):
     settings : RenderSettings, optional
     sample : int
         Receiver points sampled to measure candidate triangles per point.
+    skip_unlit : bool
+        The plan's :attr:`Plan.skip_unlit`: no occlusion work for points a light cannot light.
+    setups : dict, optional
+        Filled with the :class:`~lightbuffer_viz.api.ShadowSetup` each light was measured with (light
+        index -> setup; the cluster engine, ``settings.lb_resolution``, on the scene as
+        :meth:`Plan.apply` makes it), for a render to use instead of building them again.
+    stages : callable, optional
+        A :class:`~lightbuffer_viz.stages.Stages` timer: building the setups is timed as
+        :data:`~lightbuffer_viz.stages.STAGE_LIGHT_BUFFERS`.
     """
-    from .api import ShadowSetup
-    from .bench.occlusion import sample_receivers
-    from .render import RenderSettings, default_camera
-
     settings = settings or RenderSettings()
+    stages = stages or untimed
     cam = scene.camera or default_camera(scene)
     k = settings.supersample
     n_points = cam.width * cam.height * k * k
@@ -184,12 +195,7 @@ def make_plan(scene, settings=None, sample=2000, seed=0):
         transmission = path == "soft" and light.transmission is not None
         if light.attenuation != "none":
             reasons.append(f"attenuation {light.attenuation}")
-        cand = 0.0
-        if len(pts):
-            plan_scene = scene if path == "soft" else _with_light(scene, i, _one_luxel(light))
-            stats = ShadowSetup(plan_scene, i, settings.lb_resolution).rows(pts)[1]
-            cand = float(stats[:, 1].mean())
-        lights.append(LightPlan(i, light.name, path, luxels, counting, transmission, light.attenuation, cand,
+        lights.append(LightPlan(i, light.name, path, luxels, counting, transmission, light.attenuation, 0.0,
                                 reasons))
     meshes = []
     for i, m in enumerate(scene.meshes):
@@ -203,16 +209,17 @@ def make_plan(scene, settings=None, sample=2000, seed=0):
         if not specular:
             reasons.append("no specular term: diffuse only")
         meshes.append(MeshPlan(i, m.name, m.n_faces, m.casts_shadows, m.receives_shadows, specular, reasons))
-    work = float(n_points * sum(lp.candidates for lp in lights))
-    return Plan(scene.name, lights, meshes, n_points, True, work)
-
-
-def _with_light(scene, index, light):
-    from .scene.variants import scene_with_lights
-
-    lights = list(scene.lights)
-    lights[index] = light
-    return scene_with_lights(scene, lights)
+    plan = Plan(scene.name, lights, meshes, n_points, skip_unlit)
+    if len(pts):  # candidates per point, measured with the lights as the kernels will see them
+        applied = plan.apply(scene)
+        for lp in lights:
+            with stages(STAGE_LIGHT_BUFFERS):
+                setup = ShadowSetup(applied, lp.index, settings.lb_resolution)
+            if setups is not None:
+                setups[lp.index] = setup
+            lp.candidates = float(setup.rows(pts)[1][:, 1].mean())
+    plan.work = float(n_points * sum(lp.candidates for lp in lights))
+    return plan
 
 
 __all__ = ["LightPlan", "MeshPlan", "Plan", "light_angular_size", "make_plan"]

@@ -20,73 +20,27 @@ shading.  The adaptive interpolation treats as separate surfaces the meshes
 surface that face toward and away from the light.
 """
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import config, memory
+from . import memory
 from .api import ShadowSetup, occlusion_state, warmup
 from .colour import box_downsample, ciede2000, light_rgb
 from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, surface_labels
 from .engine.depth_buffer import render_depth_buffer
 from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, encode_srgb8, shade
 from .errors import SceneError
-from .scene.scene import Camera
-from .scene.validate import integer
+from .plan import make_plan
+from .scene.scene import Camera, default_camera
 from .scene.variants import scene_with_luxels
+from .settings import RenderSettings
+from .stages import (RENDER_STAGES, STAGE_DEPTH_BUFFER, STAGE_JIT, STAGE_LIGHT_BUFFERS, STAGE_OCCLUSION,
+                     STAGE_PLAN, STAGE_SHADING, STAGE_SRGB, Stages, seconds_after_jit)
 
 ATTENUATION = {"none": ATT_NONE, "inverse_square": ATT_INVERSE_SQUARE, "spot": ATT_SPOT}
-
-
-@dataclass
-class RenderSettings:
-    """What a render computes.
-
-    Attributes
-    ----------
-    sampling : int
-        ``S``: strip height and sample spacing of the adaptive interpolation; 1 = exact everywhere.
-    lb_resolution : int
-        ``B`` of every light buffer (``engine="lightbuffer"``; speed only).
-    engine : {"clusters", "lightbuffer"}
-        The exact engine behind every exact evaluation: the cluster hierarchy
-        (default) or the paper's light buffer (for comparing them; the image
-        is the same up to ties).
-    luxels : int or None
-        Replace every light's grid by ``G x G`` luxels (mask lights become disks of their radius).
-    supersample : int
-        ``K``: render ``K x K`` samples per pixel and average them in linear light.
-    terminator : {"smooth", "none"}
-        Shadow-terminator treatment of the shaded points on curved triangles (vertex normals off the face
-        normal): ``"smooth"`` moves each toward the smooth surface by Hanika's shift
-        (:func:`lightbuffer_viz.refine.hanika_shift`, docs/design.md §13), which removes most of the dark
-        pixels flat triangles leave along terminators (not those along silhouettes, §13); ``"none"`` shades
-        the flat triangles.
-    """
-
-    sampling: int = 8
-    lb_resolution: int = config.DEFAULT_LB_RESOLUTION
-    luxels: int | None = None
-    supersample: int = 1
-    engine: str = "clusters"
-    terminator: str = "smooth"
-
-    def validated(self, source="<arrays>"):
-        from .api import ENGINES
-        from .refine import TERMINATORS
-
-        if self.engine not in ENGINES:
-            raise SceneError(source, "engine", f"must be one of {', '.join(map(repr, ENGINES))}; got {self.engine!r}")
-        if self.terminator not in TERMINATORS:
-            raise SceneError(source, "terminator", f"must be one of {', '.join(map(repr, TERMINATORS))}; "
-                             f"got {self.terminator!r}")
-        integer(self.sampling, source, "sampling", 1, 1024)
-        integer(self.lb_resolution, source, "lb_resolution", 1, config.MAX_LB_RESOLUTION)
-        integer(self.supersample, source, "supersample", 1, 8)
-        if self.luxels is not None:
-            integer(self.luxels, source, "luxels", 1, config.MAX_LUXELS)
-        return self
 
 
 @dataclass
@@ -135,7 +89,7 @@ class RenderResult:
 
     def __repr__(self):
         h, w = self.image.shape[:2]
-        total = sum(v for k, v in self.timings.items() if k != "jit warm-up")
+        total = seconds_after_jit(self.timings)
         shaded = int((self.surface >= 0).sum())
         return (f"RenderResult: {w} x {h} pixels, {len(self.occlusion)} light(s), {self.n_exact:,} exact evaluations "
                 f"over {shaded:,} shaded samples, {total:.3f} s after JIT")
@@ -154,21 +108,12 @@ class RenderResult:
         return out
 
 
-def default_camera(scene):
-    """A camera looking at the scene's centre from above and in front, 512 x 512."""
-    b = scene.bounds(with_lights=False)
-    c = 0.5 * (b[0] + b[1])
-    d = float(np.linalg.norm(b[1] - b[0]))
-    eye = c + d * np.array([0.45, -0.85, 0.6])
-    return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
-
-
 #: the adaptive kernel runs on bands of about this many rows (whole strips), so a render reports
 #: progress and can be stopped between bands; the result is the same as in one call (tested)
 BAND_ROWS = 128
 
 
-def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=None, band_rows=None):
+def render(scene, settings=None, log=None, plan=None, skip_unlit=None, progress=None, band_rows=None):
     """Render ``scene`` with soft shadows.
 
     Parameters
@@ -179,10 +124,13 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
         Receives one line per stage.
     plan : Plan, optional
         What to compute (default: :func:`lightbuffer_viz.plan.make_plan`);
-        hard-path lights are reduced to one luxel.
-    skip_unlit : bool
-        No occlusion work for points a light cannot light (behind it, facing
-        away): they are given occlusion 1.  The image is the same either way.
+        hard-path lights are reduced to one luxel, and points unlit by a
+        light get no occlusion work where the plan's ``skip_unlit`` says so.
+    skip_unlit : bool, optional
+        Overrides the plan's ``skip_unlit`` (kept for earlier callers; the
+        result's plan records what was done).  Skipped points, which a light
+        cannot light (behind it, facing away), are given occlusion 1: the
+        image is the same either way.
     progress : callable, optional
         ``progress(fraction, stage)`` after each stage (fraction of the
         render done, 0..1).  An exception it raises stops the render there
@@ -194,25 +142,26 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     Returns
     -------
     RenderResult
+        ``timings`` has every stage of :data:`~lightbuffer_viz.stages.RENDER_STAGES`.  The light
+        buffers of a plan made here are those the plan measured (built once, timed as light buffers).
     """
     settings = (settings or RenderSettings()).validated(scene.source)
     if not scene.lights:
         raise SceneError(scene.source, "lights", "rendering needs at least one light")
-    t = {}
+    stages = Stages(RENDER_STAGES)
     tell = progress or (lambda fraction, stage: None)
-    t0 = time.perf_counter()
-    warmup_render()
-    t["jit warm-up"] = time.perf_counter() - t0
+    with stages(STAGE_JIT):
+        warmup_render()
     if settings.luxels is not None:
         scene = scene_with_luxels(scene, settings.luxels)
-    t0 = time.perf_counter()
-    if plan is None:
-        from .plan import make_plan
-
-        plan = make_plan(scene, settings, sample=500)
-    scene = plan.apply(scene)
-    t["plan"] = time.perf_counter() - t0
-    tell(0.05, "plan")
+    setups = {}  # light index -> ShadowSetup, from the plan made here
+    with stages(STAGE_PLAN):
+        if plan is None:
+            plan = make_plan(scene, settings, sample=500, setups=setups, stages=stages)
+        if skip_unlit is not None and bool(skip_unlit) != plan.skip_unlit:
+            plan = dataclasses.replace(plan, skip_unlit=bool(skip_unlit))
+        scene = plan.apply(scene)
+    tell(0.05, STAGE_PLAN)
     cam = scene.camera or default_camera(scene)
     k = settings.supersample
     w, h = cam.width * k, cam.height * k
@@ -221,15 +170,14 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
                    f"a render of {cam.width} x {cam.height} pixels (supersample {k}: {w * h:,} samples) and "
                    f"{scene.n_triangles:,} triangles", "lower camera.width / camera.height or --supersample")
 
-    t0 = time.perf_counter()
-    tris = np.concatenate([m.triangles() for m in scene.meshes])
-    vnorm = np.concatenate([m.vertex_normals()[m.faces] for m in scene.meshes])
-    tri_surface = np.concatenate([np.full(m.n_faces, i, np.int32) for i, m in enumerate(scene.meshes)])
-    db = render_depth_buffer(np.asarray(cam.eye, float), np.asarray(cam.look_at, float), np.asarray(cam.up, float),
-                             float(cam.fov), w, h, tris, vnorm, tri_surface)
-    normal, tri_label = patch_normals(scene, db)
-    t["depth buffer"] = time.perf_counter() - t0
-    tell(0.15, "depth buffer")
+    with stages(STAGE_DEPTH_BUFFER):
+        tris = np.concatenate([m.triangles() for m in scene.meshes])
+        vnorm = np.concatenate([m.vertex_normals()[m.faces] for m in scene.meshes])
+        tri_surface = np.concatenate([np.full(m.n_faces, i, np.int32) for i, m in enumerate(scene.meshes)])
+        db = render_depth_buffer(np.asarray(cam.eye, float), np.asarray(cam.look_at, float),
+                                 np.asarray(cam.up, float), float(cam.fov), w, h, tris, vnorm, tri_surface)
+        normal, tri_label = patch_normals(scene, db)
+    tell(0.15, STAGE_DEPTH_BUFFER)
 
     eye = np.asarray(cam.eye, float)
     hit = db.surface >= 0
@@ -251,35 +199,33 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
     occ = np.zeros((n_lights, h, w))
     passes = np.zeros((n_lights, h, w), np.int8)
     evaluations, counters = [], []
-    t["light buffers"] = 0.0
-    t["occlusion (adaptive)"] = 0.0
     labels = np.empty((h, w), np.int32)
     for li in range(n_lights):
-        t0 = time.perf_counter()
-        setup = ShadowSetup(scene, li, settings.lb_resolution, engine=settings.engine)
-        f = setup.frame
-        frame = np.stack([f.center, f.u, f.v, f.w])
-        t["light buffers"] += time.perf_counter() - t0
-        t0 = time.perf_counter()
-        # interpolation never crosses a change of surface, of the side seen (front / back face),
-        # nor of facing toward this light (the attached-shadow boundary: a thin fin's far side
-        # can sit between two lit samples)
-        surface_labels(surf_rx, n, points, f.center, f.w, skip_unlit, labels)
-        ev = np.zeros((h, 2), np.int64)
-        if settings.engine == "clusters":
-            hier, lux, tol = setup.kernel_args
-        else:  # the adaptive kernel's light-buffer specialisation
-            hier, lux, tol = setup.buffer, setup.luxels, setup.tolerances
-        step = settings.sampling
-        band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
-        for a in range(0, max(1, h - 1), band):
-            b = min(a + band, h - 1)  # the band's rows a .. b; its last row is the next band's first
-            adaptive_occlusion(points, frame, labels, step, hier, lux, tol, setup.luxels.weights,
-                               setup.luxels.weighted, occ[li], passes[li], ev, a, b, a > 0)
-            tell(0.15 + 0.75 * (li + (b + 1) / h) / n_lights, f"occlusion of light {li}: {b + 1} of {h} rows")
-        skipped = labels == SKIPPED
-        occ[li][skipped] = 1.0  # no light of this one reaches them, whatever lies in between
-        t["occlusion (adaptive)"] += time.perf_counter() - t0
+        with stages(STAGE_LIGHT_BUFFERS):
+            setup = setups.get(li)
+            if setup is None or setup.engine != settings.engine:
+                setup = ShadowSetup(scene, li, settings.lb_resolution, engine=settings.engine)
+            f = setup.frame
+            frame = np.stack([f.center, f.u, f.v, f.w])
+        with stages(STAGE_OCCLUSION):
+            # interpolation never crosses a change of surface, of the side seen (front / back face),
+            # nor of facing toward this light (the attached-shadow boundary: a thin fin's far side
+            # can sit between two lit samples)
+            surface_labels(surf_rx, n, points, f.center, f.w, plan.skip_unlit, labels)
+            ev = np.zeros((h, 2), np.int64)
+            if settings.engine == "clusters":
+                hier, lux, tol = setup.kernel_args
+            else:  # the adaptive kernel's light-buffer specialisation
+                hier, lux, tol = setup.buffer, setup.luxels, setup.tolerances
+            step = settings.sampling
+            band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
+            for a in range(0, max(1, h - 1), band):
+                b = min(a + band, h - 1)  # the band's rows a .. b; its last row is the next band's first
+                adaptive_occlusion(points, frame, labels, step, hier, lux, tol, setup.luxels.weights,
+                                   setup.luxels.weighted, occ[li], passes[li], ev, a, b, a > 0)
+                tell(0.15 + 0.75 * (li + (b + 1) / h) / n_lights, f"occlusion of light {li}: {b + 1} of {h} rows")
+            skipped = labels == SKIPPED
+            occ[li][skipped] = 1.0  # no light of this one reaches them, whatever lies in between
         evaluations.append(int(ev[:, 0].sum()))
         counters.append({"evaluations": evaluations[-1], "candidates": int(ev[:, 1].sum()),
                          "skipped_unlit": int(skipped.sum()), "luxels": setup.light.n_luxels,
@@ -288,21 +234,19 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=True, progress=
             log(f"light {li} {scene.lights[li].name!r}: {evaluations[-1]:,} exact evaluations "
                 f"({100 * evaluations[-1] / max(1, n_shaded):.1f}% of the {n_shaded:,} shaded pixels)")
 
-    t0 = time.perf_counter()
-    linear = shade_surface(scene, db.position, normal, db.surface, eye, occ)
-    if k > 1:
-        linear = box_downsample(linear, k)
-    t["shading"] = time.perf_counter() - t0
-    tell(0.97, "shading")
-    t0 = time.perf_counter()
-    image = np.empty(linear.shape, np.uint8)
-    encode_srgb8(linear, image)
-    t["sRGB encode"] = time.perf_counter() - t0
-    tell(1.0, "sRGB encode")
+    with stages(STAGE_SHADING):
+        linear = shade_surface(scene, db.position, normal, db.surface, eye, occ)
+        if k > 1:
+            linear = box_downsample(linear, k)
+    tell(0.97, STAGE_SHADING)
+    with stages(STAGE_SRGB):
+        image = np.empty(linear.shape, np.uint8)
+        encode_srgb8(linear, image)
+    tell(1.0, STAGE_SRGB)
     return RenderResult(image=image, linear=linear, occlusion=occ, state=occlusion_state(occ).reshape(occ.shape),
-                        passes=passes, surface=db.surface, points=points, evaluations=evaluations, timings=t,
-                        settings=settings, scene_name=scene.name, light_names=[x.name for x in scene.lights],
-                        counters=counters, plan=plan)
+                        passes=passes, surface=db.surface, points=points, evaluations=evaluations,
+                        timings=stages.seconds, settings=settings, scene_name=scene.name,
+                        light_names=[x.name for x in scene.lights], counters=counters, plan=plan)
 
 
 def smooth_positions(db, tris, vnorm, eye):

@@ -168,8 +168,9 @@ def test_camera_frame_convention():
     # row 0 is the top, column 0 the left; the corner pixels' centres are half a pixel in from the frame
     assert d[0, 0, 2] > 0 > d[-1, 0, 2] and d[0, 0, 0] < 0 < d[0, -1, 0]
     np.testing.assert_allclose(d[0, 0], f + (-1 + 1 / 300) * th * 1.5 * r + (1 - 1 / 200) * th * u)
-    with pytest.raises(ValueError):
-        camera_frame((0, 0, 0), (0, 0, 1), (0, 0, 1), 60, 10, 10)
+    # the frame takes the camera as valid: the Camera refuses an up along the view direction when made
+    with pytest.raises(lb.SceneError, match="camera.up: must be non-zero and not parallel"):
+        lb.Camera(eye=(0, 0, 0), look_at=(0, 0, 1), up=(0, 0, 1), fov=60, width=10, height=10)
 
 
 def big_plane(z=0.0, half=100.0):

@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import lightbuffer_viz as lb
-from lightbuffer_viz.bench.occlusion import sample_receivers
 from lightbuffer_viz.fields import receiver_points
+from lightbuffer_viz.scene.scene import sample_receivers
 from lightbuffer_viz.scene.variants import scaled_scene
 from tests.test_engine import compare
 from tests.test_fields import smooth_reference

@@ -256,6 +256,28 @@ def test_bad_scene_names_file_field_and_allowed(tmp_path, toml, field, allowed):
     assert (err.value.source, err.value.field) == (str(path), field)
 
 
+@pytest.mark.parametrize("fields, field, problem", [
+    (dict(eye=(1, 2, 3), look_at=(1, 2, 3)), "camera.look_at", "must differ from the camera's eye"),
+    (dict(eye=(0, 0, 5), look_at=(0, 0, 0)), "camera.up", "not parallel to the view direction"),
+    (dict(up=(0, 0, 0)), "camera.up", "must be non-zero"),
+    (dict(eye=(0, float("nan"), 1)), "camera.eye", "NaN or infinite"),
+    (dict(look_at=(0, 1)), "camera.look_at", r"expected shape \(3,\)"),
+    (dict(fov=0.5), "camera.fov", "must be from 1 to 170"),
+    (dict(fov=True), "camera.fov", "expected a finite number from 1 to 170"),
+    (dict(width=0), "camera.width", "must be from 1 to 8192"),
+    (dict(height=64.0), "camera.height", "expected an integer from 1 to 8192"),
+])
+def test_a_camera_is_validated_where_it_is_made(fields, field, problem):
+    from lightbuffer_viz.scene import Camera
+
+    with pytest.raises(SceneError, match=f"<arrays>: {re.escape(field)}: .*{problem}") as err:
+        Camera(**fields)
+    assert err.value.field == field
+    cam = Camera(eye=(0, -3, 3), look_at=(0, 0, 0), fov=40, width=8, height=6)  # ints in, floats kept
+    assert cam.eye == (0.0, -3.0, 3.0) and all(type(x) is float for x in cam.eye + (cam.fov,))
+    assert (cam.width, cam.height) == (8, 6)
+
+
 @pytest.mark.parametrize("content, problem", [
     (None, "file not found"),
     (b"[[meshes]]\nprimitive = \n", r"invalid TOML: .*line 2, column 13"),

@@ -84,12 +84,18 @@ def test_a_mesh_that_receives_no_shadow_gets_no_occlusion_work():
 def test_skipping_unlit_points_skips_work_and_changes_no_pixel():
     scene = lb.load_scene(SCENE)
     scene = dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, width=96, height=96))
-    skip = render(scene, RenderSettings(sampling=4))
-    full = render(scene, RenderSettings(sampling=4), skip_unlit=False)
+    settings = RenderSettings(sampling=4)
+    skip = render(scene, settings)
+    full = render(scene, settings, plan=make_plan(scene, settings, skip_unlit=False))  # the plan decides
+    assert skip.plan.skip_unlit and not full.plan.skip_unlit
     assert skip.counters[0]["skipped_unlit"] > 0 and full.counters[0]["skipped_unlit"] == 0
     assert skip.counters[0]["evaluations"] < full.counters[0]["evaluations"]
     assert skip.counters[0]["candidates"] < full.counters[0]["candidates"]
     assert np.array_equal(skip.image, full.image)
+    # the earlier keyword still overrides the plan, and the result's plan records it
+    legacy = render(scene, settings, skip_unlit=False)
+    assert not legacy.plan.skip_unlit and legacy.counters == full.counters
+    assert np.array_equal(legacy.occlusion, full.occlusion)
 
 
 def test_specular_planned_only_where_a_material_has_it():
@@ -106,3 +112,36 @@ def test_lbviz_plan_prints_a_table_and_json(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["lights"][0]["path"] == "soft" and data["meshes"][0]["triangles"] == 2
     assert data["work"] == pytest.approx(data["points"] * data["lights"][0]["candidates"])
+
+
+def test_the_core_imports_no_benchmark_and_the_plan_not_the_renderer():
+    import subprocess
+    import sys
+
+    code = ("import sys, lightbuffer_viz.plan; plan_only = 'lightbuffer_viz.render' not in sys.modules; "
+            "import lightbuffer_viz.render, lightbuffer_viz.fields; "
+            "print(plan_only, any(m.startswith('lightbuffer_viz.bench') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["True", "False"]
+
+
+def test_a_render_builds_each_light_structure_once_and_times_it_apart(monkeypatch):
+    import lightbuffer_viz.api as api
+    from lightbuffer_viz.stages import RENDER_STAGES, STAGE_LIGHT_BUFFERS
+
+    scene = scene_with(lb.AreaLight.disk((2, -3, 9), (0, 0, 0), 1.0, luxels=8))
+    render(scene, RenderSettings(sampling=4))  # warm
+    built = []
+    init = api.ShadowSetup.__init__
+
+    def counted(self, *args, **kwargs):
+        built.append(args[1:2])
+        init(self, *args, **kwargs)
+
+    monkeypatch.setattr(api.ShadowSetup, "__init__", counted)
+    res = render(scene, RenderSettings(sampling=4))
+    assert len(built) == len(scene.lights)  # the plan's, used by the render
+    assert tuple(res.timings) == RENDER_STAGES and res.timings[STAGE_LIGHT_BUFFERS] > 0
+    built.clear()
+    render(scene, RenderSettings(sampling=4, engine="lightbuffer"))  # the plan measures with the clusters engine
+    assert len(built) == 2 * len(scene.lights)

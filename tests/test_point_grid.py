@@ -13,10 +13,11 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import lightbuffer_viz as lb
-from lightbuffer_viz.bench.occlusion import sample_receivers
 from lightbuffer_viz.engine import point_grid
+from lightbuffer_viz.plan import make_plan
 from lightbuffer_viz.render import RenderSettings, render
 from lightbuffer_viz.scene.primitives import bump, sphere, torus
+from lightbuffer_viz.scene.scene import sample_receivers
 from lightbuffer_viz.scene.variants import scene_with_lights
 from tests.naive import segment_hits
 from tests.test_clusters import GROUND, box_points, check, ground_points, surface_points
@@ -141,7 +142,7 @@ def test_a_point_light_render_is_exact_at_sampling_1():
     import dataclasses
 
     scene = dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, width=80, height=60))
-    res = render(scene, RenderSettings(sampling=1), skip_unlit=False)
+    res = render(scene, RenderSettings(sampling=1), plan=make_plan(scene, skip_unlit=False))
     shaded = res.surface >= 0
     exact = lb.ShadowSetup(scene).occlusion(res.points[shaded])
     assert np.array_equal(res.occlusion[0][shaded], exact)

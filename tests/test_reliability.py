@@ -130,14 +130,11 @@ def test_scene_constructor_refuses_wrong_types_naming_the_argument():
 
 
 def test_every_error_raised_on_purpose_is_an_lbviz_error():
-    import dataclasses
-
-    from lightbuffer_viz.render import RenderSettings, render
-
     for cls in (SceneError, EngineError, ViewError):
         assert issubclass(cls, LbvizError)
-    bad_camera = dataclasses.replace(SCENE, camera=lb.Camera(eye=(0, 0, 5), look_at=(0, 0, 5), width=8, height=8))
-    assert "look_at must differ from eye" in refused(lambda: render(bad_camera, RenderSettings()), EngineError)
+    # a camera is refused where it is made, naming the field
+    assert "<arrays>: camera.look_at: must differ from the camera's eye" in \
+        refused(lambda: lb.Camera(eye=(0, 0, 5), look_at=(0, 0, 5), width=8, height=8), SceneError)
     import pyvista as pv
 
     from lightbuffer_viz.viz.classification import classification_plotter
@@ -385,7 +382,7 @@ def test_unreadable_mesh_files_give_one_line_without_vtk_noise(tmp_path, name, c
 @settings(max_examples=12, deadline=None)
 @given(exponent=st.integers(-150, 150))
 def test_scenes_scaled_within_the_supported_range_agree_and_beyond_it_are_refused(exponent):
-    from lightbuffer_viz.bench.occlusion import sample_receivers
+    from lightbuffer_viz.scene.scene import sample_receivers
     from lightbuffer_viz.scene.variants import scaled_scene
 
     base = lb.load_scene(DATA / "scenes" / "sphere_on_plane.toml")

@@ -7,6 +7,7 @@ import pytest
 
 import lightbuffer_viz as lb
 from lightbuffer_viz.engine.adaptive import PASS_INTERPOLATED, PASS_ROW
+from lightbuffer_viz.plan import make_plan
 from lightbuffer_viz.render import RenderSettings, compare, render
 from lightbuffer_viz.scene.variants import scene_with_lights
 
@@ -25,7 +26,8 @@ def test_sampling_1_equals_the_engines_exact_occlusion_at_every_pixel(engine):
     res = render(scene, RenderSettings(sampling=1, engine=engine))
     shaded = res.surface >= 0
     assert shaded.mean() > 0.5
-    full = render(scene, RenderSettings(sampling=1, engine=engine), skip_unlit=False)
+    settings = RenderSettings(sampling=1, engine=engine)
+    full = render(scene, settings, plan=make_plan(scene, settings, skip_unlit=False))
     for k in range(len(scene.lights)):
         exact = lb.ShadowSetup(scene, k, 64, engine=engine).occlusion(res.points[shaded])
         assert np.array_equal(full.occlusion[k][shaded], exact)

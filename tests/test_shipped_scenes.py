@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 import lightbuffer_viz as lb
-from lightbuffer_viz.bench.occlusion import sample_receivers
+from lightbuffer_viz.scene.scene import sample_receivers
 from tests.test_engine import compare
 
 SCENES = sorted((Path(__file__).resolve().parent.parent / "data" / "scenes").glob("*.toml"))

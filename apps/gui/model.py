@@ -15,6 +15,7 @@ from lightbuffer_viz import config
 from lightbuffer_viz.api import ShadowSetup, occlusion_state
 from lightbuffer_viz.fields import state_area_shares
 from lightbuffer_viz.scene.variants import light_variant, scene_with_lights
+from lightbuffer_viz.stages import STAGE_JIT, seconds_after_jit
 
 MODES = ("adaptive", "exact")
 #: the receiver fields: refined along the shadows (the default, as ``lbviz field``), uniform, mesh-adaptive
@@ -177,7 +178,7 @@ class Results:
         total = 0.0
         for stage, sec in self.timings.items():
             lines.append(f"  {stage:<30} {sec:8.3f}")
-            if stage != "render: jit warm-up" and not stage.startswith("exact") and stage != "compare":
+            if stage != f"render: {STAGE_JIT}" and not stage.startswith("exact") and stage != "compare":
                 total += sec
         lines.append(f"  {'total (this run, after JIT)':<30} {total:8.3f}")
         shaded = int((r.surface >= 0).sum())
@@ -190,7 +191,7 @@ class Results:
                          f"({self.field.n_points:,} vertices)")
         if self.image_error is not None:
             e = self.image_error
-            t_exact = sum(v for k, v in self.exact_render.timings.items() if k != "jit warm-up")
+            t_exact = seconds_after_jit(self.exact_render.timings)
             lines += ["error against the exact result:",
                       f"  image: occlusion max {e['max_occlusion_error']:.4f}, RMS {e['rms_occlusion_error']:.5f}; "
                       f"state differs {100 * e['state_differs_share']:.3f}% of pixels; "

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 from lightbuffer_viz.examples import scene_path
-from lightbuffer_viz.render import RenderSettings, compare, render
+from lightbuffer_viz.render import RenderSettings, compare, render, seconds_after_jit
 from lightbuffer_viz.scene import load_scene
 
 from . import common as c
@@ -47,7 +47,7 @@ def paper_scene(size=SIZE):
 
 def _stage_seconds(result):
     """Seconds of a render as the study counts them: every stage but the JIT warm-up."""
-    return sum(v for k, v in result.timings.items() if k != "jit warm-up")
+    return seconds_after_jit(result.timings)
 
 
 def measure(configs=CONFIGS, repeats=REPEATS, size=SIZE):

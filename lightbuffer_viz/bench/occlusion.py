@@ -16,29 +16,9 @@ import numba
 import numpy as np
 
 from ..api import ShadowSetup, warmup
+from ..scene.scene import sample_receivers
 
 B_VALUES = (1, 16, 64, 128)
-
-
-def sample_receivers(scene, n, seed=0, offset=None):
-    """(n, 3) points uniform by area on the receiving meshes, offset along their face normal."""
-    rng = np.random.default_rng(seed)
-    tris, normals, lift = [], [], []
-    own = scene.receiver_offsets()
-    for k in scene.receivers():
-        m = scene.meshes[k]
-        tris.append(m.triangles())
-        normals.append(m.face_normals())
-        lift.append(np.full(m.n_faces, own[k]))
-    tris, normals, lift = np.concatenate(tris), np.concatenate(normals), np.concatenate(lift)
-    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
-    pick = rng.choice(len(tris), size=n, p=area / area.sum())
-    r1, r2 = rng.random(n), rng.random(n)
-    s = np.sqrt(r1)
-    bary = np.stack([1 - s, s * (1 - r2), s * r2], 1)
-    pts = np.einsum("nk,nkc->nc", bary, tris[pick])
-    off = lift[pick, None] if offset is None else offset  # each receiving mesh's own offset by default
-    return pts + off * normals[pick]
 
 
 def fresh_compile_seconds():

@@ -8,7 +8,7 @@ The paper-like scene at 768 x 768 with the paper's Figure 11 lights (radii
 
 import statistics
 
-from ..render import RenderSettings, compare, render
+from ..render import STAGE_JIT, STAGE_OCCLUSION, RenderSettings, compare, render, seconds_after_jit
 from ..scene.variants import scene_with_radii
 
 S_VALUES = (1, 4, 8, 16)
@@ -25,8 +25,8 @@ def run_bench(scene, radii=(1.5, 4.5), s_values=S_VALUES, lb_resolution=64, repe
         times, occ_times, res = [], [], None
         for _ in range(repeats):
             res = render(scene, settings)
-            times.append(sum(v for k, v in res.timings.items() if k != "jit warm-up"))
-            occ_times.append(res.timings["occlusion (adaptive)"])
+            times.append(seconds_after_jit(res.timings))
+            occ_times.append(res.timings[STAGE_OCCLUSION])
         occ_t = statistics.median(occ_times)
         if s == 1:
             exact = res
@@ -60,5 +60,5 @@ def format_table(scene, rows, repeats):
                      f"{r['de2000_max']:.2f} |")
     stages = rows[[r["S"] for r in rows].index(8)]["stages"] if any(r["S"] == 8 for r in rows) else rows[0]["stages"]
     lines += ["", "Stages of one S = 8 render (s): " + ", ".join(f"{k} {v:.3f}" for k, v in stages.items()
-                                                                 if k != "jit warm-up")]
+                                                                 if k != STAGE_JIT)]
     return "\n".join(lines)

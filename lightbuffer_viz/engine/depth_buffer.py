@@ -109,6 +109,10 @@ class DepthBuffer(NamedTuple):
 def camera_frame(eye, look_at, up, fov_deg, width, height):
     """Orthonormal camera frame.
 
+    The camera is taken as valid, as :class:`lightbuffer_viz.scene.Camera` checks it when made
+    (``look_at`` off the eye, ``up`` not along the view direction, ``fov`` from 1 to 170 degrees,
+    sizes of at least one pixel); the renderer passes a Camera's fields.
+
     Returns
     -------
     eye : (3,) float64
@@ -133,20 +137,10 @@ def camera_frame(eye, look_at, up, fov_deg, width, height):
     look_at = np.asarray(look_at, np.float64).reshape(3)
     up = np.asarray(up, np.float64).reshape(3)
     view = look_at - eye
-    length = np.linalg.norm(view)
-    if not length > 0:
-        raise EngineError("camera: look_at must differ from eye")
-    forward = view / length
+    forward = view / np.linalg.norm(view)
     side = np.cross(forward, up)
-    side_len = np.linalg.norm(side)
-    if not side_len > 1e-12 * max(np.linalg.norm(up), 1e-300):
-        raise EngineError("camera: up must be non-zero and not parallel to the view direction")
-    right = side / side_len
+    right = side / np.linalg.norm(side)
     true_up = np.cross(right, forward)
-    if not (0 < fov_deg < 180):
-        raise EngineError(f"camera: fov must lie in (0, 180) degrees, got {fov_deg}")
-    if int(width) < 1 or int(height) < 1:
-        raise EngineError(f"camera: image size must be positive, got {width} x {height}")
     tan_half = float(np.tan(np.radians(fov_deg) / 2))
     return eye, forward, right, true_up, tan_half, float(width) / float(height)
 

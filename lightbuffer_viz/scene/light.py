@@ -123,7 +123,7 @@ class AreaLight:
         g = _grid_size(luxels, source, field, square=True)
 
         def inside(x, y):
-            return x * x + y * y <= r * r * (1 + 1e-12)
+            return x * x + y * y <= r * r * (1 + config.DISK_EDGE_SLACK)
 
         return cls._build(center, aim, up, "disk", (-r, r, -r, r), g, inside, pattern, seed, intensity,
                           name, source, field, radius=r)

@@ -106,9 +106,6 @@ LIGHT_SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
 #: billions of triangles.
 MAX_RESOLUTION = 4096
 
-#: Largest camera image side, in pixels.
-MAX_IMAGE_SIDE = 8192
-
 _TOP_KEYS = ("scene", "materials", "meshes", "lights", "camera")
 _MESH_SOURCES = ("primitive", "file", "pyvista_example", "patch", "control_points")
 _MESH_COMMON = ("name", "material", "casts_shadows", "receives_shadows", "scale", "translate", "flip_normals")
@@ -386,18 +383,12 @@ def _attenuation(t, light):
 
 
 def _camera(t):
+    """The camera of table ``t``: :class:`Camera` checks it; its errors are re-raised naming this file."""
     t.allow(("eye", "look_at", "up", "fov", "width", "height"))
-    d = Camera()
-    eye, look_at, up = (t.get(key, vec3, np.asarray(getattr(d, key), float)) for key in ("eye", "look_at", "up"))
-    view = look_at - eye
-    if not np.linalg.norm(view) > 0:
-        raise SceneError(t.source, t.at("look_at"), "must differ from the camera's eye")
-    if not np.linalg.norm(np.cross(view, up)) > 1e-9 * np.linalg.norm(view) * np.linalg.norm(up):
-        raise SceneError(t.source, t.at("up"), "must be non-zero and not parallel to the view direction (look_at - eye)")
-    return Camera(eye=tuple(eye.tolist()), look_at=tuple(look_at.tolist()), up=tuple(up.tolist()),
-                  fov=t.get("fov", number, d.fov, 1, 170),
-                  width=t.get("width", integer, d.width, 1, MAX_IMAGE_SIDE),
-                  height=t.get("height", integer, d.height, 1, MAX_IMAGE_SIDE))
+    try:
+        return Camera(**t.data)
+    except SceneError as e:  # Camera names the field "camera.<key>"; the file's path of that key
+        raise SceneError(t.source, t.at(e.field.rpartition(".")[2]), e.problem) from None
 
 
 # --------------------------------------------------------------- mesh sources

@@ -9,6 +9,7 @@ from ..errors import SceneError
 from . import reprs
 from .light import AreaLight
 from .mesh import Mesh
+from .validate import integer, number, vec3
 
 
 @dataclass
@@ -23,7 +24,22 @@ class Material:
 
 @dataclass
 class Camera:
-    """Perspective camera: eye, look-at point, up vector, vertical field of view (degrees), image size."""
+    """Perspective camera: eye, look-at point, up vector, vertical field of view (degrees), image size.
+
+    Validated when made (here only: the loader and the renderer rely on it), each problem a
+    :class:`~lightbuffer_viz.errors.SceneError` naming the field (``camera.up``): ``eye``,
+    ``look_at`` and ``up`` finite 3-vectors (kept as tuples of floats), ``look_at`` off the eye,
+    ``up`` not parallel to the view direction (:data:`config.CAMERA_UP_SINE`), ``fov`` from 1
+    to 170 degrees, ``width`` and ``height`` integers from 1 to :data:`config.MAX_IMAGE_SIDE`.
+
+    Examples
+    --------
+    >>> try:
+    ...     Camera(eye=(0, 0, 5), look_at=(0, 0, 0), up=(0, 0, 1))
+    ... except SceneError as e:
+    ...     print(e.field)
+    camera.up
+    """
 
     eye: tuple = (0.0, -10.0, 5.0)
     look_at: tuple = (0.0, 0.0, 0.0)
@@ -31,6 +47,29 @@ class Camera:
     fov: float = 30.0
     width: int = 512
     height: int = 512
+
+    def __post_init__(self):
+        source = "<arrays>"  # the loader names its file in what it re-raises
+        eye, look_at, up = (vec3(getattr(self, key), source, f"camera.{key}") for key in ("eye", "look_at", "up"))
+        view = look_at - eye
+        if not np.linalg.norm(view) > 0:
+            raise SceneError(source, "camera.look_at", "must differ from the camera's eye")
+        if not np.linalg.norm(np.cross(view, up)) > config.CAMERA_UP_SINE * np.linalg.norm(view) * np.linalg.norm(up):
+            raise SceneError(source, "camera.up",
+                             "must be non-zero and not parallel to the view direction (look_at - eye)")
+        self.eye, self.look_at, self.up = (tuple(v.tolist()) for v in (eye, look_at, up))
+        self.fov = number(self.fov, source, "camera.fov", 1, 170)
+        self.width = integer(self.width, source, "camera.width", 1, config.MAX_IMAGE_SIDE)
+        self.height = integer(self.height, source, "camera.height", 1, config.MAX_IMAGE_SIDE)
+
+
+def default_camera(scene):
+    """A camera looking at the scene's centre from above and in front, 512 x 512."""
+    b = scene.bounds(with_lights=False)
+    c = 0.5 * (b[0] + b[1])
+    d = float(np.linalg.norm(b[1] - b[0]))
+    eye = c + d * np.array([0.45, -0.85, 0.6])
+    return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
 
 
 @dataclass(eq=False)
@@ -217,3 +256,28 @@ def receiver_offset(vertices):
     diag = _diagonal(v)
     floor = 1e-10 * float(np.abs(v).max())
     return max(config.RECEIVER_OFFSET * diag, floor) or config.RECEIVER_OFFSET
+
+
+def sample_receivers(scene, n, seed=0, offset=None):
+    """(n, 3) points uniform by area on the receiving meshes, offset along their face normal.
+
+    ``offset`` (scene units) replaces each receiving mesh's own :func:`receiver_offset`.  The plan
+    measures its candidate triangles per point on such a sample; the benchmarks and tests query them.
+    """
+    rng = np.random.default_rng(seed)
+    tris, normals, lift = [], [], []
+    own = scene.receiver_offsets()
+    for k in scene.receivers():
+        m = scene.meshes[k]
+        tris.append(m.triangles())
+        normals.append(m.face_normals())
+        lift.append(np.full(m.n_faces, own[k]))
+    tris, normals, lift = np.concatenate(tris), np.concatenate(normals), np.concatenate(lift)
+    area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    pick = rng.choice(len(tris), size=n, p=area / area.sum())
+    r1, r2 = rng.random(n), rng.random(n)
+    s = np.sqrt(r1)
+    bary = np.stack([1 - s, s * (1 - r2), s * r2], 1)
+    pts = np.einsum("nk,nkc->nc", bary, tris[pick])
+    off = lift[pick, None] if offset is None else offset  # each receiving mesh's own offset by default
+    return pts + off * normals[pick]
