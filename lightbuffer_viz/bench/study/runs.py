@@ -22,6 +22,7 @@ from ...colour import ciede2000
 from ...io import atomic_path
 from ...render import RenderSettings, compare, render, warmup_render
 from ...scene.variants import scene_with_luxels
+from ...stages import STAGE_OCCLUSION, seconds_after_jit
 from ..occlusion import (EmbreeOccluder, embree_available, embree_visible, fresh_compile_seconds, machine_line,
                          measure, sample_receivers, timed)
 from .figures import write_figures
@@ -45,8 +46,8 @@ def _render_run(scene, settings):
     def run():
         c0 = time.process_time()
         res = render(scene, settings)
-        t = sum(v for k, v in res.timings.items() if k != "jit warm-up")
-        run.occlusion.append(res.timings["occlusion (adaptive)"])
+        t = seconds_after_jit(res.timings)
+        run.occlusion.append(res.timings[STAGE_OCCLUSION])
         return t, time.process_time() - c0, res
 
     run.occlusion = []
