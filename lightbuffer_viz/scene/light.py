@@ -80,6 +80,10 @@ class AreaLight:
         Relative luxel intensities (non-homogeneous light); None = uniform.
     transmission : (gy, gx) float64 or None
         Window transmission in [0, 1] per luxel; None = an open window.
+    frame_given : tuple or None
+        ``(center, aim, up)`` as given when the frame was made (``up`` None for the default), so a scene
+        writer can write back the very values that rebuild this frame (:func:`light_frame` of them);
+        None for a light made otherwise.  Only a record: the frame is ``center, u, v, w``.
     color : dict
         Appearance for renderers: ``"temperature"`` (K) or ``"illuminant"``
         (a CIE name), ``"power"`` (see :func:`lightbuffer_viz.colour.light_rgb`).
@@ -114,6 +118,7 @@ class AreaLight:
     spot_angle: float = 30.0  # outer half-angle of a spot, degrees
     spot_softness: float = 5.0  # degrees; inner half-angle = spot_angle - spot_softness
     transmission: np.ndarray | None = None  # window transmission per luxel (gy, gx) in [0, 1]
+    frame_given: tuple | None = field(default=None, repr=False)  # (center, aim, up) the frame was made from
 
     # ----------------------------------------------------------- constructors
     @classmethod
@@ -262,7 +267,9 @@ class AreaLight:
                 raise SceneError(source, f"{field}.intensity", "the luxels' intensities sum to 0")
         return cls(center=np.asarray(center, float), u=u, v=v, w=w, shape=shape,
                    cell_origin=np.array([x0, y0]), cell_size=np.array([dx, dy]), mask=mask,
-                   samples=samples, intensity=inten, pattern=pattern, seed=seed, name=name, radius=radius)
+                   samples=samples, intensity=inten, pattern=pattern, seed=seed, name=name, radius=radius,
+                   frame_given=(np.array(center, float), np.array(aim, float),
+                                None if up is None else np.array(up, float)))
 
     def __repr__(self):
         x0, x1, y0, y1 = self.extent

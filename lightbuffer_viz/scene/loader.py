@@ -164,13 +164,36 @@ def load_scene(path):
 
     path = resolve_scene(path)
     source = str(path)
-    data = _Table(_read_toml(Path(path), source), source, "")
+    return scene_from_tables(read_tables(path), source, Path(path).parent, Path(path).stem)
+
+
+def read_tables(path):
+    """The parsed TOML of a scene file (a dict), with the loader's errors for a missing or unreadable file."""
+    return _read_toml(Path(path), str(path))
+
+
+def scene_from_tables(tables, source, base, default_name="scene"):
+    """The :class:`Scene` of a scene file's parsed tables (what :func:`load_scene` builds once it has read
+    the file); the scene writer (:mod:`.writer`) and scenes made around a bare mesh go through here too.
+
+    Parameters
+    ----------
+    tables : dict
+        The TOML's tables, as :mod:`tomllib` returns them.
+    source : str
+        Named in every error (the file, or what the tables were made from).
+    base : str or os.PathLike
+        The folder relative paths inside (``file``, ``patch``, ``mask``) are taken from.
+    default_name : str
+        The scene's name when ``[scene].name`` is absent (the file's stem).
+    """
+    source, base = str(source), Path(base)
+    data = _Table(tables, source, "")
     data.allow(_TOP_KEYS)
-    base = Path(path).parent
 
     info = data.table("scene")
     info.allow(("name", "description", "ambient", "background"))
-    name = info.get("name", text, Path(path).stem)
+    name = info.get("name", text, default_name)
     description = info.get("description", _string, "")
     looks = {key: info.get(key, _unit_rgb) for key in ("ambient", "background") if key in info}
 
@@ -191,6 +214,23 @@ def load_scene(path):
 
     camera = _camera(data.table("camera")) if "camera" in data else None
     return Scene(meshes, lights, materials, camera, name=name, description=description, source=source, **looks)
+
+
+def mesh_from_table(table, source, base, materials=None, index=0):
+    """One :class:`Mesh` from a ``[[meshes]]`` table (a dict), checked as the loader checks it.
+
+    ``materials`` (name -> :class:`Material`; default only ``"default"``) are those the table may
+    name; ``index`` is its place in ``meshes`` (errors say ``meshes[index]``, the default name is
+    ``mesh<index>``).
+    """
+    materials = {"default": Material(), **(materials or {})}
+    return _mesh(_Table(table, str(source), f"meshes[{index}]"), index, Path(base), materials)
+
+
+def light_from_table(table, source, base, aim, index=0):
+    """One :class:`AreaLight` from a ``[[lights]]`` table (a dict), checked as the loader checks it;
+    ``aim`` is the point it aims at when the table gives none (the loader's: its meshes' centre)."""
+    return _light(_Table(table, str(source), f"lights[{index}]"), index, Path(base), np.asarray(aim, float))
 
 
 # ---------------------------------------------------------------------- tables

@@ -1,4 +1,5 @@
-"""Variants of a scene's lights: other radii, other luxel grids (for the CLI, studies and the GUI).
+"""Variants of a scene's lights: other radii, sizes, luxel grids, places and names (for the CLI, studies and
+the GUI).
 
 Each returns new lights (the scene model is plain data; nothing is modified
 in place) that keep every other property of the original: frame, pattern,
@@ -12,7 +13,8 @@ import dataclasses
 import numpy as np
 
 from ..errors import SceneError
-from .light import AreaLight
+from .light import AreaLight, light_frame
+from .validate import positive, vec3
 
 
 def _rebuilt(light, built):
@@ -93,6 +95,74 @@ def with_pattern(light, pattern):
     if built is None:
         raise SceneError("<arrays>", f"light {light.name!r}.pattern", f"cannot re-place a {light.shape} light's luxels")
     return built
+
+
+def aim_point(light):
+    """The point ``light`` aims at: the one its frame was made from (:attr:`AreaLight.frame_given`), else
+    ``center + w``."""
+    given = light.frame_given
+    if given is not None and np.array_equal(given[0], light.center):
+        return np.array(given[1], float)
+    return light.center + light.w
+
+
+def with_frame(light, center=None, aim=None):
+    """The same light moved to ``center`` and aimed at ``aim`` (None keeps each): a new frame
+    (:func:`~.light.light_frame`, with the ``up`` it was made with, or its own ``v``), the same luxels on its
+    plane, every other property kept.  ``frame_given`` records the values, so a scene writer can write them."""
+    where = f"light {light.name!r}"
+    c = np.array(light.center, float) if center is None else vec3(center, "<arrays>", f"{where}.center")
+    a = aim_point(light) if aim is None else vec3(aim, "<arrays>", f"{where}.aim")
+    given = light.frame_given
+    up = given[2] if given is not None and np.array_equal(given[0], light.center) else np.array(light.v)
+    u, v, w = light_frame(c, a, up, "<arrays>", where)
+    return dataclasses.replace(light, center=c, u=u, v=v, w=w,
+                               frame_given=(c.copy(), a.copy(), None if up is None else np.array(up, float)))
+
+
+def _given_size(light):
+    """``(width, height)`` of the light's grid rectangle as given (twice its corner's distance from the centre;
+    the rectangle is centred)."""
+    return -2.0 * float(light.cell_origin[0]), -2.0 * float(light.cell_origin[1])
+
+
+def with_size(light, radius=None, width=None, height=None, scale=None):
+    """The same light at another size (None keeps each): a disk's or round mask's ``radius``; a rectangle's
+    (or a width-sized mask's) ``width`` along u and ``height`` along v; a polygon's outline ``scale`` d about
+    its centre.  The luxel grid, pattern, seed and intensity table stay; so do frame, name and appearance."""
+    where = f"light {light.name!r}"
+    if radius is not None:
+        light = with_radius(light, radius)
+    if width is None and height is None and scale is None:
+        return light
+    wd0, ht0 = _given_size(light)
+    if light.shape == "rectangle" and scale is None:
+        wd = wd0 if width is None else positive(width, "<arrays>", f"{where}.width", allow_zero=True)
+        ht = ht0 if height is None else positive(height, "<arrays>", f"{where}.height", allow_zero=True)
+        built = AreaLight.rectangle(light.center, light.center + light.w, wd, ht, luxels=list(light.grid),
+                                    pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
+    elif light.shape == "mask" and light.radius is None and scale is None:
+        wd = wd0 if width is None else positive(width, "<arrays>", f"{where}.width")
+        ht = ht0 if height is None else positive(height, "<arrays>", f"{where}.height")
+        built = AreaLight.from_mask(light.center, light.center + light.w, light.mask.astype(np.uint8), width=wd,
+                                    height=ht, pattern=light.pattern, seed=light.seed, intensity=light.intensity,
+                                    up=light.v)
+    elif light.shape == "polygon" and width is None and height is None:
+        s = positive(scale, "<arrays>", f"{where}.scale")
+        built = AreaLight.polygon(light.center, light.center + light.w, light.outline * s, luxels=list(light.grid),
+                                  pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
+    else:
+        given = ", ".join(k for k, x in (("width", width), ("height", height), ("scale", scale)) if x is not None)
+        raise SceneError("<arrays>", where, f"a {light.shape} light has no {given}: disks and round masks take "
+                         "radius, rectangles width and height, polygons scale")
+    return _rebuilt(light, built)
+
+
+def renamed(light, name):
+    """The same light called ``name``."""
+    if not isinstance(name, str) or not name.strip():
+        raise SceneError("<arrays>", f"light {light.name!r}.name", f"must be a non-empty string, got {name!r}")
+    return dataclasses.replace(light, name=name)
 
 
 def light_variant(light, radius=None, luxels=None, pattern=None):
