@@ -15,9 +15,9 @@ Every ``SCENE.toml`` may also be a shipped scene's name (``lbviz render paper_li
     The effects plan: per light and mesh, which stages run and why, and the estimated work.
 ``lbviz view SCENE.toml --view classification|heatmap|lightbuffer|luxels|sampling|render [-o out/view.png]``
     Any view, exported headless with ``-o`` or in an interactive window.
-``lbviz gui [SCENE.toml]``
+``lbviz gui [SCENE.toml | MESH.stl|.ply|.obj|.vtp|.vtk] [--view V] [--no-ground]``
     The desktop analysis window (``apps/gui``): controls, every view in a
-    tab, probe a point by right-clicking it, export views and fields.
+    tab, probe a point by right-clicking it, export views and fields; a mesh file becomes a scene.
 ``lbviz teach [STEP ...] [-o out/teach/]``
     The teaching demonstrations (``apps/teaching``): each step a picture
     (and an animation where motion helps) with its caption; without ``-o``,
@@ -423,14 +423,14 @@ def cmd_study(args):
 
 def cmd_gui(args):
     if args.scene is not None and not Path(args.scene).is_file():
-        raise LbvizError(f"{args.scene}: no such scene file")
+        raise LbvizError(f"{args.scene}: no such scene file or mesh file")
     if args.screenshot is not None:
         check_output(args.screenshot, "--screenshot", (".png",))
         if args.scene is None:
-            raise LbvizError("gui --screenshot needs a scene file")
+            raise LbvizError("gui --screenshot needs a scene or mesh file")
     from apps.gui import main as gui_main
 
-    return gui_main(args.scene, screenshot=args.screenshot, view=args.view)
+    return gui_main(args.scene, screenshot=args.screenshot, view=args.view, ground=not args.no_ground)
 
 
 def cmd_teach(args):
@@ -541,11 +541,11 @@ def build_parser():
     st.add_argument("-o", "--output", default="out/study", help="output folder (default out/study)")
     st.set_defaults(func=cmd_study)
     g = sub.add_parser("gui", help="the desktop analysis window (Qt)")
-    g.add_argument("scene", nargs="?", help="scene file to open (.toml); File > Open scene... opens others")
+    g.add_argument("scene", nargs="?", help="scene file (.toml) or mesh file (.stl, .ply, .obj, .vtp, .vtk: made "
+                   "into a scene with a ground, a disk light and a camera) to open; File > Open opens others")
     g.add_argument("--screenshot", metavar="PNG", help="save a picture of the window after the first run, then quit")
-    # a tab per view, but the anaglyph and the terminator comparison
-    g.add_argument("--view", choices=[x for x in VIEWS if x not in ("anaglyph", "terminator")],
-                   help="the tab shown (with --screenshot)")
+    g.add_argument("--view", choices=VIEWS, help="the tab shown (with --screenshot): a tab per view of lbviz view")
+    g.add_argument("--no-ground", action="store_true", help="a mesh file opened gets no ground plane under it")
     g.set_defaults(func=cmd_gui)
 
     t = sub.add_parser("teach", help="the method step by step: pictures, animations and captions")

@@ -108,8 +108,9 @@ def test_opens_a_scene_runs_and_shows_every_view(qtbot, window):
         if not window.tabs.isTabVisible(i):
             continue
         window.tabs.setCurrentIndex(i)
-        settle(qtbot, 100)
         tab = window.tabs.currentWidget()
+        qtbot.waitUntil(lambda: not tab.dirty, timeout=RUN_TIMEOUT_MS)  # the terminator tab computes a second field
+        settle(qtbot, 100)
         assert not tab.dirty and not tab.message.isVisible(), tab.message.text()
         shot = grab(tab)
         assert shot.reshape(-1, 3).std(axis=0).max() > 10, f"{tab.key} looks blank"

@@ -1,8 +1,10 @@
-"""The desktop analysis GUI: ``lbviz gui [SCENE.toml]`` (Qt through pyvistaqt and PySide6).
+"""The desktop analysis GUI: ``lbviz gui [SCENE.toml | MESH.stl|.ply|.obj|.vtp|.vtk]`` (Qt through pyvistaqt
+and PySide6).
 
 - :mod:`.model` — settings, the computation and its results, without Qt;
 - :mod:`.worker` — runs computations on a worker thread with progress and cancel;
-- :mod:`.window` — the main window: controls, one tab per view, probe, exports, dialogs.
+- :mod:`.window` — the main window: controls, one tab per view, probe, exports, dialogs;
+- :mod:`.dialogs` — coordinate boxes, *Add mesh*, the Help windows; :mod:`.help` — the Help texts.
 
 The views are :mod:`lightbuffer_viz.viz`'s own, drawn into embedded plotters.
 """
@@ -16,12 +18,14 @@ def display_available():
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def main(scene_path=None, screenshot=None, view=None):
-    """Open the analysis window (optionally on ``scene_path``) and run Qt's event loop; returns the exit code.
+def main(scene_path=None, screenshot=None, view=None, ground=True):
+    """Open the analysis window (optionally on ``scene_path``: a scene file, or a mesh file made into a scene,
+    with a ground under it unless ``ground`` is False) and run Qt's event loop; returns the exit code.
 
-    With ``screenshot`` (a .png path), the window shows tab ``view`` (default
-    the first) once the first run is drawn, saves a picture of the whole
-    window there and quits: for documentation and for checking a set-up.
+    With ``screenshot`` (a .png path), the window shows tab ``view`` (a view name
+    as ``lbviz view --view``; default the first) once the first run is drawn (and
+    that tab with it), saves a picture of the whole window there and quits: for
+    documentation and for checking a set-up.
     """
     if not display_available():
         print("lbviz gui: error: no display (DISPLAY is not set). Run it on a desktop, or under a virtual "
@@ -33,18 +37,23 @@ def main(scene_path=None, screenshot=None, view=None):
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
     app.setApplicationName("lbviz")
-    win = Window(scene_path)
+    win = Window(scene_path, ground=ground)
     win.show()
     if screenshot is not None:
         from PySide6 import QtCore
 
-        status = {"code": 1}
+        status = {"code": 1, "waited": 0}
 
         def shoot():
             from lightbuffer_viz.io import atomic_path
 
             if view is not None:
                 win.tabs.setCurrentWidget(win.view_tabs[view])
+            tab = win.tabs.currentWidget()
+            if tab.dirty and status["waited"] < 600:  # a tab drawn after more work (the terminator's second field)
+                status["waited"] += 1
+                QtCore.QTimer.singleShot(200, shoot)
+                return
             for _ in range(5):
                 app.processEvents()
             with atomic_path(screenshot) as tmp:

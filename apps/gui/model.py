@@ -14,7 +14,7 @@ import numpy as np
 from lightbuffer_viz import config
 from lightbuffer_viz.api import ShadowSetup, occlusion_state
 from lightbuffer_viz.fields import state_area_shares
-from lightbuffer_viz.scene.variants import light_variant, scene_with_lights
+from lightbuffer_viz.scene.variants import light_variant, renamed, scene_with_lights, with_frame, with_size
 
 MODES = ("adaptive", "exact")
 #: the receiver fields: refined along the shadows (the default, as ``lbviz field``), uniform, mesh-adaptive
@@ -29,11 +29,26 @@ class Cancelled(Exception):
 
 @dataclasses.dataclass
 class LightControls:
-    """The GUI's overrides of one light: None keeps the scene's value."""
+    """The GUI's overrides of one light: None keeps the scene's value.
+
+    ``radius`` (disks, round masks), ``width`` / ``height`` (rectangles, masks sized by width) and
+    ``scale`` (polygons, of the scene's outline) size it; ``center`` and ``aim`` ((3,) world points) place
+    it; ``name`` renames it.  Applied by :func:`edited_light` through :mod:`lightbuffer_viz.scene.variants`.
+    """
 
     radius: float | None = None
     luxels: int | None = None
     pattern: str | None = None
+    width: float | None = None
+    height: float | None = None
+    scale: float | None = None
+    center: np.ndarray | None = None
+    aim: np.ndarray | None = None
+    name: str | None = None
+
+    def copy(self):
+        return dataclasses.replace(self, center=None if self.center is None else np.array(self.center, float),
+                                   aim=None if self.aim is None else np.array(self.aim, float))
 
 
 @dataclasses.dataclass
@@ -93,7 +108,7 @@ class Settings:
 
     def copy(self):
         """A deep copy (the worker keeps its own while the controls change)."""
-        return dataclasses.replace(self, lights={k: dataclasses.replace(v) for k, v in self.lights.items()})
+        return dataclasses.replace(self, lights={k: v.copy() for k, v in self.lights.items()})
 
     def render_settings(self, exact=False):
         """The :class:`lightbuffer_viz.render.RenderSettings` of these settings (or of the exact run)."""
@@ -118,17 +133,29 @@ def field_max_edge(scene, settings):
     return max_edge
 
 
+def edited_light(light, c):
+    """``light`` with the overrides ``c`` (a :class:`LightControls`) applied, each by
+    :mod:`lightbuffer_viz.scene.variants`: pattern, luxels and radius, then the other sizes, then the place
+    and aim, then the name."""
+    if c is None:
+        return light
+    if not light.is_point:
+        light = light_variant(light, radius=c.radius, luxels=c.luxels, pattern=c.pattern)
+        sizes = {"width": c.width, "height": c.height, "scale": c.scale}
+        if any(v is not None for v in sizes.values()):
+            light = with_size(light, **sizes)
+    if c.center is not None or c.aim is not None:
+        light = with_frame(light, center=c.center, aim=c.aim)
+    if c.name is not None and c.name != light.name:
+        light = renamed(light, c.name)
+    return light
+
+
 def derived_scene(base, settings):
     """``base`` with each light's overrides applied (a new Scene; ``base`` is not changed)."""
     if not settings.lights:
         return base
-    lights = []
-    for k, light in enumerate(base.lights):
-        c = settings.lights.get(k)
-        if c is not None and not light.is_point:
-            light = light_variant(light, radius=c.radius, luxels=c.luxels, pattern=c.pattern)
-        lights.append(light)
-    return scene_with_lights(base, lights)
+    return scene_with_lights(base, [edited_light(light, settings.lights.get(k)) for k, light in enumerate(base.lights)])
 
 
 @dataclasses.dataclass
@@ -164,6 +191,10 @@ class Results:
     exact_render: object = None
     image_error: dict | None = None
     field_error: dict | None = None
+    #: the keywords the field was computed with (for :func:`faceted_field`)
+    field_args: dict = dataclasses.field(default_factory=dict)
+    #: the same field on the flat triangles (``terminator="none"``), for the terminator tab; made on demand
+    faceted: object = None
 
     def summary(self):
         """The status area's text: timing breakdown, counts and (when compared) errors."""
@@ -262,13 +293,13 @@ def compute(base, settings, progress=None):
     t0 = time.perf_counter()
     rep(0.0, "receivers")
     field = None
+    field_args = {"max_edge": max_edge, "adaptive": field_adaptive, "refine": refined}
     if scene.receivers():
-        field, _ = scene_field(scene, settings.lb_resolution, max_edge=max_edge, progress=field_progress,
-                               adaptive=field_adaptive, compare=settings.compare and field_adaptive,
-                               refine=refined)
+        field, _ = scene_field(scene, settings.lb_resolution, progress=field_progress,
+                               compare=settings.compare and field_adaptive, **field_args)
     timings["field (receiver vertices)"] = time.perf_counter() - t0
 
-    out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings)
+    out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings, field_args=field_args)
     if settings.compare:
         rep = stage("exact")
         t0 = time.perf_counter()
@@ -287,6 +318,46 @@ def compute(base, settings, progress=None):
         timings["compare"] = time.perf_counter() - t0
     tell(1.0, "done")
     return out
+
+
+def aim_handle(scene, light):
+    """Where the overview's aim handle sits: on the light's axis, between its aim point and the light, just outside
+    the meshes' box (the aim point itself is usually inside a mesh, out of sight); half way to the light when the
+    light is inside the box.  Dropping the handle at a point aims the light at that point."""
+    from lightbuffer_viz.scene.variants import aim_point
+
+    aim = aim_point(light)
+    ray = np.asarray(light.center, float) - aim
+    length = float(np.linalg.norm(ray))
+    if not length > 0:
+        return aim
+    d = ray / length
+    lo, hi = scene.bounds(with_lights=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        exits = np.where(d > 0, (hi - aim) / d, np.where(d < 0, (lo - aim) / d, np.inf))
+    t = max(0.0, float(np.min(exits))) + 0.04 * scene.geometry_size
+    return aim + d * min(t, 0.5 * length)
+
+
+def faceted_field(results, progress=None):
+    """The receivers' field of ``results`` computed on the flat triangles (``terminator="none"``), with the
+    same settings otherwise: what the terminator tab sets beside the smooth field (as ``lbviz view --view
+    terminator``).  ``progress(fraction, stage)`` as for :func:`compute`."""
+    from lightbuffer_viz.fields import receiver_count, scene_field
+
+    tell = progress or (lambda fraction, stage: None)
+    scene = results.scene
+    expected = max(1, receiver_count(scene, results.field_args.get("max_edge")) * len(scene.lights) * 2)
+    n = [0]
+
+    def chunk(k):
+        n[0] += k
+        tell(min(1.0, n[0] / expected), f"flat-triangle field: {n[0]:,} points")
+    tell(0.0, "flat-triangle field")
+    field, _ = scene_field(scene, results.settings.lb_resolution, progress=chunk, terminator="none",
+                           **results.field_args)
+    tell(1.0, "done")
+    return field
 
 
 #: the exact engine whose walk each point view draws (:class:`ShadowSetup`'s ``engine``): the light-buffer

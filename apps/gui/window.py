@@ -11,10 +11,18 @@ right-click on a surface in the classification, heatmap or render tab
 light-buffer engine's walk for it (neighbourhood, regions, candidates), the
 luxel tab the default (clusters) engine's (filled clusters, leaf triangles,
 luxels), and the probe box both engines' numbers (:data:`~.model.VIEW_ENGINES`).
+
+The scene is a scene file, or a bare mesh file made into a scene
+(:func:`lightbuffer_viz.scene.writer.mesh_document`: a ground, a disk light, a camera); the window keeps
+its :class:`~lightbuffer_viz.scene.writer.SceneDocument`, so *File > Add mesh* adds a table to it and
+*File > Save scene* writes the scene as edited (lights included) back to TOML.  Lights are moved by
+dragging the two balls of the classification tab's overview (the light and its aim point) or by typing
+their coordinates; every edit goes through :mod:`lightbuffer_viz.scene.variants`.
 Errors (a bad scene file, a failed run) open a dialog with the loader's
 message; the window never closes on them.
 """
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -24,15 +32,32 @@ from lightbuffer_viz import config
 from lightbuffer_viz.errors import LbvizError
 
 from . import model
+from .dialogs import OPEN_FILTER, AddMeshDialog, HelpDialog, Vec3Edit, decimals_for
 from .worker import Runner
 
-#: tab key -> title; drawn by Window._draw_view
-VIEWS = (("classification", "Classification"), ("heatmap", "Heatmap"), ("lightbuffer", "Light buffer"),
-         ("luxels", "Luxels"), ("sampling", "Sampling"), ("render", "Render"), ("wireframe", "Patches"))
+#: tab key (the view's name, as ``lbviz view --view``) -> (tab title, what it shows); drawn by Window._draw_view
+VIEWS = (
+    ("classification", "Classification", "receivers lit / penumbra / umbra for the light; right: an overview "
+     "with the light, whose two balls (the light, its aim) you drag to move it"),
+    ("heatmap", "Heatmap", "continuous occlusion per light (0 lit, 1 umbra)"),
+    ("lightbuffer", "Lightbuffer", "the light buffer's B x B lb-regions, the probed point's neighbourhood and "
+     "the regions and candidate triangles its walk examined"),
+    ("luxels", "Luxels", "the light seen from the probed point: luxels visible / hidden, the occluders "
+     "projected onto the light (the filled clusters' outlines, leaf triangles)"),
+    ("sampling", "Sampling", "which pixels the adaptive interpolation computed exactly, by pass"),
+    ("render", "Render", "the shaded image beside the 3-D scene with the same shading per vertex"),
+    ("wireframe", "Wireframe", "the triangles the scene's meshes were subdivided into (B-spline patches in "
+     "colour, other meshes grey)"),
+    ("anaglyph", "Anaglyph", "red/cyan stereo of the wireframe (red-cyan glasses, red on the left eye)"),
+    ("terminator", "Terminator", "a light's occlusion on the flat triangles beside the smooth surface, on "
+     "the curved receivers"),
+)
 #: tabs that take a right-click probe (on a 3-D surface, or on a pixel of the rendered / sampling image),
 #: and the 3-D subplots that show the probe marker (None: all)
 PICKABLE = {"classification": [(0, 0)], "heatmap": None, "render": [(0, 1)], "sampling": []}
 PROBE_COLOUR = "#009E73"  # Okabe–Ito bluish green: apart from the lit / penumbra / umbra colours and the materials
+#: the handles of the classification overview: the light's centre (orange) and its aim point (sky blue)
+HANDLE_COLOURS = {"center": "#E69F00", "aim": "#56B4E9"}
 FIELD_FILTER = "VTK PolyData (*.vtp);;NumPy arrays (*.npz);;CSV table (*.csv)"
 
 
@@ -56,7 +81,8 @@ class ViewTab(QtWidgets.QWidget):
         self.dirty = True
         self._box = QtWidgets.QVBoxLayout(self)
         self._box.setContentsMargins(0, 0, 0, 0)
-        self.message = QtWidgets.QLabel("Open a scene (File > Open scene...) to see this view.")
+        self.message = QtWidgets.QLabel("Open a scene or a mesh file (File > Open scene or mesh...) to see "
+                                        "this view.")
         self.message.setAlignment(QtCore.Qt.AlignmentFlag.AlignCenter)
         self.message.setWordWrap(True)
         self._box.addWidget(self.message)
@@ -98,23 +124,28 @@ class Window(QtWidgets.QMainWindow):
     -------
     computed : emitted after a run's results are drawn.
     probed : emitted after a probe point's views are drawn.
-    scene_loaded : emitted after a scene file is opened.
+    scene_loaded : emitted after a scene (or mesh) file is opened, or a mesh or light is added or removed.
     """
 
     computed = QtCore.Signal()
     probed = QtCore.Signal()
     scene_loaded = QtCore.Signal()
 
-    def __init__(self, scene_path=None):
+    def __init__(self, scene_path=None, ground=True):
         super().__init__()
         self.setWindowTitle("lbviz — soft shadows with light buffers")
         self.base_scene = None
+        self.document = None  # the SceneDocument the scene was made from (what Save scene writes)
         self.scene_path = None
+        self.mesh_path = None  # the bare mesh file opened, if the scene was made around one
         self.settings = model.Settings()
         self.results = None
         self.probe = None
         self.error_box = None
+        self.help_dialog = None
         self.job = None
+        self.light_widgets = {}  # "center" / "aim" -> the classification overview's vtkSphereWidget
+        self._faceted_job = None  # (job id, the Results it is for): the terminator tab's flat-triangle field
         self._tree = None
         self.runner = Runner(self)
         self.runner.progress.connect(self._on_progress)
@@ -123,7 +154,7 @@ class Window(QtWidgets.QMainWindow):
         self.runner.cancelled.connect(self._on_cancelled)
         self._debounce = QtCore.QTimer(self, singleShot=True, interval=400)
         self._debounce.timeout.connect(self.run)
-        self._build_menus()
+        self._build_menus(ground)
         self._build_controls()
         self._build_tabs()
         self._build_status()
@@ -134,9 +165,16 @@ class Window(QtWidgets.QMainWindow):
             self.open_scene(scene_path)
 
     # ------------------------------------------------------------------ layout
-    def _build_menus(self):
+    def _build_menus(self, ground):
         m = self.menuBar().addMenu("&File")
-        self.open_action = m.addAction("&Open scene...", self._ask_open, QtGui.QKeySequence.StandardKey.Open)
+        self.open_action = m.addAction("&Open scene or mesh...", self._ask_open, QtGui.QKeySequence.StandardKey.Open)
+        self.ground_action = m.addAction("&Ground under an opened mesh")
+        self.ground_action.setCheckable(True)
+        self.ground_action.setChecked(bool(ground))
+        self.ground_action.setToolTip("a mesh file opened gets a ground plane just below it (to catch its shadow)")
+        self.ground_action.toggled.connect(self._ground_toggled)
+        self.add_mesh_action = m.addAction("&Add mesh...", self._ask_add_mesh, QtGui.QKeySequence("Ctrl+M"))
+        self.save_action = m.addAction("&Save scene as...", self._ask_save, QtGui.QKeySequence.StandardKey.Save)
         m.addSeparator()
         self.export_view_action = m.addAction("Export current &view (PNG)...", self._ask_export_view,
                                               QtGui.QKeySequence("Ctrl+E"))
@@ -148,27 +186,74 @@ class Window(QtWidgets.QMainWindow):
         r = self.menuBar().addMenu("&Run")
         self.run_action = r.addAction("&Run now", self.run, QtGui.QKeySequence("Ctrl+R"))
         self.cancel_action = r.addAction("&Cancel", self.cancel, QtGui.QKeySequence("Esc"))
+        h = self.menuBar().addMenu("&Help")
+        self.guide_action = h.addAction("&Using this window (README)", self.show_guide, QtGui.QKeySequence("F1"))
+        self.teach_action = h.addAction("&Teaching steps (lbviz teach)", self.show_teaching)
+        self.numbers_action = h.addAction("The &numbers in the status area", self.show_numbers)
 
     def _build_controls(self):
         w = QtWidgets.QWidget()
         col = QtWidgets.QVBoxLayout(w)
-        self.scene_label = QtWidgets.QLabel("no scene")
+        self.scene_label = QtWidgets.QLabel("no scene: File > Open a scene (.toml) or a mesh (.stl, .ply, .obj, "
+                                            ".vtp, .vtk)")
         self.scene_label.setWordWrap(True)
         col.addWidget(self.scene_label)
 
         g = QtWidgets.QGroupBox("Light")
         f = QtWidgets.QFormLayout(g)
+        self.light_form = f
         self.light_combo = QtWidgets.QComboBox()
         self.light_combo.setToolTip("the light the per-light views show and the controls below edit")
+        row = QtWidgets.QHBoxLayout()
+        self.add_light_button = QtWidgets.QPushButton("Add")
+        self.add_light_button.setToolTip("add a disk light above the scene, aimed at its centre")
+        self.add_light_button.clicked.connect(lambda: self.add_light())
+        self.remove_light_button = QtWidgets.QPushButton("Remove")
+        self.remove_light_button.setToolTip("remove this light (a scene keeps at least one)")
+        self.remove_light_button.clicked.connect(lambda: self.remove_light())
+        row.addWidget(self.add_light_button)
+        row.addWidget(self.remove_light_button)
+        self.light_name = QtWidgets.QLineEdit()
+        self.light_name.setToolTip("the light's name (unique in the scene); Enter renames it")
+        self.light_name.editingFinished.connect(lambda: self.rename_light(self.light_name.text()))
+        self.shape_label = QtWidgets.QLabel("")
+        self.shape_label.setWordWrap(True)
         self.radius = QtWidgets.QDoubleSpinBox(decimals=3, minimum=0.001, maximum=1e6, singleStep=0.1)
         self.radius.setToolTip("radius of a disk or round mask light (scene units)")
+        self.width_box = QtWidgets.QDoubleSpinBox(decimals=3, minimum=0.0, maximum=1e6, singleStep=0.1)
+        self.width_box.setToolTip("width of a rectangle light, along its u axis (scene units)")
+        self.height_box = QtWidgets.QDoubleSpinBox(decimals=3, minimum=0.0, maximum=1e6, singleStep=0.1)
+        self.height_box.setToolTip("height of a rectangle light, along its v axis (scene units)")
+        self.scale_box = QtWidgets.QDoubleSpinBox(decimals=3, minimum=0.01, maximum=100.0, singleStep=0.1,
+                                                  value=1.0)
+        self.scale_box.setToolTip("size of a polygon light relative to the scene file's outline (1 = as given)")
+        for box in (self.radius, self.width_box, self.height_box, self.scale_box):
+            box.setKeyboardTracking(False)
+        self.position = Vec3Edit("the light's centre")
+        self.position.edited.connect(lambda axis, v: self._vector_edited("center", axis, v))
+        self.aim = Vec3Edit("the point the light aims at (its light vector points there)")
+        self.aim.edited.connect(lambda axis, v: self._vector_edited("aim", axis, v))
         self.luxels = QtWidgets.QComboBox()
         self.luxels.setToolTip("luxel grid G x G (the light's own: as in the scene file)")
         self.pattern = QtWidgets.QComboBox()
         self.pattern.addItems(["grid", "jittered"])
         self.pattern.setToolTip("luxel at each cell's centre (grid) or at a seeded random point of it")
+        self.drag_hint = QtWidgets.QLabel("In the Classification tab's overview (right), drag the orange ball to "
+                                          "move the light and the blue one (on its axis) to aim it; or type the "
+                                          "coordinates.")
+        self.drag_hint.setWordWrap(True)
+        self.drag_hint.setStyleSheet("color: #555")
         f.addRow("light", self.light_combo)
+        f.addRow("", row)
+        f.addRow("name", self.light_name)
+        f.addRow("shape", self.shape_label)
         f.addRow("radius", self.radius)
+        f.addRow("width", self.width_box)
+        f.addRow("height", self.height_box)
+        f.addRow("scale", self.scale_box)
+        f.addRow("position", self.position)
+        f.addRow("aim at", self.aim)
+        f.addRow(self.drag_hint)
         f.addRow("luxels", self.luxels)
         f.addRow("pattern", self.pattern)
         col.addWidget(g)
@@ -176,7 +261,7 @@ class Window(QtWidgets.QMainWindow):
         g = QtWidgets.QGroupBox("Method")
         f = QtWidgets.QFormLayout(g)
         self.lb = QtWidgets.QSpinBox(minimum=1, maximum=config.MAX_LB_RESOLUTION)
-        self.lb.setToolTip("light-buffer granularity B: lb-regions per side of the light buffer the Light buffer "
+        self.lb.setToolTip("light-buffer granularity B: lb-regions per side of the light buffer the Lightbuffer "
                            "tab draws (never changes a result; the default engine, clusters, has no B)")
         self.mode = QtWidgets.QComboBox()
         self.mode.addItems(model.MODES)
@@ -226,7 +311,9 @@ class Window(QtWidgets.QMainWindow):
         col.addWidget(g)
         col.addStretch(1)
 
-        for widget, sig in ((self.radius, "valueChanged"), (self.luxels, "currentIndexChanged"),
+        for widget, sig in ((self.radius, "valueChanged"), (self.width_box, "valueChanged"),
+                            (self.height_box, "valueChanged"), (self.scale_box, "valueChanged"),
+                            (self.luxels, "currentIndexChanged"),
                             (self.pattern, "currentIndexChanged"), (self.lb, "valueChanged"),
                             (self.mode, "currentIndexChanged"), (self.field_mode, "currentIndexChanged"),
                             (self.sampling, "valueChanged"),
@@ -240,25 +327,27 @@ class Window(QtWidgets.QMainWindow):
         scroll = QtWidgets.QScrollArea()
         scroll.setWidget(w)
         scroll.setWidgetResizable(True)
-        scroll.setMinimumWidth(300)
+        scroll.setMinimumWidth(330)
         dock.setWidget(scroll)
         self.addDockWidget(QtCore.Qt.DockWidgetArea.LeftDockWidgetArea, dock)
 
     def _build_tabs(self):
         self.tabs = QtWidgets.QTabWidget()
         self.view_tabs = {}
-        for key, title in VIEWS:
+        for key, title, what in VIEWS:
             tab = ViewTab(key)
             self.view_tabs[key] = tab
-            self.tabs.addTab(tab, title)
+            i = self.tabs.addTab(tab, title)
+            self.tabs.setTabToolTip(i, f"{what} (lbviz view --view {key}; lbviz gui --view {key})")
         self.tabs.currentChanged.connect(lambda _: self._draw_current())
         self.setCentralWidget(self.tabs)
 
     def _build_status(self):
         self.status = QtWidgets.QPlainTextEdit(readOnly=True)
         self.status.setFont(QtGui.QFontDatabase.systemFont(QtGui.QFontDatabase.SystemFont.FixedFont))
-        self.status.setPlaceholderText("The last run's timing breakdown appears here.")
-        dock = QtWidgets.QDockWidget("Last run", self)
+        self.status.setPlaceholderText("The last run's timing breakdown appears here (Help > The numbers in the "
+                                       "status area says what each one means).")
+        dock = QtWidgets.QDockWidget("Last run (Help > The numbers in the status area)", self)
         dock.setObjectName("status")
         dock.setFeatures(QtWidgets.QDockWidget.DockWidgetFeature.NoDockWidgetFeatures)
         dock.setWidget(self.status)
@@ -267,8 +356,8 @@ class Window(QtWidgets.QMainWindow):
 
     # ------------------------------------------------------------------ scene
     def _ask_open(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open scene", str(self._data_dir()),
-                                                        "Scene files (*.toml)")
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open a scene or a mesh", str(self._data_dir()),
+                                                        OPEN_FILTER)
         if path:
             self.open_scene(path)
 
@@ -279,82 +368,202 @@ class Window(QtWidgets.QMainWindow):
 
         return data_dir() / "scenes"
 
-    def open_scene(self, path):
-        """Load a scene file; a bad one gives a dialog with the loader's message and keeps the current scene."""
-        from lightbuffer_viz.scene.loader import load_scene
+    @staticmethod
+    def is_mesh_file(path):
+        from lightbuffer_viz.scene.writer import MESH_SUFFIXES
 
+        return Path(str(path)).suffix.lower() in MESH_SUFFIXES
+
+    def open_scene(self, path):
+        """Open a scene file (or a shipped scene's name), or a mesh file made into a scene (a ground when *File >
+        Ground under an opened mesh* is on, a disk light, a camera: :func:`~lightbuffer_viz.scene.writer.
+        mesh_document`).  A bad file gives a dialog with the loader's message and keeps the current scene."""
+        from lightbuffer_viz.scene.loader import load_scene
+        from lightbuffer_viz.scene.writer import mesh_document, read_document
+
+        mesh = self.is_mesh_file(path)
         try:
-            scene = load_scene(path)
+            if mesh:
+                document = mesh_document(path, ground=self.ground_action.isChecked())
+                scene = document.scene()
+            else:
+                scene = load_scene(path)
+                document = read_document(path)
             if not scene.lights:
                 raise LbvizError(f"{path}: lights: the scene has no light; the views need at least one")
         except Exception as e:  # SceneError for anything wrong in the file; anything else is reported too
             message = str(e) if isinstance(e, LbvizError) else f"{path}: {type(e).__name__}: {e}"
-            self.show_error("Cannot open the scene", message)
+            self.show_error("Cannot open the mesh" if mesh else "Cannot open the scene", message)
             return False
+        self.mesh_path = str(path) if mesh else None
+        self._set_scene(scene, document, str(path))
+        return True
+
+    def _ground_toggled(self, on):
+        """Re-open the mesh file the scene was made around, with or without its ground."""
+        if self.mesh_path is not None:
+            self.open_scene(self.mesh_path)
+
+    def _set_scene(self, scene, document, path=None, keep_light=False, keep_edits=False):
+        """Show ``scene`` (made from ``document``): reset the results (and the light edits, unless
+        ``keep_edits``: its lights are those of the scene before), run."""
         self.cancel()
-        self.base_scene, self.scene_path = scene, str(path)
-        # a new scene keeps the method settings; the light overrides start afresh
+        light = self.settings.light if keep_light else 0
+        edits = self.settings.copy().lights if keep_edits else {}
+        self.base_scene, self.document = scene, document
+        if path is not None:
+            self.scene_path = path
+        # a new scene keeps the method settings; the light edits start afresh
         self.settings = model.Settings(lb_resolution=self.lb.value(), sampling=self.sampling.value(),
                                        supersample=self.supersample.value(), mode=self.mode.currentText(),
-                                       field_mode=self.field_mode.currentText(), compare=self.compare.isChecked())
+                                       field_mode=self.field_mode.currentText(), compare=self.compare.isChecked(),
+                                       light=min(light, len(scene.lights) - 1), lights=edits)
         self.results, self.probe, self._tree = None, None, None
-        self.setWindowTitle(f"lbviz — {scene.name} ({Path(path).name})")
-        cam = scene.camera
-        size = f"{cam.width} x {cam.height} px" if cam else "512 x 512 px (default camera)"
-        n_patch = sum(len(m.patch_nets) for m in scene.meshes if m.has_patches)
-        self.scene_label.setText(f"<b>{scene.name}</b><br>{scene.n_triangles:,} triangles in {len(scene.meshes)} "
-                                 f"mesh(es){f', {n_patch} B-spline patches' if n_patch else ''}; "
-                                 f"{len(scene.lights)} light(s); image {size}")
+        self.setWindowTitle(f"lbviz — {scene.name} ({Path(self.scene_path).name})")
+        self._update_scene_label()
         self._fill_controls()
         for tab in self.view_tabs.values():
             tab.dirty = True
             tab.show_message("Computing...")
-        has_patches = n_patch > 0
-        self.tabs.setTabVisible(self.tabs.indexOf(self.view_tabs["wireframe"]), has_patches)
         self.scene_loaded.emit()
         self.run()
-        return True
+
+    def _update_scene_label(self):
+        scene = self.base_scene
+        cam = scene.camera
+        size = f"{cam.width} x {cam.height} px" if cam else "512 x 512 px (default camera)"
+        n_patch = sum(len(m.patch_nets) for m in scene.meshes if m.has_patches)
+        made = (f"<br><i>made around the mesh file {Path(self.mesh_path).name}</i>" if self.mesh_path else "")
+        self.scene_label.setText(f"<b>{scene.name}</b><br>{scene.n_triangles:,} triangles in {len(scene.meshes)} "
+                                 f"mesh(es){f', {n_patch} B-spline patches' if n_patch else ''}; "
+                                 f"{len(scene.lights)} light(s); image {size}{made}")
+
+    # ------------------------------------------------------------------ lights
+    def current_scene(self):
+        """The scene with the controls' light edits applied (what the next run computes; what Save writes)."""
+        return model.derived_scene(self.base_scene, self.settings)
+
+    def _derived_light(self, k):
+        """Light ``k`` with its edits, or the scene's own if the edits cannot be applied (the run says why)."""
+        light = self.base_scene.lights[k]
+        try:
+            return model.edited_light(light, self.settings.lights.get(k))
+        except LbvizError:
+            return light
+
+    @staticmethod
+    def _shape_text(light):
+        gx, gy = light.grid
+        if light.is_point:
+            return "point (one luxel: hard shadows)"
+        kind = {"mask": "mask (luxels from a bitmap)"}.get(light.shape, light.shape)
+        return f"{kind}, {light.n_luxels} luxels on {gx} x {gy}"
+
+    @staticmethod
+    def _size_rows(light):
+        """Which size controls apply to ``light``: a subset of radius, width, height, scale."""
+        if light.is_point:  # one luxel, at the centre: its size changes nothing
+            return set()
+        if light.shape in ("disk", "mask") and light.radius is not None:
+            return {"radius"}
+        if light.shape in ("rectangle", "mask"):
+            return {"width", "height"}
+        if light.shape == "polygon":
+            return {"scale"}
+        return set()
+
+    def _fill_light(self):
+        """Show the selected light's values (with its edits) in the Light group, without triggering a run."""
+        from lightbuffer_viz.scene.variants import aim_point
+
+        widgets = (self.light_combo, self.radius, self.width_box, self.height_box, self.scale_box, self.luxels,
+                   self.pattern, self.light_name)
+        blockers = [QtCore.QSignalBlocker(x) for x in widgets]
+        scene, s = self.base_scene, self.settings
+        k = s.light
+        base = scene.lights[k]
+        c = s.light_controls(k)
+        light = self._derived_light(k)
+        self._relabel_lights()
+        self.light_combo.setCurrentIndex(k)
+        self.light_name.setText(light.name)
+        self.shape_label.setText(self._shape_text(light))
+        rows = self._size_rows(light)
+        step = max(1e-3, float(f"{scene.geometry_size / 100:.1g}"))
+        if "radius" in rows:
+            self.radius.setValue(light.radius)
+            self.radius.setSingleStep(max(0.001, round(light.radius / 10, 3)))
+        if rows & {"width", "height"}:
+            self.width_box.setValue(-2.0 * float(light.cell_origin[0]))
+            self.height_box.setValue(-2.0 * float(light.cell_origin[1]))
+            for box in (self.width_box, self.height_box):
+                box.setSingleStep(step)
+        self.scale_box.setValue(c.scale if c.scale is not None else 1.0)
+        for name, box in (("radius", self.radius), ("width", self.width_box), ("height", self.height_box),
+                          ("scale", self.scale_box)):
+            self.light_form.setRowVisible(box, name in rows)
+            box.setEnabled(name in rows)
+        size = float(np.linalg.norm(np.asarray(light.center) - scene.center)) + scene.geometry_size
+        self.position.set_value(light.center, decimals_for(size), step)
+        self.aim.set_value(aim_point(light), decimals_for(size), step)
+        self.luxels.clear()
+        gx, gy = base.grid
+        self.luxels.addItem(f"the light's own ({gx} x {gy}, {base.n_luxels})", None)
+        for g in model.LUXEL_CHOICES[1:]:
+            self.luxels.addItem(f"{g} x {g}", g)
+        self.luxels.setCurrentIndex(max(0, self.luxels.findData(c.luxels)) if c.luxels else 0)
+        self.luxels.setEnabled(not base.is_point)
+        self.pattern.setCurrentText(c.pattern or base.pattern)
+        self.pattern.setEnabled(not base.is_point)
+        self.remove_light_button.setEnabled(len(scene.lights) > 1)
+        del blockers
+
+    def _relabel_lights(self):
+        """The light menu's entries, with the edits (names, grids) applied; the count follows the scene's."""
+        blocker = QtCore.QSignalBlocker(self.light_combo)
+        n = len(self.base_scene.lights)
+        while self.light_combo.count() > n:
+            self.light_combo.removeItem(self.light_combo.count() - 1)
+        for k in range(n):
+            light = self._derived_light(k)
+            text = f"{k}: {light.name} ({light.shape}, {light.n_luxels} luxels)"
+            if k < self.light_combo.count():
+                self.light_combo.setItemText(k, text)
+            else:
+                self.light_combo.addItem(text)
+        del blocker
 
     def _fill_controls(self):
         """Show the settings (and the selected light's values) in the controls, without triggering a run."""
-        widgets = (self.light_combo, self.radius, self.luxels, self.pattern, self.lb, self.mode, self.field_mode,
-                   self.sampling, self.supersample, self.compare)
+        widgets = (self.lb, self.mode, self.field_mode, self.sampling, self.supersample, self.compare)
         blockers = [QtCore.QSignalBlocker(x) for x in widgets]
         s = self.settings
         self.lb.setValue(s.lb_resolution)
         self.mode.setCurrentText(s.mode)
         self.field_mode.setCurrentText(s.field_mode)
         self.sampling.setValue(s.sampling)
-        self.sampling.setEnabled(s.mode == "adaptive")
         self.supersample.setValue(s.supersample)
         self.compare.setChecked(s.compare)
-        scene = self.base_scene
-        enabled = scene is not None
-        for x in widgets:
-            x.setEnabled(enabled and (x is not self.sampling or s.mode == "adaptive"))
-        if scene is not None:
-            self.light_combo.clear()
-            for k, light in enumerate(scene.lights):
-                self.light_combo.addItem(f"{k}: {light.name} ({light.shape}, {light.n_luxels} luxels)")
-            self.light_combo.setCurrentIndex(s.light)
-            light = scene.lights[s.light]
-            c = s.light_controls(s.light)
-            radius = c.radius if c.radius is not None else light.radius
-            self.radius.setEnabled(radius is not None and not light.is_point)
-            self.radius.setValue(radius if radius is not None else 0.0)
-            self.radius.setSingleStep(max(0.001, round((radius or 1.0) / 10, 3)))
-            self.luxels.clear()
-            gx, gy = light.grid
-            self.luxels.addItem(f"the light's own ({gx} x {gy}, {light.n_luxels})", None)
-            for g in model.LUXEL_CHOICES[1:]:
-                self.luxels.addItem(f"{g} x {g}", g)
-            self.luxels.setCurrentIndex(max(0, self.luxels.findData(c.luxels)) if c.luxels else 0)
-            self.luxels.setEnabled(not light.is_point)
-            self.pattern.setCurrentText(c.pattern or light.pattern)
-            self.pattern.setEnabled(not light.is_point)
+        enabled = self.base_scene is not None
+        for x in widgets + (self.light_combo, self.radius, self.width_box, self.height_box, self.scale_box,
+                            self.luxels, self.pattern, self.light_name, self.position, self.aim,
+                            self.add_light_button, self.remove_light_button):
+            x.setEnabled(enabled)
+        self.sampling.setEnabled(enabled and s.mode == "adaptive")
+        for action in (self.add_mesh_action, self.save_action):
+            action.setEnabled(enabled)
+        if enabled:
+            self._fill_light()
+        else:
+            for box in (self.width_box, self.height_box, self.scale_box):
+                self.light_form.setRowVisible(box, False)
         del blockers
 
     def _read_controls(self):
+        """Method settings and the selected light's luxels, pattern and sizes from the controls (its place,
+        aim and name are set by their own handlers, at full precision)."""
+        from lightbuffer_viz.scene.variants import light_variant
+
         s = self.settings
         s.lb_resolution = self.lb.value()
         s.mode = self.mode.currentText()
@@ -363,23 +572,154 @@ class Window(QtWidgets.QMainWindow):
         s.supersample = self.supersample.value()
         s.compare = self.compare.isChecked()
         self.sampling.setEnabled(s.mode == "adaptive")
-        if self.base_scene is not None:
-            light = self.base_scene.lights[s.light]
-            c = s.light_controls(s.light)
-            if self.radius.isEnabled() and light.radius is not None:
-                r = self.radius.value()
-                c.radius = None if np.isclose(r, light.radius, rtol=1e-9, atol=5e-4) else r
-            c.luxels = self.luxels.currentData()
-            c.pattern = None if self.pattern.currentText() == light.pattern else self.pattern.currentText()
+        if self.base_scene is None:
+            return
+        base = self.base_scene.lights[s.light]
+        c = s.light_controls(s.light)
+        c.luxels = self.luxels.currentData()
+        c.pattern = None if self.pattern.currentText() == base.pattern else self.pattern.currentText()
+        # sizes are edits of the light as regridded / re-placed (a mask given luxels is a disk)
+        try:
+            ref = base if base.is_point else light_variant(base, luxels=c.luxels, pattern=c.pattern)
+        except LbvizError:
+            ref = base
+        rows = self._size_rows(ref)
+        c.radius = c.width = c.height = c.scale = None
+        if "radius" in rows:
+            r = self.radius.value()
+            c.radius = None if np.isclose(r, ref.radius, rtol=1e-9, atol=5e-4) else r
+        if rows & {"width", "height"}:
+            wd0, ht0 = -2.0 * float(ref.cell_origin[0]), -2.0 * float(ref.cell_origin[1])
+            wd, ht = self.width_box.value(), self.height_box.value()
+            c.width = None if np.isclose(wd, wd0, rtol=1e-9, atol=5e-4) else wd
+            c.height = None if np.isclose(ht, ht0, rtol=1e-9, atol=5e-4) else ht
+        if "scale" in rows:
+            sc = self.scale_box.value()
+            c.scale = None if np.isclose(sc, 1.0, rtol=1e-12, atol=0) else sc
 
     def _controls_changed(self, *_):
         if self.base_scene is None:
             return
         self._read_controls()
+        self._light_edited()
+
+    def _light_edited(self):
+        """After an edit: refresh what the Light group shows of it, and run (or say to)."""
+        k = self.settings.light
+        light = self._derived_light(k)
+        self.shape_label.setText(self._shape_text(light))
+        rows = self._size_rows(light)
+        for name, box in (("radius", self.radius), ("width", self.width_box), ("height", self.height_box),
+                          ("scale", self.scale_box)):
+            self.light_form.setRowVisible(box, name in rows)
+            box.setEnabled(name in rows)
+        self._relabel_lights()
+        self._changed()
+
+    def _changed(self):
         if self.auto.isChecked():
             self._debounce.start()
         else:
             self.stage.setText("settings changed: press Run (Ctrl+R) to update")
+
+    def _vector_edited(self, kind, axis, value):
+        """One coordinate of the light's position or aim typed: that coordinate changes, the others stay exact."""
+        if self.base_scene is None:
+            return
+        from lightbuffer_viz.scene.variants import aim_point
+
+        light = self._derived_light(self.settings.light)
+        now = np.array(light.center if kind == "center" else aim_point(light), float)
+        now[axis] = value
+        self.move_light(**{kind: now})
+
+    def move_light(self, center=None, aim=None, k=None):
+        """Move light ``k`` (default the selected one) to ``center`` and / or aim it at ``aim`` (world points,
+        kept at full precision): what dragging the overview's balls and typing coordinates do."""
+        if self.base_scene is None:
+            return
+        k = self.settings.light if k is None else int(k)
+        c = self.settings.light_controls(k)
+        if center is not None:
+            c.center = np.array(center, float).reshape(3)
+        if aim is not None:
+            c.aim = np.array(aim, float).reshape(3)
+        if k == self.settings.light:
+            from lightbuffer_viz.scene.variants import aim_point
+
+            light = self._derived_light(k)
+            self.position.set_value(light.center)
+            self.aim.set_value(aim_point(light))
+        self._light_edited()
+
+    def _widget_moved(self, kind, point):
+        """A handle of the classification overview was dropped at ``point`` (VTK's end of interaction)."""
+        self.statusBar().showMessage(f"light {'moved' if kind == 'center' else 'aimed'} to "
+                                     f"({point[0]:.4g}, {point[1]:.4g}, {point[2]:.4g})", 5000)
+        self.move_light(**{kind: np.asarray(point, float)})
+
+    def rename_light(self, name, k=None):
+        """Rename light ``k`` (default the selected one); an empty or taken name is refused (a status message)."""
+        if self.base_scene is None:
+            return False
+        k = self.settings.light if k is None else int(k)
+        name = str(name).strip()
+        others = [self._derived_light(i).name for i in range(len(self.base_scene.lights)) if i != k]
+        if not name or name in others:
+            why = "a light needs a name" if not name else f"another light is called {name!r}"
+            self.statusBar().showMessage(f"not renamed: {why} (names are unique in a scene)", 8000)
+            blocker = QtCore.QSignalBlocker(self.light_name)
+            self.light_name.setText(self._derived_light(k).name)
+            del blocker
+            return False
+        if name == self._derived_light(k).name:
+            return True
+        self.settings.light_controls(k).name = name
+        self._light_edited()
+        return True
+
+    def _commit_edits(self):
+        """Make the light edits part of the base scene (before lights are added or removed, which renumber)."""
+        self.base_scene = self.current_scene()
+        self.settings.lights = {}
+
+    def add_light(self, table=None):
+        """Add a light (a ``[[lights]]`` table; default a disk above the scene aimed at its centre,
+        :func:`~lightbuffer_viz.scene.writer.placed_light`) and select it."""
+        from lightbuffer_viz.scene.loader import light_from_table
+        from lightbuffer_viz.scene.variants import scene_with_lights
+        from lightbuffer_viz.scene.writer import placed_light
+
+        if self.base_scene is None:
+            return False
+        try:
+            self._commit_edits()
+            scene = self.base_scene
+            names = {x.name for x in scene.lights}
+            name = next(f"light{i}" for i in range(len(names), 10 ** 6) if f"light{i}" not in names)
+            table = table or placed_light(scene.bounds(with_lights=False), name=name)
+            light = light_from_table(table, "<gui>", Path.cwd(), scene.center, len(scene.lights))
+            scene = scene_with_lights(scene, scene.lights + [light])
+        except LbvizError as e:
+            self.show_error("Cannot add the light", str(e))
+            return False
+        self.settings.light = len(scene.lights) - 1
+        self._set_scene(scene, self.document, keep_light=True)
+        return True
+
+    def remove_light(self, k=None):
+        """Remove light ``k`` (default the selected one); the scene keeps at least one."""
+        from lightbuffer_viz.scene.variants import scene_with_lights
+
+        if self.base_scene is None or len(self.base_scene.lights) < 2:
+            return False
+        k = self.settings.light if k is None else int(k)
+        self._commit_edits()
+        lights = [x for i, x in enumerate(self.base_scene.lights) if i != k]
+        sel = self.settings.light
+        self.settings.light = sel - 1 if k < sel else min(sel, len(lights) - 1)
+        self._set_scene(scene_with_lights(self.base_scene, lights), self.document, keep_light=True)
+        return True
 
     def _light_changed(self, index):
         if self.base_scene is None or index < 0:
@@ -392,6 +732,107 @@ class Window(QtWidgets.QMainWindow):
         self._mark_dirty()
         self._draw_current()
 
+    # ------------------------------------------------------------------ meshes, saving
+    def _ask_add_mesh(self):
+        if self.base_scene is None:
+            return
+        dialog = AddMeshDialog(self, self.current_scene().bounds(with_lights=False), self._data_dir())
+        if dialog.exec() == QtWidgets.QDialog.DialogCode.Accepted:
+            path, translate, rotate, scale, casts, receives = dialog.values()
+            if path:
+                self.add_mesh(path, translate=translate, rotate_deg=rotate, scale=scale, casts_shadows=casts,
+                              receives_shadows=receives)
+
+    def add_mesh(self, path, translate=(0.0, 0.0, 0.0), rotate_deg=(0.0, 0.0, 0.0), scale=1.0,
+                 casts_shadows=True, receives_shadows=True):
+        """Add the mesh file ``path`` to the scene, scaled, rotated (degrees about x, then y, then z) and then
+        translated, as a ``[[meshes]]`` table would (the loader reads and checks it); runs again."""
+        from lightbuffer_viz.scene.writer import mesh_table, read_mesh
+
+        if self.base_scene is None:
+            return False
+        scene = self.base_scene
+        names = {m.name for m in scene.meshes}
+        stem = Path(path).stem or "mesh"
+        name = stem if stem not in names else next(f"{stem}_{i}" for i in range(2, 10 ** 6)
+                                                   if f"{stem}_{i}" not in names)
+        options = {}
+        if not casts_shadows:
+            options["casts_shadows"] = False
+        if not receives_shadows:
+            options["receives_shadows"] = False
+        table = mesh_table(path, name=name, translate=translate, rotate_deg=rotate_deg, scale=scale, **options)
+        try:
+            mesh = read_mesh(path, table, scene.materials)
+            scene = dataclasses.replace(scene, meshes=scene.meshes + [mesh])
+        except LbvizError as e:
+            self.show_error("Cannot add the mesh", str(e))
+            return False
+        self._set_scene(scene, self.document.with_mesh(table), keep_light=True, keep_edits=True)
+        return True
+
+    def _ask_save(self):
+        if self.base_scene is None:
+            return
+        from lightbuffer_viz.examples import data_dir
+
+        folder = self._data_dir()
+        if data_dir().resolve() in (folder.resolve(), *folder.resolve().parents):
+            folder = Path.cwd()  # not into the installed package's shipped scenes
+        name = f"{Path(self.scene_path).stem}_edited.toml" if self.scene_path else "scene.toml"
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save the scene", str(folder / name),
+                                                        "Scene files (*.toml)")
+        if path:
+            self.save_scene(path)
+
+    def save_scene(self, path):
+        """Write the scene as edited (lights moved, resized, renamed, added; meshes added) as a scene file that
+        ``lbviz field`` / ``lbviz render`` load back to the same scene, bit for bit."""
+        from lightbuffer_viz.scene.writer import save_scene
+
+        if self.base_scene is None:
+            self.show_error("Nothing to save", "open a scene or a mesh first")
+            return False
+        try:
+            path = Path(path)
+            if path.suffix.lower() != ".toml":
+                path = path.with_name(path.name + ".toml")
+            save_scene(path, self.current_scene(), self.document)
+        except Exception as e:
+            message = str(e) if isinstance(e, LbvizError) else f"{path}: {type(e).__name__}: {e}"
+            self.show_error("Cannot save the scene", message)
+            return False
+        self.statusBar().showMessage(f"wrote {path} (lbviz field / render {path.name} reproduce this scene)", 10000)
+        return True
+
+    # ------------------------------------------------------------------ help
+    def _show_help(self, title, markdown, folder=None):
+        if self.help_dialog is not None:
+            self.help_dialog.close()
+        self.help_dialog = HelpDialog(title, markdown, folder, self)
+        self.help_dialog.show()
+        return self.help_dialog
+
+    def show_guide(self):
+        from .help import guide_markdown
+
+        text, folder = guide_markdown()
+        return self._show_help("Using the lbviz window", text, folder)
+
+    def show_teaching(self):
+        from .help import teaching_markdown
+
+        try:
+            text = teaching_markdown()
+        except Exception as e:  # apps.teaching missing from this copy
+            text = f"The teaching steps cannot be listed here: {type(e).__name__}: {e}"
+        return self._show_help("Teaching steps (lbviz teach)", text)
+
+    def show_numbers(self):
+        from .help import STATUS_NUMBERS
+
+        return self._show_help("The numbers in the status area", STATUS_NUMBERS)
+
     # ------------------------------------------------------------------ running
     def run(self):
         """Start a run with the current settings, cancelling the one before (if any)."""
@@ -400,6 +841,7 @@ class Window(QtWidgets.QMainWindow):
             return None
         if self.job is not None:
             self.runner.cancel(self.job)
+        self._cancel_faceted()
         base, settings = self.base_scene, self.settings.copy()
         self.job = self.runner.submit(lambda progress: model.compute(base, settings, progress))
         self._set_busy(True)
@@ -412,12 +854,28 @@ class Window(QtWidgets.QMainWindow):
         self._debounce.stop()
         if self.job is not None:
             self.runner.cancel(self.job)
+        self._cancel_faceted()
+
+    def _cancel_faceted(self):
+        if self._faceted_job is not None:
+            self.runner.cancel(self._faceted_job[0])
+            self._faceted_job = None
+
+    def _start_faceted(self):
+        """Compute the last results' field on the flat triangles (the terminator tab's left panel) on the worker."""
+        if self._faceted_job is not None or self.results is None:
+            return
+        results = self.results
+        job = self.runner.submit(lambda progress: model.faceted_field(results, progress))
+        self._faceted_job = (job, results)
 
     def _set_busy(self, busy):
         self.cancel_button.setEnabled(busy)
         self.cancel_action.setEnabled(busy)
 
     def _on_progress(self, job, fraction, stage):
+        if self._faceted_job is not None and job == self._faceted_job[0] and self.job is None:
+            self.stage.setText(stage)
         if job == self.job:
             self.progress.setValue(int(1000 * fraction))
             self.stage.setText(stage)
@@ -431,6 +889,10 @@ class Window(QtWidgets.QMainWindow):
             self.statusBar().showMessage("run cancelled", 5000)
 
     def _on_failed(self, job, message, details):
+        if self._faceted_job is not None and job == self._faceted_job[0]:
+            self._faceted_job = None
+            self.view_tabs["terminator"].show_message(f"The field on the flat triangles failed:\n{message}")
+            return
         if job != self.job:
             return
         self.job = None
@@ -443,6 +905,15 @@ class Window(QtWidgets.QMainWindow):
         self.show_error("The run failed", message, details)
 
     def _on_finished(self, job, results):
+        if self._faceted_job is not None and job == self._faceted_job[0]:
+            _, for_results = self._faceted_job
+            self._faceted_job = None
+            if for_results is self.results:
+                self.results.faceted = results
+                self.view_tabs["terminator"].dirty = True
+                self.stage.setText("done")
+                self._draw_current()
+            return
         if job != self.job:
             return
         self.job = None
@@ -595,7 +1066,7 @@ class Window(QtWidgets.QMainWindow):
             return
         scene, k, key = r.scene, self.settings.light, tab.key
         point = None if self.probe is None else self.probe.point
-        if r.field is None and key in ("classification", "heatmap", "render", "lightbuffer", "luxels"):
+        if r.field is None and key in ("classification", "heatmap", "render", "lightbuffer", "luxels", "terminator"):
             tab.show_message("No mesh of this scene receives shadows (receives_shadows = false on all), so there "
                              "are no fields and no point to probe: see the Sampling tab and the status area.")
             tab.dirty = False
@@ -608,6 +1079,7 @@ class Window(QtWidgets.QMainWindow):
             if key == "classification":
                 classification.classification_plotter(scene, r.field, light=k,
                                                        plotter=tab.plotter_for(classification.LAYOUT))
+                self._add_light_handles(tab.plotter, scene, scene.lights[k])
             elif key == "heatmap":
                 heatmap.heatmap_plotter(scene, r.field, plotter=tab.plotter_for(heatmap.layout(scene)))
             elif key == "lightbuffer":
@@ -625,6 +1097,25 @@ class Window(QtWidgets.QMainWindow):
                                            plotter=tab.plotter_for(render_view.LAYOUT))
             elif key == "wireframe":
                 wireframe.subdivision_wireframe(scene, plotter=tab.plotter_for({"shape": (1, 1)}))
+                if not any(m.has_patches for m in scene.meshes):
+                    tab.plotter.add_text("this scene has no B-spline patches: its meshes' triangles in grey",
+                                         position="lower_left", font_size=9, color="black", name="no_patches")
+            elif key == "anaglyph":
+                self._draw_anaglyph(tab, scene)
+            elif key == "terminator":
+                if not np.asarray(r.field.point_data["curved"]).any():
+                    tab.show_message("No receiving mesh of this scene is curved (B-spline patches, or vertex "
+                                     "normals off the face normals): the shadow-terminator treatment changes "
+                                     "nothing here, so there is nothing to compare.")
+                    tab.dirty = False
+                    return
+                if r.faceted is None:
+                    tab.show_message("Computing the field on the flat triangles (terminator none) to set beside "
+                                     "the smooth one...")
+                    self._start_faceted()
+                    return
+                heatmap.terminator_plotter(scene, r.faceted, r.field, light=k,
+                                           plotter=tab.plotter_for({"shape": (1, 2)}))
             tab.dirty = False
             tab.plotter.suppress_rendering = False
             if key in PICKABLE:
@@ -639,6 +1130,54 @@ class Window(QtWidgets.QMainWindow):
             if tab.plotter is not None:
                 tab.plotter.suppress_rendering = False
             QtWidgets.QApplication.restoreOverrideCursor()
+
+    def _add_light_handles(self, plotter, scene, light):
+        """Two balls in the classification overview (subplot (0, 1)): the light's centre (orange) and a point on its
+        axis (blue, :func:`model.aim_handle`); dropping the orange one moves the light there, the blue one aims the
+        light at where it was dropped (:meth:`move_light`), as typing the coordinates does."""
+        from lightbuffer_viz.scene.variants import aim_point
+
+        plotter.clear_sphere_widgets()
+        plotter.subplot(0, 1)
+        aim = aim_point(light)
+        radius = 0.035 * max(float(np.linalg.norm(light.center - aim)), scene.geometry_size)
+        self.light_widgets = {}
+        for kind, where in (("center", light.center), ("aim", model.aim_handle(scene, light))):
+            w = plotter.add_sphere_widget(lambda point, _k=kind: self._widget_moved(_k, point), center=tuple(where),
+                                          radius=radius if kind == "center" else 0.7 * radius,
+                                          color=HANDLE_COLOURS[kind], selected_color="#CC79A7",
+                                          test_callback=False, interaction_event="end")
+            w.ScaleOff()  # the right button probes; the ball only moves
+            self.light_widgets[kind] = w
+        plotter.add_text("drag the orange ball to move the light,\nthe blue one to aim it (the light looks at it)",
+                         position="lower_left", font_size=8, color="#333333", name="handles_hint")
+        plotter.subplot(0, 0)
+
+    def _draw_anaglyph(self, tab, scene):
+        """The library's anaglyph view (:func:`lightbuffer_viz.viz.wireframe.anaglyph_wireframe`) moved into the
+        tab's plotter: its actors, camera and the render window's stereo settings."""
+        from lightbuffer_viz.viz.wireframe import anaglyph_wireframe
+
+        src = anaglyph_wireframe(scene, off_screen=True)
+        try:
+            p = tab.plotter_for({"shape": (1, 1)})
+            p.clear()
+            p.enable_lightkit()
+            p.set_background(src.renderer.background_color)
+            for name, actor in list(src.renderer.actors.items()):
+                p.add_actor(actor, name=name, reset_camera=False)
+            p.camera_position = src.camera_position
+            p.camera.view_angle = src.camera.view_angle
+            p.camera.SetEyeAngle(src.camera.GetEyeAngle())
+            p.enable_stereo_render()
+            rw, sw = p.ren_win, src.ren_win
+            rw.SetStereoType(sw.GetStereoType())
+            rw.SetAnaglyphColorMask(*sw.GetAnaglyphColorMask())
+            rw.SetAnaglyphColorSaturation(sw.GetAnaglyphColorSaturation())
+            p.add_text(f"{scene.name}: red/cyan anaglyph of the triangles (red-cyan glasses, red on the left eye)",
+                       font_size=10, color="black", name="anaglyph_title")
+        finally:
+            src.close()
 
     # ------------------------------------------------------------------ export
     def _ask_export_view(self):
