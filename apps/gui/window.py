@@ -555,7 +555,7 @@ class Window(QtWidgets.QMainWindow):
         if enabled:
             self._fill_light()
         else:
-            for box in (self.width_box, self.height_box, self.scale_box):
+            for box in (self.radius, self.width_box, self.height_box, self.scale_box):
                 self.light_form.setRowVisible(box, False)
         del blockers
 
