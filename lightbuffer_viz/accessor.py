@@ -9,19 +9,41 @@ it first::
     field = mesh.lightbuffer.occlusion(scene, casts=True)    # ``mesh`` also shadows itself and the scene
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import pyvista as pv
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from numpy.typing import ArrayLike
+
+    from .scene.scene import Scene
 
 
 @pv.register_dataset_accessor("lightbuffer", pv.DataSet)
 class LightBufferAccessor:
-    """Soft-shadow filters on any PyVista dataset (its surface is used)."""
+    """Soft-shadow filters on any PyVista dataset (its surface is used).
 
-    def __init__(self, dataset):
+    Reached as ``dataset.lightbuffer``; PyVista makes one per dataset.
+
+    Parameters
+    ----------
+    dataset : pyvista.DataSet
+        The dataset the filters work on.
+    """
+
+    def __init__(self, dataset: pv.DataSet) -> None:
         self._dataset = dataset
 
-    def occlusion(self, scene, *, refine=None, inplace=False, casts=False, max_edge=None, min_edge=None,
-                  tolerance=None, terminator="smooth", lb_resolution=None, offset=None, adaptive=False,
-                  coarse_spacing=None, compare=False, progress=None):
+    def occlusion(self, scene: Scene, *, refine: bool | None = None, inplace: bool = False, casts: bool = False,
+                  max_edge: float | None = None, min_edge: float | ArrayLike | None = None,
+                  tolerance: float | None = None, terminator: str = "smooth", lb_resolution: int | None = None,
+                  offset: float | ArrayLike | None = None, adaptive: bool = False,
+                  coarse_spacing: float | None = None, compare: bool = False,
+                  progress: Callable[[int], object] | None = None) -> pv.PolyData:
         """Occlusion of every light of ``scene`` at this surface's vertices.
 
         Parameters
@@ -98,6 +120,13 @@ class LightBufferAccessor:
               ``start_vertices``, ``refine_passes``, ``refine_stopped`` and
               ``refine_s``, per light its name, build and occlusion seconds
               and mean candidates, and with ``compare`` the errors.
+
+        Raises
+        ------
+        SceneError
+            For ``inplace=True`` with refinement, or on a dataset that is not a triangulated
+            :class:`pyvista.PolyData`; and for the invalid settings
+            :func:`lightbuffer_viz.fields.occlusion_field` refuses.
         """
         import dataclasses
 

@@ -11,8 +11,11 @@ its points along the surface normal (``lightbuffer_viz.fields`` uses
 shadow itself through rounding.
 """
 
+from __future__ import annotations
+
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +34,14 @@ from .engine.reference import reference_visibility
 from .errors import SceneError
 from .scene.validate import describe, integer, real_array
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from numpy.typing import ArrayLike
+
+    from .engine.hierarchy import Topology
+    from .scene.scene import Scene
+
 METHODS = ("clusters", "lightbuffer", "reference")
 #: the exact engines: the cluster hierarchy (default; docs/design.md §9) and the paper's light buffer
 ENGINES = ("clusters", "lightbuffer")
@@ -43,13 +54,14 @@ class ShadowSetup:
     Parameters
     ----------
     scene : Scene
-    light : int or str
+        The scene whose meshes cast the shadows.
+    light : int or str, default 0
         Light index or name.
-    lb_resolution : int
+    lb_resolution : int, default ``config.DEFAULT_LB_RESOLUTION``
         ``B``: lb-regions per side of the paper's light buffer, 1..256 (speed
         only, never the result; used by ``engine="lightbuffer"`` and the views
         of the light buffer).
-    engine : {"clusters", "lightbuffer"}
+    engine : {"clusters", "lightbuffer"}, default "clusters"
         ``"clusters"`` (default): the cluster hierarchy, whose cost grows with
         the shadow's silhouette rather than the tessellation
         (:mod:`lightbuffer_viz.engine.hierarchy_occlusion`).  ``"lightbuffer"``:
@@ -61,9 +73,17 @@ class ShadowSetup:
     ----------
     build_seconds : float
         Time to build the engine's structure (after JIT compilation).
+
+    Raises
+    ------
+    SceneError
+        For an unknown light, an ``lb_resolution`` outside 1..256 or an unknown ``engine``.
+    EngineError
+        When the light structures of the scene's triangles would not fit in memory.
     """
 
-    def __init__(self, scene, light=0, lb_resolution=config.DEFAULT_LB_RESOLUTION, engine="clusters"):
+    def __init__(self, scene: Scene, light: int | str = 0, lb_resolution: int = config.DEFAULT_LB_RESOLUTION,
+                 engine: str = "clusters") -> None:
         self.scene = scene
         self.light_index = light
         self.light = scene.light(light)
@@ -119,14 +139,14 @@ class ShadowSetup:
         return to_light(self.tris_world, self.frame)
 
     @property
-    def tris_world(self):
+    def tris_world(self) -> np.ndarray:
         """(T, 3, 3) float64 caster triangles (scene.caster_triangles(); made on first use)."""
         if self._tris is None:
             self._tris = self.scene.caster_triangles()
         return self._tris[0]
 
     @property
-    def tri_mesh(self):
+    def tri_mesh(self) -> np.ndarray:
         """(T,) int32 mesh index of each caster triangle."""
         self.tris_world  # noqa: B018 (made on first use)
         return self._tris[1]
@@ -140,7 +160,7 @@ class ShadowSetup:
         return self._buffer
 
     @property
-    def n_triangles(self):
+    def n_triangles(self) -> int:
         """Caster triangles in the engine's structure (degenerate ones left out; the light buffer also leaves
         out those wholly behind the light's plane)."""
         if self.grid is not None:
@@ -148,7 +168,7 @@ class ShadowSetup:
         return len(self.hierarchy.plane) if self.hierarchy is not None else len(self.buffer.tri)
 
     @property
-    def nbytes(self):
+    def nbytes(self) -> int:
         """Bytes of the engine's structure (beyond the scene's meshes)."""
         if self.grid is not None:
             return self.grid.nbytes
@@ -159,14 +179,31 @@ class ShadowSetup:
                                                        "region_dmin", "near_offsets", "near_items", "near_depth")))
 
     # ------------------------------------------------------------------ kernels
-    def rows(self, points, progress=None):
-        """Visible luxel bit rows ``(N, gy) uint64`` and stats ``(N, 3 or 5) int64``.
+    def rows(self, points: ArrayLike, progress: Callable[[int], object] | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Visible luxel bit rows and the engine's counters for each point.
 
-        Stats columns: nodes (clusters engine) or lb-regions (light buffer)
-        visited, candidate triangles examined, triangles scan-converted; the
-        clusters engine adds clusters filled, boundary edges filled and
-        segment-triangle tests (leaf triangles against the last few segments).
-        ``progress(k)`` is called after each chunk of ``k`` points.
+        Parameters
+        ----------
+        points : (N, 3) array_like of float
+            World points, taken as given.
+        progress : callable, optional
+            ``progress(k)`` is called after each chunk of ``k`` points.
+
+        Returns
+        -------
+        rows : (N, gy) uint64 ndarray
+            Visible luxel bit rows (one row of bits per luxel row of the light).
+        stats : (N, 3) or (N, 5) int64 ndarray
+            Stats columns: nodes (clusters engine) or lb-regions (light buffer)
+            visited, candidate triangles examined, triangles scan-converted; the
+            clusters engine adds clusters filled, boundary edges filled and
+            segment-triangle tests (leaf triangles against the last few segments).
+
+        Raises
+        ------
+        SceneError
+            When ``points`` is not an (N, 3) array of finite numbers.
         """
         return self._rows(_points(points, self.scene.source), progress)
 
@@ -198,8 +235,24 @@ class ShadowSetup:
         for_ranges(grid_points_visibility, points.shape[0],
                    (points, grid, out_rows, out_stats, np.zeros(0, np.int64), frame), min_size=ho.TASK)
 
-    def occlusion_from_rows(self, rows):
-        """(N, gy) uint64 visible rows -> (N,) float64 occlusion."""
+    def occlusion_from_rows(self, rows: np.ndarray) -> np.ndarray:
+        """Occlusion from visible luxel bit rows: (N, gy) uint64 visible rows -> (N,) float64 occlusion.
+
+        Parameters
+        ----------
+        rows : (N, gy) uint64 ndarray
+            The bit rows of :meth:`rows`.
+
+        Returns
+        -------
+        (N,) float64 ndarray
+            Occlusion in [0, 1]: the (weighted) share of the light's luxels hidden.
+
+        Raises
+        ------
+        SceneError
+            When ``rows`` is not an (N, gy) uint64 array for this light.
+        """
         gy = len(self.luxels.rows)
         if not isinstance(rows, np.ndarray) or rows.dtype != np.uint64 or rows.ndim != 2 or rows.shape[1] != gy:
             raise SceneError("ShadowSetup.occlusion_from_rows", "rows",
@@ -209,11 +262,29 @@ class ShadowSetup:
         occlusion_from_rows(rows, self.luxels.rows, self.luxels.weights, self.luxels.weighted, out)
         return out
 
-    def occlusion(self, points, progress=None):
+    def occlusion(self, points: ArrayLike, progress: Callable[[int], object] | None = None) -> np.ndarray:
         """(N,) float64 occlusion in [0, 1] by this setup's engine.
 
         Streams: points go through :meth:`rows` in runs of ``config.STREAM_POINTS``, so the memory is the
-        input, the output and one run's bit rows and counters."""
+        input, the output and one run's bit rows and counters.
+
+        Parameters
+        ----------
+        points : (N, 3) array_like of float
+            World points, taken as given.
+        progress : callable, optional
+            ``progress(k)`` is called after each chunk of ``k`` points.
+
+        Returns
+        -------
+        (N,) float64 ndarray
+            0 lit, 1 umbra.
+
+        Raises
+        ------
+        SceneError
+            When ``points`` is not an (N, 3) array of finite numbers.
+        """
         pts = _points(points, self.scene.source)
         out = np.empty(len(pts))
         for s in range(0, len(pts), config.STREAM_POINTS):
@@ -221,8 +292,24 @@ class ShadowSetup:
             out[s:e] = self.occlusion_from_rows(self._rows(pts[s:e], progress)[0])
         return out
 
-    def visible(self, points):
-        """(N, L) bool luxel visibility by this setup's engine, in luxel order (streamed like :meth:`occlusion`)."""
+    def visible(self, points: ArrayLike) -> np.ndarray:
+        """(N, L) bool luxel visibility by this setup's engine, in luxel order (streamed like :meth:`occlusion`).
+
+        Parameters
+        ----------
+        points : (N, 3) array_like of float
+            World points, taken as given.
+
+        Returns
+        -------
+        (N, L) bool ndarray
+            Whether each point sees each of the light's ``L`` luxels, in ``light.luxel_positions()`` order.
+
+        Raises
+        ------
+        SceneError
+            When ``points`` is not an (N, 3) array of finite numbers.
+        """
         pts = _points(points, self.scene.source)
         out = np.empty((len(pts), self.light.n_luxels), bool)
         for s in range(0, len(pts), config.STREAM_POINTS):
@@ -230,8 +317,13 @@ class ShadowSetup:
             out[s:e] = rows_to_bool(self._rows(pts[s:e])[0], self.light.mask)
         return out
 
-    def explain(self, point):
+    def explain(self, point: ArrayLike) -> Explanation:
         """What the engine did for one world point: what it examined, filled, projected and hid.
+
+        Parameters
+        ----------
+        point : (3,) array_like of float
+            The world point.
 
         Returns
         -------
@@ -241,6 +333,11 @@ class ShadowSetup:
             during the same walk that computes the point's visibility: the
             hierarchy's nodes and filled clusters (``engine="clusters"``) or
             the light buffer's regions (``engine="lightbuffer"``).
+
+        Raises
+        ------
+        SceneError
+            When ``point`` is not three finite numbers.
         """
         p = real_array(point, "ShadowSetup.explain", "point", (3,))
         local = np.ascontiguousarray(to_light(p, self.frame))
@@ -325,8 +422,27 @@ class ShadowSetup:
         w = dp - v[..., 2]
         return np.stack([(v[..., 0] * dp - pa * v[..., 2]) / w, (v[..., 1] * dp - pb * v[..., 2]) / w], -1)
 
-    def reference_visible(self, points, progress=None):
-        """(N, L) bool luxel visibility by brute force (every triangle, every luxel)."""
+    def reference_visible(self, points: ArrayLike, progress: Callable[[int], object] | None = None
+                          ) -> np.ndarray:
+        """(N, L) bool luxel visibility by brute force (every triangle, every luxel).
+
+        Parameters
+        ----------
+        points : (N, 3) array_like of float
+            World points, taken as given.
+        progress : callable, optional
+            ``progress(k)`` is called after each chunk of ``k`` points.
+
+        Returns
+        -------
+        (N, L) bool ndarray
+            Whether each point sees each luxel, in ``light.luxel_positions()`` order.
+
+        Raises
+        ------
+        SceneError
+            When ``points`` is not an (N, 3) array of finite numbers.
+        """
         pts = _points(points, self.scene.source)
         lux = self.light.luxel_positions()
         out = np.empty((len(pts), len(lux)), bool)
@@ -338,8 +454,24 @@ class ShadowSetup:
                 progress(e - s)
         return out
 
-    def occlusion_from_visible(self, visible):
-        """(N, L) bool -> (N,) float64 occlusion, summed in luxel order (same as the kernel)."""
+    def occlusion_from_visible(self, visible: np.ndarray) -> np.ndarray:
+        """(N, L) bool -> (N,) float64 occlusion, summed in luxel order (same as the kernel).
+
+        Parameters
+        ----------
+        visible : (N, L) bool ndarray
+            Luxel visibility, one column per luxel (:meth:`visible`, :meth:`reference_visible`).
+
+        Returns
+        -------
+        (N,) float64 ndarray
+            Occlusion in [0, 1], weighted by the luxels' intensities when the light has any.
+
+        Raises
+        ------
+        SceneError
+            When ``visible`` is not an (N, L) bool array for this light.
+        """
         n_lux = self.light.n_luxels
         if not isinstance(visible, np.ndarray) or visible.dtype != bool or visible.ndim != 2 \
                 or visible.shape[1] != n_lux:
@@ -362,7 +494,7 @@ _TOPOLOGIES = []
 _TOPOLOGIES_KEPT = 2
 
 
-def scene_topology(scene):
+def scene_topology(scene: Scene) -> Topology:
     """The scene's light-independent cluster tree (:func:`.engine.hierarchy.build_topology`), built once.
 
     Kept for the last few sets of caster meshes, keyed by the mesh objects and
@@ -370,6 +502,16 @@ def scene_topology(scene):
     and every scene made from the same meshes (a plan, a GUI variant with other
     lights) shares one build.  Meshes are treated as immutable: a mesh whose
     arrays are modified in place must be replaced by a new Mesh.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its shadow-casting meshes are clustered.
+
+    Returns
+    -------
+    Topology
+        The cluster tree (:mod:`lightbuffer_viz.engine.hierarchy`).
     """
     casters = [m for m in scene.meshes if m.casts_shadows and m.n_faces]
     key = (scene.size,) + tuple((id(m), id(m.vertices), id(m.faces)) for m in casters)  # size: the tolerances
@@ -386,16 +528,12 @@ def scene_topology(scene):
 class Explanation:
     """One point's walk through an engine (:meth:`ShadowSetup.explain`).
 
-    Attributes
+    Parameters
     ----------
     point : (3,) float64
         The world point.
     screen : (2,) float64
         Its position on the light's screen ``(a/d, b/d)`` (NaN behind the light).
-    engine : str
-        ``"clusters"`` or ``"lightbuffer"``.
-    stats : (6,) or (3,) int64
-        The kernel's counters for this point (see :meth:`ShadowSetup.rows`).
     regions : (R, 2) int64
         ``(ix, iy)`` of the lb-regions whose lists were walked (light buffer; empty for clusters).
     neighbourhood : tuple
@@ -412,6 +550,11 @@ class Explanation:
     visible : (L,) bool
         Luxel visibility in luxel order.
     occlusion : float
+        The point's occlusion in [0, 1].
+    engine : str
+        ``"clusters"`` or ``"lightbuffer"``.
+    stats : (6,) or (3,) int64
+        The kernel's counters for this point (see :meth:`ShadowSetup.rows`).
     nodes : (K, 2) int64
         Clusters engine: every node visited, in order, and what was done with
         it (``engine.hierarchy_occlusion.NODE_*``; names in ``NODE_OUTCOMES``).
@@ -455,32 +598,40 @@ class Explanation:
     tested_polygons: list = field(default_factory=list)
 
     @property
-    def hiding(self):
+    def hiding(self) -> np.ndarray:
         """(n,) int64 caster triangles that hid a luxel: covering leaf triangles and the hiding clusters'."""
         parts = [self.covering] + [t for t, hid in zip(self.cluster_triangles, self.cluster_hid) if hid]
         return np.unique(np.concatenate(parts)).astype(np.int64) if parts else self.covering
 
 
-def occlusion(scene, points, light=0, method="clusters", lb_resolution=config.DEFAULT_LB_RESOLUTION):
+def occlusion(scene: Scene, points: ArrayLike, light: int | str = 0, method: str = "clusters",
+              lb_resolution: int = config.DEFAULT_LB_RESOLUTION) -> np.ndarray:
     """Fraction of ``light`` hidden from each point.
 
     Parameters
     ----------
     scene : Scene
+        The scene whose meshes cast the shadows.
     points : (N, 3) array_like of float
         World points, taken as given (offset receivers along their normals).
-    light : int or str
+    light : int or str, default 0
         Light index or name.
-    method : {"clusters", "lightbuffer", "reference"}
+    method : {"clusters", "lightbuffer", "reference"}, default "clusters"
         The cluster hierarchy (default; fast on any mesh), the paper's light
         buffer, or brute force (the oracle); all equal except at ties.
-    lb_resolution : int
+    lb_resolution : int, default ``config.DEFAULT_LB_RESOLUTION``
         ``B`` of the light buffer, 1..256 (no effect on the result).
 
     Returns
     -------
-    (N,) float64 in [0, 1]: 0 lit, 1 umbra.  Points on or behind the light's
-    plane get 1 (the light emits forward only).
+    (N,) float64 ndarray
+        In [0, 1]: 0 lit, 1 umbra.  Points on or behind the light's
+        plane get 1 (the light emits forward only).
+
+    Raises
+    ------
+    SceneError
+        For an unknown ``method`` or light, or ``points`` that are not an (N, 3) array of finite numbers.
 
     Examples
     --------
@@ -503,19 +654,58 @@ def occlusion(scene, points, light=0, method="clusters", lb_resolution=config.DE
     return setup.occlusion(points)
 
 
-def visible_luxels(scene, points, light=0, method="clusters", lb_resolution=config.DEFAULT_LB_RESOLUTION):
+def visible_luxels(scene: Scene, points: ArrayLike, light: int | str = 0, method: str = "clusters",
+                   lb_resolution: int = config.DEFAULT_LB_RESOLUTION) -> np.ndarray:
     """(N, L) bool: which luxels of ``light`` each point sees, in ``light.luxel_positions()`` order.
 
-    ``method`` as in :func:`occlusion`."""
+    Parameters
+    ----------
+    scene : Scene
+        The scene whose meshes cast the shadows.
+    points : (N, 3) array_like of float
+        World points, taken as given (offset receivers along their normals).
+    light : int or str, default 0
+        Light index or name.
+    method : {"clusters", "lightbuffer", "reference"}, default "clusters"
+        As in :func:`occlusion`.
+    lb_resolution : int, default ``config.DEFAULT_LB_RESOLUTION``
+        ``B`` of the light buffer, 1..256 (no effect on the result).
+
+    Returns
+    -------
+    (N, L) bool ndarray
+        True where the point sees the luxel.
+
+    Raises
+    ------
+    SceneError
+        For an unknown ``method`` or light, or ``points`` that are not an (N, 3) array of finite numbers.
+    """
     _method(method, scene)
     setup = ShadowSetup(scene, light, lb_resolution, engine="clusters" if method == "reference" else method)
     return setup.reference_visible(points) if method == "reference" else setup.visible(points)
 
 
-def occlusion_state(occ):
+def occlusion_state(occ: ArrayLike) -> np.ndarray:
     """(N,) occlusion in [0, 1] -> (N,) int8 state: 0 lit (occ == 0), 1 penumbra, 2 umbra (occ == 1).
 
-    NaN, infinite or out-of-range values are refused (a NaN is no state)."""
+    NaN, infinite or out-of-range values are refused (a NaN is no state).
+
+    Parameters
+    ----------
+    occ : array_like of float
+        Occlusion values in [0, 1], any shape.
+
+    Returns
+    -------
+    int8 ndarray
+        The state of each value, same shape as ``occ``.
+
+    Raises
+    ------
+    SceneError
+        For NaN, infinite or out-of-range values.
+    """
     occ = real_array(occ, "occlusion_state", "occ", (None,) * np.ndim(occ))
     bad = (occ < 0.0) | (occ > 1.0)
     if bad.any():
@@ -524,10 +714,23 @@ def occlusion_state(occ):
     return np.where(occ <= 0.0, 0, np.where(occ >= 1.0, 2, 1)).astype(np.int8)
 
 
-def warmup(engines=ENGINES, reference=True):
-    """Compile (or load from cache) the kernels of ``engines`` (and the brute-force reference) on a tiny
-    scene; returns the seconds it took.  Patterns and weights are runtime values of one specialisation,
-    so one light compiles every path."""
+def warmup(engines: Sequence[str] = ENGINES, reference: bool = True) -> float:
+    """Compile (or load from cache) the kernels of ``engines`` (and the brute-force reference) on a tiny scene.
+
+    Patterns and weights are runtime values of one specialisation, so one light compiles every path.
+
+    Parameters
+    ----------
+    engines : sequence of str, default ``ENGINES``
+        The engines to compile (``"clusters"``, ``"lightbuffer"``).
+    reference : bool, default True
+        Also compile the brute-force reference.
+
+    Returns
+    -------
+    float
+        The seconds it took.
+    """
     from .scene import AreaLight, Scene
     from .scene.primitives import plane
 

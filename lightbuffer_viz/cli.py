@@ -31,6 +31,8 @@ Every ``SCENE.toml`` may also be a shipped scene's name (``lbviz render paper_li
     PyVista's nut): build, query, memory, growth exponents, point lights.
 """
 
+from __future__ import annotations
+
 import argparse
 import dataclasses
 import math
@@ -39,14 +41,54 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import config, examples
 from .errors import LbvizError
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
 
-def _number(kind, low=None, strict=True, high=None):
-    """An argparse type: a finite ``kind`` (int or float) above ``low`` (``strict``: > low, else >= low)."""
-    def parse(text):
+
+def _number(kind: type, low: float | None = None, strict: bool = True, high: float | None = None
+            ) -> Callable[[str], int | float]:
+    """An argparse type: a finite ``kind`` (int or float) above ``low`` (``strict``: > low, else >= low).
+
+    Parameters
+    ----------
+    kind : type
+        ``int`` or ``float``.
+    low : int or float, optional
+        The lower bound (None: none).
+    strict : bool, default True
+        The bound is exclusive (``> low``), else inclusive (``>= low``).
+    high : int or float, optional
+        The upper bound, inclusive (None: none).
+
+    Returns
+    -------
+    callable
+        ``parse(text) -> kind``, named after ``kind`` (argparse names the type in its messages).
+    """
+    def parse(text: str) -> int | float:
+        """Parse one option value: a finite ``kind`` within the bounds given to :func:`_number`.
+
+        Parameters
+        ----------
+        text : str
+            The option's text on the command line.
+
+        Returns
+        -------
+        int or float
+            The value, of type ``kind``.
+
+        Raises
+        ------
+        argparse.ArgumentTypeError
+            When ``text`` is not a ``kind``, not finite, or out of bounds (argparse reports it, naming
+            the option).
+        """
         try:
             x = kind(text)
         except ValueError:
@@ -70,10 +112,29 @@ INDEX = _number(int, 0, False)
 SUPERSAMPLE = _number(int, 1, False, 8)
 
 
-def check_output(path, option, suffixes=None, folder=False):
+def check_output(path: str | os.PathLike | None, option: str, suffixes: Sequence[str] | None = None,
+                 folder: bool = False) -> None:
     """Refuse an output path that cannot be written, before any work: named by its option.
 
-    ``suffixes``: the allowed file suffixes; ``folder``: the path is a directory to write into.
+    The path's folders need not exist yet: the nearest existing one must be writable (tried with a real
+    write, right for root, read-only mounts and pseudo file systems too).
+
+    Parameters
+    ----------
+    path : str or os.PathLike or None
+        The output (None: nothing to check).
+    option : str
+        The option that gave it (``"--output"``), named in the error.
+    suffixes : sequence of str, optional
+        The allowed file suffixes (``(".png",)``).
+    folder : bool, default False
+        The path is a directory to write into.
+
+    Raises
+    ------
+    LbvizError
+        When the suffix is not allowed, a file stands where a directory should (or the reverse), or the
+        folder cannot be written.
     """
     if path is None:
         return
@@ -112,7 +173,32 @@ def _progress(total, desc, size=None):
                 file=sys.stderr)
 
 
-def cmd_field(args):
+def cmd_field(args: argparse.Namespace) -> int:
+    """``lbviz field``: occlusion fields on the receiving meshes' vertices, a ``.vtp`` and a PNG heatmap.
+
+    Refined along the shadows (:func:`lightbuffer_viz.fields.scene_field`), or with ``--uniform``
+    subdivided uniformly (default edge: ``config.FIELD_UNIFORM_EDGE`` of the meshes' diagonal); the field
+    and its heatmap are replaced together or not at all.  Prints the timings and, per light, the shares of
+    the area lit, in penumbra and in umbra.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz field`` (:func:`build_parser`): ``scene``, ``output``, ``png``,
+        ``no_png``, ``lb``, ``uniform``, ``max_edge``, ``min_edge``, ``tolerance``, ``terminator``,
+        ``offset``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written, an invalid scene or setting, or a field too large for
+        memory (:func:`main` prints it and exits with status 2).
+    """
     from .api import warmup
     from .fields import require_memory, scene_field, state_area_shares, vertex_areas
     from .io import atomic_paths
@@ -180,7 +266,30 @@ def cmd_field(args):
     return 0
 
 
-def cmd_render(args):
+def cmd_render(args: argparse.Namespace) -> int:
+    """``lbviz render``: a soft-shadow image, its per-pixel arrays (``.npz``) and a timing breakdown.
+
+    With ``--compare-exact`` the scene is also rendered exactly (``S = 1``) and the error printed
+    (:func:`lightbuffer_viz.render.compare`).  The PNG and the ``.npz`` are replaced together or not at all.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz render`` (:func:`build_parser`): ``scene``, ``output``,
+        ``sampling``, ``lb``, ``engine``, ``terminator``, ``luxels``, ``supersample``, ``exact``,
+        ``compare_exact``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written, an invalid scene or setting, or a render too large for
+        memory.
+    """
     import imageio.v3 as iio
 
     from .io import atomic_paths, write_npz
@@ -228,7 +337,25 @@ def cmd_render(args):
     return 0
 
 
-def cmd_plan(args):
+def cmd_plan(args: argparse.Namespace) -> int:
+    """``lbviz plan``: the effects plan, per light and mesh, as a table or JSON (``--json``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz plan`` (:func:`build_parser`): ``scene``, ``json``, ``lb``,
+        ``sampling``, ``supersample``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an invalid scene or setting.
+    """
     from .plan import make_plan
     from .render import RenderSettings
     from .scene.loader import load_scene
@@ -245,7 +372,29 @@ VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "rend
          "terminator")
 
 
-def cmd_view(args):
+def cmd_view(args: argparse.Namespace) -> int:
+    """``lbviz view``: any of :data:`VIEWS`, exported headless with ``-o`` or shown in a window.
+
+    Views of a field compute it refined along the shadows, as ``lbviz field`` does; ``sampling`` and
+    ``render`` render the scene with ``--sampling`` and ``--lb``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz view`` (:func:`build_parser`): ``scene``, ``view``, ``light``,
+        ``point``, ``lb``, ``sampling``, ``output``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written, an invalid scene, a bad light index (before any work), or
+        ``--view terminator`` on a scene with no curved receiving mesh.
+    """
     import numpy as np
 
     from .fields import scene_field
@@ -332,7 +481,29 @@ def _write_tables(path, what, text):
         tmp.write_text(f"# {BENCH_TITLES[what]} (`lbviz bench {what}`)\n\n{text}\n")
 
 
-def cmd_bench(args):
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``lbviz bench``: the occlusion and render benchmarks; ``scale`` and ``field`` go to their own commands.
+
+    Prints each scene's table, the machine and the JIT times (compiling from scratch in a new process,
+    and loading from the cache; in none of the times); with ``-o`` the tables are also written as markdown.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz bench`` (:func:`build_parser`): ``what``, ``scene``, ``points``,
+        ``ref_points``, ``repeats``, ``light``, ``seed``, ``no_embree``, ``output`` (and for ``scale``
+        and ``field`` those of :func:`cmd_bench_scale` and :func:`cmd_bench_field`).
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written or an invalid scene.
+    """
     from .api import warmup
     from .bench.occlusion import fresh_compile_seconds, machine_line
     from .scene.loader import load_scene
@@ -373,7 +544,28 @@ def cmd_bench(args):
     return 0
 
 
-def cmd_bench_scale(args):
+def cmd_bench_scale(args: argparse.Namespace) -> int:
+    """``lbviz bench scale``: exact occlusion on meshes of 2e4 to 1.3e6 triangles (or 5e6 with ``--tier 5M``).
+
+    Without ``--points`` and ``--repeats`` it uses 20,000 points and 3 repeats (not the 100,000 and 5 of
+    ``lbviz bench occlusion``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz bench`` (:func:`build_parser`): ``family``, ``tier``, ``points``,
+        ``repeats``, ``no_embree``, ``no_lightbuffer``, ``output``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an unknown ``--family`` or ``--tier``.
+    """
     from .bench.scale import format_scale, run_scale
     from .bench.scale_scenes import FAMILIES, TIERS
 
@@ -396,7 +588,27 @@ def cmd_bench_scale(args):
     return 0
 
 
-def cmd_bench_field(args):
+def cmd_bench_field(args: argparse.Namespace) -> int:
+    """``lbviz bench field``: fields refined along the shadow against uniform subdivision.
+
+    Without ``--repeats`` it uses 3 repeats; ``--scene user`` is the 10^4-vertex STL terrain under a PLY
+    ball (:data:`lightbuffer_viz.bench.field.USER`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz bench`` (:func:`build_parser`): ``scene``, ``repeats``, ``output``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an invalid scene.
+    """
     from .api import warmup
     from .bench.field import USER, format_table, run_field_bench
     from .bench.occlusion import machine_line
@@ -413,7 +625,27 @@ def cmd_bench_field(args):
     return 0
 
 
-def cmd_study(args):
+def cmd_study(args: argparse.Namespace) -> int:
+    """``lbviz study``: time against error (light size x S x B, luxel resolution, peers) into a folder.
+
+    Prints the study's conclusions and the files written (report.md, results.csv, figures).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz study`` (:func:`build_parser`): ``quick``, ``scene``,
+        ``no_embree``, ``output``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output folder that cannot be written or an invalid scene.
+    """
     from .bench.study import run_study
 
     check_output(args.output, "--output", folder=True)
@@ -427,7 +659,26 @@ def cmd_study(args):
     return 0
 
 
-def cmd_gui(args):
+def cmd_gui(args: argparse.Namespace) -> int:
+    """``lbviz gui``: the desktop analysis window (``apps/gui``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz gui`` (:func:`build_parser`): ``scene`` (optional),
+        ``screenshot``, ``view``.
+
+    Returns
+    -------
+    int
+        The window's exit status.
+
+    Raises
+    ------
+    LbvizError
+        For a scene file that does not exist, a screenshot path that cannot be written, or
+        ``--screenshot`` without a scene.
+    """
     if args.scene is not None and not Path(args.scene).is_file():
         raise LbvizError(f"{args.scene}: no such scene file")
     if args.screenshot is not None:
@@ -439,7 +690,25 @@ def cmd_gui(args):
     return gui_main(args.scene, screenshot=args.screenshot, view=args.view)
 
 
-def cmd_teach(args):
+def cmd_teach(args: argparse.Namespace) -> int:
+    """``lbviz teach``: the teaching demonstrations (``apps/teaching``), written to a folder or shown.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz teach`` (:func:`build_parser`): ``steps`` (default all),
+        ``output`` (without it each step is shown in a window).
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output folder that cannot be written.
+    """
     check_output(args.output, "--output", folder=True)
     from apps.teaching import run_steps
 
@@ -452,7 +721,17 @@ def cmd_teach(args):
     return 0
 
 
-def build_parser():
+def build_parser() -> argparse.ArgumentParser:
+    """The ``lbviz`` argument parser: one subcommand per ``cmd_*`` function.
+
+    Each subcommand's parser sets ``func`` to its ``cmd_*`` function; the options of every command are
+    listed in the documentation's command-line reference (written from this parser).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser.
+    """
     p = argparse.ArgumentParser(prog="lbviz", description="Soft shadows from area lights with light buffers.")
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -562,7 +841,21 @@ def build_parser():
     return p
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``lbviz`` with ``argv``: parse, call the command, turn errors into messages.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program's name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: the command's (0 on success), 2 after an :class:`~lightbuffer_viz.errors.LbvizError`
+        (printed as ``lbviz: error: ...``), 130 when interrupted (nothing half-written is left).
+        argparse itself exits with status 2 on bad options.
+    """
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)

@@ -1,5 +1,12 @@
 """Errors that reach users: one clear sentence naming where, what and what is allowed."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import os
+
 
 class LbvizError(ValueError):
     """Base class of every error lightbuffer_viz raises on purpose."""
@@ -10,7 +17,7 @@ class SceneError(LbvizError):
 
     Parameters
     ----------
-    source : str
+    source : str or os.PathLike
         The file (or ``"<arrays>"`` for data given in Python).
     field : str
         Dotted path of the offending field, e.g. ``"lights[1].luxels"``.
@@ -18,17 +25,23 @@ class SceneError(LbvizError):
         What is wrong and what is allowed.
     """
 
-    def __init__(self, source, field, problem):
+    def __init__(self, source: str | os.PathLike, field: str, problem: str) -> None:
         self.source, self.field, self.problem = str(source), str(field), str(problem)
         where = f"{self.source}: {self.field}" if self.field else self.source
         super().__init__(f"{where}: {self.problem}")
 
 
 class EngineError(LbvizError):
-    """A request the engine cannot answer correctly, refused rather than guessed (arrays that disagree
-    in length, more memory than the process may use)."""
+    """A request the engine cannot answer correctly, refused rather than guessed.
+
+    For example arrays that disagree in length, or more memory than the process may use.  Raised with
+    one message, like :class:`ValueError`.
+    """
 
 
 class ViewError(LbvizError):
-    """A view asked of something it cannot draw (a field without the arrays it needs, a plotter of
-    another shape)."""
+    """A view asked of something it cannot draw.
+
+    For example a field without the arrays it needs, or a plotter of another shape.  Raised with one
+    message, like :class:`ValueError`.
+    """

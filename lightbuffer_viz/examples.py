@@ -35,6 +35,11 @@ def data_dir() -> Path:
     -------
     pathlib.Path
         The folder. The package is installed unzipped (``zip-safe = false``), so it is a real directory.
+
+    Raises
+    ------
+    SceneError
+        When the folder is missing (a broken install).
     """
     root = resources.files("lightbuffer_viz") / "data"
     path = Path(str(root))
@@ -44,12 +49,34 @@ def data_dir() -> Path:
 
 
 def data_path(*parts: str) -> Path:
-    """A file inside the package's data folder, e.g. ``data_path("lights", "paper_disk_16x16_100.txt")``."""
+    """A file inside the package's data folder, e.g. ``data_path("lights", "paper_disk_16x16_100.txt")``.
+
+    Parameters
+    ----------
+    *parts : str
+        Path components below ``lightbuffer_viz/data``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path (not checked to exist).
+    """
     return data_dir().joinpath(*parts)
 
 
 def scene_names(include_hard: bool = True) -> tuple[str, ...]:
-    """The names of the shipped scenes (``data/scenes``), then of the hard cases (``data/hard``)."""
+    """The names of the shipped scenes (``data/scenes``), then of the hard cases (``data/hard``).
+
+    Parameters
+    ----------
+    include_hard : bool, default True
+        Also list the hard cases (after the shipped scenes).
+
+    Returns
+    -------
+    tuple of str
+        The file stems, sorted within each folder.
+    """
     names = []
     for folder in SCENE_DIRS if include_hard else SCENE_DIRS[:1]:
         names += sorted(p.stem for p in (data_dir() / folder).glob("*.toml"))
@@ -58,6 +85,16 @@ def scene_names(include_hard: bool = True) -> tuple[str, ...]:
 
 def scene_path(name: str) -> Path:
     """The file of the shipped scene called ``name`` (its file stem; ``.toml`` may be given).
+
+    Parameters
+    ----------
+    name : str
+        The scene's name, e.g. ``"paper_like"``.
+
+    Returns
+    -------
+    pathlib.Path
+        The scene file (``data/scenes`` searched before ``data/hard``).
 
     Raises
     ------
@@ -78,6 +115,21 @@ def resolve_scene(name_or_path: str | Path) -> Path:
 
     A string that looks like a path (has a folder part) and does not exist is returned unchanged, so the
     loader reports it as a missing file, naming it.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A scene file, or the name of a shipped scene.
+
+    Returns
+    -------
+    pathlib.Path
+        The file to load.
+
+    Raises
+    ------
+    SceneError
+        When ``name_or_path`` is neither an existing file, nor path-like, nor a shipped scene's name.
     """
     path = Path(name_or_path)
     if path.exists() or len(path.parts) > 1:

@@ -21,7 +21,10 @@ the scene has one light; cell array ``mesh_id``; field data recording the
 settings and timings.
 """
 
+from __future__ import annotations
+
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,6 +32,19 @@ from . import config, memory
 from .api import ShadowSetup, occlusion_state
 from .scene.mesh import levels_for_edge, subdivide, subdivided_counts
 from .scene.scene import receiver_offset
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Callable, Sequence
+
+    import pyvista
+    from numpy.typing import ArrayLike
+
+    from .scene.mesh import Mesh
+    from .scene.scene import Scene
+
+    #: a longest edge: one length (scene units), or one per receiving mesh
+    Edges = float | Sequence[float] | None
 
 
 def _lengths(value, source, name, shape):
@@ -52,9 +68,27 @@ def _per_receiver(scene, max_edge):
     return [float(e) for e in np.broadcast_to(np.asarray(max_edge, np.float64), (len(ks),))]
 
 
-def receiver_meshes(scene, max_edge=None):
-    """The scene's receiving meshes ``(index, mesh)``, subdivided uniformly so no edge is longer than
-    ``max_edge`` (if given: one length, or one per receiving mesh)."""
+def receiver_meshes(scene: Scene, max_edge: Edges = None) -> list[tuple[int, Mesh]]:
+    """The scene's receiving meshes ``(index, mesh)``, subdivided uniformly so no edge is longer than ``max_edge``.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its meshes with ``receives_shadows`` are the receivers.
+    max_edge : float or sequence of float, optional
+        Longest edge (scene units): one length, or one per receiving mesh.  None keeps the meshes as
+        they are.
+
+    Returns
+    -------
+    list of (int, Mesh)
+        The index of each receiving mesh in ``scene.meshes`` and the mesh, subdivided if asked.
+
+    Raises
+    ------
+    SceneError
+        When ``max_edge`` holds a length that is not positive and finite.
+    """
     out = []
     for k, e in zip(scene.receivers(), _per_receiver(scene, max_edge)):
         m = scene.meshes[k]
@@ -64,16 +98,44 @@ def receiver_meshes(scene, max_edge=None):
     return out
 
 
-def receiver_count(scene, max_edge=None):
-    """Number of receiver vertices :func:`receiver_meshes` gives, counted without subdividing (progress bars)."""
+def receiver_count(scene: Scene, max_edge: Edges = None) -> int:
+    """Number of receiver vertices :func:`receiver_meshes` gives, counted without subdividing (progress bars).
+
+    Parameters
+    ----------
+    scene : Scene
+        Its meshes with ``receives_shadows`` are the receivers.
+    max_edge : float or sequence of float, optional
+        As for :func:`receiver_meshes`.
+
+    Returns
+    -------
+    int
+        The number of vertices.
+    """
     return sum(subdivided_counts(m, levels_for_edge(m, e) if e is not None and m.n_faces else 0)[0]
                for m, e in zip((scene.meshes[k] for k in scene.receivers()), _per_receiver(scene, max_edge)))
 
 
-def start_count(scene, max_edge):
-    """About how many vertices a refined field's start has: the receivers with every edge longer than
-    ``max_edge`` (one, or one per receiving mesh) bisected — a right triangle of hypotenuse ``e`` has area
-    ``e^2 / 4`` and there are about half as many vertices as triangles, so a face adds ``2 area / e^2``."""
+def start_count(scene: Scene, max_edge: Edges) -> int:
+    """About how many vertices a refined field's start has.
+
+    The start is the receivers with every edge longer than ``max_edge`` bisected: a right triangle of
+    hypotenuse ``e`` has area ``e^2 / 4`` and there are about half as many vertices as triangles, so a
+    face adds ``2 area / e^2``.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its meshes with ``receives_shadows`` are the receivers.
+    max_edge : float or sequence of float or None
+        The start's longest edge (scene units): one, or one per receiving mesh; None: the meshes as they are.
+
+    Returns
+    -------
+    int
+        The estimated number of vertices.
+    """
     n = 0
     for m, e in zip((scene.meshes[k] for k in scene.receivers()), _per_receiver(scene, max_edge)):
         n += m.n_vertices
@@ -82,9 +144,26 @@ def start_count(scene, max_edge):
     return n
 
 
-def require_memory(scene, max_edge, refine=False):
-    """Refuse (:class:`.errors.EngineError`) a field whose vertices at ``max_edge`` would not fit in memory
-    (uniformly subdivided, or with ``refine`` the start of refinement, :func:`start_count`)."""
+def require_memory(scene: Scene, max_edge: Edges, refine: bool = False) -> None:
+    """Refuse a field whose vertices at ``max_edge`` would not fit in memory.
+
+    The vertices are counted uniformly subdivided (:func:`receiver_count`), or with ``refine`` at the
+    start of refinement (:func:`start_count`).
+
+    Parameters
+    ----------
+    scene : Scene
+        Its meshes with ``receives_shadows`` are the receivers.
+    max_edge : float or sequence of float or None
+        Longest edge (scene units): one, or one per receiving mesh.
+    refine : bool, default False
+        Count the start of a refined field rather than a uniform subdivision.
+
+    Raises
+    ------
+    EngineError
+        When the estimate exceeds :func:`lightbuffer_viz.memory.budget`.
+    """
     n_vert = start_count(scene, max_edge) if refine else receiver_count(scene, max_edge)
     shortest = min((e for e in _per_receiver(scene, max_edge) if e is not None), default=None)
     memory.require(n_vert * memory.BYTES_PER_FIELD_VERTEX + scene.n_triangles * memory.BYTES_PER_TRIANGLE,
@@ -93,23 +172,33 @@ def require_memory(scene, max_edge, refine=False):
                    "raise the largest edge (max_edge, lbviz field --max-edge) or use coarser receivers")
 
 
-def refinement_edges(scene, vertices):
+def refinement_edges(scene: Scene, vertices: ArrayLike) -> tuple[float, np.ndarray]:
     """Default edges of a field refined on a surface with these ``vertices``: ``(start_edge, min_edge)``.
 
     Both follow the receiving surface's own size, not the scene's (a far,
     unrelated object changes nothing), like its receiver offset; a scene's
-    field uses its largest receiver's (:func:`largest_receiver`):
+    field uses its largest receiver's (:func:`largest_receiver`).
 
-    * ``start_edge`` (float, scene units): refinement starts from the
-      receivers with every edge longer than this bisected,
-      ``config.FIELD_START_EDGE`` of the surface's bounding diagonal ``D``;
-    * ``min_edge`` ((L,) float64, per light): the shortest edge split for
-      that light, ``1 / config.EDGES_PER_PENUMBRA`` of its *typical penumbra
-      width* there: its angular size seen from the surface's centre (the
-      larger side of its luxel grid over its distance) times an occluder
-      ``config.PENUMBRA_GAP x D`` away.  Narrower penumbrae (contact
-      shadows) are traced down to ``min_edge``; a point light's hard edge to
-      ``start_edge / 32``.  Always within ``[start_edge / 64, start_edge]``.
+    Parameters
+    ----------
+    scene : Scene
+        Supplies the lights.
+    vertices : (N, 3) array_like of float
+        The receiving surface's vertices (world coordinates).
+
+    Returns
+    -------
+    start_edge : float
+        Scene units: refinement starts from the receivers with every edge
+        longer than this bisected, ``config.FIELD_START_EDGE`` of the surface's
+        bounding diagonal ``D``.
+    min_edge : (L,) float64 ndarray
+        Per light, the shortest edge split for that light, ``1 / config.EDGES_PER_PENUMBRA`` of
+        its *typical penumbra width* there: its angular size seen from the surface's centre (the
+        larger side of its luxel grid over its distance) times an occluder
+        ``config.PENUMBRA_GAP x D`` away.  Narrower penumbrae (contact
+        shadows) are traced down to ``min_edge``; a point light's hard edge to
+        ``start_edge / 32``.  Always within ``[start_edge / 64, start_edge]``.
     """
     v = np.asarray(vertices, np.float64).reshape(-1, 3)
     lo, hi = (v.min(0), v.max(0)) if len(v) else (np.zeros(3), np.zeros(3))
@@ -125,42 +214,65 @@ def refinement_edges(scene, vertices):
     return start, np.array(out, np.float64)
 
 
-def largest_receiver(scene):
-    """The receiving mesh with the largest bounding diagonal: the size the defaults of a scene's refined
-    field follow (:func:`refinement_edges`), so a small or far object added changes nothing."""
+def largest_receiver(scene: Scene) -> Mesh:
+    """The receiving mesh with the largest bounding diagonal.
+
+    It is the size the defaults of a scene's refined field follow (:func:`refinement_edges`), so a small
+    or far object added changes nothing.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its meshes with ``receives_shadows`` are the candidates.
+
+    Returns
+    -------
+    Mesh
+        The largest receiving mesh.
+    """
     return max((scene.meshes[k] for k in scene.receivers()),
                key=lambda m: float(np.linalg.norm(np.ptp(m.vertices, axis=0))) if m.n_vertices else -1.0)
 
 
-def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None, offset=None,
-                progress=None, adaptive=False, compare=False, refine=True, min_edge=None,
-                tolerance=config.FIELD_TOLERANCE, terminator="smooth", max_vertices=None):
+def scene_field(scene: Scene, lb_resolution: int = config.DEFAULT_LB_RESOLUTION, max_edge: Edges = None,
+                offset: float | None = None, progress: Callable[[int], object] | None = None, adaptive: bool = False,
+                compare: bool = False, refine: bool = True, min_edge: float | ArrayLike | None = None,
+                tolerance: float = config.FIELD_TOLERANCE, terminator: str = "smooth",
+                max_vertices: int | None = None) -> tuple[pyvista.PolyData, dict[str, float]]:
     """Occlusion of every light at every receiver vertex, as a PyVista PolyData.
 
     Parameters
     ----------
     scene : Scene
-    lb_resolution : int
+        Its receiving meshes carry the field; its lights and shadow casters make it.
+    lb_resolution : int, default ``config.DEFAULT_LB_RESOLUTION``
         ``B`` of each light buffer.
-    max_edge : float, optional
-        Subdivide receivers uniformly until no edge is longer (scene units).
-        With ``refine`` this is the start (default
+    max_edge : float or sequence of float, optional
+        Subdivide receivers uniformly until no edge is longer (scene units; one, or one per
+        receiving mesh).  With ``refine`` this is the start (default
         :func:`refinement_edges`); without, None keeps the receivers as they are.
     offset : float, optional
         Normal offset of the receiver points (scene units); default each
         receiving mesh's own (:func:`.scene.scene.receiver_offset`).
     progress : callable, optional
         ``progress(k)`` after each chunk of ``k`` point evaluations.
-    refine, min_edge, tolerance, terminator, max_vertices, adaptive, compare
+    adaptive, compare, refine, min_edge, tolerance, terminator, max_vertices
         As for :func:`occlusion_field`.
 
     Returns
     -------
-    pyvista.PolyData
+    field : pyvista.PolyData
         The field (see :func:`occlusion_field`), with cell array ``mesh_id``.
     timings : dict
         ``light_<k>_build_s``, ``light_<k>_occlusion_s``, ``light_<k>_mean_candidates`` (not adaptive),
         and ``refine_s`` (the splitting, with refinement).
+
+    Raises
+    ------
+    SceneError
+        When no mesh receives shadows, or for an invalid setting (see :func:`occlusion_field`).
+    EngineError
+        When the field's vertices would not fit in memory.
     """
     from .errors import SceneError
     from .refine import Base
@@ -187,9 +299,19 @@ def scene_field(scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, max_edge=None
     return field, timings
 
 
-def vertex_areas(field):
-    """(N,) float64: each vertex's share of the surface, a third of the area of every triangle around it
-    (scene units squared; the weights of :func:`state_area_shares`)."""
+def vertex_areas(field: pyvista.PolyData) -> np.ndarray:
+    """Each vertex's share of the surface, a third of the area of every triangle around it.
+
+    Parameters
+    ----------
+    field : pyvista.PolyData
+        A triangulated surface (a field).
+
+    Returns
+    -------
+    (N,) float64 ndarray
+        Scene units squared; the weights of :func:`state_area_shares`.
+    """
     pts = np.asarray(field.points, np.float64)
     out = np.zeros(len(pts))
     if field.n_cells:
@@ -200,13 +322,24 @@ def vertex_areas(field):
     return out
 
 
-def state_area_shares(field, light=0):
+def state_area_shares(field: pyvista.PolyData, light: int = 0) -> np.ndarray:
     """(3,) float64: the shares of the field's surface *area* lit, in penumbra and in umbra for ``light``.
 
     Each vertex stands for a third of the triangles around it
     (:func:`vertex_areas`), so the shares do not depend on how finely a
-    region happens to be subdivided, as counts of vertices would; they sum
-    to 1 (zeros for a surface without area).
+    region happens to be subdivided, as counts of vertices would.
+
+    Parameters
+    ----------
+    field : pyvista.PolyData
+        A field with point array ``state_<light>``.
+    light : int, default 0
+        Index of the light.
+
+    Returns
+    -------
+    (3,) float64 ndarray
+        Lit, penumbra and umbra shares; they sum to 1 (zeros for a surface without area).
     """
     state = np.asarray(field.point_data[f"state_{light}"])
     w = vertex_areas(field)
@@ -216,9 +349,20 @@ def state_area_shares(field, light=0):
     return np.array([w[state == s].sum() / total for s in range(3)])
 
 
-def receiver_points(field):
-    """(N, 3) float64: the points a field was evaluated at (point array ``query_points``: its vertices
-    after the terminator treatment, lifted along ``Normals`` by ``receiver_offset``)."""
+def receiver_points(field: pyvista.PolyData) -> np.ndarray:
+    """The points a field was evaluated at.
+
+    Parameters
+    ----------
+    field : pyvista.PolyData
+        A field with point array ``query_points``.
+
+    Returns
+    -------
+    (N, 3) float64 ndarray
+        Point array ``query_points``: its vertices after the terminator treatment, lifted along
+        ``Normals`` by ``receiver_offset`` (world coordinates).
+    """
     return np.asarray(field.point_data["query_points"], np.float64)
 
 
@@ -243,22 +387,39 @@ def _mesh_arrays(mesh):
     return np.asarray(tri.points, float), faces, normals
 
 
-def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, offset=None, adaptive=False,
-                    coarse_spacing=None, compare=False, progress=None, refine=True, max_edge=None, min_edge=None,
-                    tolerance=config.FIELD_TOLERANCE, terminator="smooth", max_vertices=None):
+def occlusion_field(mesh: Mesh | pyvista.DataSet, scene: Scene, lb_resolution: int = config.DEFAULT_LB_RESOLUTION,
+                    offset: float | ArrayLike | None = None, adaptive: bool = False,
+                    coarse_spacing: float | None = None, compare: bool = False,
+                    progress: Callable[[int], object] | None = None, refine: bool = True,
+                    max_edge: float | None = None, min_edge: float | ArrayLike | None = None,
+                    tolerance: float = config.FIELD_TOLERANCE, terminator: str = "smooth",
+                    max_vertices: int | None = None) -> pyvista.PolyData:
     """Occlusion and state of every light of ``scene`` on the surface ``mesh``.
 
     Parameters
     ----------
     mesh : lightbuffer_viz.Mesh or pyvista.DataSet
         The receiving surface (triangulated if needed).  The shadow-query
-        point of each vertex is lifted along its normal by ``offset`` (scene
-        units: one number, or one per point when the mesh is used as it is;
-        default :func:`.scene.scene.receiver_offset` of the mesh's own points).
+        point of each vertex is lifted along its normal by ``offset``.
     scene : Scene
         Supplies the lights and the shadow casters.
-    lb_resolution : int
+    lb_resolution : int, default ``config.DEFAULT_LB_RESOLUTION``
         ``B`` of each light buffer.
+    offset : float or (N,) array_like of float, optional
+        Normal offset of the query points (scene units: one number, or one per point when the mesh is
+        used as it is; default :func:`.scene.scene.receiver_offset` of the mesh's own points).
+    adaptive : bool, default False
+        Mesh-space adaptive evaluation (:func:`adaptive_vertex_occlusion`):
+        exact on a coarse subset and along every edge whose ends differ in
+        state, interpolated elsewhere (with ``refine=False`` only).
+    coarse_spacing : float, optional
+        Spacing of the coarse subset (default: the scene's mesh diagonal / 40).
+    compare : bool, default False
+        With ``adaptive``, also compute the all-exact field and record the
+        error (field data ``light_<k>_max_error``, ``..._rms_error``,
+        ``..._state_differs``).
+    progress : callable, optional
+        ``progress(k)`` after each chunk of ``k`` point evaluations.
     refine : bool, default True
         Refinement that follows the shadow (:mod:`lightbuffer_viz.refine`,
         docs/design.md §13): start from ``mesh`` subdivided to ``max_edge``,
@@ -282,18 +443,6 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
         queries the flat triangles themselves (faceted self-shadows).
     max_vertices : int, optional
         Stop refining before exceeding this many vertices (default: what fits in memory).
-    adaptive : bool
-        Mesh-space adaptive evaluation (:func:`adaptive_vertex_occlusion`):
-        exact on a coarse subset and along every edge whose ends differ in
-        state, interpolated elsewhere (with ``refine=False`` only).
-    coarse_spacing : float, optional
-        Spacing of the coarse subset (default: the scene's mesh diagonal / 40).
-    compare : bool
-        With ``adaptive``, also compute the all-exact field and record the
-        error (field data ``light_<k>_max_error``, ``..._rms_error``,
-        ``..._state_differs``).
-    progress : callable, optional
-        ``progress(k)`` after each chunk of ``k`` point evaluations.
 
     Returns
     -------
@@ -306,6 +455,15 @@ def occlusion_field(mesh, scene, lb_resolution=config.DEFAULT_LB_RESOLUTION, off
         adaptive only: 1 where computed exactly); field data with the
         settings (``refine``, ``min_edge_<k>``, ``tolerance``, ``terminator``,
         ``start_vertices``, ``refine_passes``, ``refine_stopped``), timings and counts.
+
+    Raises
+    ------
+    SceneError
+        For an invalid setting: an unknown ``terminator``, ``adaptive`` with ``refine``, a
+        ``tolerance`` outside (0, 1], lengths that are not positive, or one offset per point with a
+        mesh that is refined or subdivided.
+    EngineError
+        When a refined field's start would exceed ``max_vertices``.
 
     Examples
     --------
@@ -490,7 +648,8 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
     return out
 
 
-def adaptive_vertex_occlusion(exact_occlusion, points, edges, spacing):
+def adaptive_vertex_occlusion(exact_occlusion: Callable[[np.ndarray], np.ndarray], points: np.ndarray,
+                              edges: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     """Mesh-space adaptive evaluation (the image method's idea on a mesh; docs/design.md §7).
 
     1. Exact occlusion at a coarse subset: one vertex per cube of side ``spacing``.
@@ -507,16 +666,18 @@ def adaptive_vertex_occlusion(exact_occlusion, points, edges, spacing):
     ----------
     exact_occlusion : callable
         ``exact_occlusion(idx) -> (len(idx),) float64``: the exact occlusion at ``points[idx]``.
-    points : (N, 3) float64
-    edges : (E, 2) int64
+    points : (N, 3) float64 ndarray
+        The mesh's vertices (or their query points), world coordinates.
+    edges : (E, 2) int64 ndarray
         The mesh's edges.
     spacing : float
         Side of the cubes of the coarse subset (scene units).
 
     Returns
     -------
-    occlusion : (N,) float64
-    exact : (N,) bool
+    occlusion : (N,) float64 ndarray
+        The occlusion at every point, exact or interpolated.
+    exact : (N,) bool ndarray
         Where the value was computed exactly.
     """
     from scipy.spatial import cKDTree
@@ -563,12 +724,19 @@ def adaptive_vertex_occlusion(exact_occlusion, points, edges, spacing):
     return occ, exact
 
 
-def export_field(field, path):
+def export_field(field: pyvista.PolyData, path: str | os.PathLike) -> None:
     """Write a field atomically; the format follows the suffix.
 
     ``.vtp`` (or any PyVista format): the PolyData with all arrays;
     ``.npz``: ``points`` and every ``occlusion*`` / ``state*`` / ``exact*``
     array; ``.csv``: one row per point, ``x, y, z`` then those arrays.
+
+    Parameters
+    ----------
+    field : pyvista.PolyData
+        The field (:func:`scene_field`, :func:`occlusion_field`).
+    path : str or os.PathLike
+        The file to write (its folder is made if needed).
     """
     from pathlib import Path
 

@@ -10,6 +10,8 @@ writer's process id, and the next write into that folder removes those
 whose process is gone.
 """
 
+from __future__ import annotations
+
 import contextlib
 import os
 import re
@@ -17,13 +19,35 @@ import signal
 import tempfile
 import threading
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    import pyvista
+    from numpy.typing import ArrayLike
 
 _TMP = "lbtmp"  # marks our temporary files: .{stem}-lbtmp{pid}-{random}{suffix}
 
 
 @contextlib.contextmanager
-def atomic_paths(*targets):
-    """Yield one temporary path per target (same folder and suffix); rename each onto its target on success."""
+def atomic_paths(*targets: str | os.PathLike) -> Iterator[list[Path]]:
+    """Yield one temporary path per target (same folder and suffix); rename each onto its target on success.
+
+    The targets' folders are made if needed.  On an exception the temporary files are removed and the
+    targets left untouched; on success all are renamed together, with Ctrl-C held back until the last
+    rename is done.
+
+    Parameters
+    ----------
+    *targets : str or os.PathLike
+        The files to write.
+
+    Yields
+    ------
+    list of pathlib.Path
+        One temporary path per target, in order, to write to.
+    """
     targets = [Path(t) for t in targets]
     tmps = []
     try:
@@ -47,8 +71,19 @@ def atomic_paths(*targets):
 
 
 @contextlib.contextmanager
-def atomic_path(target):
-    """Yield a temporary path (same folder and suffix as ``target``); rename onto ``target`` on success."""
+def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path (same folder and suffix as ``target``); rename onto ``target`` on success.
+
+    Parameters
+    ----------
+    target : str or os.PathLike
+        The file to write.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary path to write to.
+    """
     with atomic_paths(target) as (tmp,):
         yield tmp
 
@@ -93,21 +128,45 @@ def _alive(pid):
     return True
 
 
-def write_npz(path, **arrays):
-    """Write ``arrays`` to ``path`` as a compressed ``.npz`` (not atomic: see :func:`save_npz`)."""
+def write_npz(path: str | os.PathLike, **arrays: ArrayLike) -> None:
+    """Write ``arrays`` to ``path`` as a compressed ``.npz`` (not atomic: see :func:`save_npz`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write.
+    **arrays : array_like
+        The arrays, by name.
+    """
     import numpy as np
 
     with open(path, "wb") as fh:
         np.savez_compressed(fh, **arrays)
 
 
-def save_polydata(mesh, path):
-    """Write a PyVista dataset atomically (format from the suffix, e.g. ``.vtp``)."""
+def save_polydata(mesh: pyvista.DataSet, path: str | os.PathLike) -> None:
+    """Write a PyVista dataset atomically (format from the suffix, e.g. ``.vtp``).
+
+    Parameters
+    ----------
+    mesh : pyvista.DataSet
+        The dataset.
+    path : str or os.PathLike
+        The file to write.
+    """
     with atomic_path(path) as tmp:
         mesh.save(tmp)
 
 
-def save_npz(path, **arrays):
-    """:func:`write_npz`, atomically."""
+def save_npz(path: str | os.PathLike, **arrays: ArrayLike) -> None:
+    """:func:`write_npz`, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write.
+    **arrays : array_like
+        The arrays, by name.
+    """
     with atomic_path(path) as tmp:
         write_npz(tmp, **arrays)

@@ -44,8 +44,14 @@ def _status(key):
     return 0
 
 
-def budget():
-    """Bytes this process may still allocate: the least of the limits in the module docstring."""
+def budget() -> int:
+    """Bytes this process may still allocate: the least of the limits in the module docstring.
+
+    Returns
+    -------
+    int
+        Bytes (0 or more).
+    """
     limits = []
     env = os.environ.get("LBVIZ_MEMORY_LIMIT")
     if env:
@@ -69,10 +75,22 @@ def _gb(n):
     return f"{n / 2 ** 30:.1f} GB" if n >= 2 ** 28 else f"{n / 2 ** 20:.0f} MB"
 
 
-def require(need, what, change):
+def require(need: int, what: str, change: str) -> None:
     """Refuse (:class:`EngineError`) when ``need`` bytes exceed :func:`budget`.
 
-    ``what`` says what was estimated (with its count), ``change`` which setting makes it smaller.
+    Parameters
+    ----------
+    need : int
+        The estimated bytes.
+    what : str
+        What was estimated (with its count).
+    change : str
+        Which setting makes it smaller.
+
+    Raises
+    ------
+    EngineError
+        When ``need`` exceeds :func:`budget`; the message says ``what``, both amounts and ``change``.
     """
     have = budget()
     if need > have:

@@ -23,8 +23,11 @@ otherwise).  The estimated work is points x lights x candidate triangles
 per point, the last measured on a small sample of receiver points.
 """
 
+from __future__ import annotations
+
 import json
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -33,10 +36,39 @@ from .scene.scene import default_camera, sample_receivers
 from .settings import RenderSettings
 from .stages import STAGE_LIGHT_BUFFERS, untimed
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .scene.light import AreaLight
+    from .scene.scene import Scene
+    from .stages import Stages
+
 
 @dataclass
 class LightPlan:
-    """The plan for one light."""
+    """The plan for one light.
+
+    Parameters
+    ----------
+    index : int
+        The light's index in the scene.
+    name : str
+        The light's name.
+    path : {"hard", "soft"}
+        ``"hard"`` (one segment per point) or ``"soft"`` (luxels).
+    luxels : int
+        Luxels the kernels will test (1 on the hard path).
+    counting : {"popcount", "weighted"}
+        Whether visible luxels are counted or their weights summed.
+    transmission : bool
+        A window transmission map is applied.
+    attenuation : {"none", "inverse_square", "spot"}
+        The light's attenuation.
+    candidates : float
+        Mean candidate triangles per point, measured on a sample.
+    reasons : list of str
+        Why each choice was made, in words.
+    """
 
     index: int
     name: str
@@ -51,7 +83,25 @@ class LightPlan:
 
 @dataclass
 class MeshPlan:
-    """The plan for one mesh."""
+    """The plan for one mesh.
+
+    Parameters
+    ----------
+    index : int
+        The mesh's index in the scene.
+    name : str
+        The mesh's name.
+    triangles : int
+        Its number of triangles.
+    casts : bool
+        Enters the light buffers.
+    receives : bool
+        Gets occlusion (False: shaded as if lit).
+    specular : bool
+        Its material has a specular term.
+    reasons : list of str
+        Why, in words.
+    """
 
     index: int
     name: str
@@ -66,15 +116,17 @@ class MeshPlan:
 class Plan:
     """What a render of ``scene`` will compute.
 
-    Attributes
+    Parameters
     ----------
+    scene_name : str
+        The scene's name.
     lights, meshes : list
         :class:`LightPlan` and :class:`MeshPlan` entries.
     points : int
         Points to shade (pixels x supersamples).
-    skip_unlit : bool
+    skip_unlit : bool, default True
         Points unlit by a light (behind it, facing away) get no occlusion work.
-    work : float
+    work : float, default 0.0
         Estimated candidate-triangle tests: points x lights x candidates.
     """
 
@@ -85,8 +137,19 @@ class Plan:
     skip_unlit: bool = True
     work: float = 0.0
 
-    def apply(self, scene):
-        """``scene`` as the kernels should see it: hard-path lights reduced to one luxel."""
+    def apply(self, scene: Scene) -> Scene:
+        """``scene`` as the kernels should see it: hard-path lights reduced to one luxel.
+
+        Parameters
+        ----------
+        scene : Scene
+            The scene this plan was made for.
+
+        Returns
+        -------
+        Scene
+            ``scene`` itself when no light changes, else a copy with the hard-path lights replaced.
+        """
         from .scene.variants import scene_with_lights
 
         lights = list(scene.lights)
@@ -97,14 +160,34 @@ class Plan:
                 changed = True
         return scene_with_lights(scene, lights) if changed else scene
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """The plan as plain data (nested dicts and lists, :func:`dataclasses.asdict`).
+
+        Returns
+        -------
+        dict
+            Every field, the light and mesh plans as dicts.
+        """
         return asdict(self)
 
-    def to_json(self):
+    def to_json(self) -> str:
+        """The plan as indented JSON text (:meth:`to_dict`).
+
+        Returns
+        -------
+        str
+            The JSON document.
+        """
         return json.dumps(self.to_dict(), indent=2)
 
-    def to_table(self):
-        """A readable multi-line table."""
+    def to_table(self) -> str:
+        """A readable multi-line table.
+
+        Returns
+        -------
+        str
+            One line per light and per mesh, with the reasons.
+        """
         lines = [f"plan for scene {self.scene_name!r}: {self.points:,} points to shade, "
                  f"estimated work {self.work:,.0f} candidate-triangle tests"]
         lines.append("")
@@ -138,8 +221,21 @@ def _one_luxel(light):
                                radius=0.0, outline=None)
 
 
-def light_angular_size(light, points):
-    """Largest angle (radians) the light's bounding rectangle subtends from any of ``points``."""
+def light_angular_size(light: AreaLight, points: ArrayLike) -> float:
+    """Largest angle the light's bounding rectangle subtends from any of ``points``.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+    points : (N, 3) array_like of float
+        World points.
+
+    Returns
+    -------
+    float
+        Radians (0.0 for a point light or no points).
+    """
     x0, x1, y0, y1 = light.extent
     half = float(np.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))))
     if half == 0.0 or len(points) == 0:
@@ -148,16 +244,22 @@ def light_angular_size(light, points):
     return float(2.0 * np.arctan(half / max(dist.min(), 1e-300)))
 
 
-def make_plan(scene, settings=None, sample=2000, seed=0, skip_unlit=True, setups=None, stages=None):
+def make_plan(scene: Scene, settings: RenderSettings | None = None, sample: int = 2000, seed: int = 0,
+              skip_unlit: bool = True, setups: dict[int, ShadowSetup] | None = None,
+              stages: Stages | None = None) -> Plan:
     """Decide what a render of ``scene`` with ``settings`` (RenderSettings) computes.
 
     Parameters
     ----------
     scene : Scene
+        The scene to render.
     settings : RenderSettings, optional
-    sample : int
+        The render's settings (default ``RenderSettings()``).
+    sample : int, default 2000
         Receiver points sampled to measure candidate triangles per point.
-    skip_unlit : bool
+    seed : int, default 0
+        Seed of the sample of receiver points.
+    skip_unlit : bool, default True
         The plan's :attr:`Plan.skip_unlit`: no occlusion work for points a light cannot light.
     setups : dict, optional
         Filled with the :class:`~lightbuffer_viz.api.ShadowSetup` each light was measured with (light
@@ -166,6 +268,11 @@ def make_plan(scene, settings=None, sample=2000, seed=0, skip_unlit=True, setups
     stages : callable, optional
         A :class:`~lightbuffer_viz.stages.Stages` timer: building the setups is timed as
         :data:`~lightbuffer_viz.stages.STAGE_LIGHT_BUFFERS`.
+
+    Returns
+    -------
+    Plan
+        The plan, with the measured candidates and the estimated work.
     """
     settings = settings or RenderSettings()
     stages = stages or untimed

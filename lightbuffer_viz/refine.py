@@ -47,24 +47,26 @@ TERMINATORS = ("smooth", "none")
 class Base:
     """The receivers as given: the triangles that also cast, and the meshes they came from.
 
-    Attributes
+    Parameters
     ----------
-    vertices : (Vb, 3) float64
-    faces : (Fb, 3) int64
-    normals : (Vb, 3) float64
+    vertices : (Vb, 3) float64 ndarray
+        Vertex positions (world coordinates).
+    faces : (Fb, 3) int64 ndarray
+        Triangles, indices into ``vertices``.
+    normals : (Vb, 3) float64 ndarray
         Unit vertex normals (the smooth surface of Hanika's shift).
-    part : (Fb,) int64
+    part : (Fb,) int64 ndarray
         Index into ``meshes`` of each face.
-    patch : (Fb,) int64
+    patch : (Fb,) int64 ndarray
         Patch id of each face on its mesh, -1 where the mesh has no patches.
     meshes : list of lightbuffer_viz.Mesh
         The receiving meshes (for their patches).
-    lift : (P,) float64
+    lift : (P,) float64 ndarray
         Per mesh: the distance (scene units) query points are lifted along their normal.
-    curved : (Fb,) bool
+    curved : (Fb,) bool ndarray, optional
         Faces on a smooth curved surface: on a patch, or with some vertex normal off the face's normal
         (by more than 1e-9 in cosine).  The terminator treatment touches only points in curved faces, so
-        flat geometry is evaluated exactly as given.
+        flat geometry is evaluated exactly as given.  Default: computed from the others.
     """
 
     vertices: np.ndarray
@@ -82,7 +84,20 @@ class Base:
 
     @classmethod
     def from_meshes(cls, meshes, lift):
-        """Merge ``meshes`` (lightbuffer_viz.Mesh) with per-mesh ``lift`` (P,) into one Base."""
+        """Merge ``meshes`` (lightbuffer_viz.Mesh) with per-mesh ``lift`` (P,) into one Base.
+
+        Parameters
+        ----------
+        meshes : sequence of Mesh
+            The receiving meshes, ``P`` of them.
+        lift : (P,) array_like of float
+            Per mesh, the lift of its query points along their normals (scene units).
+
+        Returns
+        -------
+        Base
+            The merged receivers.
+        """
         verts, faces, normals, part, patch, off = [], [], [], [], [], 0
         for k, m in enumerate(meshes):
             verts.append(m.vertices)
@@ -98,9 +113,23 @@ class Base:
 
 
 def curved_faces(tri, normals):
-    """(T,) bool: triangles ``tri`` (T, 3, 3) whose vertex ``normals`` (T, 3, 3) are not all the face's own
-    normal (either side) within 1e-9 in cosine: where a smooth surface differs from the flat triangle.
-    Zero-area triangles are not curved."""
+    """Triangles whose vertex normals are not all the face's own normal: where a smooth surface differs from the flat triangle.
+
+    A triangle is curved when some vertex normal differs from the face's own normal (either side) by
+    more than 1e-9 in cosine.  Zero-area triangles are not curved.
+
+    Parameters
+    ----------
+    tri : (T, 3, 3) float64 ndarray
+        The triangles (world coordinates).
+    normals : (T, 3, 3) float64 ndarray
+        Their unit vertex normals.
+
+    Returns
+    -------
+    (T,) bool ndarray
+        True for the curved triangles.
+    """
     if len(tri) == 0:
         return np.zeros(0, bool)
     fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
@@ -114,17 +143,17 @@ def curved_faces(tri, normals):
 class Surface:
     """A receiver surface during refinement.
 
-    Attributes
+    Parameters
     ----------
-    vertices : (V, 3) float64
+    vertices : (V, 3) float64 ndarray
         Positions (scene units): on the flat base triangles, or on the true surface of patches.
-    faces : (F, 3) int64
+    faces : (F, 3) int64 ndarray
         Counter-clockwise as the base's; column 0 is each face's peak (its refinement edge is 1-2).
-    normals : (V, 3) float64
+    normals : (V, 3) float64 ndarray
         Unit normals (exact on patches, else interpolated from the base's vertex normals).
-    uv : (V, 2) float64
+    uv : (V, 2) float64 ndarray
         Patch parameters, NaN off patches.
-    base : (F,) int64
+    base : (F,) int64 ndarray
         The base face each face lies in.
     """
 
@@ -136,13 +165,29 @@ class Surface:
 
     @property
     def n_vertices(self):
+        """Number of vertices."""
         return len(self.vertices)
 
 
 def start_surface(base, meshes, on_surface=True):
-    """The Surface of ``meshes`` (each a uniform subdivision of ``base.meshes[k]``, made by
-    :func:`lightbuffer_viz.scene.mesh.subdivide`, whose faces come in blocks of the parent's: face ``i``
-    lies in parent face ``i mod F``).  Refinement edges are the longest edges."""
+    """The Surface of ``meshes``, uniform subdivisions of the base's meshes; refinement edges are the longest edges.
+
+    Parameters
+    ----------
+    base : Base
+        The receivers.
+    meshes : sequence of Mesh
+        Each a uniform subdivision of ``base.meshes[k]``, made by
+        :func:`lightbuffer_viz.scene.mesh.subdivide`, whose faces come in blocks of the parent's: face ``i``
+        lies in parent face ``i mod F``.
+    on_surface : bool, default True
+        Put vertices on patches on the true surface (else on the flat triangles).
+
+    Returns
+    -------
+    Surface
+        The start of refinement.
+    """
     verts, faces, normals, uv, bface, voff, foff = [], [], [], [], [], 0, 0
     for k, (m0, m) in enumerate(zip(base.meshes, meshes)):
         verts.append(m.vertices)
@@ -163,7 +208,20 @@ def start_surface(base, meshes, on_surface=True):
 
 
 def longest_edge_first(vertices, faces):
-    """``faces`` rotated (orientation kept) so the edge opposite column 0 is each face's longest."""
+    """``faces`` rotated (orientation kept) so the edge opposite column 0 is each face's longest.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64 ndarray
+        Vertex positions.
+    faces : (F, 3) int64 ndarray
+        Triangles.
+
+    Returns
+    -------
+    (F, 3) int64 ndarray
+        The rotated faces.
+    """
     if len(faces) == 0:
         return faces
     p = vertices[faces]
@@ -174,8 +232,22 @@ def longest_edge_first(vertices, faces):
 
 
 def edge_table(faces, n_vertices):
-    """``(edges, face_edges)``: (E, 2) int64 unique edges (sorted ends) and (F, 3) int64 the edge
-    opposite each face's vertex 0, 1, 2 (so ``face_edges[:, 0]`` is the refinement edge)."""
+    """Unique edges and the edge opposite each face's vertices.
+
+    Parameters
+    ----------
+    faces : (F, 3) int64 ndarray
+        Triangles.
+    n_vertices : int
+        Number of vertices.
+
+    Returns
+    -------
+    edges : (E, 2) int64 ndarray
+        Unique edges (sorted ends).
+    face_edges : (F, 3) int64 ndarray
+        The edge opposite each face's vertex 0, 1, 2 (so ``face_edges[:, 0]`` is the refinement edge).
+    """
     if len(faces) == 0:
         return np.zeros((0, 2), np.int64), np.zeros((0, 3), np.int64)
     e = np.concatenate([faces[:, [1, 2]], faces[:, [2, 0]], faces[:, [0, 1]]])
@@ -187,8 +259,22 @@ def edge_table(faces, n_vertices):
 
 
 def close_marks(face_edges, marked):
-    """Mark the refinement edge of every face with a marked edge, until none is missing (in place);
-    returns ``marked``.  Terminates: each round marks at least one more edge of a finite set."""
+    """Mark the refinement edge of every face with a marked edge, until none is missing (in place).
+
+    Terminates: each round marks at least one more edge of a finite set.
+
+    Parameters
+    ----------
+    face_edges : (F, 3) int64 ndarray
+        From :func:`edge_table`.
+    marked : (E,) bool ndarray
+        The marked edges; updated in place.
+
+    Returns
+    -------
+    (E,) bool ndarray
+        ``marked``.
+    """
     while True:
         need = marked[face_edges].any(axis=1) & ~marked[face_edges[:, 0]]
         if not need.any():
@@ -199,8 +285,24 @@ def close_marks(face_edges, marked):
 def bisect(base, s, edges, face_edges, marked, on_surface=True):
     """Split every marked edge (already closed by :func:`close_marks`) at its midpoint.
 
-    Returns the new Surface; the new vertices are appended after the old ones (indices
-    ``s.n_vertices`` onward), in the order of the marked edges.
+    Parameters
+    ----------
+    base : Base
+        The receivers (the geometry of the new vertices).
+    s : Surface
+        The surface to split.
+    edges, face_edges : ndarray
+        ``s``'s edge table (:func:`edge_table`).
+    marked : (E,) bool ndarray
+        The edges to split, closed.
+    on_surface : bool, default True
+        New vertices on patches go on the true surface (else on the flat triangles).
+
+    Returns
+    -------
+    Surface
+        The new Surface; the new vertices are appended after the old ones (indices
+        ``s.n_vertices`` onward), in the order of the marked edges.
     """
     n_old = s.n_vertices
     new_id = np.full(len(edges), -1, np.int64)
@@ -237,17 +339,44 @@ def bisect(base, s, edges, face_edges, marked, on_surface=True):
 
 
 def vertex_base(s):
-    """(V,) int64: a base face each vertex lies in (any of its faces'; on a base edge or vertex the
-    choice changes nothing below, every formula reducing to that edge's or vertex's data); -1 for a
-    vertex of no face."""
+    """A base face each vertex lies in.
+
+    Any of its faces' base faces: on a base edge or vertex the choice changes nothing below, every formula
+    reducing to that edge's or vertex's data.
+
+    Parameters
+    ----------
+    s : Surface
+        The surface.
+
+    Returns
+    -------
+    (V,) int64 ndarray
+        The base face of each vertex; -1 for a vertex of no face.
+    """
     vb = np.full(s.n_vertices, -1, np.int64)
     vb[s.faces.ravel()] = np.repeat(s.base, 3)
     return vb
 
 
 def barycentric(points, tri):
-    """(N, 3) barycentric coordinates of ``points`` (N, 3) in triangles ``tri`` (N, 3, 3), of the
-    point's projection onto the triangle's plane, clamped to the triangle and renormalised."""
+    """Barycentric coordinates of ``points`` in triangles ``tri``.
+
+    The coordinates are those of the point's projection onto the triangle's plane, clamped to the
+    triangle and renormalised.
+
+    Parameters
+    ----------
+    points : (N, 3) float64 ndarray
+        The points.
+    tri : (N, 3, 3) float64 ndarray
+        One triangle per point.
+
+    Returns
+    -------
+    (N, 3) float64 ndarray
+        Non-negative coordinates summing to 1 (``(1, 0, 0)`` in a degenerate triangle).
+    """
     e1, e2, d = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], points - tri[:, 0]
     d11, d12, d22 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
     r1, r2 = (d * e1).sum(1), (d * e2).sum(1)
@@ -305,7 +434,28 @@ def query_points(base, s, terminator="smooth", lift=None, idx=None):
       onto the planes of the facets it lies in (:func:`below_facets`).
     * ``"none"``: the vertex itself (on the flat triangle).
 
-    ``lift`` (V,) overrides the per-mesh lifts (scene units); ``idx`` gives only those vertices' points.
+    Parameters
+    ----------
+    base : Base
+        The receivers.
+    s : Surface
+        The surface whose vertices are queried.
+    terminator : {"smooth", "none"}, default "smooth"
+        The terminator treatment.
+    lift : (V,) array_like of float, optional
+        Overrides the per-mesh lifts (scene units).
+    idx : array_like of int, optional
+        Only these vertices' points.
+
+    Returns
+    -------
+    (V, 3) or (len(idx), 3) float64 ndarray
+        The query points (world coordinates).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``terminator``.
     """
     if terminator not in TERMINATORS:
         raise ValueError(f"terminator must be one of {TERMINATORS}, got {terminator!r}")
@@ -340,13 +490,19 @@ def hanika_shift(points, tri, normals, bary):
 
     Parameters
     ----------
-    points : (N, 3) float64
-    tri : (N, 3, 3) float64
+    points : (N, 3) float64 ndarray
+        The points, on their triangles.
+    tri : (N, 3, 3) float64 ndarray
         Each point's triangle (vertex ``i`` is ``tri[:, i]``).
-    normals : (N, 3, 3) float64
+    normals : (N, 3, 3) float64 ndarray
         Its unit vertex normals, on the side to shade.
-    bary : (N, 3) float64
+    bary : (N, 3) float64 ndarray
         The point's barycentric coordinates in it.
+
+    Returns
+    -------
+    (N, 3) float64 ndarray
+        The shifted points.
     """
     below = np.minimum(0.0, ((points[:, None, :] - tri) * normals).sum(2))  # (N, 3): min(0, (p - p_i) . n_i)
     return points - ((bary * below)[:, :, None] * normals).sum(1)
@@ -363,18 +519,18 @@ def tangent_cut(points, normals, luxels, where=None):
 
     Parameters
     ----------
-    points, normals : (N, 3) float64
+    points, normals : (N, 3) float64 ndarray
         Query points and the smooth unit normals there.
-    luxels : (L, 3) float64
+    luxels : (L, 3) float64 ndarray
         World positions of the luxel samples.
-    where : (N,) bool, optional
+    where : (N,) bool ndarray, optional
         Only these points (the others, and points with a zero normal, are never cut).
 
     Returns
     -------
-    cut : (M,) int64
+    cut : (M,) int64 ndarray
         Indices of the points with some luxel on or behind the tangent plane.
-    above : (M, L) bool
+    above : (M, L) bool ndarray
         For those points, the luxels strictly in front of it.
     """
     centre = luxels.mean(axis=0)
@@ -390,7 +546,22 @@ def tangent_cut(points, normals, luxels, where=None):
 
 
 def curved_vertices(base, s, idx=None):
-    """(V,) bool (or for ``idx``): vertices lying in a curved base face (:attr:`Base.curved`)."""
+    """Vertices lying in a curved base face (:attr:`Base.curved`).
+
+    Parameters
+    ----------
+    base : Base
+        The receivers.
+    s : Surface
+        The surface.
+    idx : array_like of int, optional
+        Only these vertices.
+
+    Returns
+    -------
+    (V,) or (len(idx),) bool ndarray
+        True for the vertices in curved faces.
+    """
     vb = vertex_base(s)
     out = np.zeros(s.n_vertices, bool)
     out[vb >= 0] = base.curved[vb[vb >= 0]]
@@ -398,12 +569,23 @@ def curved_vertices(base, s, idx=None):
 
 
 def below_facets(base, s):
-    """(V,) float64: how far (scene units, along its normal) each vertex of ``s`` on a patch must rise to be
-    on or above the plane of every base facet it lies in (0 where it already is, and off patches).
+    """How far each vertex of ``s`` on a patch must rise to be on or above the plane of every base facet it lies in.
 
     A vertex on the true surface dips below its chord facets where the surface is concave; on a base edge
     it lies in two facets, and taking every facet's plane makes the answer independent of which face is
     asked (for a facet of unit normal ``f`` and a vertex at height ``h`` above its plane, ``-h / (n . f)``).
+
+    Parameters
+    ----------
+    base : Base
+        The receivers.
+    s : Surface
+        The surface.
+
+    Returns
+    -------
+    (V,) float64 ndarray
+        Scene units, along each vertex's normal (0 where it already is, and off patches).
     """
     out = np.zeros(s.n_vertices)
     on_patch = base.patch[s.base] >= 0
@@ -426,7 +608,22 @@ def below_facets(base, s):
 
 
 def vertex_lifts(base, s, vb=None):
-    """(V,) float64: each vertex's lift, its mesh's ``base.lift`` (the first mesh's for a vertex of no face)."""
+    """Each vertex's lift, its mesh's ``base.lift`` (the first mesh's for a vertex of no face).
+
+    Parameters
+    ----------
+    base : Base
+        The receivers.
+    s : Surface
+        The surface.
+    vb : (V,) int64 ndarray, optional
+        :func:`vertex_base` of ``s``, if already known.
+
+    Returns
+    -------
+    (V,) float64 ndarray
+        Scene units.
+    """
     vb = vertex_base(s) if vb is None else vb
     if len(base.lift) == 0:
         return np.zeros(s.n_vertices)
@@ -435,9 +632,33 @@ def vertex_lifts(base, s, vb=None):
 
 
 def split_longer(base, s, max_edge, on_surface=True, max_vertices=None):
-    """Bisect (newest-vertex, conformingly) until no edge is longer than ``max_edge`` ((P,) per mesh of
-    ``base``, scene units): a start for :func:`refine` that leaves a fine enough mesh alone and splits
-    only what is coarse.  Raises MemoryError past ``max_vertices``."""
+    """Bisect (newest-vertex, conformingly) until no edge is longer than ``max_edge``.
+
+    A start for :func:`refine` that leaves a fine enough mesh alone and splits only what is coarse.
+
+    Parameters
+    ----------
+    base : Base
+        The receivers.
+    s : Surface
+        The surface to split.
+    max_edge : (P,) array_like of float
+        Per mesh of ``base``, the longest edge left (scene units).
+    on_surface : bool, default True
+        New vertices on patches go on the true surface.
+    max_vertices : int, optional
+        The most vertices allowed.
+
+    Returns
+    -------
+    Surface
+        The split surface.
+
+    Raises
+    ------
+    MemoryError
+        Past ``max_vertices``.
+    """
     max_edge = np.asarray(max_edge, np.float64).reshape(len(base.meshes))
     while True:
         edges, fe = edge_table(s.faces, s.n_vertices)
@@ -461,23 +682,30 @@ def refine(base, s, evaluate, min_edge, tolerance=0.1, on_surface=True, max_vert
     Parameters
     ----------
     base : Base
+        The receivers.
     s : Surface
         The start (its vertices are all evaluated).
     evaluate : callable
         ``evaluate(surface, idx) -> (len(idx), L) float64``: the occlusion of each of ``L`` lights at
         vertices ``idx`` of ``surface``.
-    min_edge : (P, L) float64
+    min_edge : (P, L) float64 ndarray
         Per mesh of ``base`` and per light, the shortest edge split for that light (scene units).
-    tolerance : float
+    tolerance : float, default 0.1
         An edge is split for light ``l`` when it is longer than ``min_edge[l]`` and its ends differ in
         state (lit / penumbra / umbra) or in occlusion by more than ``tolerance``.
+    on_surface : bool, default True
+        New vertices on patches go on the true surface.
     max_vertices : int, optional
         Stop before a pass that would exceed this many vertices.
+    max_passes : int, default 64
+        Stop after this many passes.
 
     Returns
     -------
     surface : Surface
-    occlusion : (V, L) float64
+        The refined surface.
+    occlusion : (V, L) float64 ndarray
+        The exact occlusion of each light at each vertex.
     info : dict
         ``passes``, ``start_vertices``, ``stopped`` ("" or why refinement stopped early).
     """

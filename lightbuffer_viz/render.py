@@ -20,9 +20,12 @@ shading.  The adaptive interpolation treats as separate surfaces the meshes
 surface that face toward and away from the light.
 """
 
+from __future__ import annotations
+
 import dataclasses
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,6 +43,13 @@ from .settings import RenderSettings
 from .stages import (RENDER_STAGES, STAGE_DEPTH_BUFFER, STAGE_JIT, STAGE_LIGHT_BUFFERS, STAGE_OCCLUSION,
                      STAGE_PLAN, STAGE_SHADING, STAGE_SRGB, Stages, seconds_after_jit)
 
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from .engine.depth_buffer import DepthBuffer
+    from .plan import Plan
+    from .scene.scene import Scene
+
 ATTENUATION = {"none": ATT_NONE, "inverse_square": ATT_INVERSE_SQUARE, "spot": ATT_SPOT}
 
 
@@ -47,28 +57,34 @@ ATTENUATION = {"none": ATT_NONE, "inverse_square": ATT_INVERSE_SQUARE, "spot": A
 class RenderResult:
     """A rendered image and everything behind it.
 
-    Attributes
+    Parameters
     ----------
-    image : (H, W, 3) uint8
+    image : (H, W, 3) uint8 ndarray
         sRGB image at the camera's resolution.
-    linear : (H, W, 3) float64
+    linear : (H, W, 3) float64 ndarray
         The same in linear RGB.
-    occlusion, state, passes : (K, H*s, W*s)
+    occlusion, state, passes : (K, H*s, W*s) ndarray
         Per light, at the supersampled resolution: occlusion (float64),
         state (int8: 0 lit, 1 penumbra, 2 umbra) and the adaptive pass of each
         pixel (int8, :data:`PASS_NAMES`).
-    surface : (H*s, W*s) int32
+    surface : (H*s, W*s) int32 ndarray
         Mesh index seen at each pixel, -1 background.
-    points : (H*s, W*s, 3) float64
+    points : (H*s, W*s, 3) float64 ndarray
         The shaded point of each pixel (the hit offset toward the eye).
     evaluations : list of int
         Exact occlusion evaluations per light.
     timings : dict
         Seconds per stage.
+    settings : RenderSettings
+        The settings the render used (validated).
+    scene_name : str, default ""
+        The scene's name.
+    light_names : list of str
+        The name of each light, in order.
     counters : list of dict
         Per light: exact ``evaluations``, ``candidates`` examined by them,
         pixels ``skipped_unlit``, ``luxels`` tested, ``light_buffer_triangles``.
-    plan : Plan
+    plan : Plan, optional
         What the render computed and why.
     """
 
@@ -95,11 +111,18 @@ class RenderResult:
                 f"over {shaded:,} shaded samples, {total:.3f} s after JIT")
 
     @property
-    def n_exact(self):
+    def n_exact(self) -> int:
+        """Exact occlusion evaluations over all lights (the sum of ``evaluations``)."""
         return int(sum(self.evaluations))
 
-    def arrays(self):
-        """Named arrays for ``.npz`` export."""
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Named arrays for ``.npz`` export.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``image``, ``surface``, and per light ``k`` ``occlusion_<k>``, ``state_<k>`` and ``passes_<k>``.
+        """
         out = {"image": self.image, "surface": self.surface}
         for k in range(len(self.occlusion)):
             out[f"occlusion_{k}"] = self.occlusion[k]
@@ -113,13 +136,18 @@ class RenderResult:
 BAND_ROWS = 128
 
 
-def render(scene, settings=None, log=None, plan=None, skip_unlit=None, progress=None, band_rows=None):
+def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[str], object] | None = None,
+           plan: Plan | None = None, skip_unlit: bool | None = None,
+           progress: Callable[[float, str], object] | None = None, band_rows: int | None = None) -> RenderResult:
     """Render ``scene`` with soft shadows.
 
     Parameters
     ----------
     scene : Scene
+        The scene; it needs at least one light, and a camera unless the default
+        (:func:`default_camera`) will do.
     settings : RenderSettings, optional
+        What to compute (default ``RenderSettings()``).
     log : callable, optional
         Receives one line per stage.
     plan : Plan, optional
@@ -144,6 +172,13 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=None, progress=
     RenderResult
         ``timings`` has every stage of :data:`~lightbuffer_viz.stages.RENDER_STAGES`.  The light
         buffers of a plan made here are those the plan measured (built once, timed as light buffers).
+
+    Raises
+    ------
+    SceneError
+        When the scene has no light, or for invalid settings.
+    EngineError
+        When the render's pixels and triangles would not fit in memory.
     """
     settings = (settings or RenderSettings()).validated(scene.source)
     if not scene.lights:
@@ -249,16 +284,29 @@ def render(scene, settings=None, log=None, plan=None, skip_unlit=None, progress=
                         light_names=[x.name for x in scene.lights], counters=counters, plan=plan)
 
 
-def smooth_positions(db, tris, vnorm, eye):
-    """(H, W, 3) float64: the depth buffer's hits, those on curved triangles (some vertex normal off the
-    face normal) moved by Hanika's shift toward the smooth surface on the side the eye sees.
+def smooth_positions(db: DepthBuffer, tris: np.ndarray, vnorm: np.ndarray, eye: np.ndarray) -> np.ndarray:
+    """The depth buffer's hits, those on curved triangles moved toward the smooth surface.
 
-    ``tris`` (T, 3, 3) and ``vnorm`` (T, 3, 3) are the triangles and their vertex normals the depth buffer
-    ``db`` was made of.
+    Hits on curved triangles (some vertex normal off the face normal) are moved by Hanika's shift toward
+    the smooth surface on the side the eye sees.  That side is the triangle's own (its winding, matched
+    to its normals), not the interpolated normal's: at a smooth-shaded silhouette that can face away from
+    the eye on a triangle seen from the front, and the shift would then push the point into the surface.
 
-    That side is the triangle's own (its winding, matched to its normals), not the interpolated
-    normal's: at a smooth-shaded silhouette that can face away from the eye on a triangle seen from the
-    front, and the shift would then push the point into the surface.
+    Parameters
+    ----------
+    db : DepthBuffer
+        The eye's depth buffer (:func:`lightbuffer_viz.engine.depth_buffer.render_depth_buffer`).
+    tris : (T, 3, 3) float64 ndarray
+        The triangles ``db`` was made of (world coordinates).
+    vnorm : (T, 3, 3) float64 ndarray
+        Their vertex normals.
+    eye : (3,) float64 ndarray
+        The camera's eye.
+
+    Returns
+    -------
+    (H, W, 3) float64 ndarray
+        The shaded positions (world coordinates).
     """
     from .refine import curved_faces, hanika_shift
 
@@ -281,22 +329,23 @@ def smooth_positions(db, tris, vnorm, eye):
     return pos
 
 
-def patch_normals(scene, db):
+def patch_normals(scene: Scene, db: DepthBuffer) -> tuple[np.ndarray, np.ndarray]:
     """Per-pixel normals, exact from ``(u, v)`` on patches, and every triangle's surface label.
 
     Parameters
     ----------
     scene : Scene
+        The scene whose meshes the depth buffer was made of.
     db : DepthBuffer
         Of the triangles of ``scene.meshes`` in order.
 
     Returns
     -------
-    normal : (H, W, 3) float64
+    normal : (H, W, 3) float64 ndarray
         ``db.normal``, except at pixels whose triangle belongs to a patch mesh: there the unit
         normal ``S_u x S_v`` of the patch at ``(u, v) = b0 uv0 + b1 uv1 + b2 uv2`` (falling back to
         ``db.normal`` where the patch's tangents are parallel).
-    tri_label : (T,) int32
+    tri_label : (T,) int32 ndarray
         Surface label of each triangle for the interpolation: one per mesh, or one per patch of a
         patch mesh (equal to the mesh index when no mesh has several patches).
     """
@@ -337,8 +386,14 @@ def patch_normals(scene, db):
 _WARM = []
 
 
-def warmup_render():
-    """Compile (or load from the cache) every kernel a render uses, once per process; returns seconds."""
+def warmup_render() -> float:
+    """Compile (or load from the cache) every kernel a render uses, once per process.
+
+    Returns
+    -------
+    float
+        The seconds it took (0.0 after the first call).
+    """
     if _WARM:
         return 0.0
     from .scene import AreaLight, Scene
@@ -360,23 +415,27 @@ def warmup_render():
     return time.perf_counter() - t0
 
 
-def shade_surface(scene, position, normal, surface, eye, occ):
+def shade_surface(scene: Scene, position: np.ndarray, normal: np.ndarray, surface: np.ndarray, eye: np.ndarray,
+                  occ: np.ndarray) -> np.ndarray:
     """Linear RGB of surface points under the scene's lights (Phong; :func:`engine.shading.shade`).
 
     Parameters
     ----------
     scene : Scene
-    position, normal : (H, W, 3) float64
+        Supplies the materials, lights, ambient and background.
+    position, normal : (H, W, 3) float64 ndarray
         Points and their normals (any side; the side facing ``eye`` is shaded).
-    surface : (H, W) int
+    surface : (H, W) int ndarray
         Mesh index of each point, -1 for background.
-    eye : (3,) float64
-    occ : (K, H, W) float64
+    eye : (3,) float64 ndarray
+        The camera's eye.
+    occ : (K, H, W) float64 ndarray
         Occlusion of each light at each point.
 
     Returns
     -------
-    (H, W, 3) float64 linear RGB.
+    (H, W, 3) float64 ndarray
+        Linear RGB.
     """
     names = sorted(scene.materials)
     index = {name: i for i, name in enumerate(names)}
@@ -406,13 +465,23 @@ def shade_surface(scene, position, normal, surface, eye, occ):
     return out
 
 
-def compare(result, exact):
+def compare(result: RenderResult, exact: RenderResult) -> dict[str, float]:
     """Error of ``result`` against the exact render ``exact`` of the same scene and camera.
 
-    Returns a dict: max and RMS occlusion error (over shaded pixels, all
-    lights), share of shaded pixels whose state differs for some light, count
-    of lit <-> umbra swaps, and mean / 95th percentile / max CIEDE2000 of
-    the two sRGB images.
+    Parameters
+    ----------
+    result : RenderResult
+        The render to judge.
+    exact : RenderResult
+        The exact render (``sampling=1``) of the same scene, camera and supersampling.
+
+    Returns
+    -------
+    dict
+        ``max_occlusion_error`` and ``rms_occlusion_error`` (over shaded pixels, all lights),
+        ``state_differs_share`` (share of shaded pixels whose state differs for some light),
+        ``lit_umbra_swaps`` (count of lit <-> umbra swaps), and ``de2000_mean``, ``de2000_p95``,
+        ``de2000_max`` (mean / 95th percentile / max CIEDE2000 of the two sRGB images).
     """
     shaded = exact.surface >= 0
     err = np.abs(result.occlusion - exact.occlusion)[:, shaded]
@@ -430,6 +499,17 @@ def compare(result, exact):
     }
 
 
-def pass_counts(result):
-    """Per light: number of pixels produced by each adaptive pass (name -> count)."""
+def pass_counts(result: RenderResult) -> list[dict[str, int]]:
+    """Per light: number of pixels produced by each adaptive pass (name -> count).
+
+    Parameters
+    ----------
+    result : RenderResult
+        A render.
+
+    Returns
+    -------
+    list of dict of str to int
+        One dict per light, keyed by the names of :data:`~lightbuffer_viz.engine.adaptive.PASS_NAMES`.
+    """
     return [{name: int(np.count_nonzero(p == code)) for code, name in enumerate(PASS_NAMES)} for p in result.passes]

@@ -1,6 +1,8 @@
 """What a render computes: :class:`RenderSettings` (shared by :mod:`.render` and :mod:`.plan`, which both
 read them; ``lightbuffer_viz.render.RenderSettings`` is the same class)."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 from . import config
@@ -12,21 +14,22 @@ from .scene.validate import integer
 class RenderSettings:
     """What a render computes.
 
-    Attributes
+    Parameters
     ----------
-    sampling : int
-        ``S``: strip height and sample spacing of the adaptive interpolation; 1 = exact everywhere.
-    lb_resolution : int
+    sampling : int, default 8
+        ``S``: strip height and sample spacing of the adaptive interpolation; 1 = exact everywhere
+        (1..1024).
+    lb_resolution : int, default ``config.DEFAULT_LB_RESOLUTION``
         ``B`` of every light buffer (``engine="lightbuffer"``; speed only).
-    engine : {"clusters", "lightbuffer"}
+    luxels : int or None, default None
+        Replace every light's grid by ``G x G`` luxels (mask lights become disks of their radius).
+    supersample : int, default 1
+        ``K``: render ``K x K`` samples per pixel and average them in linear light (1..8).
+    engine : {"clusters", "lightbuffer"}, default "clusters"
         The exact engine behind every exact evaluation: the cluster hierarchy
         (default) or the paper's light buffer (for comparing them; the image
         is the same up to ties).
-    luxels : int or None
-        Replace every light's grid by ``G x G`` luxels (mask lights become disks of their radius).
-    supersample : int
-        ``K``: render ``K x K`` samples per pixel and average them in linear light.
-    terminator : {"smooth", "none"}
+    terminator : {"smooth", "none"}, default "smooth"
         Shadow-terminator treatment of the shaded points on curved triangles (vertex normals off the face
         normal): ``"smooth"`` moves each toward the smooth surface by Hanika's shift
         (:func:`lightbuffer_viz.refine.hanika_shift`, docs/design.md §13), which removes most of the dark
@@ -41,7 +44,24 @@ class RenderSettings:
     engine: str = "clusters"
     terminator: str = "smooth"
 
-    def validated(self, source="<arrays>"):
+    def validated(self, source: str = "<arrays>") -> RenderSettings:
+        """These settings, checked: every value in range.
+
+        Parameters
+        ----------
+        source : str, default "<arrays>"
+            The scene file the settings are for, named in errors.
+
+        Returns
+        -------
+        RenderSettings
+            ``self``, unchanged.
+
+        Raises
+        ------
+        SceneError
+            For an unknown ``engine`` or ``terminator``, or a number out of its range.
+        """
         from .api import ENGINES
         from .refine import TERMINATORS
 

@@ -5,8 +5,14 @@ CLI prints them, the GUI prefixes them with ``render:``, and the benchmarks
 sum every stage but :data:`STAGE_JIT` (:func:`seconds_after_jit`).
 """
 
+from __future__ import annotations
+
 import contextlib
 import time
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator, Mapping, Sequence
 
 STAGE_JIT = "jit warm-up"
 STAGE_PLAN = "plan"
@@ -29,6 +35,16 @@ class Stages:
     name only: the outer stage's seconds leave out the inner one's (the plan's stage leaves out
     the light buffers it builds).
 
+    Parameters
+    ----------
+    names : sequence of str, default ()
+        The stages reported first, in this order (e.g. :data:`RENDER_STAGES`).
+
+    Attributes
+    ----------
+    seconds : dict of str to float
+        Seconds per stage name.
+
     Examples
     --------
     >>> stages = Stages(("a", "b"))
@@ -39,12 +55,12 @@ class Stages:
     ['a', 'b']
     """
 
-    def __init__(self, names=()):
+    def __init__(self, names: Sequence[str] = ()) -> None:
         self.seconds = dict.fromkeys(names, 0.0)
         self._open = []  # per stage entered and not yet left: [start time, seconds of the stages inside it]
 
     @contextlib.contextmanager
-    def __call__(self, name):
+    def __call__(self, name: str) -> Iterator[None]:
         frame = [time.perf_counter(), 0.0]
         self._open.append(frame)
         try:
@@ -57,11 +73,33 @@ class Stages:
                 self._open[-1][1] += took
 
 
-def untimed(name):
-    """A stand-in for a :class:`Stages` timer that records nothing."""
+def untimed(name: str) -> contextlib.AbstractContextManager[None]:
+    """A stand-in for a :class:`Stages` timer that records nothing.
+
+    Parameters
+    ----------
+    name : str
+        The stage's name (ignored).
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        A context manager that does nothing.
+    """
     return contextlib.nullcontext()
 
 
-def seconds_after_jit(timings):
-    """The seconds of every stage in ``timings`` but the JIT warm-up (:data:`STAGE_JIT`)."""
+def seconds_after_jit(timings: Mapping[str, float]) -> float:
+    """The seconds of every stage in ``timings`` but the JIT warm-up (:data:`STAGE_JIT`).
+
+    Parameters
+    ----------
+    timings : dict of str to float
+        Seconds per stage (``RenderResult.timings``).
+
+    Returns
+    -------
+    float
+        Their sum, without :data:`STAGE_JIT`.
+    """
     return sum(v for k, v in timings.items() if k != STAGE_JIT)

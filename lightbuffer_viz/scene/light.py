@@ -34,11 +34,34 @@ SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
 ATTENUATIONS = ("none", "inverse_square", "spot")
 
 
-def light_frame(center, aim, up=None, source="<arrays>", field="light"):
+def light_frame(center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", up: "np.typing.ArrayLike | None" = None, source: str = "<arrays>",
+                field: str = "light") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Orthonormal light frame ``(u, v, w)`` for a light at ``center`` aimed at ``aim``.
 
     ``v`` is ``up`` projected onto the light plane (default: world +z, or +y
     when the light looks along z), ``u = v x w``.
+
+    Parameters
+    ----------
+    center : (3,) array_like of float
+        The light's centre (world coordinates).
+    aim : (3,) array_like of float
+        The point it is aimed at: ``w`` points from ``center`` toward it.
+    up : (3,) array_like of float, optional
+        The light's up direction (default: world +z, or +y when the light looks along z).
+    source, field : str
+        Where the light comes from (file and dotted field), for errors.
+
+    Returns
+    -------
+    u, v, w : (3,) float64 ndarray
+        The frame: unit vectors with ``u x v = w``.
+
+    Raises
+    ------
+    SceneError
+        When ``aim`` equals ``center``, ``up`` is parallel to the light vector, or a vector is not three
+        finite numbers.
     """
     c, a = vec3(center, source, f"{field}.center"), vec3(aim, source, f"{field}.aim")
     w = a - c
@@ -59,27 +82,40 @@ def light_frame(center, aim, up=None, source="<arrays>", field="light"):
 
 @dataclass(eq=False)
 class AreaLight:
-    """A planar light made of luxels.  Build it with :meth:`disk`, :meth:`rectangle`,
-    :meth:`polygon`, :meth:`from_mask` or :meth:`point`.
+    """A planar light made of luxels.
 
-    Attributes
+    Build it with :meth:`disk`, :meth:`rectangle`, :meth:`polygon`, :meth:`from_mask` or :meth:`point`;
+    the constructors validate their arguments, and the fields below are what they fill in.
+
+    Parameters
     ----------
-    center : (3,) float64
-    u, v, w : (3,) float64
+    center : (3,) float64 ndarray
+        The light's centre (world coordinates).
+    u, v, w : (3,) float64 ndarray
         Light frame; ``w`` is the light vector.
-    cell_origin : (2,) float64
+    shape : str
+        One of :data:`SHAPES` but ``"point"`` (a point light is a disk of radius 0).
+    cell_origin : (2,) float64 ndarray
         ``(x0, y0)``: light-plane coordinates (along ``u``, ``v``; scene units)
         of the grid's lower-left corner.
-    cell_size : (2,) float64
+    cell_size : (2,) float64 ndarray
         ``(dx, dy)`` of one grid cell (scene units; 0 for a point light).
-    mask : (gy, gx) bool
+    mask : (gy, gx) bool ndarray
         Which cells are luxels.
-    samples : (gy, gx, 2) float64
+    samples : (gy, gx, 2) float64 ndarray
         Light-plane ``(x, y)`` of each cell's sample point.
-    intensity : (gy, gx) float64 or None
+    intensity : (gy, gx) float64 ndarray or None
         Relative luxel intensities (non-homogeneous light); None = uniform.
-    transmission : (gy, gx) float64 or None
-        Window transmission in [0, 1] per luxel; None = an open window.
+    pattern : {"grid", "jittered"}
+        Sample points at the cell centres, or one seeded uniform point of each cell inside the shape.
+    seed : int
+        Seed of the jittered pattern.
+    name : str
+        The light's name.
+    outline : (K, 2) float64 ndarray or None
+        A polygon light's vertices in light-plane coordinates; None for other shapes.
+    radius : float or None
+        A disk's radius; a mask light's equal-area radius (None when its cells are not square).
     color : dict
         Appearance for renderers: ``"temperature"`` (K) or ``"illuminant"``
         (a CIE name), ``"power"`` (see :func:`lightbuffer_viz.colour.light_rgb`).
@@ -92,6 +128,8 @@ class AreaLight:
     spot_softness : float
         Degrees over which a spot fades out, ``0 <= spot_softness <= spot_angle``:
         full intensity inside ``spot_angle - spot_softness``, none outside ``spot_angle``.
+    transmission : (gy, gx) float64 ndarray or None
+        Window transmission in [0, 1] per luxel; None = an open window.
     """
 
     center: np.ndarray
@@ -117,9 +155,50 @@ class AreaLight:
 
     # ----------------------------------------------------------- constructors
     @classmethod
-    def disk(cls, center, aim, radius, luxels=16, pattern="grid", seed=0, intensity=None,
-             up=None, name="light", source="<arrays>", field="light"):
-        """A round light of ``radius`` on a ``luxels x luxels`` grid (cell centres inside the circle)."""
+    def disk(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", radius: float, luxels: int = 16, pattern: str = "grid",
+             seed: int = 0, intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
+             source: str = "<arrays>", field: str = "light") -> "AreaLight":
+        """A round light of ``radius`` on a ``luxels x luxels`` grid (cell centres inside the circle).
+
+        Parameters
+        ----------
+        center : (3,) array_like of float
+            The light's centre (world coordinates).
+        aim : (3,) array_like of float
+            The point it faces (sets the light vector ``w``).
+        radius : float
+            Scene units, >= 0 (0 with ``luxels=1``: a point light).
+        luxels : int, default 16
+            ``G``: the grid is ``G x G`` cells over the disk's bounding square, 1..64.
+        pattern : {"grid", "jittered"}, default "grid"
+            Sample at the cell centres, or at one seeded random point of each cell inside the disk.
+        seed : int, default 0
+            Seed of the jittered pattern.
+        intensity : (G, G) array_like of float, optional
+            Relative luxel intensities, >= 0 (default uniform).
+        up : (3,) array_like of float, optional
+            Up direction of the light frame (see :func:`light_frame`).
+        name : str, default "light"
+            The light's name.
+        source, field : str
+            Where the light comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            The light.
+
+        Raises
+        ------
+        SceneError
+            For any invalid argument (the message names ``field`` and the key).
+
+        Examples
+        --------
+        >>> from lightbuffer_viz import AreaLight
+        >>> AreaLight.disk((0, 0, 10), (0, 0, 0), 1.0, luxels=8).n_luxels
+        52
+        """
         r = positive(radius, source, f"{field}.radius", allow_zero=True)
         g = _grid_size(luxels, source, field, square=True)
 
@@ -130,14 +209,73 @@ class AreaLight:
                           name, source, field, radius=r)
 
     @classmethod
-    def point(cls, center, aim, name="light", source="<arrays>", field="light"):
-        """A point light: one luxel (G = 1) at ``center``; shadows are hard (0 or 1)."""
+    def point(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", name: str = "light", source: str = "<arrays>",
+              field: str = "light") -> "AreaLight":
+        """A point light: one luxel (G = 1) at ``center``; shadows are hard (0 or 1).
+
+        Parameters
+        ----------
+        center : (3,) array_like of float
+            The light's position (world coordinates).
+        aim : (3,) array_like of float
+            The point it faces (it emits forward only, into the half-space ahead of its plane).
+        name : str, default "light"
+            The light's name.
+        source, field : str
+            Where the light comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            A disk of radius 0 with one luxel.
+
+        Raises
+        ------
+        SceneError
+            For an invalid argument.
+        """
         return cls.disk(center, aim, 0.0, luxels=1, name=name, source=source, field=field)
 
     @classmethod
-    def rectangle(cls, center, aim, width, height, luxels=16, pattern="grid", seed=0, intensity=None,
-                  up=None, name="light", source="<arrays>", field="light"):
-        """A ``width`` (along u) x ``height`` (along v) light on a ``gx x gy`` grid."""
+    def rectangle(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", width: float, height: float,
+                  luxels: int | tuple[int, int] = 16, pattern: str = "grid", seed: int = 0,
+                  intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
+                  source: str = "<arrays>", field: str = "light") -> "AreaLight":
+        """A ``width`` (along u) x ``height`` (along v) light on a ``gx x gy`` grid.
+
+        Parameters
+        ----------
+        center : (3,) array_like of float
+            The light's centre (world coordinates).
+        aim : (3,) array_like of float
+            The point it faces (sets the light vector ``w``).
+        width, height : float
+            Its sides along ``u`` and ``v`` (scene units, >= 0; a side of 0 needs one luxel across it).
+        luxels : int or (int, int), default 16
+            ``G`` (a ``G x G`` grid) or ``(gx, gy)``, each 1..64.
+        pattern : {"grid", "jittered"}, default "grid"
+            Sample at the cell centres, or at one seeded random point of each cell.
+        seed : int, default 0
+            Seed of the jittered pattern.
+        intensity : (gy, gx) array_like of float, optional
+            Relative luxel intensities, >= 0 (default uniform).
+        up : (3,) array_like of float, optional
+            Up direction of the light frame (see :func:`light_frame`).
+        name : str, default "light"
+            The light's name.
+        source, field : str
+            Where the light comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            The light.
+
+        Raises
+        ------
+        SceneError
+            For any invalid argument.
+        """
         wd = positive(width, source, f"{field}.width", allow_zero=True)
         ht = positive(height, source, f"{field}.height", allow_zero=True)
         g = _grid_size(luxels, source, field)
@@ -145,9 +283,45 @@ class AreaLight:
                           lambda x, y: np.ones(np.shape(x), bool), pattern, seed, intensity, name, source, field)
 
     @classmethod
-    def polygon(cls, center, aim, vertices, luxels=16, pattern="grid", seed=0, intensity=None,
-                up=None, name="light", source="<arrays>", field="light"):
-        """A simple polygon given by (K, 2) light-plane vertices around ``center`` (even-odd rule)."""
+    def polygon(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", vertices: "np.typing.ArrayLike",
+                luxels: int | tuple[int, int] = 16, pattern: str = "grid", seed: int = 0,
+                intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
+                source: str = "<arrays>", field: str = "light") -> "AreaLight":
+        """A simple polygon given by (K, 2) light-plane vertices around ``center`` (even-odd rule).
+
+        Parameters
+        ----------
+        center : (3,) array_like of float
+            The light's centre (world coordinates): the origin of the vertices' coordinates.
+        aim : (3,) array_like of float
+            The point it faces (sets the light vector ``w``).
+        vertices : (K, 2) array_like of float
+            ``(u, v)`` offsets from ``center`` (scene units), K >= 3, non-zero area.
+        luxels : int or (int, int), default 16
+            ``G`` or ``(gx, gy)`` over the polygon's bounding rectangle, each 1..64.
+        pattern : {"grid", "jittered"}, default "grid"
+            Sample at the cell centres, or at one seeded random point of each cell inside the polygon.
+        seed : int, default 0
+            Seed of the jittered pattern.
+        intensity : (gy, gx) array_like of float, optional
+            Relative luxel intensities, >= 0 (default uniform).
+        up : (3,) array_like of float, optional
+            Up direction of the light frame (see :func:`light_frame`).
+        name : str, default "light"
+            The light's name.
+        source, field : str
+            Where the light comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            The light, with ``outline`` set to the vertices.
+
+        Raises
+        ------
+        SceneError
+            For fewer than 3 vertices, a polygon of zero area, or any other invalid argument.
+        """
         poly = real_array(vertices, source, f"{field}.vertices", (None, 2))
         if len(poly) < 3:
             raise SceneError(source, f"{field}.vertices", "a polygon needs at least 3 vertices")
@@ -161,8 +335,10 @@ class AreaLight:
         return light
 
     @classmethod
-    def from_mask(cls, center, aim, mask, width=None, height=None, radius=None, pattern="grid", seed=0,
-                  intensity=None, up=None, name="light", source="<arrays>", field="light"):
+    def from_mask(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", mask: "np.typing.ArrayLike", width: float | None = None,
+                  height: float | None = None, radius: float | None = None, pattern: str = "grid", seed: int = 0,
+                  intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
+                  source: str = "<arrays>", field: str = "light") -> "AreaLight":
         """A light given as a (gy, gx) bitmap (row 0 at -v, column 0 at -u).
 
         Its size is either ``width`` (and optionally ``height``) of the whole
@@ -171,6 +347,44 @@ class AreaLight:
         The light's ``radius`` attribute is always that equal-area radius.
         The paper's lights are of this kind: ``data/lights/paper_disk_16x16_100.txt``
         (100 luxels in 16 x 16: the lit disk spans about 0.7 of the array).
+
+        Parameters
+        ----------
+        center : (3,) array_like of float
+            The light's centre (world coordinates).
+        aim : (3,) array_like of float
+            The point it faces (sets the light vector ``w``).
+        mask : (gy, gx) array_like of 0/1
+            Which cells are luxels (:func:`load_mask` reads one from a file); each side 1..64, at least one set.
+        width : float, optional
+            Width of the whole array along ``u`` (scene units); give either this or ``radius``.
+        height : float, optional
+            Height along ``v`` (default: square cells).
+        radius : float, optional
+            The equal-area radius of the lit cells (square cells).
+        pattern : {"grid", "jittered"}, default "grid"
+            Sample at the cell centres, or at one seeded random point of each cell.
+        seed : int, default 0
+            Seed of the jittered pattern.
+        intensity : (gy, gx) array_like of float, optional
+            Relative luxel intensities, >= 0 (default uniform).
+        up : (3,) array_like of float, optional
+            Up direction of the light frame (see :func:`light_frame`).
+        name : str, default "light"
+            The light's name.
+        source, field : str
+            Where the light comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            The light (``shape="mask"``).
+
+        Raises
+        ------
+        SceneError
+            For a mask that is not a 2-D 0/1 array of 1..64 per side with a luxel set, both or neither of
+            ``width`` and ``radius``, or any other invalid argument.
         """
         m = np.asarray(mask)
         if m.ndim != 2 or m.dtype.kind not in "biu" or not np.all((m == 0) | (m == 1)):
@@ -281,40 +495,59 @@ class AreaLight:
 
     # ----------------------------------------------------------------- queries
     @property
-    def grid(self):
+    def grid(self) -> tuple[int, int]:
         """``(gx, gy)``: columns and rows of the luxel grid."""
         return self.mask.shape[1], self.mask.shape[0]
 
     @property
-    def n_luxels(self):
+    def n_luxels(self) -> int:
+        """Number of luxels (cells of the mask that are set)."""
         return int(self.mask.sum())
 
     @property
-    def is_point(self):
+    def is_point(self) -> bool:
+        """Whether the light has a single luxel (a point light, or any one-luxel light: hard shadows)."""
         return self.n_luxels == 1
 
     @property
-    def extent(self):
+    def extent(self) -> tuple[float, float, float, float]:
         """``(x0, x1, y0, y1)``: the grid's bounding rectangle in light-plane coordinates."""
         (x0, y0), (dx, dy), (gx, gy) = self.cell_origin, self.cell_size, self.grid
         return x0, x0 + gx * dx, y0, y0 + gy * dy
 
-    def luxel_offsets(self):
-        """(L, 2) light-plane ``(x, y)`` of each luxel's sample, in luxel order."""
+    def luxel_offsets(self) -> np.ndarray:
+        """(L, 2) light-plane ``(x, y)`` of each luxel's sample, in luxel order.
+
+        Returns
+        -------
+        (L, 2) float64 ndarray
+            Scene units along ``u`` and ``v`` from the centre.
+        """
         return self.samples[self.mask]
 
-    def luxel_positions(self):
-        """(L, 3) float64 world positions of the luxels' samples, in luxel order (see module doc)."""
+    def luxel_positions(self) -> np.ndarray:
+        """(L, 3) float64 world positions of the luxels' samples, in luxel order (see module doc).
+
+        Returns
+        -------
+        (L, 3) float64 ndarray
+            World coordinates.
+        """
         xy = self.luxel_offsets()
         return self.center + xy[:, :1] * self.u + xy[:, 1:] * self.v
 
-    def weight_grid(self):
+    def weight_grid(self) -> np.ndarray | None:
         """(gy, gx) float64 luxel weights: intensity x window transmission; None when both are absent.
 
         The paper's light passes "through a window which can represent a
         transmission function over its surface": a transmission map weighs each
         luxel like a non-homogeneous intensity does, and costs nothing where
         neither is given (the luxels are simply counted).
+
+        Returns
+        -------
+        (gy, gx) float64 ndarray or None
+            The weights of every cell (luxel or not).
         """
         if self.intensity is None and self.transmission is None:
             return None
@@ -323,13 +556,38 @@ class AreaLight:
             w = w * self.transmission
         return w
 
-    def luxel_weights(self):
-        """(L,) float64 weight of each luxel in luxel order (ones for a homogeneous, open light)."""
+    def luxel_weights(self) -> np.ndarray:
+        """(L,) float64 weight of each luxel in luxel order (ones for a homogeneous, open light).
+
+        Returns
+        -------
+        (L,) float64 ndarray
+            The weights.
+        """
         w = self.weight_grid()
         return np.ones(self.n_luxels) if w is None else w[self.mask]
 
-    def with_transmission(self, transmission, source="<arrays>", field="light.transmission"):
-        """The same light seen through a window: (gy, gx) transmission in [0, 1] per luxel."""
+    def with_transmission(self, transmission: "np.typing.ArrayLike", source: str = "<arrays>",
+                          field: str = "light.transmission") -> "AreaLight":
+        """The same light seen through a window: (gy, gx) transmission in [0, 1] per luxel.
+
+        Parameters
+        ----------
+        transmission : (gy, gx) array_like of float
+            Transmission of each cell, in [0, 1].
+        source, field : str
+            Where the map comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            A copy with ``transmission`` set.
+
+        Raises
+        ------
+        SceneError
+            For a map of the wrong shape, values outside [0, 1], or a window that lets no light through.
+        """
         import dataclasses
 
         t = real_array(transmission, source, field, self.mask.shape)
@@ -340,14 +598,31 @@ class AreaLight:
             raise SceneError(source, field, "the window lets no light through (transmission x intensity sums to 0)")
         return dataclasses.replace(self, transmission=t)
 
-    def spot_cosines(self):
-        """``(cos outer, cos inner)`` half-angles of the spot cone (``spot_angle``, ``spot_angle - spot_softness``)."""
+    def spot_cosines(self) -> tuple[float, float]:
+        """``(cos outer, cos inner)`` half-angles of the spot cone (``spot_angle``, ``spot_angle - spot_softness``).
+
+        Returns
+        -------
+        (float, float)
+            The cosines of the outer and inner half-angles.
+        """
         outer = np.radians(self.spot_angle)
         inner = np.radians(max(self.spot_angle - self.spot_softness, 0.0))
         return float(np.cos(outer)), float(np.cos(inner))
 
-    def outline_world(self, n=64):
-        """(K, 3) world points around the light's shape (for drawing it)."""
+    def outline_world(self, n: int = 64) -> np.ndarray:
+        """(K, 3) world points around the light's shape (for drawing it).
+
+        Parameters
+        ----------
+        n : int, default 64
+            Points around a disk (or a mask light with a radius); polygons and rectangles give their corners.
+
+        Returns
+        -------
+        (K, 3) float64 ndarray
+            World coordinates.
+        """
         x0, x1, y0, y1 = self.extent
         if self.shape == "disk" or (self.shape == "mask" and self.radius):
             r = self.radius
@@ -360,11 +635,29 @@ class AreaLight:
         return self.center + xy[:, :1] * self.u + xy[:, 1:] * self.v
 
 
-def load_mask(path, source=None, field="mask"):
+def load_mask(path: str | Path, source: str | None = None, field: str = "mask") -> np.ndarray:
     """Read a luxel mask text file: rows of 0/1 (``.`` / ``#`` also accepted), top row = +v.
 
-    Returns (gy, gx) bool with row 0 at -v (the grid's order), i.e. the file's
-    last line first, so the file reads as the light seen from the scene.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The text file.
+    source : str, optional
+        The scene file that refers to it, for errors (default ``path``).
+    field : str, default "mask"
+        The dotted field that names it, for errors.
+
+    Returns
+    -------
+    (gy, gx) bool ndarray
+        Row 0 at -v (the grid's order), i.e. the file's last line first, so the file reads as the light
+        seen from the scene.
+
+    Raises
+    ------
+    SceneError
+        When the file cannot be read, holds characters other than 0/1 (or ``.`` and ``#``), or its rows
+        differ in length or are empty.
     """
     p = Path(path)
     src = source or str(p)

@@ -129,7 +129,7 @@ _PRIMITIVE_LIMITS = {
 }
 
 
-def load_scene(path):
+def load_scene(path: str | Path) -> Scene:
     """Read a TOML scene file into a validated :class:`Scene`.
 
     Parameters

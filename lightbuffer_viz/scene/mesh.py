@@ -13,28 +13,40 @@ from .validate import real_array
 class Mesh:
     """A triangle mesh in world coordinates.
 
+    Validated when made: each problem a :class:`~lightbuffer_viz.errors.SceneError` naming the mesh
+    and the field.
+
     Parameters
     ----------
-    vertices : (V, 3) float64
-        World positions (scene units).
-    faces : (F, 3) int64
-        Vertex indices of each triangle, 0-based.
-    normals : (V, 3) float64, optional
-        Unit vertex normals; computed (area weighted) when omitted.
-    name : str
-    material : str
+    vertices : (V, 3) array_like of float
+        World positions (scene units); kept as (V, 3) float64.
+    faces : (F, 3) array_like of int
+        Vertex indices of each triangle, 0-based; kept as (F, 3) int64.
+    normals : (V, 3) array_like of float, optional
+        Unit vertex normals (normalised when given); computed (area weighted) when omitted.
+    name : str, default "mesh"
+        The mesh's name.
+    material : str, default "default"
         Key into the scene's materials.
-    casts_shadows, receives_shadows : bool
+    casts_shadows, receives_shadows : bool, default True
         Whether the mesh enters the light buffers / is shaded with occlusion.
-    uv : (V, 2) float64, optional
+    source : str, default "<arrays>"
+        The file it comes from, for errors.
+    uv : (V, 2) array_like of float, optional
         Parameters ``(u, v)`` in [0, 1] of each vertex on its patch (meshes made from
         B-spline patches, :mod:`.patches`); None otherwise.
-    patch : (F,) int64, optional
+    patch : (F,) array_like of int, optional
         Patch id of each face: an index into ``patch_nets``.  Given together with ``uv``
         and ``patch_nets``.
     patch_nets : tuple of (m, n, 3) float64, optional
         The control nets of the mesh's patches, transformed with the mesh, so the exact
         normal at any (u, v) of a face can be evaluated (:func:`.patches.patch_normals`).
+
+    Raises
+    ------
+    SceneError
+        For vertices that are not (V, 3) finite numbers, faces that are not (F, 3) integers in range,
+        zero normals, or patch data that is incomplete or inconsistent.
 
     Examples
     --------
@@ -116,25 +128,39 @@ class Mesh:
         self.patch_nets = nets
 
     @property
-    def has_patches(self):
+    def has_patches(self) -> bool:
         """Whether the faces came from B-spline patches (``uv``, ``patch``, ``patch_nets`` set)."""
         return self.patch_nets is not None
 
     # ------------------------------------------------------------------ queries
     @property
-    def n_vertices(self):
+    def n_vertices(self) -> int:
+        """Number of vertices."""
         return len(self.vertices)
 
     @property
-    def n_faces(self):
+    def n_faces(self) -> int:
+        """Number of triangles."""
         return len(self.faces)
 
-    def triangles(self):
-        """(F, 3, 3) float64 corner positions of each face."""
+    def triangles(self) -> np.ndarray:
+        """(F, 3, 3) float64 corner positions of each face.
+
+        Returns
+        -------
+        (F, 3, 3) float64 ndarray
+            World coordinates.
+        """
         return self.vertices[self.faces]
 
-    def face_normals(self):
-        """(F, 3) float64 unit normals (zero rows for degenerate faces)."""
+    def face_normals(self) -> np.ndarray:
+        """(F, 3) float64 unit normals (zero rows for degenerate faces).
+
+        Returns
+        -------
+        (F, 3) float64 ndarray
+            Following the faces' winding (counter-clockwise seen from the side they point to).
+        """
         t = self.triangles()
         n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
         length = np.linalg.norm(n, axis=1)
@@ -143,12 +169,25 @@ class Mesh:
         out[ok] = n[ok] / length[ok, None]
         return out
 
-    def face_areas(self):
+    def face_areas(self) -> np.ndarray:
+        """(F,) float64 area of each triangle (scene units squared).
+
+        Returns
+        -------
+        (F,) float64 ndarray
+            The areas (0 for degenerate faces).
+        """
         t = self.triangles()
         return 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
 
-    def vertex_normals(self):
-        """(V, 3) float64 unit normals: the given ones, else area-weighted face normals."""
+    def vertex_normals(self) -> np.ndarray:
+        """(V, 3) float64 unit normals: the given ones, else area-weighted face normals.
+
+        Returns
+        -------
+        (V, 3) float64 ndarray
+            Zero rows for vertices of no face with area (when computed).
+        """
         if self.normals is not None:
             return self.normals
         t = self.triangles()
@@ -160,21 +199,52 @@ class Mesh:
         vn[length > 0] /= length[length > 0, None]
         return vn
 
-    def bounds(self):
-        """(2, 3) min and max corner."""
+    def bounds(self) -> np.ndarray:
+        """(2, 3) min and max corner.
+
+        Returns
+        -------
+        (2, 3) float64 ndarray
+            The bounding box's min and max corners (zeros for a mesh without vertices).
+        """
         if self.n_vertices == 0:
             return np.zeros((2, 3))
         return np.stack([self.vertices.min(axis=0), self.vertices.max(axis=0)])
 
-    def flipped(self):
-        """The same surface with its orientation reversed (faces wound the other way, normals negated)."""
+    def flipped(self) -> "Mesh":
+        """The same surface with its orientation reversed (faces wound the other way, normals negated).
+
+        Returns
+        -------
+        Mesh
+            A copy.
+        """
         import dataclasses
 
         return dataclasses.replace(self, faces=self.faces[:, ::-1].copy(),
                                    normals=None if self.normals is None else -self.normals)
 
-    def transformed(self, scale=1.0, rotate_deg=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0)):
-        """A copy scaled (scalar or per axis), rotated about x, then y, then z (degrees), then translated."""
+    def transformed(self, scale: "float | np.typing.ArrayLike" = 1.0, rotate_deg: "np.typing.ArrayLike" = (0.0, 0.0, 0.0),
+                    translate: "np.typing.ArrayLike" = (0.0, 0.0, 0.0)) -> "Mesh":
+        """A copy scaled (scalar or per axis), rotated about x, then y, then z (degrees), then translated.
+
+        Normals and B-spline control nets are transformed with the vertices; a scale with a negative
+        determinant reverses the faces' winding so they keep facing the same side.
+
+        Parameters
+        ----------
+        scale : float or (3,) array_like of float, default 1.0
+            Scale factor, one or per axis (non-zero).
+        rotate_deg : (3,) array_like of float, default (0, 0, 0)
+            Rotations about x, y and z (degrees), applied in that order.
+        translate : (3,) array_like of float, default (0, 0, 0)
+            Offset added last (scene units).
+
+        Returns
+        -------
+        Mesh
+            The transformed copy.
+        """
         s = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,))
         r = _rotation(rotate_deg)
         v = (self.vertices * s) @ r.T + np.asarray(translate, dtype=np.float64)
@@ -205,7 +275,7 @@ def _rotation(deg):
     return rz @ ry @ rx
 
 
-def subdivide(mesh, levels):
+def subdivide(mesh: Mesh, levels: int) -> Mesh:
     """Split every triangle into 4 (edge midpoints), ``levels`` times; shared edges stay shared.
 
     Vertex normals are interpolated and renormalised, so a curved mesh keeps
@@ -216,6 +286,19 @@ def subdivide(mesh, levels):
     exact normal of its patch at its ``(u, v)``.  Where some vertex has no
     normal (it belongs only to zero-area triangles), the result's normals
     are computed from its own triangles instead.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh to subdivide.
+    levels : int
+        Number of times (0 returns an equal mesh).
+
+    Returns
+    -------
+    Mesh
+        The subdivided mesh: ``4**levels`` times the faces, in blocks of the parent's (face ``i`` lies
+        in parent face ``i mod F``).
     """
     v = mesh.vertices
     f = mesh.faces
@@ -254,11 +337,23 @@ def subdivide(mesh, levels):
     return Mesh(v, f, n, mesh.name, mesh.material, mesh.casts_shadows, mesh.receives_shadows, mesh.source, **extra)
 
 
-def subdivided_counts(mesh, levels):
+def subdivided_counts(mesh: Mesh, levels: int) -> tuple[int, int]:
     """(vertices, faces) of ``subdivide(mesh, levels)``, counted without subdividing.
 
     Each level adds one vertex per edge and splits every face in four: every
     edge into two and three new edges inside each face.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh.
+    levels : int
+        Number of subdivision levels.
+
+    Returns
+    -------
+    (int, int)
+        Numbers of vertices and faces.
     """
     f = mesh.faces
     edges = len(np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1), axis=0)) \
@@ -269,8 +364,21 @@ def subdivided_counts(mesh, levels):
     return v, n
 
 
-def levels_for_edge(mesh, max_edge):
-    """Smallest number of :func:`subdivide` levels that brings every edge to ``<= max_edge``."""
+def levels_for_edge(mesh: Mesh, max_edge: float) -> int:
+    """Smallest number of :func:`subdivide` levels that brings every edge to ``<= max_edge``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh (with at least one face).
+    max_edge : float
+        Longest edge allowed (scene units).
+
+    Returns
+    -------
+    int
+        The number of levels, 0 when no edge is longer.
+    """
     t = mesh.triangles()
     longest = max(float(np.linalg.norm(t[:, k] - t[:, (k + 1) % 3], axis=1).max()) for k in range(3))
     if longest <= max_edge:

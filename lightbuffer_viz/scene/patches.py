@@ -72,8 +72,26 @@ MAX_NET_SIDE = 256
 _TO_BEZIER = np.array([[1, 4, 1, 0], [0, 4, 2, 0], [0, 2, 4, 0], [0, 1, 4, 1]], np.float64) / 6.0
 
 
-def control_net(value, source="<arrays>", field="control_points"):
-    """Validate ``value`` as an ``(m, n, 3)`` float64 control net with ``4 <= m, n <= MAX_NET_SIDE``."""
+def control_net(value: "np.typing.ArrayLike", source: str = "<arrays>", field: str = "control_points") -> np.ndarray:
+    """Validate ``value`` as an ``(m, n, 3)`` float64 control net with ``4 <= m, n <= MAX_NET_SIDE``.
+
+    Parameters
+    ----------
+    value : array_like
+        The control points: ``m`` rows (along u) of ``n`` points (along v).
+    source, field : str
+        Where the net comes from, for errors.
+
+    Returns
+    -------
+    (m, n, 3) float64 ndarray
+        The net, C-contiguous.
+
+    Raises
+    ------
+    SceneError
+        For a net of the wrong shape or size, non-finite values, or coinciding points.
+    """
     net = real_array(value, source, field, (None, None, 3))
     m, n = net.shape[:2]
     if not (4 <= m <= MAX_NET_SIDE and 4 <= n <= MAX_NET_SIDE):
@@ -84,16 +102,39 @@ def control_net(value, source="<arrays>", field="control_points"):
     return np.ascontiguousarray(net)
 
 
-def net_size(net):
-    """The patch's size, which the tolerance is relative to: the diagonal of the bounding box of its
-    spans' Bézier control points (which holds the surface and, unlike the B-spline net, no phantom
-    points beyond its borders)."""
+def net_size(net: "np.typing.ArrayLike") -> float:
+    """The patch's size, which the tolerance is relative to.
+
+    The diagonal of the bounding box of its spans' Bézier control points (which holds the surface and,
+    unlike the B-spline net, no phantom points beyond its borders).
+
+    Parameters
+    ----------
+    net : (m, n, 3) array_like of float
+        The control net.
+
+    Returns
+    -------
+    float
+        Scene units.
+    """
     b = bezier_spans(net).reshape(-1, 3)
     return float(np.linalg.norm(b.max(axis=0) - b.min(axis=0)))
 
 
-def bezier_spans(net):
-    """(m - 3, n - 3, 4, 4, 3) Bézier control nets of the spans of a uniform bicubic B-spline net."""
+def bezier_spans(net: "np.typing.ArrayLike") -> np.ndarray:
+    """(m - 3, n - 3, 4, 4, 3) Bézier control nets of the spans of a uniform bicubic B-spline net.
+
+    Parameters
+    ----------
+    net : (m, n, 3) array_like of float
+        The control net, ``m, n >= 4``.
+
+    Returns
+    -------
+    (m - 3, n - 3, 4, 4, 3) float64 ndarray
+        One bicubic Bézier net per span.
+    """
     net = np.asarray(net, np.float64)
     m, n = net.shape[:2]
     idx_u = np.arange(m - 3)[:, None] + np.arange(4)
@@ -124,8 +165,19 @@ def _children(b):
 _W = np.linspace(0.0, 1.0, 4)
 
 
-def flatness(b):
-    """Bound on ``|S - T|`` over a cell with Bézier net ``b`` (4, 4, 3): ``2 e_B + |twist| / 4`` (module docs)."""
+def flatness(b: np.ndarray) -> float:
+    """Bound on ``|S - T|`` over a cell with Bézier net ``b`` (4, 4, 3): ``2 e_B + |twist| / 4`` (module docs).
+
+    Parameters
+    ----------
+    b : (4, 4, 3) float64 ndarray
+        The cell's Bézier control points.
+
+    Returns
+    -------
+    float
+        The bound (scene units).
+    """
     p00, p10, p01, p11 = b[0, 0], b[3, 0], b[0, 3], b[3, 3]
     wu, wv = _W[:, None, None], _W[None, :, None]
     bil = (1 - wu) * (1 - wv) * p00 + wu * (1 - wv) * p10 + (1 - wu) * wv * p01 + wu * wv * p11
@@ -136,41 +188,48 @@ def flatness(b):
 class Tessellation:
     """A patch's triangles and what made them.
 
-    Attributes
+    Parameters
     ----------
-    vertices, normals : (V, 3) float64
+    vertices, normals : (V, 3) float64 ndarray
         Surface points and their exact unit normals.
-    uv : (V, 2) float64
+    uv : (V, 2) float64 ndarray
         Each vertex's normalised parameters.
-    faces : (F, 3) int64
+    faces : (F, 3) int64 ndarray
         Counter-clockwise in (u, v).
-    leaves : (L, 3) int64
+    leaves : (L, 3) int64 ndarray
         The restricted quadtree's leaves: ``(depth, i, j)``, cell ``[i, i + 1] x [j, j + 1]``
         of the ``(m - 3) 2^depth x (n - 3) 2^depth`` grid over the patch.
     tolerance : float
         The absolute tolerance used (scene units).
     """
 
-    def __init__(self, vertices, normals, uv, faces, leaves, tolerance):
+    def __init__(self, vertices: np.ndarray, normals: np.ndarray, uv: np.ndarray, faces: np.ndarray,
+                 leaves: np.ndarray, tolerance: float) -> None:
         self.vertices, self.normals, self.uv, self.faces = vertices, normals, uv, faces
         self.leaves, self.tolerance = leaves, tolerance
 
 
-def tessellate(net, tolerance=DEFAULT_TOLERANCE, max_depth=MAX_DEPTH):
+def tessellate(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE, max_depth: int = MAX_DEPTH) -> Tessellation:
     """Subdivide a bicubic B-spline patch until flat; triangulate without cracks (module docs).
 
     Parameters
     ----------
     net : (m, n, 3) array_like
         Control net, ``m, n >= 4``.
-    tolerance : float
+    tolerance : float, default ``DEFAULT_TOLERANCE``
         Flatness tolerance relative to :func:`net_size`.
-    max_depth : int
+    max_depth : int, default ``MAX_DEPTH``
         Deepest quadtree level below a span.
 
     Returns
     -------
     Tessellation
+        The triangles, their vertices' positions, normals and ``(u, v)``, and the quadtree's leaves.
+
+    Raises
+    ------
+    SceneError
+        For an invalid control net.
     """
     from ..engine.bspline import evaluate_points
 
@@ -266,8 +325,30 @@ def tessellate(net, tolerance=DEFAULT_TOLERANCE, max_depth=MAX_DEPTH):
     return Tessellation(pos, normal, uv, faces, np.array(sorted(leaves), np.int64).reshape(-1, 3), tol)
 
 
-def patch_mesh(net, tolerance=DEFAULT_TOLERANCE, max_depth=MAX_DEPTH, **kw):
-    """A :class:`Mesh` of one subdivided patch: exact vertex normals, ``uv``, ``patch`` = 0, ``patch_nets``."""
+def patch_mesh(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE, max_depth: int = MAX_DEPTH, **kw) -> Mesh:
+    """A :class:`Mesh` of one subdivided patch: exact vertex normals, ``uv``, ``patch`` = 0, ``patch_nets``.
+
+    Parameters
+    ----------
+    net : (m, n, 3) array_like
+        Control net, ``m, n >= 4``.
+    tolerance : float, default ``DEFAULT_TOLERANCE``
+        Flatness tolerance relative to :func:`net_size`.
+    max_depth : int, default ``MAX_DEPTH``
+        Deepest quadtree level below a span.
+    **kw
+        Passed to :class:`Mesh` (``name``, ``material``, ``source``, ...).
+
+    Returns
+    -------
+    Mesh
+        The tessellated patch.
+
+    Raises
+    ------
+    SceneError
+        For an invalid control net (named by the mesh's name and source).
+    """
     net = control_net(net, kw.get("source", "<arrays>"), f"mesh {kw.get('name', 'mesh')!r}.control_points")
     t = tessellate(net, tolerance, max_depth)
     return Mesh(t.vertices, t.faces, t.normals, uv=t.uv, patch=np.zeros(len(t.faces), np.int64),
@@ -287,19 +368,71 @@ def _patch_evaluate(mesh, uv, patch, which):
     return out
 
 
-def patch_points(mesh, uv, patch):
-    """Surface positions (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,)."""
+def patch_points(mesh: Mesh, uv: "np.typing.ArrayLike", patch: "np.typing.ArrayLike") -> np.ndarray:
+    """Surface positions (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A mesh with patches (:attr:`Mesh.has_patches`).
+    uv : (N, 2) array_like of float
+        Normalised patch parameters.
+    patch : (N,) array_like of int
+        Patch id of each point (index into ``mesh.patch_nets``).
+
+    Returns
+    -------
+    (N, 3) float64 ndarray
+        World coordinates.
+    """
     return _patch_evaluate(mesh, uv, patch, 0)
 
 
-def patch_normals(mesh, uv, patch):
-    """Exact unit normals (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,)."""
+def patch_normals(mesh: Mesh, uv: "np.typing.ArrayLike", patch: "np.typing.ArrayLike") -> np.ndarray:
+    """Exact unit normals (N, 3) of ``mesh``'s patches at ``uv`` (N, 2) on patch ids ``patch`` (N,).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A mesh with patches (:attr:`Mesh.has_patches`).
+    uv : (N, 2) array_like of float
+        Normalised patch parameters.
+    patch : (N,) array_like of int
+        Patch id of each point (index into ``mesh.patch_nets``).
+
+    Returns
+    -------
+    (N, 3) float64 ndarray
+        Unit normals along ``S_u x S_v``.
+    """
     return _patch_evaluate(mesh, uv, patch, 3)
 
 
-def read_patch_file(path, source, field):
-    """``(control net, tolerance or None)`` of a patch file (TOML: ``control_points``, optional
-    ``tolerance`` and ``description``)."""
+def read_patch_file(path: str, source: str, field: str) -> tuple[np.ndarray, float | None]:
+    """``(control net, tolerance or None)`` of a patch file.
+
+    The file is TOML: ``control_points``, optional ``tolerance`` and ``description``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The patch file.
+    source, field : str
+        The scene file and field that name it, for errors.
+
+    Returns
+    -------
+    net : (m, n, 3) float64 ndarray
+        The control net.
+    tolerance : float or None
+        The file's relative tolerance, if it gives one.
+
+    Raises
+    ------
+    SceneError
+        When the file is missing or not TOML, has an unknown key, lacks ``control_points``, or holds an
+        invalid net or tolerance.
+    """
     import tomllib
     from pathlib import Path
 
@@ -320,8 +453,26 @@ def read_patch_file(path, source, field):
     return net, tol
 
 
-def check_tolerance(value, source, field):
-    """A relative flatness tolerance in [MIN_TOLERANCE, MAX_TOLERANCE]."""
+def check_tolerance(value: object, source: str, field: str) -> float:
+    """A relative flatness tolerance in [MIN_TOLERANCE, MAX_TOLERANCE].
+
+    Parameters
+    ----------
+    value : object
+        The value to check.
+    source, field : str
+        Where it comes from, for errors.
+
+    Returns
+    -------
+    float
+        The tolerance.
+
+    Raises
+    ------
+    SceneError
+        For a non-number or one out of range.
+    """
     from .validate import number
 
     return number(value, source, field, MIN_TOLERANCE, MAX_TOLERANCE)

@@ -27,8 +27,28 @@ def _frame(normal):
     return e1, np.cross(n, e1), n
 
 
-def plane(center=(0, 0, 0), normal=(0, 0, 1), size=(1.0, 1.0), resolution=(1, 1), **kw):
-    """A rectangle of ``size`` centred at ``center`` facing ``normal``, split into a grid."""
+def plane(center: "np.typing.ArrayLike" = (0, 0, 0), normal: "np.typing.ArrayLike" = (0, 0, 1), size: tuple[float, float] = (1.0, 1.0),
+          resolution: tuple[int, int] = (1, 1), **kw) -> Mesh:
+    """A rectangle of ``size`` centred at ``center`` facing ``normal``, split into a grid.
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        The rectangle's centre (world coordinates).
+    normal : (3,) array_like of float, default (0, 0, 1)
+        The side it faces (normalised); near-horizontal planes have their first edge along x.
+    size : (float, float), default (1, 1)
+        Its sides (scene units).
+    resolution : (int, int), default (1, 1)
+        Cells along each side; two triangles per cell.
+    **kw
+        Passed to :class:`Mesh` (``name``, ``material``, ``casts_shadows``, ``receives_shadows``, ...).
+
+    Returns
+    -------
+    Mesh
+        ``(nu + 1) * (nv + 1)`` vertices with the normal as vertex normals.
+    """
     nu, nv = resolution
     e1, e2, n = _frame(normal)
     if abs(np.dot(n, [0, 0, 1.0])) > 0.9:  # near-horizontal: first edge along x projected onto the plane
@@ -43,8 +63,25 @@ def plane(center=(0, 0, 0), normal=(0, 0, 1), size=(1.0, 1.0), resolution=(1, 1)
     return Mesh(v, _grid_faces(nu, nv), normals, **kw)
 
 
-def sphere(center=(0, 0, 0), radius=1.0, resolution=(32, 16), **kw):
-    """A UV sphere with one vertex at each pole (no degenerate faces)."""
+def sphere(center: "np.typing.ArrayLike" = (0, 0, 0), radius: float = 1.0, resolution: tuple[int, int] = (32, 16), **kw) -> Mesh:
+    """A UV sphere with one vertex at each pole (no degenerate faces).
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        The centre (world coordinates).
+    radius : float, default 1.0
+        Scene units.
+    resolution : (int, int), default (32, 16)
+        ``(n_theta, n_phi)``: vertices around each ring, and bands from pole to pole.
+    **kw
+        Passed to :class:`Mesh`.
+
+    Returns
+    -------
+    Mesh
+        Outward faces, exact unit normals as vertex normals.
+    """
     n_theta, n_phi = resolution
     c = np.asarray(center, float)
     theta = np.linspace(0, 2 * np.pi, n_theta, endpoint=False)
@@ -66,8 +103,25 @@ def sphere(center=(0, 0, 0), radius=1.0, resolution=(32, 16), **kw):
     return Mesh(c + radius * unit, np.array(faces, dtype=np.int64), unit.copy(), **kw)
 
 
-def box(center=(0, 0, 0), size=(1.0, 1.0, 1.0), resolution=1, **kw):
-    """An axis-aligned box, each face split into ``resolution`` x ``resolution`` cells."""
+def box(center: "np.typing.ArrayLike" = (0, 0, 0), size: "np.typing.ArrayLike" = (1.0, 1.0, 1.0), resolution: int = 1, **kw) -> Mesh:
+    """An axis-aligned box, each face split into ``resolution`` x ``resolution`` cells.
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        The centre (world coordinates).
+    size : (3,) array_like of float, default (1, 1, 1)
+        Its sides along x, y and z (scene units).
+    resolution : int, default 1
+        Cells along each edge of each face.
+    **kw
+        Passed to :class:`Mesh`.
+
+    Returns
+    -------
+    Mesh
+        Six separate faces (vertices not shared along the edges), outward, flat normals.
+    """
     c = np.asarray(center, float)
     h = np.asarray(size, float) / 2
     verts, faces, normals = [], [], []
@@ -95,8 +149,28 @@ def box(center=(0, 0, 0), size=(1.0, 1.0, 1.0), resolution=1, **kw):
     return Mesh(np.vstack(verts), np.vstack(faces), np.vstack(normals), **kw)
 
 
-def torus(center=(0, 0, 0), radius=1.0, tube=0.3, resolution=(32, 16), **kw):
-    """A torus around the z axis."""
+def torus(center: "np.typing.ArrayLike" = (0, 0, 0), radius: float = 1.0, tube: float = 0.3,
+          resolution: tuple[int, int] = (32, 16), **kw) -> Mesh:
+    """A torus around the z axis.
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        The centre (world coordinates).
+    radius : float, default 1.0
+        Distance from the centre to the tube's centre line (scene units).
+    tube : float, default 0.3
+        The tube's radius (scene units).
+    resolution : (int, int), default (32, 16)
+        Vertices around the z axis and around the tube.
+    **kw
+        Passed to :class:`Mesh`.
+
+    Returns
+    -------
+    Mesh
+        Outward faces, exact unit normals as vertex normals.
+    """
     nu, nv = resolution
     u = np.linspace(0, 2 * np.pi, nu, endpoint=False)
     v = np.linspace(0, 2 * np.pi, nv, endpoint=False)
@@ -124,22 +198,88 @@ def _sheet(fn, center, size, resolution, rotate_deg, **kw):
     return m.transformed(rotate_deg=rotate_deg, translate=center)
 
 
-def bump(center=(0, 0, 0), size=(1.0, 1.0), height=0.4, resolution=(20, 20), rotate_deg=(0, 0, 0), **kw):
-    """A square sheet raised into a smooth dome: z = height * cos^2(pi s) cos^2(pi t)."""
+def bump(center: "np.typing.ArrayLike" = (0, 0, 0), size: tuple[float, float] = (1.0, 1.0), height: float = 0.4,
+         resolution: tuple[int, int] = (20, 20), rotate_deg: "np.typing.ArrayLike" = (0, 0, 0), **kw) -> Mesh:
+    """A square sheet raised into a smooth dome: z = height * cos^2(pi s) cos^2(pi t).
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        Where the sheet's centre goes (after the rotation).
+    size : (float, float), default (1, 1)
+        The sheet's extent along x and y (scene units); ``s, t`` run over -1/2..1/2.
+    height : float, default 0.4
+        The dome's height (scene units).
+    resolution : (int, int), default (20, 20)
+        Cells along x and y.
+    rotate_deg : (3,) array_like of float, default (0, 0, 0)
+        Rotations about x, y, z (degrees), as :meth:`Mesh.transformed`.
+    **kw
+        Passed to :class:`Mesh`.
+
+    Returns
+    -------
+    Mesh
+        The sheet, its normals computed from the faces ("up" before the rotation).
+    """
     def f(s, t, sz):
         return np.stack([s * sz[0], t * sz[1], height * np.cos(np.pi * s) ** 2 * np.cos(np.pi * t) ** 2], 1)
     return _sheet(f, center, size, resolution, rotate_deg, **kw)
 
 
-def saddle(center=(0, 0, 0), size=(1.0, 1.0), height=0.3, resolution=(20, 20), rotate_deg=(0, 0, 0), **kw):
-    """A hyperbolic-paraboloid sheet: z = 4 * height * s * t."""
+def saddle(center: "np.typing.ArrayLike" = (0, 0, 0), size: tuple[float, float] = (1.0, 1.0), height: float = 0.3,
+           resolution: tuple[int, int] = (20, 20), rotate_deg: "np.typing.ArrayLike" = (0, 0, 0), **kw) -> Mesh:
+    """A hyperbolic-paraboloid sheet: z = 4 * height * s * t.
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        Where the sheet's centre goes (after the rotation).
+    size : (float, float), default (1, 1)
+        The sheet's extent along x and y (scene units); ``s, t`` run over -1/2..1/2.
+    height : float, default 0.3
+        Height of the corners (scene units).
+    resolution : (int, int), default (20, 20)
+        Cells along x and y.
+    rotate_deg : (3,) array_like of float, default (0, 0, 0)
+        Rotations about x, y, z (degrees), as :meth:`Mesh.transformed`.
+    **kw
+        Passed to :class:`Mesh`.
+
+    Returns
+    -------
+    Mesh
+        The sheet, its normals computed from the faces.
+    """
     def f(s, t, sz):
         return np.stack([s * sz[0], t * sz[1], 4 * height * s * t], 1)
     return _sheet(f, center, size, resolution, rotate_deg, **kw)
 
 
-def arch(center=(0, 0, 0), size=(1.0, 1.0), height=0.5, resolution=(24, 12), rotate_deg=(0, 0, 0), **kw):
-    """A sheet bent into half a cylinder along y: an arch ``size[0]`` wide, ``height`` tall."""
+def arch(center: "np.typing.ArrayLike" = (0, 0, 0), size: tuple[float, float] = (1.0, 1.0), height: float = 0.5,
+         resolution: tuple[int, int] = (24, 12), rotate_deg: "np.typing.ArrayLike" = (0, 0, 0), **kw) -> Mesh:
+    """A sheet bent into half a cylinder along y: an arch ``size[0]`` wide, ``height`` tall.
+
+    Parameters
+    ----------
+    center : (3,) array_like of float, default (0, 0, 0)
+        Where the arch's base centre goes (after the rotation).
+    size : (float, float), default (1, 1)
+        Width across the arch (x) and length along it (y), scene units.
+    height : float, default 0.5
+        The arch's height (scene units).
+    resolution : (int, int), default (24, 12)
+        Cells around the arch and along it.
+    rotate_deg : (3,) array_like of float, default (0, 0, 0)
+        Rotations about x, y, z (degrees), as :meth:`Mesh.transformed`.
+    **kw
+        Passed to :class:`Mesh`.
+
+    Returns
+    -------
+    Mesh
+        The sheet, its normals computed from the faces.
+    """
     def f(s, t, sz):
         ang = np.pi * (s + 0.5)
         return np.stack([-0.5 * sz[0] * np.cos(ang), t * sz[1], height * np.sin(ang)], 1)

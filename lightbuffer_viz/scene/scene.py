@@ -14,7 +14,19 @@ from .validate import integer, number, vec3
 
 @dataclass
 class Material:
-    """Phong material: diffuse and specular RGB in [0, 1] (linear), specular exponent."""
+    """Phong material: diffuse and specular RGB in [0, 1] (linear), specular exponent.
+
+    Parameters
+    ----------
+    name : str, default "default"
+        The material's name (its key in the scene's materials).
+    diffuse : (3,) tuple of float, default (0.8, 0.8, 0.8)
+        Diffuse reflectance, linear RGB in [0, 1].
+    specular : (3,) tuple of float, default (0, 0, 0)
+        Specular reflectance, linear RGB in [0, 1] (0: diffuse only; the shading skips the power).
+    shininess : float, default 1.0
+        The Phong exponent, > 0.
+    """
 
     name: str = "default"
     diffuse: tuple = (0.8, 0.8, 0.8)
@@ -26,11 +38,27 @@ class Material:
 class Camera:
     """Perspective camera: eye, look-at point, up vector, vertical field of view (degrees), image size.
 
-    Validated when made (here only: the loader and the renderer rely on it), each problem a
-    :class:`~lightbuffer_viz.errors.SceneError` naming the field (``camera.up``): ``eye``,
-    ``look_at`` and ``up`` finite 3-vectors (kept as tuples of floats), ``look_at`` off the eye,
-    ``up`` not parallel to the view direction (:data:`config.CAMERA_UP_SINE`), ``fov`` from 1
-    to 170 degrees, ``width`` and ``height`` integers from 1 to :data:`config.MAX_IMAGE_SIDE`.
+    Validated when made (here only: the loader and the renderer rely on it).
+
+    Parameters
+    ----------
+    eye : (3,) tuple of float, default (0, -10, 5)
+        The eye's position (world coordinates); kept as a tuple of floats.
+    look_at : (3,) tuple of float, default (0, 0, 0)
+        The point looked at, off the eye.
+    up : (3,) tuple of float, default (0, 0, 1)
+        Up direction, not parallel to the view direction (:data:`config.CAMERA_UP_SINE`).
+    fov : float, default 30.0
+        Vertical field of view, 1 to 170 degrees.
+    width, height : int, default 512
+        Image size in pixels, integers from 1 to :data:`config.MAX_IMAGE_SIDE`.
+
+    Raises
+    ------
+    SceneError
+        For each problem, naming the field (``camera.up``): ``eye``, ``look_at`` and ``up`` not finite
+        3-vectors, ``look_at`` on the eye, ``up`` parallel to the view direction, ``fov``, ``width`` or
+        ``height`` out of range.
 
     Examples
     --------
@@ -63,8 +91,19 @@ class Camera:
         self.height = integer(self.height, source, "camera.height", 1, config.MAX_IMAGE_SIDE)
 
 
-def default_camera(scene):
-    """A camera looking at the scene's centre from above and in front, 512 x 512."""
+def default_camera(scene: "Scene") -> Camera:
+    """A camera looking at the scene's centre from above and in front, 512 x 512.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene; the camera frames its meshes (:attr:`Scene.center`, :attr:`Scene.geometry_size`).
+
+    Returns
+    -------
+    Camera
+        Field of view 40 degrees, up +z.
+    """
     c, d = scene.center, scene.geometry_size
     eye = c + d * np.array([0.45, -0.85, 0.6])
     return Camera(eye=tuple(eye), look_at=tuple(c), up=(0.0, 0.0, 1.0), fov=40.0, width=512, height=512)
@@ -74,8 +113,34 @@ def default_camera(scene):
 class Scene:
     """Meshes, lights, materials and an optional camera.
 
-    ``ambient`` (linear RGB, multiplied by each material's diffuse colour) and
-    ``background`` (linear RGB of pixels that see no surface) are for renderers.
+    Validated when made: every problem a :class:`~lightbuffer_viz.errors.SceneError` naming the field.
+
+    Parameters
+    ----------
+    meshes : list of Mesh
+        At least one mesh with faces; coordinates within ``config.MAX_COORDINATE``.
+    lights : list of AreaLight
+        Zero or more lights, none facing away from the whole scene (:meth:`check_light`).
+    materials : dict of str to Material, optional
+        Named materials (``"default"`` is added when missing); every mesh's material must be here.
+    camera : Camera, optional
+        The camera of renders (default: :func:`default_camera`).
+    name : str, default "scene"
+        The scene's name.
+    description : str, default ""
+        One line about it.
+    source : str, default "<arrays>"
+        The file it comes from, for errors.
+    ambient : (3,) tuple of float, default (0.03, 0.03, 0.03)
+        Linear RGB ambient light, multiplied by each material's diffuse colour (for renderers).
+    background : (3,) tuple of float, default (1, 1, 1)
+        Linear RGB of pixels that see no surface (for renderers).
+
+    Raises
+    ------
+    SceneError
+        When ``meshes`` or ``lights`` is not a list of them, there are no triangles, a coordinate or the
+        scene's size is out of range, a material is unknown, or a light faces away from the scene.
 
     Examples
     --------
@@ -147,12 +212,23 @@ class Scene:
         rows.append(("bounds", f"{reprs.bounds(lo, hi)} (size {self.size:.4g}, with the lights)"))
         return reprs.table(f"Scene {self.name!r}", rows)
 
-    def check_light(self, k):
+    def check_light(self, k: int) -> None:
         """Refuse a light that faces away from the whole scene (every vertex behind its plane).
 
         Geometry beside or behind a light is fine (a lamp in a room): parts
         behind its plane cannot shadow anything it lights, and parts near its
         plane go to the light buffer's near window.
+
+        Parameters
+        ----------
+        k : int
+            Index of the light in ``lights``.
+
+        Raises
+        ------
+        SceneError
+            When no mesh has a vertex ahead of the light's plane (by more than a tolerance of the mesh's own
+            size).
         """
         light = self.lights[k]
         # each mesh against a tolerance of its own size (a far, unrelated mesh must not change the verdict)
@@ -165,11 +241,23 @@ class Scene:
 
     # ----------------------------------------------------------------- queries
     @property
-    def n_triangles(self):
+    def n_triangles(self) -> int:
+        """Number of triangles over all meshes."""
         return sum(m.n_faces for m in self.meshes)
 
-    def bounds(self, with_lights=True):
-        """(2, 3) bounding box of the meshes (and of the lights' outlines)."""
+    def bounds(self, with_lights: bool = True) -> np.ndarray:
+        """(2, 3) bounding box of the meshes (and of the lights' outlines).
+
+        Parameters
+        ----------
+        with_lights : bool, default True
+            Include the lights' outlines.
+
+        Returns
+        -------
+        (2, 3) float64 ndarray
+            The min and max corners (world coordinates).
+        """
         pts = [m.bounds() for m in self.meshes if m.n_vertices]
         if with_lights:
             pts += [light.outline_world(16) for light in self.lights]
@@ -177,31 +265,48 @@ class Scene:
         return np.stack([allp.min(0), allp.max(0)])
 
     @property
-    def geometry_size(self):
-        """Length of the meshes' bounding-box diagonal, without the lights (at least ``config.MIN_LENGTH``,
-        checked when the scene is made): what views frame and what field edge lengths follow, so a far light
-        changes neither."""
+    def geometry_size(self) -> float:
+        """Length of the meshes' bounding-box diagonal, without the lights.
+
+        At least ``config.MIN_LENGTH``, checked when the scene is made: what views frame and what field edge
+        lengths follow, so a far light changes neither.
+        """
         b = self.bounds(with_lights=False)
         return float(np.linalg.norm(b[1] - b[0]))
 
     @property
-    def size(self):
+    def size(self) -> float:
         """Length of the bounding box diagonal (meshes and lights): the scale of every tolerance."""
         b = self.bounds()
         d = float(np.linalg.norm(b[1] - b[0]))
         return d if d > 0 else 1.0
 
-    def receiver_offsets(self):
-        """(M,) float64: per mesh, how far receiver points are lifted off it (:func:`receiver_offset`)."""
+    def receiver_offsets(self) -> np.ndarray:
+        """(M,) float64: per mesh, how far receiver points are lifted off it (:func:`receiver_offset`).
+
+        Returns
+        -------
+        (M,) float64 ndarray
+            Scene units, one per mesh (receiving or not).
+        """
         return np.array([receiver_offset(m.vertices) for m in self.meshes])
 
     @property
-    def center(self):
+    def center(self) -> np.ndarray:
+        """The centre of the meshes' bounding box (without the lights), (3,) float64."""
         b = self.bounds(with_lights=False)
         return 0.5 * (b[0] + b[1])
 
-    def caster_triangles(self):
-        """(T, 3, 3) float64 triangles of the meshes that cast shadows, and (T,) int32 mesh index."""
+    def caster_triangles(self) -> tuple[np.ndarray, np.ndarray]:
+        """(T, 3, 3) float64 triangles of the meshes that cast shadows, and (T,) int32 mesh index.
+
+        Returns
+        -------
+        triangles : (T, 3, 3) float64 ndarray
+            The casting meshes' triangles, in mesh order (world coordinates).
+        mesh : (T,) int32 ndarray
+            The index in ``meshes`` of each triangle's mesh.
+        """
         tris, ids = [], []
         for k, m in enumerate(self.meshes):
             if m.casts_shadows and m.n_faces:
@@ -211,9 +316,16 @@ class Scene:
             return np.zeros((0, 3, 3)), np.zeros(0, np.int32)
         return np.concatenate(tris), np.concatenate(ids)
 
-    def caster_mesh(self):
-        """The casting meshes as one: (V, 3) float64 vertices and (T, 3) int64 faces, triangles in
-        :meth:`caster_triangles` order."""
+    def caster_mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """The casting meshes as one mesh, triangles in :meth:`caster_triangles` order.
+
+        Returns
+        -------
+        vertices : (V, 3) float64 ndarray
+            The casting meshes' vertices (world coordinates).
+        faces : (T, 3) int64 ndarray
+            Their faces, indices into ``vertices``.
+        """
         verts, faces, base = [], [], 0
         for m in self.meshes:
             if m.casts_shadows and m.n_faces:
@@ -224,12 +336,34 @@ class Scene:
             return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
         return np.concatenate(verts), np.concatenate(faces)
 
-    def receivers(self):
-        """Indices of the meshes that receive shadows."""
+    def receivers(self) -> list[int]:
+        """Indices of the meshes that receive shadows.
+
+        Returns
+        -------
+        list of int
+            Indices into ``meshes``, in order.
+        """
         return [k for k, m in enumerate(self.meshes) if m.receives_shadows]
 
-    def light(self, index):
-        """The light at ``index`` (an int or a light name), with a clear error otherwise."""
+    def light(self, index: int | str) -> AreaLight:
+        """The light at ``index`` (an int or a light name), with a clear error otherwise.
+
+        Parameters
+        ----------
+        index : int or str
+            The light's index in ``lights``, or its name.
+
+        Returns
+        -------
+        AreaLight
+            The light.
+
+        Raises
+        ------
+        SceneError
+            For an unknown name, an index out of range (or not an integer), or a scene without lights.
+        """
         if isinstance(index, str):
             for light in self.lights:
                 if light.name == index:
@@ -248,13 +382,23 @@ def _diagonal(vertices):
     return float(np.linalg.norm(v.max(axis=0) - v.min(axis=0))) if len(v) else 0.0
 
 
-def receiver_offset(vertices):
+def receiver_offset(vertices: "np.typing.ArrayLike") -> float:
     """Distance (scene units) receiver points on a surface are lifted along its normals.
 
     ``config.RECEIVER_OFFSET`` times the surface's *own* bounding diagonal,
     so a far, unrelated object added to the scene changes nothing here; and
     never less than 1e-10 of its largest coordinate, well above rounding
     (~1e-16 of it) for a surface far from the origin.
+
+    Parameters
+    ----------
+    vertices : (N, 3) array_like of float
+        The surface's vertices (world coordinates).
+
+    Returns
+    -------
+    float
+        The offset (0.0 for no vertices).
     """
     v = np.asarray(vertices, np.float64).reshape(-1, 3)
     if len(v) == 0:
@@ -264,11 +408,27 @@ def receiver_offset(vertices):
     return max(config.RECEIVER_OFFSET * diag, floor) or config.RECEIVER_OFFSET
 
 
-def sample_receivers(scene, n, seed=0, offset=None):
+def sample_receivers(scene: Scene, n: int, seed: int = 0, offset: float | None = None) -> np.ndarray:
     """(n, 3) points uniform by area on the receiving meshes, offset along their face normal.
 
-    ``offset`` (scene units) replaces each receiving mesh's own :func:`receiver_offset`.  The plan
-    measures its candidate triangles per point on such a sample; the benchmarks and tests query them.
+    The plan measures its candidate triangles per point on such a sample; the benchmarks and tests
+    query them.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene; it needs a receiving mesh with area.
+    n : int
+        Number of points.
+    seed : int, default 0
+        Seed of the random generator.
+    offset : float, optional
+        Scene units; replaces each receiving mesh's own :func:`receiver_offset`.
+
+    Returns
+    -------
+    (n, 3) float64 ndarray
+        The points (world coordinates).
     """
     rng = np.random.default_rng(seed)
     tris, normals, lift = [], [], []

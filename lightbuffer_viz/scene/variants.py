@@ -8,11 +8,17 @@ that rebuilds a light (the views, the GUI, the CLI and the study call it).
 """
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import SceneError
 from .light import AreaLight
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+
+    from .scene import Scene
 
 
 def _rebuilt(light, built):
@@ -22,8 +28,26 @@ def _rebuilt(light, built):
                                radius=built.radius, outline=built.outline)
 
 
-def with_radius(light, radius):
-    """The same light with another radius (disk and round mask lights only)."""
+def with_radius(light: AreaLight, radius: float) -> AreaLight:
+    """The same light with another radius (disk and round mask lights only).
+
+    Parameters
+    ----------
+    light : AreaLight
+        A disk, or a mask light with square cells (it has an equal-area radius).
+    radius : float
+        The new radius (scene units).
+
+    Returns
+    -------
+    AreaLight
+        The light rebuilt on its own grid, pattern and seed; every other property kept.
+
+    Raises
+    ------
+    SceneError
+        For a light of another shape, or an invalid radius.
+    """
     if light.shape == "disk":
         built = AreaLight.disk(light.center, light.center + light.w, radius, luxels=light.grid[0],
                                pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
@@ -59,10 +83,28 @@ def _regrid_intensity(light, g):
                          f"{g} x {g}; keep luxels = [{gx}, {gy}], or give a table for the new grid")
 
 
-def with_luxels(light, g):
+def with_luxels(light: AreaLight, g: int) -> AreaLight:
     """The same light on a ``g x g`` grid; a mask light becomes a disk of its equal-area radius.
 
     A light with a per-luxel intensity table keeps it when the grid is unchanged and is refused otherwise.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+    g : int
+        Luxels per side, 1..64.
+
+    Returns
+    -------
+    AreaLight
+        The regridded light.
+
+    Raises
+    ------
+    SceneError
+        For an intensity table on another grid, a light that cannot be regridded (a mask light without
+        square cells), or an invalid ``g``.
     """
     _regrid_intensity(light, g)
     if light.shape in ("disk", "mask") and light.radius is not None:
@@ -75,9 +117,28 @@ def with_luxels(light, g):
     return built
 
 
-def with_pattern(light, pattern):
-    """The same light with luxels placed by another pattern (``"grid"`` or ``"jittered"``): same frame, size,
-    grid, seed, intensity table, name and appearance; only the samples move."""
+def with_pattern(light: AreaLight, pattern: str) -> AreaLight:
+    """The same light with luxels placed by another pattern (``"grid"`` or ``"jittered"``).
+
+    Same frame, size, grid, seed, intensity table, name and appearance; only the samples move.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+    pattern : {"grid", "jittered"}
+        The new pattern.
+
+    Returns
+    -------
+    AreaLight
+        The light with its samples re-placed (``light`` itself for a point light or the same pattern).
+
+    Raises
+    ------
+    SceneError
+        For an unknown pattern or a light whose luxels cannot be re-placed.
+    """
     if light.is_point or pattern == light.pattern:
         return light
     light = dataclasses.replace(light, pattern=pattern)
@@ -95,11 +156,33 @@ def with_pattern(light, pattern):
     return built
 
 
-def light_variant(light, radius=None, luxels=None, pattern=None):
+def light_variant(light: AreaLight, radius: float | None = None, luxels: int | None = None,
+                  pattern: str | None = None) -> AreaLight:
     """``light`` with any of: another luxel ``pattern``, a ``luxels x luxels`` grid, another ``radius``.
 
     None keeps the light's own.  Applied in that order, so a mask light given
     ``luxels`` becomes a disk of its equal-area radius first.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+    radius : float, optional
+        Another radius (:func:`with_radius`).
+    luxels : int, optional
+        Another ``luxels x luxels`` grid (:func:`with_luxels`).
+    pattern : {"grid", "jittered"}, optional
+        Another pattern (:func:`with_pattern`).
+
+    Returns
+    -------
+    AreaLight
+        The variant (``light`` itself when nothing changes).
+
+    Raises
+    ------
+    SceneError
+        As the functions it applies.
     """
     if pattern is not None:
         light = with_pattern(light, pattern)
@@ -110,28 +193,96 @@ def light_variant(light, radius=None, luxels=None, pattern=None):
     return light
 
 
-def scene_with_lights(scene, lights):
-    """A copy of ``scene`` with other lights (re-checked against the geometry)."""
+def scene_with_lights(scene: "Scene", lights: "Iterable[AreaLight]") -> "Scene":
+    """A copy of ``scene`` with other lights (re-checked against the geometry).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    lights : iterable of AreaLight
+        The new lights.
+
+    Returns
+    -------
+    Scene
+        The copy; meshes, materials and camera are shared.
+
+    Raises
+    ------
+    SceneError
+        When a light faces away from the scene.
+    """
     return dataclasses.replace(scene, lights=list(lights))
 
 
-def scene_with_radii(scene, radii):
-    """``scene`` with light ``k`` resized to ``radii[k]``."""
+def scene_with_radii(scene: "Scene", radii: "float | Sequence[float]") -> "Scene":
+    """``scene`` with light ``k`` resized to ``radii[k]``.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene; its lights must be disks or round mask lights.
+    radii : float or sequence of float
+        One radius for every light, or one per light (scene units).
+
+    Returns
+    -------
+    Scene
+        The copy.
+
+    Raises
+    ------
+    SceneError
+        As :func:`with_radius`.
+    """
     radii = np.broadcast_to(np.asarray(radii, float), (len(scene.lights),))
     return scene_with_lights(scene, [with_radius(light, r) for light, r in zip(scene.lights, radii)])
 
 
-def scene_with_luxels(scene, g):
-    """``scene`` with every light on a ``g x g`` luxel grid."""
+def scene_with_luxels(scene: "Scene", g: int) -> "Scene":
+    """``scene`` with every light on a ``g x g`` luxel grid.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    g : int
+        Luxels per side, 1..64.
+
+    Returns
+    -------
+    Scene
+        The copy.
+
+    Raises
+    ------
+    SceneError
+        As :func:`with_luxels`.
+    """
     return scene_with_lights(scene, [with_luxels(light, g) for light in scene.lights])
 
 
-def scaled_scene(scene, scale=1.0, translate=(0.0, 0.0, 0.0)):
+def scaled_scene(scene: "Scene", scale: float = 1.0, translate: "np.typing.ArrayLike" = (0.0, 0.0, 0.0)) -> "Scene":
     """``scene`` uniformly scaled about the origin, then translated (meshes, lights and camera).
 
     The result is the same picture at another size and place: every answer
     of the engine should be the same (tested on the hard cases at 1e-6,
     1e6 and 1e6 away from the origin).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    scale : float, default 1.0
+        Uniform scale factor.
+    translate : (3,) array_like of float, default (0, 0, 0)
+        Offset added after scaling (scene units).
+
+    Returns
+    -------
+    Scene
+        The scaled copy.
     """
     s = float(scale)
     t = np.asarray(translate, float)
