@@ -34,9 +34,19 @@ with vertex normals, and, on patches, a lift above the facet where the true
 surface dips below it.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from numpy.typing import ArrayLike
+
+    from .scene.mesh import Mesh
 
 #: Terminator treatments (:func:`query_points`): ``"smooth"`` moves the query points toward the smooth surface
 #: (Hanika's shift; patches on the true surface); ``"none"`` keeps them on the flat triangles.
@@ -83,7 +93,7 @@ class Base:
             self.curved = (self.patch >= 0) | curved_faces(self.vertices[self.faces], self.normals[self.faces])
 
     @classmethod
-    def from_meshes(cls, meshes, lift):
+    def from_meshes(cls, meshes: Sequence[Mesh], lift: ArrayLike) -> Base:
         """Merge ``meshes`` (lightbuffer_viz.Mesh) with per-mesh ``lift`` (P,) into one Base.
 
         Parameters
@@ -112,8 +122,8 @@ class Base:
                    np.asarray(lift, np.float64).reshape(len(meshes)))
 
 
-def curved_faces(tri, normals):
-    """Triangles whose vertex normals are not all the face's own normal: where a smooth surface differs from the flat triangle.
+def curved_faces(tri: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Triangles where a smooth surface differs from the flat triangle: some vertex normal off the face's.
 
     A triangle is curved when some vertex normal differs from the face's own normal (either side) by
     more than 1e-9 in cosine.  Zero-area triangles are not curved.
@@ -164,12 +174,12 @@ class Surface:
     base: np.ndarray
 
     @property
-    def n_vertices(self):
+    def n_vertices(self) -> int:
         """Number of vertices."""
         return len(self.vertices)
 
 
-def start_surface(base, meshes, on_surface=True):
+def start_surface(base: Base, meshes: Sequence[Mesh], on_surface: bool = True) -> Surface:
     """The Surface of ``meshes``, uniform subdivisions of the base's meshes; refinement edges are the longest edges.
 
     Parameters
@@ -207,7 +217,7 @@ def start_surface(base, meshes, on_surface=True):
     return s
 
 
-def longest_edge_first(vertices, faces):
+def longest_edge_first(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """``faces`` rotated (orientation kept) so the edge opposite column 0 is each face's longest.
 
     Parameters
@@ -231,7 +241,7 @@ def longest_edge_first(vertices, faces):
     return np.take_along_axis(faces, idx, axis=1)
 
 
-def edge_table(faces, n_vertices):
+def edge_table(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
     """Unique edges and the edge opposite each face's vertices.
 
     Parameters
@@ -258,7 +268,7 @@ def edge_table(faces, n_vertices):
     return edges, inverse.reshape(3, -1).T.copy()
 
 
-def close_marks(face_edges, marked):
+def close_marks(face_edges: np.ndarray, marked: np.ndarray) -> np.ndarray:
     """Mark the refinement edge of every face with a marked edge, until none is missing (in place).
 
     Terminates: each round marks at least one more edge of a finite set.
@@ -282,7 +292,8 @@ def close_marks(face_edges, marked):
         marked[face_edges[need, 0]] = True
 
 
-def bisect(base, s, edges, face_edges, marked, on_surface=True):
+def bisect(base: Base, s: Surface, edges: np.ndarray, face_edges: np.ndarray, marked: np.ndarray,
+           on_surface: bool = True) -> Surface:
     """Split every marked edge (already closed by :func:`close_marks`) at its midpoint.
 
     Parameters
@@ -338,7 +349,7 @@ def bisect(base, s, edges, face_edges, marked, on_surface=True):
     return out
 
 
-def vertex_base(s):
+def vertex_base(s: Surface) -> np.ndarray:
     """A base face each vertex lies in.
 
     Any of its faces' base faces: on a base edge or vertex the choice changes nothing below, every formula
@@ -359,7 +370,7 @@ def vertex_base(s):
     return vb
 
 
-def barycentric(points, tri):
+def barycentric(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     """Barycentric coordinates of ``points`` in triangles ``tri``.
 
     The coordinates are those of the point's projection onto the triangle's plane, clamped to the
@@ -415,7 +426,8 @@ def _place(base, s, idx, vbase, on_surface):
                 s.vertices[i] = patch_points(m, s.uv[i], patch[sel])
 
 
-def query_points(base, s, terminator="smooth", lift=None, idx=None):
+def query_points(base: Base, s: Surface, terminator: str = "smooth", lift: ArrayLike | None = None,
+                 idx: ArrayLike | None = None) -> np.ndarray:
     """(V, 3) float64: the points whose occlusion stands for each vertex of ``s``.
 
     Each vertex is lifted along its normal by its mesh's ``base.lift`` (so a
@@ -479,7 +491,7 @@ def query_points(base, s, terminator="smooth", lift=None, idx=None):
     return p + lift[:, None] * normals
 
 
-def hanika_shift(points, tri, normals, bary):
+def hanika_shift(points: np.ndarray, tri: np.ndarray, normals: np.ndarray, bary: np.ndarray) -> np.ndarray:
     """Points on flat triangles moved toward the smooth surface their vertex normals describe.
 
     Hanika, *Hacking the Shadow Terminator* (Ray Tracing Gems II, ch. 4,
@@ -508,7 +520,8 @@ def hanika_shift(points, tri, normals, bary):
     return points - ((bary * below)[:, :, None] * normals).sum(1)
 
 
-def tangent_cut(points, normals, luxels, where=None):
+def tangent_cut(points: np.ndarray, normals: np.ndarray, luxels: np.ndarray, where: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
     """Which points see some luxel below their tangent plane, and which luxels they see above it.
 
     The smooth surface's own occlusion, the second half of the ``"smooth"``
@@ -545,7 +558,7 @@ def tangent_cut(points, normals, luxels, where=None):
     return near[keep], above[keep]
 
 
-def curved_vertices(base, s, idx=None):
+def curved_vertices(base: Base, s: Surface, idx: ArrayLike | None = None) -> np.ndarray:
     """Vertices lying in a curved base face (:attr:`Base.curved`).
 
     Parameters
@@ -568,7 +581,7 @@ def curved_vertices(base, s, idx=None):
     return out if idx is None else out[idx]
 
 
-def below_facets(base, s):
+def below_facets(base: Base, s: Surface) -> np.ndarray:
     """How far each vertex of ``s`` on a patch must rise to be on or above the plane of every base facet it lies in.
 
     A vertex on the true surface dips below its chord facets where the surface is concave; on a base edge
@@ -607,7 +620,7 @@ def below_facets(base, s):
     return out
 
 
-def vertex_lifts(base, s, vb=None):
+def vertex_lifts(base: Base, s: Surface, vb: np.ndarray | None = None) -> np.ndarray:
     """Each vertex's lift, its mesh's ``base.lift`` (the first mesh's for a vertex of no face).
 
     Parameters
@@ -631,7 +644,8 @@ def vertex_lifts(base, s, vb=None):
                     base.lift[0])
 
 
-def split_longer(base, s, max_edge, on_surface=True, max_vertices=None):
+def split_longer(base: Base, s: Surface, max_edge: ArrayLike, on_surface: bool = True,
+                 max_vertices: int | None = None) -> Surface:
     """Bisect (newest-vertex, conformingly) until no edge is longer than ``max_edge``.
 
     A start for :func:`refine` that leaves a fine enough mesh alone and splits only what is coarse.
@@ -676,7 +690,9 @@ def split_longer(base, s, max_edge, on_surface=True, max_vertices=None):
         s = bisect(base, s, edges, fe, marked, on_surface)
 
 
-def refine(base, s, evaluate, min_edge, tolerance=0.1, on_surface=True, max_vertices=None, max_passes=64):
+def refine(base: Base, s: Surface, evaluate: Callable[[Surface, np.ndarray], ArrayLike], min_edge: ArrayLike,
+           tolerance: float = 0.1, on_surface: bool = True, max_vertices: int | None = None,
+           max_passes: int = 64) -> tuple[Surface, np.ndarray, dict]:
     """Refine ``s`` where the occlusion changes; the exact occlusion at every vertex.
 
     Parameters

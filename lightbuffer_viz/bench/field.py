@@ -22,9 +22,12 @@ under a finely tessellated PLY ball, written to a temporary folder and read
 through the scene loader like any user's files.
 """
 
+from __future__ import annotations
+
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,13 +37,34 @@ from ..examples import scene_path
 from ..scene.loader import load_scene
 from .occlusion import _median_time
 
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Callable, Sequence
+
 #: ``--scene user`` (the default list's last entry) is :func:`user_mesh_scene`'s.
 USER = "user"
 
 
-def user_mesh_scene(folder, side=100, ball=(360, 180)):
-    """Write ``terrain.stl`` (a ``side`` x ``side``-vertex height field, 20 x 20 units) and ``ball.ply``
-    (a sphere of radius 2 with ``ball`` = (theta, phi) resolution) and a scene using both; its path."""
+def user_mesh_scene(folder: str | os.PathLike, side: int = 100, ball: tuple[int, int] = (360, 180)) -> Path:
+    """Write a user-like scene (an STL terrain under a PLY ball) into ``folder``; its path.
+
+    The files are ``terrain.stl`` (a ``side`` x ``side``-vertex height field, 20 x 20 units), ``ball.ply``
+    (a sphere of radius 2 with ``ball`` = (theta, phi) resolution) and ``user_meshes.toml``, a scene using both.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        An existing folder.
+    side : int, default 100
+        Vertices per side of the terrain.
+    ball : (int, int), default (360, 180)
+        The ball's theta and phi resolution.
+
+    Returns
+    -------
+    pathlib.Path
+        The scene file.
+    """
     import pyvista as pv
 
     folder = Path(folder)
@@ -101,11 +125,28 @@ def _errors(field, ref, n_lights):
             "share_error": max(share_err)}
 
 
-def run_field_bench(scenes=None, repeats=3, with_reference=True, log=print):
+def run_field_bench(scenes: Sequence[str] | None = None, repeats: int = 3, with_reference: bool = True,
+                    log: Callable[[str], object] = print) -> list[dict]:
     """Rows of the table: per scene, the refined and the uniform field (and the reference's size and time).
 
-    ``scenes``: paths of scene files, or :data:`USER` for :func:`user_mesh_scene` (default: the paper-like
-    scene, the sphere on a plane and the user meshes).
+    Parameters
+    ----------
+    scenes : sequence of str, optional
+        Paths of scene files, or :data:`USER` for :func:`user_mesh_scene` (default: the paper-like
+        scene, the sphere on a plane and the user meshes).
+    repeats : int, default 3
+        Timed runs per field after a warm-up run.
+    with_reference : bool, default True
+        Also compute the reference field and the errors against it.
+    log : callable, default print
+        Receives progress lines.
+
+    Returns
+    -------
+    list of dict
+        Per scene and method (``refined``, ``uniform``): ``vertices``, ``seconds``, ``occlusion_s``,
+        ``min_edge``, ``passes``, the reference's ``reference_vertices`` and ``reference_s``, and with the
+        reference ``mean_error``, ``max_error``, ``state_area``, ``share_error`` (worst light).
     """
     scenes = scenes or [str(scene_path("paper_like")), str(scene_path("sphere_on_plane")), USER]
     rows = []
@@ -139,8 +180,21 @@ def run_field_bench(scenes=None, repeats=3, with_reference=True, log=print):
     return rows
 
 
-def format_table(rows, repeats):
-    """A markdown table of :func:`run_field_bench`'s rows."""
+def format_table(rows: Sequence[dict], repeats: int) -> str:
+    """A markdown table of :func:`run_field_bench`'s rows.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    repeats : int
+        The repeats they were measured with (named in the caption).
+
+    Returns
+    -------
+    str
+        Markdown, with a caption explaining the columns.
+    """
     head = ("| scene | field | vertices | time (s) | of it occlusion (s) | smallest edge | "
             "mean error | largest error | area in a wrong state | share error | reference |\n"
             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")

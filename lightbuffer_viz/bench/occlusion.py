@@ -8,10 +8,13 @@ which a method equals the brute-force reference, over the points the
 reference was run on.
 """
 
+from __future__ import annotations
+
 import math
 import platform
 import statistics
 import time
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -19,10 +22,15 @@ import numpy as np
 from ..api import ShadowSetup, warmup
 from ..scene.scene import sample_receivers
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..scene.scene import Scene
+
 B_VALUES = (1, 16, 64, 128)
 
 
-def fresh_compile_seconds(warmup="lightbuffer_viz.api:warmup"):
+def fresh_compile_seconds(warmup: str = "lightbuffer_viz.api:warmup") -> float:
     """Seconds a warm-up takes in a new process with an empty Numba cache (true compile time).
 
     Parameters
@@ -51,7 +59,7 @@ def fresh_compile_seconds(warmup="lightbuffer_viz.api:warmup"):
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def timed(fn):
+def timed(fn: Callable[[], object]) -> Callable[[], tuple[float, float, object]]:
     """Wrap ``fn() -> out`` as ``run() -> (wall seconds, CPU seconds, out)``, the form :func:`measure` times.
 
     Parameters
@@ -74,7 +82,8 @@ def timed(fn):
     return run
 
 
-def measure(run, repeats, slow_s=math.inf):
+def measure(run: Callable[[], tuple[float, float, object]], repeats: int, slow_s: float = math.inf
+            ) -> tuple[list[float], float, object]:
     """Time ``run() -> (seconds, CPU seconds, out)``: one warm-up run, then ``repeats`` runs.
 
     The warm-up run is timed as well: it is the only run kept when it took
@@ -119,7 +128,14 @@ def _median_time(fn, repeats):
     return statistics.median(times), cpu, out
 
 
-def embree_available():
+def embree_available() -> bool:
+    """Whether the optional Embree peer (``embreex``) can be imported.
+
+    Returns
+    -------
+    bool
+        True when ``import embreex`` works.
+    """
     try:
         import embreex  # noqa: F401
     except ImportError:
@@ -138,45 +154,50 @@ class EmbreeOccluder:
         The casters' triangles in world coordinates.
     """
 
-    def __init__(self, tris):
+    def __init__(self, tris: np.ndarray) -> None:
         from embreex import rtcore_scene as rtcs
         from embreex.mesh_construction import TriangleMesh
 
         self.scene = rtcs.EmbreeScene()
         TriangleMesh(self.scene, tris.astype(np.float32))
 
-    def visible_rays(self, origins, directions, tfar):
+    def visible_rays(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray) -> np.ndarray:
         """(n,) bool: True where no triangle lies on ``origins + t directions``, ``0 < t < tfar``.
 
         Parameters
         ----------
-        origins, directions : (n, 3) float32 arrays
-        tfar : (n,) float32 array
+        origins, directions : (n, 3) float32 ndarray
+            The rays.
+        tfar : (n,) float32 ndarray
             Ray lengths in units of ``directions`` (1 reaches the target).
 
         Returns
         -------
-        (n,) bool array
+        (n,) bool ndarray
+            True where the ray is unobstructed.
         """
         return np.asarray(self.scene.run(origins, directions, dists=tfar, query="OCCLUDED")) == -1
 
-    def occluded(self, origins, targets):
+    def occluded(self, origins: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """(n,) bool: True where a triangle lies between each origin and its target.
 
         Parameters
         ----------
-        origins, targets : (n, 3) float arrays
+        origins, targets : (n, 3) float ndarray
+            Segment ends (world coordinates; rounded to float32).
 
         Returns
         -------
-        (n,) bool array
+        (n,) bool ndarray
+            True where the segment is blocked.
         """
         o = origins.astype(np.float32)
         d = (targets - origins).astype(np.float32)
         return ~self.visible_rays(o, d, np.ones(len(o), np.float32))
 
 
-def embree_visible(tris, points, luxels, threads=1):
+def embree_visible(tris: np.ndarray, points: np.ndarray, luxels: np.ndarray, threads: int = 1
+                  ) -> Callable[[], np.ndarray]:
     """``run()`` -> (N, L) bool visibility by Embree occlusion rays (float32, as Embree computes).
 
     The Embree scene, its BVH (Embree builds it at the first query) and the
@@ -184,6 +205,22 @@ def embree_visible(tris, points, luxels, threads=1):
     splits the points into that many runs queried at once from a thread pool
     (embreex releases the GIL during a query), so Embree can use as many
     cores as the Numba engines.
+
+    Parameters
+    ----------
+    tris : (T, 3, 3) float ndarray
+        The casters' triangles (world coordinates).
+    points : (N, 3) float ndarray
+        The receiver points.
+    luxels : (L, 3) float ndarray
+        The luxels' world positions.
+    threads : int, default 1
+        Threads querying at once.
+
+    Returns
+    -------
+    callable
+        ``run() -> (N, L) bool ndarray``: True where the point sees the luxel.
     """
     from concurrent.futures import ThreadPoolExecutor
 
@@ -211,13 +248,39 @@ def embree_visible(tris, points, luxels, threads=1):
     return run
 
 
-def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_values=B_VALUES,
-              with_embree=True, seed=0, log=print):
+def run_bench(scene: Scene, n_points: int = 100_000, ref_points: int | None = None, repeats: int = 5, light: int = 0,
+              b_values: Sequence[int] = B_VALUES, with_embree: bool = True, seed: int = 0,
+              log: Callable[[str], object] = print) -> dict:
     """Run the occlusion benchmark on one scene; returns a dict with the table rows.
 
-    ``ref_points`` limits the brute-force reference to the first points
-    (its time is per point, so throughput stays comparable); None runs it on
-    all of them.
+    Parameters
+    ----------
+    scene : Scene
+        The scene; points are sampled on its receivers.
+    n_points : int, default 100_000
+        Receiver points.
+    ref_points : int, optional
+        Limits the brute-force reference to the first points (its time is per point, so throughput
+        stays comparable); None runs it on all of them.
+    repeats : int, default 5
+        Timed runs after a warm-up run (at most 3 for the reference).
+    light : int, default 0
+        Light index.
+    b_values : sequence of int, default ``B_VALUES``
+        The light buffer's resolutions.
+    with_embree : bool, default True
+        Also time Embree, when installed.
+    seed : int, default 0
+        Seed of the receiver points.
+    log : callable, default print
+        Receives progress lines.
+
+    Returns
+    -------
+    dict
+        ``scene``, ``light``, ``n_points``, ``n_ref``, ``n_luxels``, ``n_triangles``, ``rows`` (one dict
+        per method: ``seconds``, ``cpu``, ``candidates``, ``agreement``, ``points_per_s``, ...),
+        ``total_s`` and ``machine``.
     """
     t0 = time.perf_counter()
     warmup()  # every kernel compiled or loaded before anything is timed
@@ -266,12 +329,30 @@ def run_bench(scene, n_points=100_000, ref_points=None, repeats=5, light=0, b_va
                 total_s=time.perf_counter() - t0, machine=machine_line())
 
 
-def embree_method(threads):
-    """The row name of Embree's occlusion rays queried from ``threads`` threads."""
+def embree_method(threads: int) -> str:
+    """The row name of Embree's occlusion rays queried from ``threads`` threads.
+
+    Parameters
+    ----------
+    threads : int
+        Number of threads.
+
+    Returns
+    -------
+    str
+        The name.
+    """
     return f"Embree rays, {threads} thread{'s' if threads > 1 else ''}"
 
 
-def machine_line():
+def machine_line() -> str:
+    """One line about the machine and the libraries: processor, Numba threads and layer, versions.
+
+    Returns
+    -------
+    str
+        The line.
+    """
     return (f"{platform.processor() or platform.machine()}, {numba.config.NUMBA_NUM_THREADS} Numba threads "
             f"({numba.threading_layer() if _layer_ready() else 'layer not yet chosen'}), "
             f"Python {platform.python_version()}, numba {numba.__version__}, numpy {np.__version__}")
@@ -285,8 +366,19 @@ def _layer_ready():
     return True
 
 
-def format_table(result):
-    """Markdown table of one scene's result."""
+def format_table(result: dict) -> str:
+    """Markdown table of one scene's result.
+
+    Parameters
+    ----------
+    result : dict
+        A result of :func:`run_bench`.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
     ref_rate = result["rows"][0]["points_per_s"]
     lines = [f"**{result['scene']}**, light {result.get('light', 0)} — {result['n_points']:,} receiver points, "
              f"{result['n_luxels']} luxels, "

@@ -6,16 +6,50 @@ The paper-like scene at 768 x 768 with the paper's Figure 11 lights (radii
 (JIT excluded); errors are against the S = 1 render (exact everywhere).
 """
 
+from __future__ import annotations
+
 import statistics
+from typing import TYPE_CHECKING
 
 from ..render import STAGE_JIT, STAGE_OCCLUSION, RenderSettings, compare, render, seconds_after_jit
 from ..scene.variants import scene_with_radii
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..scene.scene import Scene
+
 S_VALUES = (1, 4, 8, 16)
 
 
-def run_bench(scene, radii=(1.5, 4.5), s_values=S_VALUES, lb_resolution=64, repeats=3, log=print):
-    """Render ``scene`` (lights resized to ``radii``) for each S; returns a list of row dicts."""
+def run_bench(scene: Scene, radii: Sequence[float] | None = (1.5, 4.5), s_values: Sequence[int] = S_VALUES,
+              lb_resolution: int = 64, repeats: int = 3, log: Callable[[str], object] = print
+             ) -> tuple[Scene, list[dict]]:
+    """Render ``scene`` (lights resized to ``radii``) for each S; returns the scene and a list of row dicts.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (it needs a camera: :func:`format_table` reads its size).
+    radii : sequence of float or None, default (1.5, 4.5)
+        The lights' radii (disk or round mask lights; None keeps them).
+    s_values : sequence of int, default ``S_VALUES``
+        The sampling densities; the errors are against the ``S = 1`` render, so 1 should come first.
+    lb_resolution : int, default 64
+        ``B`` of the light buffers.
+    repeats : int, default 3
+        Timed renders per S after a warm-up render.
+    log : callable, default print
+        Receives one line per S.
+
+    Returns
+    -------
+    scene : Scene
+        The scene with the lights resized.
+    rows : list of dict
+        Per S: ``S``, ``seconds`` (median after JIT), ``occlusion_s``, ``exact``, ``shaded``, ``stages``,
+        ``speedup`` against the first, and the errors of :func:`lightbuffer_viz.render.compare`.
+    """
     if radii is not None:
         scene = scene_with_radii(scene, radii)
     rows, exact = [], None
@@ -42,7 +76,23 @@ def run_bench(scene, radii=(1.5, 4.5), s_values=S_VALUES, lb_resolution=64, repe
     return scene, rows
 
 
-def format_table(scene, rows, repeats):
+def format_table(scene: Scene, rows: Sequence[dict], repeats: int) -> str:
+    """A markdown table of :func:`run_bench`'s rows, with the stages of one S = 8 render.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene :func:`run_bench` returned.
+    rows : list of dict
+        Its rows.
+    repeats : int
+        The repeats they were measured with (named in the caption).
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
     w, h = scene.camera.width, scene.camera.height
     radii = ", ".join(f"{x.radius:g}" for x in scene.lights)
     lines = [f"**{scene.name}**, {w} x {h}, lights of radius {radii} ({scene.lights[0].n_luxels} luxels each), "

@@ -19,8 +19,11 @@ of threads, the agreement with brute force; per
 family, the growth exponent of time per point against triangles.
 """
 
+from __future__ import annotations
+
 import threading
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +35,11 @@ from ..engine.hierarchy import build_topology, for_light
 from ..engine.light_space import to_light
 from .occlusion import _median_time, embree_available, embree_method, embree_visible, machine_line, sample_receivers
 from .scale_scenes import FAMILIES, TIERS, scale_scene
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from ..scene.scene import Scene
 
 
 class PeakMemory:
@@ -75,14 +83,57 @@ def _embree(tris, points, luxels, threads=1):
     return build, run, mem.grown
 
 
-def auto_ref_points(n_tri, n_lux, budget=4e9, lo=16, hi=2000):
-    """Points for brute force: about ``budget`` segment-triangle tests, within ``lo .. hi``."""
+def auto_ref_points(n_tri: int, n_lux: int, budget: float = 4e9, lo: int = 16, hi: int = 2000) -> int:
+    """Points for brute force: about ``budget`` segment-triangle tests, within ``lo .. hi``.
+
+    Parameters
+    ----------
+    n_tri : int
+        Triangles.
+    n_lux : int
+        Luxels.
+    budget : float, default 4e9
+        Segment-triangle tests allowed.
+    lo, hi : int, default 16, 2000
+        Bounds on the number of points.
+
+    Returns
+    -------
+    int
+        The number of points.
+    """
     return int(min(hi, max(lo, budget / max(1, n_tri * n_lux))))
 
 
-def run_case(scene, n_points=20_000, lb_points=None, ref_points=None, repeats=3, with_embree=True,
-             with_lightbuffer=True, seed=0, log=print):
-    """One scene: every method on the same points; returns a dict of rows (see module doc)."""
+def run_case(scene: Scene, n_points: int = 20_000, lb_points: int | None = None, ref_points: int | None = None,
+             repeats: int = 3, with_embree: bool = True, with_lightbuffer: bool = True, seed: int = 0,
+             log: Callable[[str], object] = print) -> dict:
+    """One scene: every method on the same points; returns a dict of rows (see module doc).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its first light is used).
+    n_points : int, default 20_000
+        Receiver points.
+    lb_points : int, optional
+        Points for the light buffer (default all).
+    ref_points : int, optional
+        Points for brute force (default :func:`auto_ref_points`).
+    repeats : int, default 3
+        Timed runs after a warm-up run.
+    with_embree, with_lightbuffer : bool, default True
+        Include Embree (when installed) and the light buffer.
+    seed : int, default 0
+        Seed of the receiver points.
+    log : callable, default print
+        Receives progress lines.
+
+    Returns
+    -------
+    dict
+        ``scene``, ``n_triangles``, ``n_luxels``, ``n_points``, ``n_ref`` and ``rows`` (one dict per method).
+    """
     pts = sample_receivers(scene, n_points, seed)
     tris, _ = scene.caster_triangles()
     n_tri = len(tris)
@@ -160,15 +211,43 @@ def run_case(scene, n_points=20_000, lb_points=None, ref_points=None, repeats=3,
     return dict(scene=scene.name, n_triangles=n_tri, n_luxels=len(lux), n_points=n_points, n_ref=n_ref, rows=rows)
 
 
-def embree_threads():
-    """Embree is queried from one thread and from as many as the Numba engines use (same cores)."""
+def embree_threads() -> list[int]:
+    """Embree is queried from one thread and from as many as the Numba engines use (same cores).
+
+    Returns
+    -------
+    list of int
+        The thread counts, sorted.
+    """
     import numba
 
     return sorted({1, numba.get_num_threads()})
 
 
-def run_point_light(scene, n_points=100_000, repeats=3, log=print):
-    """Hard shadows: the clusters engine against Embree's one ray per point, on the same points."""
+def run_point_light(scene: Scene, n_points: int = 100_000, repeats: int = 3, log: Callable[[str], object] = print
+                   ) -> dict:
+    """Hard shadows: the clusters engine against Embree's one ray per point, on the same points.
+
+    The scene's first light is replaced by a point light at its centre; the cluster hierarchy's walk
+    is timed beside the direction grid.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    n_points : int, default 100_000
+        Receiver points.
+    repeats : int, default 3
+        Timed runs after a warm-up run.
+    log : callable, default print
+        Receives a summary line.
+
+    Returns
+    -------
+    dict
+        ``clusters_s``, ``build_s``, ``bytes_per_triangle``, ``tested``, ``hierarchy_s``,
+        ``hierarchy_agrees``, and with Embree ``embree_s_<threads>`` and ``agreement``.
+    """
     from ..scene import AreaLight
 
     light = scene.lights[0]
@@ -203,8 +282,21 @@ def run_point_light(scene, n_points=100_000, repeats=3, log=print):
     return out
 
 
-def growth_exponent(cases, method):
-    """Least-squares slope of log(seconds per point) against log(triangles) over a family's sizes."""
+def growth_exponent(cases: Sequence[dict], method: str) -> float:
+    """Least-squares slope of log(seconds per point) against log(triangles) over a family's sizes.
+
+    Parameters
+    ----------
+    cases : list of dict
+        A family's results of :func:`run_case`.
+    method : str
+        The row's method name.
+
+    Returns
+    -------
+    float
+        The slope (NaN with fewer than two sizes).
+    """
     xs, ys = [], []
     for c in cases:
         for r in c["rows"]:
@@ -216,9 +308,38 @@ def growth_exponent(cases, method):
     return float(np.polyfit(xs, ys, 1)[0])
 
 
-def run_scale(families=FAMILIES, tiers=("20k", "300k", "1.3M"), n_points=20_000, lb_budget=2e8, repeats=3,
-              with_embree=True, with_lightbuffer=True, point_light_tier="300k", log=print):
-    """Every family at every tier; returns ``{"families": {name: [case, ...]}, "point_lights": [...], ...}``."""
+def run_scale(families: Sequence[str] = FAMILIES, tiers: Sequence[str] = ("20k", "300k", "1.3M"),
+              n_points: int = 20_000, lb_budget: float = 2e8, repeats: int = 3, with_embree: bool = True,
+              with_lightbuffer: bool = True, point_light_tier: str = "300k",
+              log: Callable[[str], object] = print) -> dict:
+    """Every family at every tier; returns ``{"families": {name: [case, ...]}, "point_lights": [...], ...}``.
+
+    Parameters
+    ----------
+    families : sequence of str, default ``FAMILIES``
+        Scene families (:data:`~lightbuffer_viz.bench.scale_scenes.FAMILIES`).
+    tiers : sequence of str, default ("20k", "300k", "1.3M")
+        Size tiers (:data:`~lightbuffer_viz.bench.scale_scenes.TIERS`).
+    n_points : int, default 20_000
+        Receiver points per case.
+    lb_budget : float, default 2e8
+        Budget of the light buffer's candidate tests, which sets its points: ``lb_budget / triangles**0.75``
+    (at least 500; it examines more per point on larger meshes).
+    repeats : int, default 3
+        Timed runs after a warm-up run.
+    with_embree, with_lightbuffer : bool, default True
+        Include Embree (when installed) and the light buffer.
+    point_light_tier : str, default "300k"
+        The tier at which point lights are compared too.
+    log : callable, default print
+        Receives progress lines.
+
+    Returns
+    -------
+    dict
+        ``families`` (name -> list of :func:`run_case` results, each with its ``tier``),
+        ``point_lights`` (:func:`run_point_light` results), ``jit_s``, ``machine``, ``repeats``.
+    """
     t_jit = warmup()
     result = dict(families={}, point_lights=[], jit_s=t_jit, machine=machine_line(), repeats=repeats)
     for fam in families:
@@ -237,8 +358,19 @@ def run_scale(families=FAMILIES, tiers=("20k", "300k", "1.3M"), n_points=20_000,
     return result
 
 
-def format_scale(result):
-    """Markdown: one table per family, the growth exponents, the point-light comparison."""
+def format_scale(result: dict) -> str:
+    """Markdown: one table per family, the growth exponents, the point-light comparison.
+
+    Parameters
+    ----------
+    result : dict
+        A result of :func:`run_scale`.
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
     out = []
     for fam, cases in result["families"].items():
         out += [f"**{fam}** — receivers: 20,000 points (light buffer: a subset on large meshes, brute force: the "

@@ -34,8 +34,8 @@ SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
 ATTENUATIONS = ("none", "inverse_square", "spot")
 
 
-def light_frame(center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", up: "np.typing.ArrayLike | None" = None, source: str = "<arrays>",
-                field: str = "light") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def light_frame(center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", up: "np.typing.ArrayLike | None" = None,
+                source: str = "<arrays>", field: str = "light") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Orthonormal light frame ``(u, v, w)`` for a light at ``center`` aimed at ``aim``.
 
     ``v`` is ``up`` projected onto the light plane (default: world +z, or +y
@@ -155,9 +155,10 @@ class AreaLight:
 
     # ----------------------------------------------------------- constructors
     @classmethod
-    def disk(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", radius: float, luxels: int = 16, pattern: str = "grid",
-             seed: int = 0, intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
-             source: str = "<arrays>", field: str = "light") -> "AreaLight":
+    def disk(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", radius: float, luxels: int = 16,
+             pattern: str = "grid", seed: int = 0, intensity: "np.typing.ArrayLike | None" = None,
+             up: "np.typing.ArrayLike | None" = None, name: str = "light", source: str = "<arrays>",
+             field: str = "light") -> "AreaLight":
         """A round light of ``radius`` on a ``luxels x luxels`` grid (cell centres inside the circle).
 
         Parameters
@@ -209,8 +210,8 @@ class AreaLight:
                           name, source, field, radius=r)
 
     @classmethod
-    def point(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", name: str = "light", source: str = "<arrays>",
-              field: str = "light") -> "AreaLight":
+    def point(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", name: str = "light",
+              source: str = "<arrays>", field: str = "light") -> "AreaLight":
         """A point light: one luxel (G = 1) at ``center``; shadows are hard (0 or 1).
 
         Parameters
@@ -239,8 +240,8 @@ class AreaLight:
     @classmethod
     def rectangle(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", width: float, height: float,
                   luxels: int | tuple[int, int] = 16, pattern: str = "grid", seed: int = 0,
-                  intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
-                  source: str = "<arrays>", field: str = "light") -> "AreaLight":
+                  intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None,
+                  name: str = "light", source: str = "<arrays>", field: str = "light") -> "AreaLight":
         """A ``width`` (along u) x ``height`` (along v) light on a ``gx x gy`` grid.
 
         Parameters
@@ -285,8 +286,8 @@ class AreaLight:
     @classmethod
     def polygon(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", vertices: "np.typing.ArrayLike",
                 luxels: int | tuple[int, int] = 16, pattern: str = "grid", seed: int = 0,
-                intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
-                source: str = "<arrays>", field: str = "light") -> "AreaLight":
+                intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None,
+                name: str = "light", source: str = "<arrays>", field: str = "light") -> "AreaLight":
         """A simple polygon given by (K, 2) light-plane vertices around ``center`` (even-odd rule).
 
         Parameters
@@ -335,10 +336,11 @@ class AreaLight:
         return light
 
     @classmethod
-    def from_mask(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", mask: "np.typing.ArrayLike", width: float | None = None,
-                  height: float | None = None, radius: float | None = None, pattern: str = "grid", seed: int = 0,
-                  intensity: "np.typing.ArrayLike | None" = None, up: "np.typing.ArrayLike | None" = None, name: str = "light",
-                  source: str = "<arrays>", field: str = "light") -> "AreaLight":
+    def from_mask(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", mask: "np.typing.ArrayLike",
+                  width: float | None = None, height: float | None = None, radius: float | None = None,
+                  pattern: str = "grid", seed: int = 0, intensity: "np.typing.ArrayLike | None" = None,
+                  up: "np.typing.ArrayLike | None" = None, name: str = "light", source: str = "<arrays>",
+                  field: str = "light") -> "AreaLight":
         """A light given as a (gy, gx) bitmap (row 0 at -v, column 0 at -u).
 
         Its size is either ``width`` (and optionally ``height``) of the whole

@@ -224,7 +224,8 @@ class Mesh:
         return dataclasses.replace(self, faces=self.faces[:, ::-1].copy(),
                                    normals=None if self.normals is None else -self.normals)
 
-    def transformed(self, scale: "float | np.typing.ArrayLike" = 1.0, rotate_deg: "np.typing.ArrayLike" = (0.0, 0.0, 0.0),
+    def transformed(self, scale: "float | np.typing.ArrayLike" = 1.0,
+                    rotate_deg: "np.typing.ArrayLike" = (0.0, 0.0, 0.0),
                     translate: "np.typing.ArrayLike" = (0.0, 0.0, 0.0)) -> "Mesh":
         """A copy scaled (scalar or per axis), rotated about x, then y, then z (degrees), then translated.
 

@@ -209,7 +209,8 @@ class Tessellation:
         self.leaves, self.tolerance = leaves, tolerance
 
 
-def tessellate(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE, max_depth: int = MAX_DEPTH) -> Tessellation:
+def tessellate(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE, max_depth: int = MAX_DEPTH
+              ) -> Tessellation:
     """Subdivide a bicubic B-spline patch until flat; triangulate without cracks (module docs).
 
     Parameters
@@ -325,7 +326,8 @@ def tessellate(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE,
     return Tessellation(pos, normal, uv, faces, np.array(sorted(leaves), np.int64).reshape(-1, 3), tol)
 
 
-def patch_mesh(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE, max_depth: int = MAX_DEPTH, **kw) -> Mesh:
+def patch_mesh(net: "np.typing.ArrayLike", tolerance: float = DEFAULT_TOLERANCE, max_depth: int = MAX_DEPTH, **kw
+              ) -> Mesh:
     """A :class:`Mesh` of one subdivided patch: exact vertex normals, ``uv``, ``patch`` = 0, ``patch_nets``.
 
     Parameters

@@ -27,8 +27,8 @@ def _frame(normal):
     return e1, np.cross(n, e1), n
 
 
-def plane(center: "np.typing.ArrayLike" = (0, 0, 0), normal: "np.typing.ArrayLike" = (0, 0, 1), size: tuple[float, float] = (1.0, 1.0),
-          resolution: tuple[int, int] = (1, 1), **kw) -> Mesh:
+def plane(center: "np.typing.ArrayLike" = (0, 0, 0), normal: "np.typing.ArrayLike" = (0, 0, 1),
+          size: tuple[float, float] = (1.0, 1.0), resolution: tuple[int, int] = (1, 1), **kw) -> Mesh:
     """A rectangle of ``size`` centred at ``center`` facing ``normal``, split into a grid.
 
     Parameters
@@ -63,7 +63,8 @@ def plane(center: "np.typing.ArrayLike" = (0, 0, 0), normal: "np.typing.ArrayLik
     return Mesh(v, _grid_faces(nu, nv), normals, **kw)
 
 
-def sphere(center: "np.typing.ArrayLike" = (0, 0, 0), radius: float = 1.0, resolution: tuple[int, int] = (32, 16), **kw) -> Mesh:
+def sphere(center: "np.typing.ArrayLike" = (0, 0, 0), radius: float = 1.0, resolution: tuple[int, int] = (32, 16), **kw
+          ) -> Mesh:
     """A UV sphere with one vertex at each pole (no degenerate faces).
 
     Parameters
@@ -103,7 +104,8 @@ def sphere(center: "np.typing.ArrayLike" = (0, 0, 0), radius: float = 1.0, resol
     return Mesh(c + radius * unit, np.array(faces, dtype=np.int64), unit.copy(), **kw)
 
 
-def box(center: "np.typing.ArrayLike" = (0, 0, 0), size: "np.typing.ArrayLike" = (1.0, 1.0, 1.0), resolution: int = 1, **kw) -> Mesh:
+def box(center: "np.typing.ArrayLike" = (0, 0, 0), size: "np.typing.ArrayLike" = (1.0, 1.0, 1.0), resolution: int = 1,
+        **kw) -> Mesh:
     """An axis-aligned box, each face split into ``resolution`` x ``resolution`` cells.
 
     Parameters

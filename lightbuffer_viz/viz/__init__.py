@@ -8,7 +8,11 @@ renders headless (Debian ``libegl1 libgl1-mesa-dri``).
 import os
 
 
-def ensure_offscreen():
-    """Pick a headless VTK render window when there is no X display (call before pyvista renders)."""
+def ensure_offscreen() -> None:
+    """Pick a headless VTK render window when there is no X display (call before pyvista renders).
+
+    Without ``DISPLAY`` and with no ``VTK_DEFAULT_OPENGL_WINDOW`` already set, it sets that variable to
+    ``vtkEGLRenderWindow``; otherwise it changes nothing.
+    """
     if not os.environ.get("DISPLAY") and "VTK_DEFAULT_OPENGL_WINDOW" not in os.environ:
         os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = "vtkEGLRenderWindow"

@@ -10,10 +10,23 @@ luxels and outline, with a line from the light's centre to where it aims.
 The view only draws: the states come from the field (i.e. the engine).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ViewError
 from . import common
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import pyvista
+    from vtkmodules.vtkRenderingAnnotation import vtkLegendBoxActor
+
+    from ..scene.light import AreaLight
+    from ..scene.scene import Scene
 
 #: grey of meshes that do not receive shadows (drawn for context only)
 NON_RECEIVER = "#B8B8B8"
@@ -22,27 +35,69 @@ LIGHT_FILL = "#FFD21F"
 LIGHT_EDGE = "#7A5C00"
 
 
-def state_shares(field, light=0):
-    """(3,) float64: shares of the field's surface area lit, in penumbra, in umbra for ``light``
-    (:func:`lightbuffer_viz.fields.state_area_shares`)."""
+def state_shares(field: pyvista.PolyData, light: int = 0) -> np.ndarray:
+    """(3,) float64: shares of the field's surface area lit, in penumbra, in umbra for ``light``.
+
+    See :func:`lightbuffer_viz.fields.state_area_shares`.
+
+    Parameters
+    ----------
+    field : pyvista.PolyData
+        A field with point array ``state_<light>``.
+    light : int, default 0
+        Light index.
+
+    Returns
+    -------
+    (3,) float64 ndarray
+        In the order of :data:`common.STATES`.
+    """
     from ..fields import state_area_shares
 
     shares = state_area_shares(field, light)
     return np.array([shares[s] for s, _, _ in common.STATES])
 
 
-def legend_labels(field, light=0):
-    """The legend's entries ``[(label, colour), ...]``, one per state, e.g. ``"penumbra   3.5 % of area"``."""
+def legend_labels(field: pyvista.PolyData, light: int = 0) -> list[tuple[str, str]]:
+    """The legend's entries ``[(label, colour), ...]``, one per state, e.g. ``"penumbra   3.5 % of area"``.
+
+    Parameters
+    ----------
+    field : pyvista.PolyData
+        A field with point array ``state_<light>``.
+    light : int, default 0
+        Light index.
+
+    Returns
+    -------
+    list of (str, str)
+        Label and ``"#RRGGBB"`` colour of each state.
+    """
     shares = state_shares(field, light)
     return [(f"{name:<8} {100.0 * s:5.1f} % of area", colour)
             for (_, name, colour), s in zip(common.STATES, shares)]
 
 
-def legend_actor(entries, position=(0.02, 0.03), size=(0.42, 0.15)):
+def legend_actor(entries: Sequence[tuple[str, str]], position: tuple[float, float] = (0.02, 0.03),
+                 size: tuple[float, float] = (0.42, 0.15)) -> vtkLegendBoxActor:
     """A ``vtkLegendBoxActor``: black text, each entry's colour as a solid swatch (readable for yellow).
 
-    ``entries``: ``[(label, colour), ...]``.  VTK colours an entry's text with the entry colour, which
-    makes a light yellow unreadable on white; the swatch is therefore an icon and the text black.
+    VTK colours an entry's text with the entry colour, which makes a light yellow unreadable on white;
+    the swatch is therefore an icon and the text black.
+
+    Parameters
+    ----------
+    entries : sequence of (str, str)
+        ``[(label, colour), ...]``; colours as PyVista accepts them.
+    position : (float, float), default (0.02, 0.03)
+        Lower-left corner, normalised viewport coordinates.
+    size : (float, float), default (0.42, 0.15)
+        Extent, normalised viewport coordinates.
+
+    Returns
+    -------
+    vtkLegendBoxActor
+        The actor (not yet added); attribute ``lbviz_labels`` lists the labels.
     """
     import pyvista as pv
     from vtkmodules.vtkRenderingAnnotation import vtkLegendBoxActor
@@ -104,8 +159,18 @@ def _draw_light(p, light):
     return lux, out
 
 
-def overview_camera(p, scene, light):
-    """Frame the scene and the light together, looking across the light's direction."""
+def overview_camera(p: pyvista.Plotter, scene: Scene, light: AreaLight) -> None:
+    """Frame the scene and the light together, looking across the light's direction.
+
+    Parameters
+    ----------
+    p : pyvista.Plotter
+        The plotter (its active renderer's camera is set).
+    scene : Scene
+        The scene.
+    light : AreaLight
+        The light to frame with it.
+    """
     centre = np.asarray(scene.center, float)
     lc = np.asarray(light.center, float)
     axis = lc - centre
@@ -134,19 +199,23 @@ def overview_camera(p, scene, light):
 LAYOUT = {"shape": (1, 2), "col_weights": [2.2, 1]}
 
 
-def classification_plotter(scene, field, light=0, off_screen=True, window_size=(1200, 900), plotter=None):
+def classification_plotter(scene: Scene, field: pyvista.PolyData, light: int | str = 0, off_screen: bool = True,
+                           window_size: tuple[int, int] = (1200, 900),
+                           plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
     """A :class:`pyvista.Plotter`: receivers lit / penumbra / umbra for one light of ``scene``.
 
     Parameters
     ----------
     scene : Scene
+        The scene the field was computed for.
     field : pyvista.PolyData
         From :func:`lightbuffer_viz.fields.scene_field` (arrays ``state_<k>``).
-    light : int or str
+    light : int or str, default 0
         Light index or name.
-    off_screen : bool
+    off_screen : bool, default True
         True renders headless (export / tests); False opens a window on ``show()``.
-    window_size : (int, int)
+    window_size : (int, int), default (1200, 900)
+        Window size in pixels.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 
@@ -154,6 +223,13 @@ def classification_plotter(scene, field, light=0, off_screen=True, window_size=(
     -------
     pyvista.Plotter
         Two viewports: (0, 0) the scene camera, (0, 1) an overview with the light.
+
+    Raises
+    ------
+    ViewError
+        When the field has no ``state_<k>`` for the light.
+    SceneError
+        For an unknown light.
     """
     k = _light_index(scene, light)
     lt = scene.lights[k]

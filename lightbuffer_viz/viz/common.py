@@ -5,10 +5,24 @@ by the engine (``lightbuffer_viz.fields``, ``lightbuffer_viz.render``,
 ``ShadowSetup.explain``) and only draw them.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..errors import ViewError
 from . import ensure_offscreen
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Sequence
+
+    import pyvista
+    from numpy.typing import ArrayLike
+
+    from ..scene.light import AreaLight
+    from ..scene.scene import Scene
 
 #: state -> (name, colour): colour-blind-safe (Okabe–Ito) and ordered light to dark
 STATES = ((0, "lit", "#F0E442"), (1, "penumbra", "#E69F00"), (2, "umbra", "#0072B2"))
@@ -18,13 +32,37 @@ BACKGROUND = "white"
 TEXT = "black"
 
 
-def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), plotter=None, **kw):
+def new_plotter(off_screen: bool = True, window_size: tuple[int, int] = (1024, 768), shape: tuple[int, int] = (1, 1),
+                plotter: pyvista.Plotter | None = None, **kw) -> pyvista.Plotter:
     """A :class:`pyvista.Plotter` ready for headless export (``off_screen``) or an interactive window.
 
     With ``plotter`` (an existing plotter of the same ``shape``, e.g. a
     ``pyvistaqt.QtInteractor`` in the desktop GUI), that plotter is cleared
     and returned instead, so every view can draw into an embedded widget;
     ``off_screen``, ``window_size`` and ``kw`` are then ignored.
+
+    Parameters
+    ----------
+    off_screen : bool, default True
+        Render headless (:func:`~lightbuffer_viz.viz.ensure_offscreen` is called first).
+    window_size : (int, int), default (1024, 768)
+        Window size in pixels.
+    shape : (int, int), default (1, 1)
+        Subplot rows and columns.
+    plotter : pyvista.Plotter, optional
+        A plotter to clear and reuse.
+    **kw
+        Passed to :class:`pyvista.Plotter` (e.g. ``col_weights``).
+
+    Returns
+    -------
+    pyvista.Plotter
+        With a white background and subplot (0, 0) active.
+
+    Raises
+    ------
+    ViewError
+        When ``plotter`` has another shape.
     """
     if plotter is not None:
         if tuple(plotter.shape) != tuple(shape):
@@ -45,12 +83,21 @@ def new_plotter(off_screen=True, window_size=(1024, 768), shape=(1, 1), plotter=
     return p
 
 
-def attach(plotter, name, value):
+def attach(plotter: pyvista.Plotter, name: str, value: object) -> None:
     """Keep ``value`` on ``plotter`` as attribute ``name`` (what the view drew, for tests and the GUI), new or not.
 
     PyVista refuses new attributes unless set through ``set_new_attribute``,
     which in turn cannot set them on a Qt plotter (``pyvistaqt.QtInteractor``);
     there the instance dictionary takes it.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter.
+    name : str
+        The attribute's name.
+    value : object
+        What to keep.
     """
     import pyvista as pv
 
@@ -63,8 +110,18 @@ def attach(plotter, name, value):
         plotter.__dict__[name] = value
 
 
-def apply_camera(plotter, scene, zoom=1.0):
-    """Use the scene's camera (eye, look-at, up, vertical fov) if it has one, else an isometric view."""
+def apply_camera(plotter: pyvista.Plotter, scene: Scene, zoom: float = 1.0) -> None:
+    """Use the scene's camera (eye, look-at, up, vertical fov) if it has one, else an isometric view.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter (its active renderer is set).
+    scene : Scene
+        The scene whose camera is used.
+    zoom : float, default 1.0
+        Zoom factor applied after.
+    """
     cam = scene.camera
     if cam is None:
         plotter.view_isometric()
@@ -75,8 +132,21 @@ def apply_camera(plotter, scene, zoom=1.0):
         plotter.camera.zoom(zoom)
 
 
-def scene_polydata(scene, meshes=None):
-    """The scene's meshes (all, or the indices given) as one PolyData with a ``mesh_id`` cell array."""
+def scene_polydata(scene: Scene, meshes: Sequence[int] | None = None) -> pyvista.PolyData:
+    """The scene's meshes (all, or the indices given) as one PolyData with a ``mesh_id`` cell array.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    meshes : sequence of int, optional
+        Indices of the meshes to include (default all; at least one).
+
+    Returns
+    -------
+    pyvista.PolyData
+        The merged triangles; cell array ``mesh_id`` (int32) is each triangle's mesh index.
+    """
     import pyvista as pv
 
     parts = []
@@ -88,8 +158,21 @@ def scene_polydata(scene, meshes=None):
     return pv.merge(parts) if len(parts) > 1 else parts[0]
 
 
-def light_luxels_polydata(light, visible=None):
-    """The light's luxels in 3-D as small squares on its plane (``visible`` -> cell array ``visible``)."""
+def light_luxels_polydata(light: AreaLight, visible: ArrayLike | None = None) -> pyvista.PolyData:
+    """The light's luxels in 3-D as small squares on its plane (``visible`` -> cell array ``visible``).
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+    visible : (L,) array_like of bool, optional
+        Luxel visibility in luxel order, stored as cell array ``visible`` (uint8).
+
+    Returns
+    -------
+    pyvista.PolyData
+        One quad per luxel, in luxel order (a small marker for a point light).
+    """
     import pyvista as pv
 
     xy = light.luxel_offsets()
@@ -108,15 +191,26 @@ def light_luxels_polydata(light, visible=None):
     return pd
 
 
-def light_outline_polydata(light):
-    """The light's outline (disk, rectangle or polygon) as a closed line in 3-D."""
+def light_outline_polydata(light: AreaLight) -> pyvista.PolyData:
+    """The light's outline (disk, rectangle or polygon) as a closed line in 3-D.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+
+    Returns
+    -------
+    pyvista.PolyData
+        A closed polyline (world coordinates).
+    """
     import pyvista as pv
 
     pts = light.outline_world(64)
     return pv.lines_from_points(np.vstack([pts, pts[:1]]))
 
 
-def penumbra_point(scene, light=0, max_edge=None):
+def penumbra_point(scene: Scene, light: int | str = 0, max_edge: float | None = None) -> np.ndarray:
     """A receiver point in the penumbra of ``light`` that shows the engine at work.
 
     Among the receiver vertices with occlusion in [0.25, 0.75], the one whose
@@ -128,9 +222,24 @@ def penumbra_point(scene, light=0, max_edge=None):
     offset along their normals like :func:`lightbuffer_viz.fields.scene_field`;
     the engine computes everything (:class:`lightbuffer_viz.ShadowSetup`).
 
+    Parameters
+    ----------
+    scene : Scene
+        The scene; it needs a receiving mesh.
+    light : int or str, default 0
+        Light index or name.
+    max_edge : float, optional
+        Longest edge of the receivers searched (scene units).
+
     Returns
     -------
-    (3,) float64 world point.
+    (3,) float64 ndarray
+        The world point.
+
+    Raises
+    ------
+    ViewError
+        When the scene has no receiving mesh.
     """
     from ..api import ShadowSetup
     from ..engine.hierarchy_occlusion import STAT_CLUSTERS
@@ -154,8 +263,16 @@ def penumbra_point(scene, light=0, max_edge=None):
     return pts[best].copy()
 
 
-def save_screenshot(plotter, path):
-    """Render ``plotter`` to a PNG atomically (temporary file, then rename) and close it."""
+def save_screenshot(plotter: pyvista.Plotter, path: str | os.PathLike) -> None:
+    """Render ``plotter`` to a PNG atomically (temporary file, then rename) and close it.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter (made ``off_screen``).
+    path : str or os.PathLike
+        The PNG file (its folder is made if needed).
+    """
     from ..io import atomic_path
 
     with atomic_path(path) as tmp:

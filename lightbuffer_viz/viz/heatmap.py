@@ -1,6 +1,10 @@
 """Occlusion heatmap view: continuous occlusion on the receivers, one panel per light,
 or (``combined=True``) one panel of the occlusion averaged over the lights."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..fields import state_area_shares, vertex_areas
@@ -8,31 +12,59 @@ from .common import OCCLUSION_CMAP as CMAP
 from .common import apply_camera as _camera
 from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)
 
+if TYPE_CHECKING:
+    import pyvista
 
-def layout(scene, combined=False):
-    """Subplot layout of the view for ``scene`` (one panel per light, or one combined panel)."""
+    from ..scene.scene import Scene
+
+
+def layout(scene: Scene, combined: bool = False) -> dict:
+    """Subplot layout of the view for ``scene`` (one panel per light, or one combined panel).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    combined : bool, default False
+        One panel of the mean occlusion.
+
+    Returns
+    -------
+    dict
+        ``{"shape": (1, n)}``, keyword arguments of :func:`~lightbuffer_viz.viz.common.new_plotter`.
+    """
     return {"shape": (1, 1 if combined else max(1, len(scene.lights)))}
 
 
-def heatmap_plotter(scene, field, window_size=(1600, 800), off_screen=True, title=None, combined=False,
-                    plotter=None):
+def heatmap_plotter(scene: Scene, field: pyvista.PolyData, window_size: tuple[int, int] = (1600, 800),
+                    off_screen: bool = True, title: str | None = None, combined: bool = False,
+                    plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
     """A :class:`pyvista.Plotter` showing ``occlusion_<k>`` of ``field`` for every light of ``scene``.
 
     Parameters
     ----------
     scene : Scene
+        The scene the field was computed for.
     field : pyvista.PolyData
         From :func:`lightbuffer_viz.fields.scene_field`.
-    window_size : (int, int)
-    off_screen : bool
+    window_size : (int, int), default (1600, 800)
+        Window size in pixels (half as wide for one light).
+    off_screen : bool, default True
+        Render headless; False opens a window on ``show()``.
     title : str, optional
         Overall title (default: the scene's name and light-buffer settings).
-    combined : bool
+    combined : bool, default False
         One panel of the mean occlusion over the lights, weighted equally
         (``1 - mean visibility``; point array ``occlusion_mean``) instead of
         one panel per light.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of shape :func:`layout`; cleared first) instead of a new one.
+
+    Returns
+    -------
+    pyvista.Plotter
+        One viewport per light (or one, combined), each with a colour bar and a caption giving the shares
+        of the area lit, in penumbra and in umbra.
     """
     if combined:
         return _combined_plotter(scene, field, window_size, off_screen, title, plotter)
@@ -73,8 +105,21 @@ def _how(field):
     return ""
 
 
-def mean_occlusion(scene, field):
-    """(N,) float64: the mean of ``occlusion_<k>`` over the scene's lights, weighted equally."""
+def mean_occlusion(scene: Scene, field: pyvista.PolyData) -> np.ndarray:
+    """(N,) float64: the mean of ``occlusion_<k>`` over the scene's lights, weighted equally.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its number of lights).
+    field : pyvista.PolyData
+        A field with point arrays ``occlusion_<k>``.
+
+    Returns
+    -------
+    (N,) float64 ndarray
+        The mean occlusion at each vertex.
+    """
     n = len(scene.lights)
     return np.mean([np.asarray(field.point_data[f"occlusion_{k}"], np.float64) for k in range(n)], axis=0)
 
@@ -112,14 +157,40 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
     return p
 
 
-def terminator_plotter(scene, faceted, smooth, light=0, window_size=(1600, 800), off_screen=True, plotter=None):
-    """The shadow terminator, side by side: light ``light``'s occlusion on the flat triangles (left,
-    ``faceted``: a field computed with ``terminator="none"``) and on the smooth surface (right, ``smooth``:
-    ``terminator="smooth"``), looking at the curved receivers from the scene's camera direction.
+def terminator_plotter(scene: Scene, faceted: pyvista.PolyData, smooth: pyvista.PolyData, light: int = 0,
+                       window_size: tuple[int, int] = (1600, 800), off_screen: bool = True,
+                       plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
+    """The shadow terminator, side by side: occlusion on the flat triangles and on the smooth surface.
+
+    Light ``light``'s occlusion on the flat triangles (left, ``faceted``: a field computed with
+    ``terminator="none"``) and on the smooth surface (right, ``smooth``: ``terminator="smooth"``),
+    looking at the curved receivers from the scene's camera direction.
 
     The difference is drawn from the fields only (point array ``curved`` says where the treatment
     applied); each panel's caption (actor ``title``) gives the share of the curved area in shadow, and
     actor ``receivers`` is the field drawn.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene both fields were computed for.
+    faceted : pyvista.PolyData
+        The field with ``terminator="none"``.
+    smooth : pyvista.PolyData
+        The field with ``terminator="smooth"`` (point array ``curved``).
+    light : int, default 0
+        Light index.
+    window_size : (int, int), default (1600, 800)
+        Window size in pixels.
+    off_screen : bool, default True
+        Render headless; False opens a window on ``show()``.
+    plotter : pyvista.Plotter, optional
+        Draw into this plotter (of shape (1, 2); cleared first) instead of a new one.
+
+    Returns
+    -------
+    pyvista.Plotter
+        Two linked viewports: (0, 0) faceted, (0, 1) smooth.
     """
     from .common import new_plotter
 

@@ -13,10 +13,22 @@ light-buffer engine (``engine="lightbuffer"``: the paper's walk through
 lb-regions, whatever the library's default engine is); the view only draws it.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from . import common
 from .common import penumbra_point
+
+if TYPE_CHECKING:
+    import pyvista
+    from numpy.typing import ArrayLike
+
+    from ..api import Explanation
+    from ..engine.light_buffer import LightBuffer
+    from ..scene.scene import Scene
 
 #: what became of an examined triangle -> (role, label, colour): Okabe–Ito
 ROLES = ((0, "examined, culled (not projected)", "#56B4E9"),
@@ -34,10 +46,21 @@ LUXEL_HIDDEN = "#3A3A3A"
 default_point = penumbra_point
 
 
-def regions_polydata(buffer, ix=None, iy=None):
+def regions_polydata(buffer: LightBuffer, ix: tuple[int, int] | None = None,
+                     iy: tuple[int, int] | None = None) -> pyvista.PolyData:
     """lb-regions ``ix[0]..ix[1]`` x ``iy[0]..iy[1]`` (inclusive; default all) on the screen (z = 0).
 
-    Quads with cell arrays ``list_length`` (from ``buffer.list_lengths``), ``ix``, ``iy``.
+    Parameters
+    ----------
+    buffer : LightBuffer
+        The light buffer (:attr:`lightbuffer_viz.ShadowSetup.buffer`).
+    ix, iy : (int, int), optional
+        Inclusive ranges of region columns and rows (default all).
+
+    Returns
+    -------
+    pyvista.PolyData
+        Quads with cell arrays ``list_length`` (from ``buffer.list_lengths``), ``ix``, ``iy``.
     """
     x0, y0, rw, rh = (float(t) for t in buffer.window)
     b = buffer.resolution
@@ -55,8 +78,23 @@ def _rect(x0, y0, x1, y1, z=0.0):
     return pv.lines_from_points(np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z], [x0, y0, z]]))
 
 
-def visited_polydata(buffer, regions, z=1e-6):
-    """The walked regions as quads (cell array ``ix``, ``iy``) slightly above the grid."""
+def visited_polydata(buffer: LightBuffer, regions: ArrayLike, z: float = 1e-6) -> pyvista.PolyData:
+    """The walked regions as quads (cell array ``ix``, ``iy``) slightly above the grid.
+
+    Parameters
+    ----------
+    buffer : LightBuffer
+        The light buffer.
+    regions : (R, 2) array_like of int
+        ``(ix, iy)`` of each region (:attr:`Explanation.regions`).
+    z : float, default 1e-6
+        Height above the screen plane.
+
+    Returns
+    -------
+    pyvista.PolyData
+        One quad per region (empty for none).
+    """
     import pyvista as pv
 
     x0, y0, rw, rh = (float(t) for t in buffer.window)
@@ -74,8 +112,21 @@ def visited_polydata(buffer, regions, z=1e-6):
     return pd
 
 
-def triangles_polydata(tris, ids):
-    """(T, 3, 3) world triangles -> PolyData with cell array ``triangle_id``."""
+def triangles_polydata(tris: ArrayLike, ids: ArrayLike) -> pyvista.PolyData:
+    """(T, 3, 3) world triangles -> PolyData with cell array ``triangle_id``.
+
+    Parameters
+    ----------
+    tris : (T, 3, 3) array_like of float
+        Triangles (world coordinates).
+    ids : array_like of int
+        Which of them to include.
+
+    Returns
+    -------
+    pyvista.PolyData
+        One cell per triangle in ``ids`` order (empty for none).
+    """
     import pyvista as pv
 
     ids = np.asarray(ids, np.int64)
@@ -88,9 +139,27 @@ def triangles_polydata(tris, ids):
     return pd
 
 
-def zoom_range(buf, info, margin=0.15):
-    """Inclusive region ranges ``(ix0, ix1), (iy0, iy1)`` framing the busy regions (a quarter of the
-    longest list or more) and the point's neighbourhood, padded by ``margin``; the whole grid if none."""
+def zoom_range(buf: LightBuffer, info: Explanation, margin: float = 0.15
+               ) -> tuple[tuple[int, int], tuple[int, int]]:
+    """Inclusive region ranges ``(ix0, ix1), (iy0, iy1)`` framing the busy regions and the point's neighbourhood.
+
+    The busy regions are those listing a quarter of the longest list or more; the ranges are padded by
+    ``margin``; the whole grid if there is nothing to frame.
+
+    Parameters
+    ----------
+    buf : LightBuffer
+        The light buffer.
+    info : Explanation
+        The point's walk (its ``neighbourhood``).
+    margin : float, default 0.15
+        Padding, as a share of each range's length.
+
+    Returns
+    -------
+    ((int, int), (int, int))
+        The column and row ranges.
+    """
     b = buf.resolution
     ll = np.asarray(buf.list_lengths)
     iy, ix = np.nonzero(ll >= max(1.0, 0.25 * ll.max()))
@@ -145,20 +214,25 @@ def _cmap(colours):
 LAYOUT = {"shape": (1, 2), "col_weights": [1, 1.15]}
 
 
-def lightbuffer_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 800),
-                        plotter=None):
+def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None = None, lb_resolution: int = 64,
+                        off_screen: bool = True, window_size: tuple[int, int] = (1400, 800),
+                        plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
     """A :class:`pyvista.Plotter` showing the light buffer of ``light`` answering one ``point``.
 
     Parameters
     ----------
     scene : Scene
-    light : int or str
+        The scene.
+    light : int or str, default 0
+        Light index or name.
     point : (3,) array_like, optional
         World point; default :func:`default_point` (a receiver in the penumbra).
-    lb_resolution : int
+    lb_resolution : int, default 64
         ``B``.
-    off_screen : bool
-    window_size : (int, int)
+    off_screen : bool, default True
+        Render headless; False opens a window on ``show()``.
+    window_size : (int, int), default (1400, 800)
+        Window size in pixels.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 

@@ -17,12 +17,26 @@ All numbers, outlines and polygons come from
 :meth:`lightbuffer_viz.ShadowSetup.explain` of that engine; the view only draws.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..api import ShadowSetup
 from ..scene.variants import scene_with_lights, with_pattern
 from .common import TEXT, attach, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import pyvista
+    from numpy.typing import ArrayLike
+
+    from ..api import Explanation
+    from ..scene.light import AreaLight
+    from ..scene.scene import Scene
 
 #: luxel colours (Okabe–Ito): visible = yellow (lit), hidden = blue (shadow), as in the state colours
 VISIBLE_COLOUR = "#F0E442"
@@ -42,8 +56,19 @@ PATTERNS = ("grid", "jittered")
 JITTER_SQUARE = 0.55
 
 
-def luxel_colours(visible):
-    """(L, 3) uint8 RGB of each luxel square: :data:`VISIBLE_COLOUR` or :data:`HIDDEN_COLOUR`."""
+def luxel_colours(visible: ArrayLike) -> np.ndarray:
+    """(L, 3) uint8 RGB of each luxel square: :data:`VISIBLE_COLOUR` or :data:`HIDDEN_COLOUR`.
+
+    Parameters
+    ----------
+    visible : (L,) array_like of bool
+        Luxel visibility in luxel order.
+
+    Returns
+    -------
+    (L, 3) uint8 ndarray
+        RGB of each luxel.
+    """
     visible = np.asarray(visible, bool)
     return np.where(visible[:, None], hex_rgb(VISIBLE_COLOUR)[None], hex_rgb(HIDDEN_COLOUR)[None]).astype(np.uint8)
 
@@ -52,8 +77,19 @@ def luxel_colours(visible):
 default_point = penumbra_point
 
 
-def cell_grid_polydata(light):
-    """The light's grid cells that hold a luxel, as quads in world space (drawn as a faint wireframe)."""
+def cell_grid_polydata(light: AreaLight) -> pyvista.PolyData:
+    """The light's grid cells that hold a luxel, as quads in world space (drawn as a faint wireframe).
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+
+    Returns
+    -------
+    pyvista.PolyData
+        One quad per luxel cell, in luxel order.
+    """
     import pyvista as pv
 
     (x0, y0), (dx, dy) = light.cell_origin, light.cell_size
@@ -65,8 +101,21 @@ def cell_grid_polydata(light):
     return pv.PolyData(pts, np.hstack([np.full((n, 1), 4), np.arange(4 * n).reshape(n, 4)]).ravel())
 
 
-def occluder_polydata(light, polygons):
-    """The projected occluders (list of (m, 2) light-plane polygons) as one PolyData in world space, one cell each."""
+def occluder_polydata(light: AreaLight, polygons: Sequence[ArrayLike]) -> pyvista.PolyData:
+    """The projected occluders as one PolyData in world space, one cell each.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light whose plane the polygons lie in.
+    polygons : list of (m, 2) array_like of float
+        Light-plane polygons (:attr:`Explanation.polygons`); those of fewer than 3 points are left out.
+
+    Returns
+    -------
+    pyvista.PolyData
+        One polygon cell per polygon (empty for none).
+    """
     import pyvista as pv
 
     polygons = [np.asarray(p, float) for p in polygons if len(p) >= 3]
@@ -81,9 +130,22 @@ def occluder_polydata(light, polygons):
     return pv.PolyData(pts, np.concatenate(faces).astype(np.int64))
 
 
-def outline_polydata(light, outlines):
-    """Projected boundary edges (list of (E, 2, 2) light-plane segments, one array per cluster) as line cells
-    in world space; cell array ``cluster`` holds the index of each segment's cluster in ``outlines``."""
+def outline_polydata(light: AreaLight, outlines: Sequence[ArrayLike]) -> pyvista.PolyData:
+    """Projected boundary edges as line cells in world space.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light whose plane the edges lie in.
+    outlines : list of (E, 2, 2) array_like of float
+        Light-plane segments, one array per cluster (:attr:`Explanation.cluster_outlines`).
+
+    Returns
+    -------
+    pyvista.PolyData
+        One line cell per segment; cell array ``cluster`` holds the index of each segment's cluster in
+        ``outlines`` (empty for none).
+    """
     import pyvista as pv
 
     outlines = [np.asarray(o, float).reshape(-1, 2, 2) for o in outlines]
@@ -112,8 +174,25 @@ def _add_polygons(p, light, polygons, colour, lift, name, edge_name):
     p.add_mesh(edges, color=OCCLUDER_EDGE, opacity=0.55, line_width=1, lighting=False, name=edge_name)
 
 
-def title_text(pattern, light, point, info):
-    """The viewport's title: visible count and occlusion, the light and point, and what the engine projected."""
+def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanation) -> str:
+    """The viewport's title: visible count and occlusion, the light and point, and what the engine projected.
+
+    Parameters
+    ----------
+    pattern : str
+        The pattern shown (``"grid"`` or ``"jittered"``).
+    light : AreaLight
+        The light.
+    point : (3,) array_like of float
+        The world point.
+    info : Explanation
+        The point's walk.
+
+    Returns
+    -------
+    str
+        Several lines.
+    """
     n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
     head = (f"{pattern} luxels: {n_vis} / {n_lux} visible, occlusion {info.occlusion:.3f}\n"
             f"light '{light.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
@@ -131,23 +210,28 @@ def title_text(pattern, light, point, info):
 LAYOUT = {"shape": (1, 2)}
 
 
-def luxels_plotter(scene, light=0, point=None, lb_resolution=64, off_screen=True, window_size=(1400, 700),
-                   plotter=None, engine="clusters"):
+def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None = None, lb_resolution: int = 64,
+                   off_screen: bool = True, window_size: tuple[int, int] = (1400, 700),
+                   plotter: pyvista.Plotter | None = None, engine: str = "clusters") -> pyvista.Plotter:
     """Two viewports: ``light`` with ``pattern="grid"`` and with ``pattern="jittered"``, seen from ``point``.
 
     Parameters
     ----------
     scene : Scene
-    light : int or str
+        The scene.
+    light : int or str, default 0
+        Light index or name.
     point : (3,) array_like, optional
         World point (default :func:`default_point`: a penumbra point of the light on a receiver).
-    lb_resolution : int
+    lb_resolution : int, default 64
         ``B`` of the light buffers (``engine="lightbuffer"``).
-    off_screen : bool
-    window_size : (int, int)
+    off_screen : bool, default True
+        Render headless; False opens a window on ``show()``.
+    window_size : (int, int), default (1400, 700)
+        Window size in pixels.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
-    engine : {"clusters", "lightbuffer"}
+    engine : {"clusters", "lightbuffer"}, default "clusters"
         The exact engine whose walk is drawn (:class:`~lightbuffer_viz.api.ShadowSetup`).
 
     Returns

@@ -11,6 +11,10 @@ colours are the computed ones.  The view only draws.
 """
 
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..engine.shading import encode_srgb8
@@ -19,13 +23,21 @@ from ..render import default_camera, render, shade_surface
 from .common import TEXT, apply_camera, light_outline_polydata, new_plotter, scene_polydata
 from .sampling import add_image
 
+if TYPE_CHECKING:
+    import pyvista
+    from numpy.typing import ArrayLike
 
-def vertex_colours(scene, field, eye=None):
+    from ..render import RenderResult
+    from ..scene.scene import Scene
+
+
+def vertex_colours(scene: Scene, field: pyvista.PolyData, eye: ArrayLike | None = None) -> np.ndarray:
     """(N, 3) uint8 sRGB of every vertex of ``field``: the renderer's shading with the field's occlusion.
 
     Parameters
     ----------
     scene : Scene
+        The scene the field was computed for (materials, lights, camera).
     field : pyvista.PolyData
         From :func:`lightbuffer_viz.fields.scene_field` (point arrays
         ``occlusion_<k>`` and ``Normals``, cell array ``mesh_id``).
@@ -34,7 +46,8 @@ def vertex_colours(scene, field, eye=None):
 
     Returns
     -------
-    (N, 3) uint8
+    (N, 3) uint8 ndarray
+        sRGB colour of each vertex.
     """
     cam = scene.camera or default_camera(scene)
     eye = np.asarray(cam.eye if eye is None else eye, float)
@@ -56,18 +69,23 @@ def vertex_colours(scene, field, eye=None):
 LAYOUT = {"shape": (1, 2)}
 
 
-def render_plotter(scene, result=None, field=None, off_screen=True, window_size=(1400, 700), plotter=None):
+def render_plotter(scene: Scene, result: RenderResult | None = None, field: pyvista.PolyData | None = None,
+                   off_screen: bool = True, window_size: tuple[int, int] = (1400, 700),
+                   plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
     """Two viewports: the rendered soft-shadow image (left) and the scene in 3-D, shaded per vertex (right).
 
     Parameters
     ----------
     scene : Scene
+        The scene.
     result : RenderResult, optional
         Rendered if not given (``render(scene)``).
     field : pyvista.PolyData, optional
         Occlusion field; default ``scene_field(scene)`` (refined along the shadows, as ``lbviz field``).
-    off_screen : bool
-    window_size : (int, int)
+    off_screen : bool, default True
+        Render headless; False opens a window on ``show()``.
+    window_size : (int, int), default (1400, 700)
+        Window size in pixels.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
 

@@ -8,9 +8,18 @@ patches' control nets.  The anaglyph uses VTK's stereo rendering
 also renders off-screen.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .common import apply_camera, new_plotter
+
+if TYPE_CHECKING:
+    import pyvista
+
+    from ..scene.scene import Scene
 
 #: Okabe–Ito colours for the patches, in mesh order (repeating).
 PATCH_COLOURS = ("#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9")
@@ -51,27 +60,34 @@ def _add_wireframe(p, scene, colours, ground, line_width, control_nets, surfaces
 
 
 
-def subdivision_wireframe(scene, off_screen=True, window_size=(1024, 768), control_nets=False, ground="#999999",
-                          line_width=1.5, zoom=1.0, plotter=None):
+def subdivision_wireframe(scene: Scene, off_screen: bool = True, window_size: tuple[int, int] = (1024, 768),
+                          control_nets: bool = False, ground: str | None = "#999999", line_width: float = 1.5,
+                          zoom: float = 1.0, plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
     """The triangles of the scene's subdivided patches as a wireframe (the paper's Figure 8).
 
     Parameters
     ----------
     scene : Scene
-    off_screen : bool
+        The scene; its meshes with patches are drawn in colour.
+    off_screen : bool, default True
         Render headless (export with :func:`~.common.save_screenshot`).
-    control_nets : bool
+    window_size : (int, int), default (1024, 768)
+        Window size in pixels.
+    control_nets : bool, default False
         Also draw each patch's control net, faintly.
-    ground : str or None
+    ground : str or None, default "#999999"
         Colour of the other meshes' edges (None hides them).
-    line_width : float
-    zoom : float
+    line_width : float, default 1.5
+        Width of the patches' lines (pixels).
+    zoom : float, default 1.0
+        Zoom factor of the scene's camera.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (cleared first) instead of a new one.
 
     Returns
     -------
     pyvista.Plotter
+        One viewport, with a caption counting each patch's triangles.
     """
     p = new_plotter(off_screen, window_size, plotter=plotter)
     n_patch = _add_wireframe(p, scene, PATCH_COLOURS, ground, line_width, control_nets, surfaces=True)
@@ -88,12 +104,30 @@ def subdivision_wireframe(scene, off_screen=True, window_size=(1024, 768), contr
     return p
 
 
-def anaglyph_wireframe(scene, off_screen=True, window_size=(1024, 768), ground="#777777", line_width=1.5,
-                       eye_angle=3.0, zoom=1.0):
+def anaglyph_wireframe(scene: Scene, off_screen: bool = True, window_size: tuple[int, int] = (1024, 768),
+                       ground: str | None = "#777777", line_width: float = 1.5, eye_angle: float = 3.0,
+                       zoom: float = 1.0) -> pyvista.Plotter:
     """Red/blue anaglyph stereo of the subdivision wireframe (the paper's Figure 7).
 
     Lines are drawn dark on white so each eye's image reads through its filter (red-cyan glasses,
-    red on the left eye).  ``eye_angle`` is VTK's camera eye angle (degrees) between the two views.
+    red on the left eye).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    off_screen : bool, default True
+        Render headless.
+    window_size : (int, int), default (1024, 768)
+        Window size in pixels.
+    ground : str or None, default "#777777"
+        Colour of the meshes without patches (None hides them).
+    line_width : float, default 1.5
+        Width of the patches' lines (pixels).
+    eye_angle : float, default 3.0
+        VTK's camera eye angle (degrees) between the two views.
+    zoom : float, default 1.0
+        Zoom factor of the scene's camera.
 
     Returns
     -------
