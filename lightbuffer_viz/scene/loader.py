@@ -81,6 +81,7 @@ one mesh whose faces keep their patch id and vertices their ``(u, v)``.
 """
 
 import contextlib
+import os
 import tomllib
 import warnings
 from pathlib import Path
@@ -164,12 +165,28 @@ def load_scene(path: str | Path) -> Scene:
     return scene_from_tables(read_tables(path), source, Path(path).parent, Path(path).stem)
 
 
-def read_tables(path):
-    """The parsed TOML of a scene file (a dict), with the loader's errors for a missing or unreadable file."""
+def read_tables(path: str | os.PathLike) -> dict:
+    """The parsed TOML of a scene file, with the loader's errors for a missing or unreadable file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The scene file.
+
+    Returns
+    -------
+    dict
+        Its tables, as :mod:`tomllib` returns them.
+
+    Raises
+    ------
+    SceneError
+        The file is missing, not UTF-8 or not TOML.
+    """
     return _read_toml(Path(path), str(path))
 
 
-def scene_from_tables(tables, source, base, default_name="scene"):
+def scene_from_tables(tables: dict, source: str, base: str | os.PathLike, default_name: str = "scene") -> Scene:
     """The :class:`Scene` of a scene file's parsed tables (what :func:`load_scene` builds once it has read
     the file); the scene writer (:mod:`.writer`) and scenes made around a bare mesh go through here too.
 
@@ -213,20 +230,62 @@ def scene_from_tables(tables, source, base, default_name="scene"):
     return Scene(meshes, lights, materials, camera, name=name, description=description, source=source, **looks)
 
 
-def mesh_from_table(table, source, base, materials=None, index=0):
-    """One :class:`Mesh` from a ``[[meshes]]`` table (a dict), checked as the loader checks it.
+def mesh_from_table(table: dict, source: str, base: str | os.PathLike, materials: dict | None = None,
+                    index: int = 0) -> Mesh:
+    """One :class:`Mesh` from a ``[[meshes]]`` table, checked as the loader checks it.
 
-    ``materials`` (name -> :class:`Material`; default only ``"default"``) are those the table may
-    name; ``index`` is its place in ``meshes`` (errors say ``meshes[index]``, the default name is
-    ``mesh<index>``).
+    Parameters
+    ----------
+    table : dict
+        The mesh's table (``primitive``, ``file``, ``patch`` ... as in a scene file).
+    source : str
+        Named in every error.
+    base : str or os.PathLike
+        The folder its relative paths are taken from.
+    materials : dict or None
+        Name -> :class:`Material`: those the table may name (default only ``"default"``).
+    index : int
+        Its place in ``meshes``: errors say ``meshes[index]``, the default name is ``mesh<index>``.
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    SceneError
+        Naming ``source`` and the field, as the loader does.
     """
     materials = {"default": Material(), **(materials or {})}
     return _mesh(_Table(table, str(source), f"meshes[{index}]"), index, Path(base), materials)
 
 
-def light_from_table(table, source, base, aim, index=0):
-    """One :class:`AreaLight` from a ``[[lights]]`` table (a dict), checked as the loader checks it;
-    ``aim`` is the point it aims at when the table gives none (the loader's: its meshes' centre)."""
+def light_from_table(table: dict, source: str, base: str | os.PathLike, aim: "np.typing.ArrayLike",
+                     index: int = 0) -> AreaLight:
+    """One :class:`AreaLight` from a ``[[lights]]`` table, checked as the loader checks it.
+
+    Parameters
+    ----------
+    table : dict
+        The light's table (``shape``, ``center``, ``aim``, ``radius`` ... as in a scene file).
+    source : str
+        Named in every error.
+    base : str or os.PathLike
+        The folder a ``mask`` file is taken from.
+    aim : (3,) array_like of float
+        The point it aims at when the table gives none (the loader's: its meshes' centre).
+    index : int
+        Its place in ``lights`` (errors say ``lights[index]``).
+
+    Returns
+    -------
+    AreaLight
+
+    Raises
+    ------
+    SceneError
+        Naming ``source`` and the field, as the loader does.
+    """
     return _light(_Table(table, str(source), f"lights[{index}]"), index, Path(base), np.asarray(aim, float))
 
 

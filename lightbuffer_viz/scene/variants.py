@@ -158,19 +158,47 @@ def with_pattern(light: AreaLight, pattern: str) -> AreaLight:
     return built
 
 
-def aim_point(light):
-    """The point ``light`` aims at: the one its frame was made from (:attr:`AreaLight.frame_given`), else
-    ``center + w``."""
+def aim_point(light: AreaLight) -> np.ndarray:
+    """The point ``light`` aims at.
+
+    Parameters
+    ----------
+    light : AreaLight
+
+    Returns
+    -------
+    (3,) float64 ndarray
+        The aim its frame was made from (:attr:`AreaLight.frame_given`), else ``center + w``.
+    """
     given = light.frame_given
     if given is not None and np.array_equal(given[0], light.center):
         return np.array(given[1], float)
     return light.center + light.w
 
 
-def with_frame(light, center=None, aim=None):
-    """The same light moved to ``center`` and aimed at ``aim`` (None keeps each): a new frame
-    (:func:`~.light.light_frame`, with the ``up`` it was made with, or its own ``v``), the same luxels on its
-    plane, every other property kept.  ``frame_given`` records the values, so a scene writer can write them."""
+def with_frame(light: AreaLight, center: "np.typing.ArrayLike | None" = None,
+               aim: "np.typing.ArrayLike | None" = None) -> AreaLight:
+    """The same light moved to ``center`` and aimed at ``aim``.
+
+    A new frame (:func:`~.light.light_frame`, with the ``up`` it was made with, or its own ``v``), the same
+    luxels on its plane, every other property kept.  ``frame_given`` records the values, so a scene writer
+    can write them.
+
+    Parameters
+    ----------
+    light : AreaLight
+    center, aim : (3,) array_like of float or None
+        World points; None keeps each.
+
+    Returns
+    -------
+    AreaLight
+
+    Raises
+    ------
+    SceneError
+        A point that is not three finite numbers, or ``aim`` equal to ``center``.
+    """
     where = f"light {light.name!r}"
     c = np.array(light.center, float) if center is None else vec3(center, "<arrays>", f"{where}.center")
     a = aim_point(light) if aim is None else vec3(aim, "<arrays>", f"{where}.aim")
@@ -187,10 +215,30 @@ def _given_size(light):
     return -2.0 * float(light.cell_origin[0]), -2.0 * float(light.cell_origin[1])
 
 
-def with_size(light, radius=None, width=None, height=None, scale=None):
-    """The same light at another size (None keeps each): a disk's or round mask's ``radius``; a rectangle's
-    (or a width-sized mask's) ``width`` along u and ``height`` along v; a polygon's outline ``scale`` d about
-    its centre.  The luxel grid, pattern, seed and intensity table stay; so do frame, name and appearance."""
+def with_size(light: AreaLight, radius: float | None = None, width: float | None = None,
+              height: float | None = None, scale: float | None = None) -> AreaLight:
+    """The same light at another size; the luxel grid, pattern, seed, intensity table, frame, name and
+    appearance stay.
+
+    Parameters
+    ----------
+    light : AreaLight
+    radius : float or None
+        A disk's or round mask's radius (scene units).
+    width, height : float or None
+        A rectangle's (or a width-sized mask's) extent along ``u`` and ``v`` (scene units).
+    scale : float or None
+        A polygon's outline scaled about its centre.
+
+    Returns
+    -------
+    AreaLight
+
+    Raises
+    ------
+    SceneError
+        A size the light's shape does not have, or a value out of range.
+    """
     where = f"light {light.name!r}"
     if radius is not None:
         light = with_radius(light, radius)
@@ -219,8 +267,24 @@ def with_size(light, radius=None, width=None, height=None, scale=None):
     return _rebuilt(light, built)
 
 
-def renamed(light, name):
-    """The same light called ``name``."""
+def renamed(light: AreaLight, name: str) -> AreaLight:
+    """The same light called ``name``.
+
+    Parameters
+    ----------
+    light : AreaLight
+    name : str
+        A non-empty name.
+
+    Returns
+    -------
+    AreaLight
+
+    Raises
+    ------
+    SceneError
+        An empty or non-string name.
+    """
     if not isinstance(name, str) or not name.strip():
         raise SceneError("<arrays>", f"light {light.name!r}.name", f"must be a non-empty string, got {name!r}")
     return dataclasses.replace(light, name=name)

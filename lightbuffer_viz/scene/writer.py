@@ -432,7 +432,9 @@ def save_scene(path, scene, document):
 
 # ---------------------------------------------------------------------- TOML
 def _plain(value):
-    """numpy scalars and arrays, tuples -> plain Python numbers and lists (what TOML writes)."""
+    """numpy scalars and arrays, tuples -> plain Python numbers and lists (what TOML writes), in nested dicts too."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, np.ndarray):
         return _plain(value.tolist())
     if isinstance(value, (list, tuple)):
@@ -446,73 +448,23 @@ def _plain(value):
     return value
 
 
-_BARE = re.compile(r"[A-Za-z0-9_-]+")
-_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
-
-
-def _string(s):
-    out = []
-    for ch in s:
-        if ch in _ESCAPES:
-            out.append(_ESCAPES[ch])
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04X}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
-
-
-def _key(k):
-    return k if _BARE.fullmatch(k) else _string(k)
-
-
-def _value(v):
-    v = _plain(v)
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)  # the shortest text that reads back as the same double
-    if isinstance(v, str):
-        return _string(v)
-    if isinstance(v, list):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(f"cannot write {type(v).__name__} {v!r} as TOML")
-
-
-def _is_table_array(v):
-    return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
-
-
-def _emit(lines, path, table, header):
-    simple = [(k, v) for k, v in table.items() if not isinstance(v, dict) and not _is_table_array(v)]
-    if header is not None and (simple or not any(isinstance(v, dict) or _is_table_array(v) for v in table.values())):
-        if lines:
-            lines.append("")
-        lines.append(header)
-    for k, v in simple:
-        lines.append(f"{_key(k)} = {_value(v)}")
-    for k, v in table.items():
-        if isinstance(v, dict):
-            _emit(lines, path + [k], v, "[" + ".".join(_key(p) for p in path + [k]) + "]")
-        elif _is_table_array(v):
-            for item in v:
-                _emit(lines, path + [k], item, "[[" + ".".join(_key(p) for p in path + [k]) + "]]")
-
-
 def dumps(tables):
-    """TOML text of ``tables`` (nested dicts, lists, numbers, strings, booleans) that :mod:`tomllib` reads back
-    to equal values: floats written with the shortest text that is the same double."""
-    lines = []
-    _emit(lines, [], tables, None)
-    return "\n".join(lines) + "\n"
+    """TOML text of ``tables`` (nested dicts, lists, numbers, strings, booleans; numpy values too) that
+    :mod:`tomllib` reads back to equal values (floats as the shortest text that is the same double).
+
+    Parameters
+    ----------
+    tables : dict
+        The document's tables.
+
+    Returns
+    -------
+    str
+        The TOML text, written by ``tomli_w`` (the TOML writer of the ``tomllib`` family).
+    """
+    import tomli_w
+
+    return tomli_w.dumps(_plain(tables))
 
 
 __all__ = ["MESH_SUFFIXES", "SceneDocument", "dumps", "light_differences", "light_table", "mesh_document", "mesh_table",
