@@ -680,7 +680,11 @@ def cmd_gui(args: argparse.Namespace) -> int:
         ``--screenshot`` without a scene.
     """
     if args.scene is not None and not Path(args.scene).is_file():
-        raise LbvizError(f"{args.scene}: no such scene file or mesh file")
+        try:  # a shipped scene's name, as every other command takes
+            args.scene = str(examples.scene_path(args.scene))
+        except LbvizError:
+            raise LbvizError(f"{args.scene}: no such scene file or mesh file, and no shipped scene of that name "
+                             f"(shipped: {', '.join(examples.scene_names())})") from None
     if args.screenshot is not None:
         check_output(args.screenshot, "--screenshot", (".png",))
         if args.scene is None:
