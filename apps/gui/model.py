@@ -16,6 +16,7 @@ from lightbuffer_viz.api import ShadowSetup, occlusion_state
 from lightbuffer_viz.fields import state_area_shares
 from lightbuffer_viz.scene.variants import light_variant, renamed, scene_with_lights, with_frame, with_size
 from lightbuffer_viz.stages import STAGE_JIT, seconds_after_jit
+from lightbuffer_viz.viz.common import count
 
 MODES = ("adaptive", "exact")
 #: the receiver fields: refined along the shadows (the default, as ``lbviz field``), uniform, mesh-adaptive
@@ -410,12 +411,12 @@ class Probe:
                 lines.append(f"clusters engine (Luxels tab): {len(x.nodes)} nodes visited, {len(x.clusters)} "
                              f"clusters filled ({n_edges} edges), {len(x.candidates)} leaf triangles, "
                              f"{len(x.scanned)} projected, {len(x.tested)} tested against a few luxels' "
-                             f"segments; {len(x.covering)} triangles and "
-                             f"{int(np.count_nonzero(x.cluster_hid))} clusters hide luxels")
+                             f"segments; {count(len(x.covering), 'triangle')} and "
+                             f"{count(int(np.count_nonzero(x.cluster_hid)), 'cluster')} hide luxels")
             else:
                 lines.append(f"light buffer (Light buffer tab): {len(x.regions)} lb-regions walked, "
                              f"{len(x.candidates)} candidate triangles, {len(x.scanned)} projected, "
-                             f"{len(x.covering)} hide luxels")
+                             f"{count(len(x.covering), 'triangle')} hide luxels")
         return "\n".join(lines)
 
 

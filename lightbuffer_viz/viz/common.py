@@ -278,3 +278,22 @@ def save_screenshot(plotter: pyvista.Plotter, path: str | os.PathLike) -> None:
     with atomic_path(path) as tmp:
         plotter.screenshot(str(tmp))
     plotter.close()
+
+
+def count(n: int, singular: str, plural: str | None = None) -> str:
+    """``"1 triangle"``, ``"3 triangles"``: a count with its noun in the right number.
+
+    Parameters
+    ----------
+    n : int
+        The count.
+    singular : str
+        The noun for one.
+    plural : str or None
+        The noun for other counts (default ``singular + "s"``).
+
+    Returns
+    -------
+    str
+    """
+    return f"{n:,} {singular if n == 1 else (plural or singular + 's')}"

@@ -333,8 +333,8 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     framed = info.scanned if len(info.scanned) else cand
     _frustum_camera(p, scene, lt, point, setup.tris_world[framed] if len(framed) else None)
     n_vis = int(np.count_nonzero(info.visible))
-    counts = (f"point ({point[0]:.3g}, {point[1]:.3g}, {point[2]:.3g}), screen ({info.screen[0]:.4f}, "
-              f"{info.screen[1]:.4f})\n"
+    counts = (f"point ({point[0]:.3g}, {point[1]:.3g}, {point[2]:.3g}); on the light's window "
+              f"(a/d, b/d) = ({info.screen[0]:.4f}, {info.screen[1]:.4f})\n"
               f"lb-regions walked       {len(info.regions):6d}   (neighbourhood {ix0}..{ix1} x {iy0}..{iy1})\n"
               f"candidate triangles     {len(cand):6d}   of {len(setup.tris_world):,}\n"
               f"scan-converted          {len(info.scanned):6d}\n"

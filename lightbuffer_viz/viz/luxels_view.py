@@ -25,7 +25,7 @@ import numpy as np
 
 from ..api import ShadowSetup
 from ..scene.variants import scene_with_lights, with_pattern
-from .common import TEXT, attach, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
+from .common import TEXT, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
 
 if TYPE_CHECKING:
@@ -201,9 +201,10 @@ def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanati
         return (head + f"clusters engine: {len(info.clusters)} clusters filled ({n_edges} edges), "
                 f"{len(info.candidates)} leaf triangles:\n"
                 f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels\n"
-                f"hid luxels: {len(info.covering)} leaf triangles, {int(np.count_nonzero(info.cluster_hid))} clusters")
+                f"hiding luxels: {count(len(info.covering), 'leaf triangle')} and "
+                f"{count(int(np.count_nonzero(info.cluster_hid)), 'cluster')}")
     return head + (f"light buffer: {len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
-                   f"{len(info.covering)} hid luxels")
+                   f"{count(len(info.covering), 'triangle')} hiding luxels")
 
 
 #: subplot layout of the view (the GUI makes its embedded plotter with it)

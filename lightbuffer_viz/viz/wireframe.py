@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .common import apply_camera, new_plotter
+from .common import apply_camera, count, new_plotter
 
 if TYPE_CHECKING:
     import pyvista
@@ -92,8 +92,9 @@ def subdivision_wireframe(scene: Scene, off_screen: bool = True, window_size: tu
     p = new_plotter(off_screen, window_size, plotter=plotter)
     n_patch = _add_wireframe(p, scene, PATCH_COLOURS, ground, line_width, control_nets, surfaces=True)
     n_tri = sum(m.n_faces for m in scene.meshes if m.has_patches)
-    p.add_text(f"{scene.name}: {n_patch} B-spline patch(es) subdivided into {n_tri:,} triangles",
-               font_size=11, color="black")
+    caption = (f"{scene.name}: {count(n_patch, 'B-spline patch', 'B-spline patches')} subdivided into "
+               f"{n_tri:,} triangles" if n_patch else f"{scene.name}: no B-spline patches; the meshes' triangles")
+    p.add_text(caption, font_size=11, color="black")
     k = 0
     for m in scene.meshes:
         if m.has_patches:
@@ -138,6 +139,8 @@ def anaglyph_wireframe(scene: Scene, off_screen: bool = True, window_size: tuple
     _add_wireframe(p, scene, ("#202020",), ground, line_width, control_nets=False, surfaces=False)
     apply_camera(p, scene, zoom)
     p.camera.SetEyeAngle(float(eye_angle))
+    p.add_text(f"{scene.name}: the subdivision in red/cyan stereo (red filter on the left eye)",
+               font_size=11, color="black")
     p.enable_stereo_render()
     p.ren_win.SetStereoTypeToAnaglyph()
     p.ren_win.SetAnaglyphColorMask(4, 3)  # left eye red, right eye green + blue (cyan)
