@@ -209,9 +209,19 @@ def with_frame(light: AreaLight, center: "np.typing.ArrayLike | None" = None,
                                frame_given=(c.copy(), a.copy(), None if up is None else np.array(up, float)))
 
 
-def _given_size(light):
-    """``(width, height)`` of the light's grid rectangle as given (twice its corner's distance from the centre;
-    the rectangle is centred)."""
+def given_size(light: AreaLight) -> tuple[float, float]:
+    """``(width, height)`` of the light's grid rectangle as given: twice its corner's distance from the centre
+    (the rectangle is centred), the values a rectangle's or a width-sized mask's constructor was given.
+
+    Parameters
+    ----------
+    light : AreaLight
+
+    Returns
+    -------
+    tuple of float
+        Width along ``u`` and height along ``v`` (scene units).
+    """
     return -2.0 * float(light.cell_origin[0]), -2.0 * float(light.cell_origin[1])
 
 
@@ -244,7 +254,7 @@ def with_size(light: AreaLight, radius: float | None = None, width: float | None
         light = with_radius(light, radius)
     if width is None and height is None and scale is None:
         return light
-    wd0, ht0 = _given_size(light)
+    wd0, ht0 = given_size(light)
     if light.shape == "rectangle" and scale is None:
         wd = wd0 if width is None else positive(width, "<arrays>", f"{where}.width", allow_zero=True)
         ht = ht0 if height is None else positive(height, "<arrays>", f"{where}.height", allow_zero=True)

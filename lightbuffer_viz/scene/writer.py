@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import SceneError
 from .light import light_frame, load_mask
 from .loader import light_from_table, mesh_from_table, read_tables, scene_from_tables
+from .variants import given_size
 
 #: the mesh file types :func:`mesh_document` takes (what ``pyvista.read`` reads as surfaces)
 MESH_SUFFIXES = (".stl", ".ply", ".obj", ".vtp", ".vtk")
@@ -253,7 +254,7 @@ def light_table(light, mask_file=None, index=0, mask_now=None):
     if not point:
         if up is not None:
             t["up"] = _plain(up)
-        wd, ht = -2.0 * float(light.cell_origin[0]), -2.0 * float(light.cell_origin[1])
+        wd, ht = given_size(light)
         if light.shape == "disk":
             t["radius"], t["luxels"] = float(light.radius), _luxels(light)
         elif light.shape == "rectangle":
