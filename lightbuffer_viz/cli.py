@@ -532,9 +532,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 if light != (len(scene.lights) - 1 if args.light is None else args.light):
                     print(tables[-1] + "\n")
         else:
-            from .bench.render import format_table, run_bench
+            from .bench.render import PAPER_RADII, format_table, run_bench
 
-            resized, rows = run_bench(scene, repeats=args.repeats, log=lambda s: print(s, file=sys.stderr))
+            radii = PAPER_RADII if not args.scene else None  # the paper's Figure 11 lights; a given scene keeps its own
+            resized, rows = run_bench(scene, radii=radii, repeats=args.repeats, log=lambda s: print(s, file=sys.stderr))
             tables.append(format_table(resized, rows, args.repeats))
         print(tables[-1] + "\n")
     footer = f"Machine: {machine_line()}; medians of {args.repeats} runs after a warm-up run.\n\n{jit}"

@@ -102,3 +102,42 @@ def test_the_weighted_occlusion_follows_the_table_after_a_pattern_change():
         assert occ == pytest.approx(0.0, abs=1e-12)
         flat = lb.Scene(meshes=[wall], lights=[dataclasses.replace(lt, intensity=None)])
         assert lb.occlusion(flat, [[0.0, 0.0, 0.0]])[0] == pytest.approx(0.5, abs=1e-12)
+
+
+@pytest.mark.parametrize("light", LIGHTS, ids=lambda x: x.shape)
+def test_a_scaled_light_has_its_luxels_scaled_about_the_centre(light):
+    """Every shape: the luxel offsets from the centre scale by the factor; count, frame and the rest stay."""
+    from lightbuffer_viz.scene.variants import scaled_light
+
+    big = scaled_light(light, 2.5)
+    assert big.n_luxels == light.n_luxels
+    np.testing.assert_allclose(big.luxel_positions() - big.center, 2.5 * (light.luxel_positions() - light.center),
+                               atol=1e-12)
+    for name in KEPT:
+        assert getattr(big, name) == getattr(light, name), name
+    for name in ("center", "u", "v", "w", "intensity"):
+        np.testing.assert_array_equal(getattr(big, name), getattr(light, name))
+    point = AreaLight.point(C, AIM)
+    assert scaled_light(point, 3.0) is point  # a point stays a point
+
+
+@pytest.mark.parametrize("name", ["paper_like", "sphere_on_plane", "lamp_in_room"])
+def test_the_study_sizes_any_scene(name):
+    """The study's light sizes apply to any scene (any number and shape of lights); on the paper-like scene
+    they are the paper's medium radii 0.5 and 1.5 and three times those."""
+    from lightbuffer_viz.bench.study import size_label, sized_scene
+
+    scene = lb.load_scene(name)
+    for size, factor in (("medium", 1.0), ("large", 3.0)):
+        sized = sized_scene(scene, size, 64)
+        assert len(sized.lights) == len(scene.lights) and sized.camera.width == 64
+        for a, b in zip(scene.lights, sized.lights):
+            np.testing.assert_allclose(b.luxel_positions() - b.center, factor * (a.luxel_positions() - a.center),
+                                       atol=1e-12)
+        assert size in size_label(sized, size)
+    point = sized_scene(scene, "point")
+    assert all(x.n_luxels == 1 for x in point.lights)
+    if name == "paper_like":
+        radii = [x.radius for x in sized_scene(scene, "large").lights]
+        np.testing.assert_allclose(radii, [1.5, 4.5])
+        assert "radii 1.5, 4.5" in size_label(sized_scene(scene, "large"), "large")

@@ -71,9 +71,14 @@ def test_a_shipped_scene_renders_by_name_from_another_directory(installed):
 
 def test_bench_render_and_the_quick_study_run_installed(installed):
     bin_, work, env = installed
-    _run([bin_ / "lbviz", "bench", "render", "--repeats", "1", "--no-embree", "-o", "out/bench_render.md"], work, env)
-    assert "|" in (work / "out" / "bench_render.md").read_text()
-    _run([bin_ / "lbviz", "study", "--quick", "--no-embree", "-o", "out/study"], work, env, timeout=1800)
+    # the small lamp-in-room scene, by name: the same code paths as the paper-like default at a fraction of
+    # the time (tests/test_study.py runs the quick study on the paper-like scene itself)
+    _run([bin_ / "lbviz", "bench", "render", "--scene", "lamp_in_room", "--repeats", "1", "--no-embree",
+          "-o", "out/bench_render.md"], work, env)
+    table = (work / "out" / "bench_render.md").read_text()
+    assert "lamp-in-room" in table and "| 8 |" in table
+    _run([bin_ / "lbviz", "study", "--quick", "--no-embree", "--scene", "lamp_in_room", "-o", "out/study"], work,
+         env, timeout=1800)
     report = (work / "out" / "study" / "report.md").read_text()
-    assert "paper_like" in report or "paper-like" in report
+    assert "lamp_in_room" in report and "the light" in report
     assert (work / "out" / "study" / "results.csv").stat().st_size > 0

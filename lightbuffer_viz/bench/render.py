@@ -1,7 +1,8 @@
 """``lbviz bench render``: what adaptive interpolation saves, and what it costs in accuracy.
 
-The paper-like scene at 768 x 768 with the paper's Figure 11 lights (radii
-1.5 and 4.5 at distance 17, 100 luxels), rendered with the default engine
+By default the paper-like scene at 768 x 768 with the paper's Figure 11 lights
+(radii 1.5 and 4.5 at distance 17, 100 luxels: :data:`PAPER_RADII`); a scene
+given with ``--scene`` keeps its own lights.  Rendered with the default engine
 (the cluster hierarchy) for each sampling density S.  Times are medians of ``repeats`` renders after a warm-up render
 (JIT excluded); errors are against the S = 1 render (exact everywhere).
 """
@@ -13,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from ..render import STAGE_JIT, STAGE_OCCLUSION, RenderSettings, compare, render, seconds_after_jit
 from ..scene.variants import scene_with_radii
+from .study.plans import lights_description
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -20,9 +22,11 @@ if TYPE_CHECKING:
     from ..scene.scene import Scene
 
 S_VALUES = (1, 4, 8, 16)
+#: the paper-like scene's lights resized to Fossum & Fussell's Figure 11 lights (its "large" lights)
+PAPER_RADII = (1.5, 4.5)
 
 
-def run_bench(scene: Scene, radii: Sequence[float] | None = (1.5, 4.5), s_values: Sequence[int] = S_VALUES,
+def run_bench(scene: Scene, radii: Sequence[float] | None = None, s_values: Sequence[int] = S_VALUES,
               lb_resolution: int = 64, repeats: int = 3, log: Callable[[str], object] = print
              ) -> tuple[Scene, list[dict]]:
     """Render ``scene`` (lights resized to ``radii``) for each S; returns the scene and a list of row dicts.
@@ -31,8 +35,9 @@ def run_bench(scene: Scene, radii: Sequence[float] | None = (1.5, 4.5), s_values
     ----------
     scene : Scene
         The scene (it needs a camera: :func:`format_table` reads its size).
-    radii : sequence of float or None, default (1.5, 4.5)
-        The lights' radii (disk or round mask lights; None keeps them).
+    radii : sequence of float or None, default None
+        The lights' radii (one per light, disk or round mask lights; e.g. :data:`PAPER_RADII` on the
+        paper-like scene); None keeps the lights as the scene gives them.
     s_values : sequence of int, default ``S_VALUES``
         The sampling densities; the errors are against the ``S = 1`` render, so 1 should come first.
     lb_resolution : int, default 64
@@ -94,8 +99,8 @@ def format_table(scene: Scene, rows: Sequence[dict], repeats: int) -> str:
         Markdown.
     """
     w, h = scene.camera.width, scene.camera.height
-    radii = ", ".join(f"{x.radius:g}" for x in scene.lights)
-    lines = [f"**{scene.name}**, {w} x {h}, lights of radius {radii} ({scene.lights[0].n_luxels} luxels each), "
+    n = len(scene.lights)
+    lines = [f"**{scene.name}**, {w} x {h}, {n} light{'s' if n != 1 else ''} ({lights_description(scene)}), "
              f"cluster hierarchy; medians of {repeats} renders after a warm-up render",
              "",
              "| S | total s | occlusion s | speed-up vs S=1 | exact evaluations | share of shaded pixels x lights "

@@ -277,6 +277,32 @@ def with_size(light: AreaLight, radius: float | None = None, width: float | None
     return _rebuilt(light, built)
 
 
+def scaled_light(light: AreaLight, factor: float) -> AreaLight:
+    """The same light ``factor`` times its size, whatever its shape (a point light stays a point).
+
+    Parameters
+    ----------
+    light : AreaLight
+    factor : float
+        The scale, > 0: a disk's or round mask's radius, a rectangle's or mask's width and height, a polygon's
+        outline, all multiplied by it.
+
+    Returns
+    -------
+    AreaLight
+        Rebuilt through :func:`with_size` (grid, pattern, seed, intensity, frame, name and appearance kept).
+    """
+    factor = positive(factor, "<arrays>", f"light {light.name!r} scale")
+    if factor == 1.0 or light.shape == "disk" and light.radius == 0.0:  # AreaLight.point: a disk of radius 0
+        return light
+    if light.shape == "disk" or light.shape == "mask" and light.radius is not None:
+        return with_size(light, radius=light.radius * factor)
+    if light.shape == "polygon":
+        return with_size(light, scale=factor)
+    wd, ht = given_size(light)
+    return with_size(light, width=wd * factor, height=ht * factor)
+
+
 def renamed(light: AreaLight, name: str) -> AreaLight:
     """The same light called ``name``.
 

@@ -7,7 +7,7 @@ Each ``figure_*`` function returns a Matplotlib figure drawn from the
 import numpy as np
 
 from ...io import atomic_path
-from .plans import StudyPlan
+from .plans import StudyPlan, lights_phrase
 from .rows import KeptImage, StudyInfo, StudyRow, select, values
 
 SIZE_COLOURS = {"point": "#4c72b0", "medium": "#dd8452", "large": "#55a868"}
@@ -70,7 +70,7 @@ def _panel_renders(ax, rows, plan):
     ax.grid(True, which="both", alpha=0.3)
 
 
-def _panel_peers(ax, rows, plan, n_points):
+def _panel_peers(ax, rows, plan, n_points, lights="all lights"):
     """The methods on the receiver points: µs per point against RMS occlusion error."""
     from matplotlib.lines import Line2D
 
@@ -106,7 +106,7 @@ def _panel_peers(ax, rows, plan, n_points):
     ax.set_yscale("log")
     ax.set_xlim(left=-3e-4)
     ax.set_xlabel("RMS occlusion error vs the exact occlusion (0 = exact; symlog)")
-    ax.set_ylabel("time per receiver point, both lights (µs)")
+    ax.set_ylabel(f"time per receiver point, {lights} (µs)")
     ax.set_title(f"Receiver points ({n_points:,}): methods side by side")
     ax.grid(True, which="both", alpha=0.3)
 
@@ -130,7 +130,7 @@ def _panel_luxels(ax, rows, plan, n_points):
     ax.grid(True, which="both", alpha=0.3)
 
 
-def figure_time_vs_error(rows: list[StudyRow], plan: StudyPlan, n_points: int):
+def figure_time_vs_error(rows: list[StudyRow], plan: StudyPlan, n_points: int, lights: str = "all lights"):
     """Time versus error: renders (left), methods on receiver points (middle), luxel resolution (right).
 
     Parameters
@@ -140,6 +140,8 @@ def figure_time_vs_error(rows: list[StudyRow], plan: StudyPlan, n_points: int):
     plan : StudyPlan
     n_points : int
         How many receiver points the peers and luxel rows used (for the labels).
+    lights : str, default "all lights"
+        How the labels name the lights a point's time covers (:func:`.plans.lights_phrase`).
 
     Returns
     -------
@@ -148,7 +150,7 @@ def figure_time_vs_error(rows: list[StudyRow], plan: StudyPlan, n_points: int):
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(18, 5.6))
     _panel_renders(axes[0], rows, plan)
-    _panel_peers(axes[1], rows, plan, n_points)
+    _panel_peers(axes[1], rows, plan, n_points, lights)
     _panel_luxels(axes[2], rows, plan, n_points)
     fig.suptitle("Time versus error", fontsize=13)
     fig.tight_layout()
@@ -314,7 +316,7 @@ def write_figures(out_dir, rows: list[StudyRow], kept: dict, lux_kept: dict, inf
     plt = _pyplot()
     plan = info.plan
     made = [("Time versus error: renders (left), methods on receiver points (middle), luxel resolution (right)",
-             "time_vs_error.png", lambda: figure_time_vs_error(rows, plan, info.n_points))]
+             "time_vs_error.png", lambda: figure_time_vs_error(rows, plan, info.n_points, lights_phrase(info.scene)))]
     for key, fname, title in (("B", "time_vs_B.png", "Render time versus light-buffer granularity B"),
                               ("S", "time_vs_S.png", "Render time versus sampling density S")):
         made.append((title, fname, lambda key=key, title=title: figure_time_vs(key, rows, plan, title)))

@@ -7,10 +7,12 @@ Fussell 1987, Fig. 13) and the error bounds its conclusions use.
 import dataclasses
 
 from ...scene import AreaLight
-from ...scene.variants import scene_with_lights, scene_with_radii
+from ...scene.variants import given_size, scaled_light, scene_with_lights
 
-#: light sizes: None = a point light at each light's centre, else the two lights' radii
-LIGHT_SIZES = {"point": None, "medium": (0.5, 1.5), "large": (1.5, 4.5)}
+#: light sizes: None = a point light at each light's centre, else a factor on each light's size as the scene
+#: gives it (the paper-like scene's two disks of radius 0.5 and 1.5 are Fossum & Fussell's medium lights, so
+#: there "large" is radii 1.5 and 4.5); any scene, with any number and shape of lights, can be studied
+LIGHT_SIZES = {"point": None, "medium": 1.0, "large": 3.0}
 #: Fossum & Fussell (1987), Fig. 13, medium lights: minutes on their workstation, (B, S) -> min
 PAPER_MINUTES = {(1, 1): 830.0, (1, 8): 90.0, (64, 1): 55.0, (64, 8): 11.7}
 DE_BOUND = 1.0  # "hard to see": mean CIEDE2000 below this
@@ -68,7 +70,7 @@ def sized_scene(scene, size: str, width: int | None = None):
         The base scene.
     size : str
         A key of :data:`LIGHT_SIZES`: ``"point"`` puts a point light at each
-        light's centre; the others set the lights' radii.
+        light's centre; the others scale every light (:func:`~lightbuffer_viz.scene.variants.scaled_light`).
     width : int, optional
         When given, the camera renders ``width x width`` pixels.
 
@@ -82,14 +84,36 @@ def sized_scene(scene, size: str, width: int | None = None):
                                       spot_softness=x.spot_softness) for x in scene.lights]
         scene = scene_with_lights(scene, lights)
     else:
-        scene = scene_with_radii(scene, LIGHT_SIZES[size])
+        scene = scene_with_lights(scene, [scaled_light(x, LIGHT_SIZES[size]) for x in scene.lights])
     if width is not None and scene.camera is not None:
         scene = dataclasses.replace(scene, camera=dataclasses.replace(scene.camera, width=width, height=width))
     return scene
+
+
+def lights_phrase(scene) -> str:
+    """How the report and figures name the scene's lights together: "the light", "both lights", "all 3 lights"."""
+    n = len(scene.lights)
+    return "the light" if n == 1 else "both lights" if n == 2 else f"all {n} lights"
+
+
+def has_mask_lights(scene) -> bool:
+    """Whether every light is a mask (the paper's pixelated lights): the luxel study then compares them with
+    ``G x G`` disks of the same radius."""
+    return all(x.shape == "mask" and x.radius is not None for x in scene.lights)
+
+
+def lights_description(scene) -> str:
+    """The scene's lights in a few words: ``"radii 0.5, 1.5; 100 luxels each"`` (sizes ``w x h`` for lights
+    without a radius)."""
+    sizes = ", ".join(f"{x.radius:g}" if x.radius is not None else "x".join(f"{v:g}" for v in given_size(x))
+                      for x in scene.lights)
+    what = "radii" if all(x.radius is not None for x in scene.lights) else "sizes"
+    luxels = ", ".join(sorted({str(x.n_luxels) for x in scene.lights}))
+    return f"{what} {sizes}; {luxels} luxels each"
 
 
 def size_label(scene, size: str) -> str:
     """How the report names a light size: its radii and luxels (``scene`` is the sized scene)."""
     if LIGHT_SIZES[size] is None:
         return f"{size} (a point light at each light's centre)"
-    return f"{size} (radii {', '.join(f'{r:g}' for r in LIGHT_SIZES[size])}; {scene.lights[0].n_luxels} luxels each)"
+    return f"{size} ({lights_description(scene)})"

@@ -12,7 +12,7 @@ import numpy as np
 
 from ...io import atomic_path
 from ..occlusion import embree_available
-from .plans import DE_BOUND, PAPER_MINUTES, RMS_BOUND, size_label
+from .plans import DE_BOUND, PAPER_MINUTES, RMS_BOUND, has_mask_lights, lights_phrase, size_label
 from .rows import CSV_COLUMNS, StudyInfo, StudyRow, find, select, values
 
 
@@ -131,14 +131,14 @@ def _luxel_conclusions(rows):
     mask_points = find(rows, part="luxels-points", kind="mask")
     if mask_points is not None:
         mask_render = find(rows, part="luxels-render", kind="mask")
-        out.append(f"The paper's 100-luxel mask light differs from the G = 64 disk by RMS "
+        out.append(f"The scene's mask lights ({mask_points.luxels} luxels each, the paper's pixelated lights) differ from the G = 64 disk by RMS "
                    f"{mask_points.rms_occlusion_error:.4f} on the points and mean ΔE00 "
                    f"{mask_render.de2000_mean:.3f} on the image "
                    f"(discretisation and the mask's staircase outline together).")
     return out
 
 
-def _peer_conclusions(rows, plan):
+def _peer_conclusions(rows, plan, lights):
     out = []
     for size in plan.sizes:
         p = select(rows, part="peers", light_size=size)
@@ -147,7 +147,7 @@ def _peer_conclusions(rows, plan):
             continue
         brute, embree = find(p, kind="bruteforce"), find(p, kind="embree")
         line = (f"Receiver points, {size} lights: the light buffer (`{lbr.id}`) takes "
-                f"{lbr.us_per_point:.3f} µs per point for both lights, "
+                f"{lbr.us_per_point:.3f} µs per point for {lights}, "
                 f"{brute.us_per_point / lbr.us_per_point:,.0f}x faster than brute force")
         if embree is not None:
             ratio = embree.us_per_point / lbr.us_per_point
@@ -190,7 +190,7 @@ def compute_conclusions(rows: list[StudyRow], info: StudyInfo) -> list[str]:
         The grid's, then the luxel grids', then the peers' conclusions.
     """
     grid = select(rows, part="grid")
-    return _grid_conclusions(grid, info.plan.sizes) + _luxel_conclusions(rows) + _peer_conclusions(rows, info.plan)
+    return _grid_conclusions(grid, info.plan.sizes) + _luxel_conclusions(rows) + _peer_conclusions(rows, info.plan, lights_phrase(info.scene))
 
 
 # ----------------------------------------------------------------------------- report
@@ -238,12 +238,13 @@ def section_what_ran(rows: list[StudyRow], info: StudyInfo) -> list[str]:
         lines.append(f"- `{cid}` took {sec:.0f} s (over {plan.b1_limit_s:g} s), so from then on B = 1 ran only at "
                      f"S ∈ {{1, 8}} to keep the study within about 20 minutes")
     gl = values(select(rows, part="luxels-render"), "G")
-    lines.append(f"- luxels: G ∈ {{{', '.join(map(str, gl))}}} (G x G grid on a disk of the same radius) and the "
-                 f"paper's 100-luxel mask, medium lights, S = 1, B = 64, against G = 64; images and "
+    lines.append(f"- luxels: G ∈ {{{', '.join(map(str, gl))}}} (a G x G grid on each light; a mask light becomes a "
+                 f"disk of its radius)" + (" and the scene's own mask lights" if has_mask_lights(info.scene) else "")
+                 + f", medium lights, S = 1, B = 64, against G = 64; images and "
                  f"{info.n_points:,} receiver points")
     pn = values(rows, "N")
     lines.append(f"- peers: {info.n_points:,} receiver points (uniform by area on the receivers, offset 1e-4 of "
-                 f"the scene size along the normal), both lights of each size; brute force on the first "
+                 f"the scene size along the normal), {lights_phrase(info.scene)} of each size; brute force on the first "
                  f"{min(plan.n_ref_points, info.n_points):,}; light buffer at B ∈ "
                  f"{{{', '.join(map(str, plan.b_values))}}}; " +
                  (f"Embree rays to the same luxels; Monte Carlo with N ∈ {{{', '.join(map(str, pn))}}} random "
@@ -315,8 +316,8 @@ def section_luxels(rows: list[StudyRow]) -> list[str]:
         lines.append(f"| `{r.id}` | {r.luxels:,} | {_f(r.seconds, '.3f')} | "
                      f"{_f(r.us_per_point, '.3f')} | {r.rms_occlusion_error:.4f} | "
                      f"{r.max_occlusion_error:.3f} | {100 * r.state_differs_share:.3f}% | {de} |")
-    lines += ["", "Render rows: the S = 1 image; point rows: both lights on the receiver points. The mask row "
-              "reuses the grid's exact render of the medium lights (its time is in the grid table).", ""]
+    lines += ["", "Render rows: the S = 1 image; point rows: all the scene's lights on the receiver points. The mask row (a scene of "
+              "mask lights only) reuses the grid's exact render of the medium lights (its time is in the grid table).", ""]
     return lines
 
 

@@ -26,7 +26,7 @@ from ...stages import STAGE_OCCLUSION, seconds_after_jit
 from ..occlusion import (EmbreeOccluder, embree_available, embree_visible, fresh_compile_seconds, machine_line,
                          measure, sample_receivers, timed)
 from .figures import write_figures
-from .plans import FULL, PAPER_MINUTES, QUICK, StudyPlan, sized_scene
+from .plans import FULL, PAPER_MINUTES, QUICK, StudyPlan, has_mask_lights, sized_scene
 from .report import compute_conclusions, format_report, versions_line, write_csv
 from .rows import EqualTime, KeptImage, StudyInfo, StudyNotes, StudyRow, find
 
@@ -176,7 +176,7 @@ def run_luxels(base, pts: np.ndarray, plan: StudyPlan, exacts: dict, log: Callab
     gs = sorted(set(plan.g_values) | {64}, reverse=True)  # the reference first
     rows, kept, ref_img, ref_pts = [], {}, None, None
     variants = [(g, scene_with_luxels(medium, g)) for g in gs]
-    if "medium" in exacts:
+    if "medium" in exacts and has_mask_lights(medium):
         variants.append(("mask", medium))  # the paper's 100-luxel mask: a pixelated disk of equal area
     for g, scene in variants:
         n_lux = scene.lights[0].n_luxels
