@@ -22,12 +22,34 @@ from lightbuffer_viz.engine.light_space import screen, to_light  # noqa: E402
 from lightbuffer_viz.engine.reference import reference_visibility  # noqa: E402
 
 
+#: where each step's text landed, measured during the module's one run of all steps (see ``made``):
+#: step number -> {"vtk": [boxes of each 3-D part's overlays], "mpl": boxes of the still figure, "size": (W, H)}
+LAYOUT = {}
+
+
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
-    """All steps written once into a temporary folder: (folder, written paths, progress lines)."""
+    """All steps written once into a temporary folder: (folder, written paths, progress lines).
+
+    While they run, every 3-D part's plotter is measured before it is closed (the overlays' boxes,
+    :func:`tests.text_layout.vtk_boxes`, through :func:`apps.teaching.common.inspect_plotters`) and,
+    once a step is made, its still figure (:func:`tests.text_layout.mpl_boxes`); see :data:`LAYOUT`.
+    """
+    from apps.teaching.common import inspect_plotters
+    from tests.text_layout import mpl_boxes, vtk_boxes
+
     out = tmp_path_factory.mktemp("teach")
-    lines = []
-    paths = run_steps(out_dir=out, progress=lines.append)
+    lines, parts = [], []
+
+    def progress(line):
+        number = int(re.match(r"step (\d+)/", line).group(1))
+        fig = step(number).made.figure
+        LAYOUT[number] = dict(vtk=list(parts), mpl=mpl_boxes(fig), size=(fig.bbox.width, fig.bbox.height))
+        parts.clear()
+        lines.append(line)
+
+    with inspect_plotters(lambda plotter: parts.append(vtk_boxes(plotter))):
+        paths = run_steps(out_dir=out, progress=progress)
     return out, paths, lines
 
 
@@ -92,6 +114,69 @@ def test_readme(made):
     assert len(links) >= 9
     for link in links:
         assert (out / link).exists(), link
+
+
+# ------------------------------------------------------------------ every picture reads at a glance
+@pytest.mark.parametrize("number", range(1, 11))
+def test_no_text_overlaps(made, number):
+    """In every step's still no two texts (titles, axis and tick labels, annotations, legends, colour bars)
+    overlap, none leaves the figure, and in each of its 3-D parts no two overlays (labels, texts) overlap.
+
+    No pair is allowed to overlap: where a text sits inside something on purpose (a legend inside its
+    axes, a label on an image) the axes and images are not boxes, only the texts, legends and colour bars
+    drawn on them are; a legend is one box (its own texts are not listed apart).  An annotation counts by
+    its text, not by its arrow (see tests/text_layout.py).
+    """
+    from tests.text_layout import overlaps
+
+    lay = LAYOUT[number]
+    boxes, (w, h) = lay["mpl"], lay["size"]
+    assert len(boxes) >= 10, [b.label for b in boxes]  # the measurer found the figure's texts
+    assert overlaps(boxes) == []
+    outside = [b.label for b in boxes if b.x0 < -1 or b.y0 < -1 or b.x1 > w + 1 or b.y1 > h + 1]
+    assert outside == []
+    for part in lay["vtk"]:
+        assert overlaps(part) == []
+
+
+def test_layout_measured_the_3d_parts(made):
+    """The 3-D parts were measured: steps 2, 3 and 10 each render one; step 2's labels (its axes, the light's
+    plane, the window, the vertex) are six separate overlays, all inside the picture."""
+    assert [len(LAYOUT[k]["vtk"]) for k in (2, 3, 10)] == [1, 1, 1]
+    assert all(LAYOUT[k]["vtk"] == [] for k in (1, 4, 5, 6, 7, 8, 9))
+    labels = LAYOUT[2]["vtk"][0]
+    assert len(labels) == 6 and all(b.x0 >= 0 and b.y0 >= 0 and b.x1 <= 900 and b.y1 <= 760 for b in labels)
+
+
+def test_step3_list_labels_point_at_their_triangles(made):
+    """Step 3's list positions, written beside the 3-D picture, each lead to its own triangle's part in the
+    pyramid: the line's end is where VTK draws that 3-D point (checked against VTK's own world-to-display)."""
+    from apps.teaching.steps_lightbuffer import _region_3d, project_to_pixels
+    from lightbuffer_viz.viz.common import new_plotter
+
+    d = step(3).data
+    ix, iy = d["region"]
+    build, anchors, camera = _region_3d(d["setup"], ix, iy, d["list"], labels3d=False)
+    p = new_plotter(off_screen=True, window_size=(640, 640))
+    try:
+        build(p)
+        p.render()
+        want = []
+        for x in anchors:
+            p.renderer.SetWorldPoint(*x, 1.0)
+            p.renderer.WorldToDisplay()
+            dx, dy, _ = p.renderer.GetDisplayPoint()
+            want.append((dx, 640 - dy))
+    finally:
+        p.close()
+    assert np.allclose(project_to_pixels(anchors, *camera, (640, 640)), want, atol=1.0)
+    # ... and the picture's labels are those: one per list position, its line ending there
+    from matplotlib.text import Annotation
+
+    image_ax = next(ax for ax in step(3).made.figure.axes if ax.images and ax.images[0].get_array().ndim == 3)
+    drawn = {t.get_text(): t.xy for t in image_ax.texts if isinstance(t, Annotation)}
+    assert sorted(drawn, key=int) == [str(k) for k in range(len(anchors))]
+    assert np.allclose([drawn[str(k)] for k in range(len(anchors))], want, atol=1.0)
 
 
 # ------------------------------------------------------------------ the numbers are the engine's, and right
@@ -168,19 +253,45 @@ def test_step5_projection_and_figure5(made):
 
 
 def test_step6_clipping_stays_finite_and_exact(made):
-    """Across the sweep the clipped polygon is finite and inside the light's rectangle; visibility = brute force."""
-    d = step(6).data
+    """Across the sweep the plotted polygon (the engine's, clipped in homogeneous coordinates) is finite, inside
+    the light's rectangle, and exactly the part of the light the triangle hides from p: a dense grid of points on
+    the light's rectangle is inside the polygon where a brute-force ray from p to the point hits the triangle.
+    The sweep curve plots that polygon's largest |x|, which the caption bounds; visibility = brute force."""
+    from matplotlib.path import Path
+
+    d, v = step(6).data, step(6).made.values
     ex = d["example"]
     assert ex["W"][2] < 0  # the vertex really is behind the point's depth plane
+    naive, hides = [], []
     for s in d["sweep"]:
         e = s["ex"]
-        poly, clip = e["polygon"], e["setup"].luxels.clip
+        setup = e["setup"]
+        poly, clip, f = e["polygon"], setup.luxels.clip, setup.frame
         assert np.all(np.isfinite(poly))
         assert np.array_equal(e["info"].visible, e["reference"]), s["z"]
-        if e["W"][2] < 0:
-            assert len(poly) >= 3
-            assert poly[:, 0].min() >= clip[0] and poly[:, 0].max() <= clip[1]
-            assert poly[:, 1].min() >= clip[2] and poly[:, 1].max() <= clip[3]
+        assert len(poly) >= 3
+        assert poly[:, 0].min() >= clip[0] and poly[:, 0].max() <= clip[1]
+        assert poly[:, 1].min() >= clip[2] and poly[:, 1].max() <= clip[3]
+        assert s["poly_max"] == np.abs(poly[:, 0]).max() <= max(abs(clip[0]), abs(clip[1]))
+        # brute force: which points of the light's rectangle does the triangle hide from p?
+        gx, gy = np.meshgrid(np.linspace(clip[0], clip[1], 61)[1:-1], np.linspace(clip[2], clip[3], 61)[1:-1])
+        q = np.column_stack([gx.ravel(), gy.ravel()])
+        world = f.center + q[:, :1] * f.u + q[:, 1:] * f.v
+        tri = setup.tris_world[e["tri"]: e["tri"] + 1]
+        seen = np.empty((1, len(world)), bool)
+        reference_visibility(e["point"][None], np.ascontiguousarray(world), np.ascontiguousarray(tri), f.center,
+                             f.w, seen)
+        inside = Path(poly).contains_points(q)
+        # off the polygon's edges (1e-6 of the light's size) the two must agree point for point
+        edge = Path(poly).contains_points(q, radius=2e-6 * (clip[1] - clip[0])) != \
+            Path(poly).contains_points(q, radius=-2e-6 * (clip[1] - clip[0]))
+        assert np.array_equal(inside[~edge], ~seen[0][~edge]), s["z"]
+        hides.append(inside.any())
+        if np.isfinite(s["naive_x"]):
+            naive.append(abs(s["naive_x"]))
+    assert v["sweep_pmax"] == max(s["poly_max"] for s in d["sweep"])
+    assert v["naive_max"] == max(naive) > 10 * v["sweep_pmax"]  # what the picture contrasts
+    assert v["n_sweep"] == len(d["sweep"]) and all(hides)
     assert 0 < ex["info"].occlusion < 1
 
 

@@ -45,3 +45,27 @@ def test_mpl_boxes_find_colliding_texts_only():
     ax.text(0.12, 0.81, "collides")
     assert any("collides" in a or "collides" in b for a, b in overlaps(mpl_boxes(fig)))
     plt.close(fig)
+
+
+def test_mpl_boxes_annotations_by_their_text_and_twins_by_their_drawn_axes():
+    """An annotation is measured by its text, not by its arrow's bounding box; a twin axes' hidden shared
+    axis adds no tick labels; a twin's drawn tick labels are measured."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4, 3), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes([0.15, 0.15, 0.7, 0.7])
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.text(0.5, 0.5, "middle", ha="center", va="center")
+    ann = ax.annotate("far", (0.9, 0.9), xytext=(0.1, 0.1), arrowprops=dict(arrowstyle="->"))
+    assert overlaps(mpl_boxes(fig)) == []  # the arrow crosses "middle", but its text is far from it
+    top = ax.twiny()
+    top.set_xlim(0, 1)
+    top.set_xticks([0.25, 0.75], ["a", "b"])
+    labels = [b.label for b in mpl_boxes(fig)]
+    assert "a1:xtick:a" in labels and "a1:xtick:b" in labels
+    assert not any(lab.startswith("a1:ytick") for lab in labels)  # the shared y axis is not drawn twice
+    ann.set_position((0.52, 0.52))  # now the text itself collides
+    assert overlaps(mpl_boxes(fig))

@@ -8,7 +8,9 @@ Used by the tests that check that no text overlaps anything (issue: "pictures th
   tick labels) and ``bar`` (the colour strip), so a title touching its tick labels is caught.  Nothing
   here knows how a view placed its text: the box is what was drawn.
 * :func:`mpl_boxes` measures a matplotlib figure from its artists' window extents: titles, axis labels,
-  tick labels, texts and annotations, legends and colour bars.
+  tick labels, texts and annotations, legends and colour bars.  An annotation is measured by its text
+  (its arrow is a line: the line's bounding box says nothing about what the line crosses), and the tick
+  labels of an axis that is not drawn (a twin axes' shared axis) are left out.
 * :func:`overlaps` lists the pairs of boxes that intersect (after shrinking each by a pixel, so that
   touching anti-aliased edges do not count; pass ``gap`` to demand clear space instead).
 
@@ -198,7 +200,7 @@ def mpl_boxes(fig, min_area: float = 1.0) -> list[Box]:
     ``a<k>:xtick:...``, ``a<k>:ytick:...``), each legend as one box (``legend<k>``) and each colour bar's axes
     (``a<k>:colorbar``; its tick labels and label are listed like any axes').  The figure is drawn first.
     """
-    from matplotlib.text import Text
+    from matplotlib.text import Annotation, Text
 
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
@@ -206,7 +208,9 @@ def mpl_boxes(fig, min_area: float = 1.0) -> list[Box]:
     out = []
 
     def add(label, artist):
-        ext = artist.get_window_extent(renderer)
+        # an annotation's own extent includes its arrow's bounding box; measure the text it writes
+        ext = (Text.get_window_extent(artist, renderer) if isinstance(artist, Annotation)
+               else artist.get_window_extent(renderer))
         b = Box(label, float(ext.x0), float(height - ext.y1), float(ext.x1), float(height - ext.y0))
         if b.area >= min_area:
             out.append(b)
@@ -230,7 +234,7 @@ def mpl_boxes(fig, min_area: float = 1.0) -> list[Box]:
                 for tick in axis._update_ticks():  # the ticks matplotlib draws (in the view interval)
                     for t in (tick.label1, tick.label2):
                         ticks.add(id(t))
-                        if drawn(t):
+                        if drawn(t) and axis.get_visible():
                             add(f"a{k}:{name}:{t.get_text()[:40]}", t)
         for axis in (ax.xaxis, ax.yaxis):
             for tick in axis.get_major_ticks() + axis.get_minor_ticks():

@@ -98,7 +98,9 @@ STEPS = (
          "W = d_p - d_C = {wc:.2f} is negative and dividing by it throws C's image to the wrong side of p, to "
          "({ncx:.1f}, {ncy:.1f}); as C sinks through p's depth plane the naive image runs off to infinity and "
          "comes back flipped. The engine clips the triangle against W ≥ 0 and the light's rectangle before "
-         "dividing: a polygon of {n_poly} finite vertices (|x|, |y| ≤ {pmax:.3f}). It hides {hidden} luxels, "
+         "dividing: a polygon of {n_poly} finite vertices (|x|, |y| ≤ {pmax:.3f}); over the animation's {n_sweep} "
+         "depths of C the clipped polygon's |x| never exceeds {sweep_pmax:.3f}, while the naive image of C reaches "
+         "|x| = {naive_max:.0f}. It hides {hidden} luxels, "
          "the same {hidden_ref} that brute-force ray tests find ({agree} of {n_lux} luxels agree).",
          make_crossing, animated=True),
     Step(7, "scan_conversion", "Scan conversion into luxel bit rows, and counting",

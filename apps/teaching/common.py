@@ -19,6 +19,7 @@ one disk light — small enough (about a hundred triangles) that individual
 triangles, lb-regions and luxels can be drawn and read.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -170,11 +171,39 @@ def write_gif(frames, path, fps=6.0):
     return path
 
 
+#: ``inspect(plotter)`` called on every plotter :func:`pyvista_rgb` screenshots, before it is closed, or None.
+#: Set through :func:`inspect_plotters` (the tests measure the 3-D parts' text overlays this way).
+_INSPECT = None
+
+
+@contextmanager
+def inspect_plotters(inspect):
+    """Within the ``with`` block, call ``inspect(plotter)`` on every plotter :func:`pyvista_rgb` renders.
+
+    Parameters
+    ----------
+    inspect : callable
+        Receives the off-screen PyVista plotter after its screenshot and before it is closed
+        (e.g. to measure where its text landed); its return value is ignored.
+
+    Yields
+    ------
+    None
+    """
+    global _INSPECT
+    before, _INSPECT = _INSPECT, inspect
+    try:
+        yield
+    finally:
+        _INSPECT = before
+
+
 def pyvista_rgb(build, window_size=(800, 600)):
     """Render a PyVista scene headless and return its (H, W, 3) uint8 pixels.
 
     ``build(plotter)`` adds the actors and sets the camera of a fresh plotter
-    from :func:`lightbuffer_viz.viz.common.new_plotter`.
+    from :func:`lightbuffer_viz.viz.common.new_plotter`.  Inside :func:`inspect_plotters`
+    the plotter is handed to the inspector after the screenshot.
     """
     from lightbuffer_viz.viz.common import new_plotter
 
@@ -182,6 +211,8 @@ def pyvista_rgb(build, window_size=(800, 600)):
     try:
         build(p)
         img = p.screenshot(return_img=True)
+        if _INSPECT is not None:
+            _INSPECT(p)
     finally:
         p.close()
     return np.asarray(img)[..., :3].copy()
@@ -277,3 +308,136 @@ def ground_point_in_penumbra(setup, mesh_name, target=0.5, n=241):
         if len(info.hiding) and all(mesh_name_of(scene, setup, t) == mesh_name for t in info.hiding):
             return pts[i].copy()
     return pts[int(np.argmin(np.abs(occ - target)))].copy()
+
+
+# ----------------------------------------------------------------------------- labels that do not collide
+#: where :func:`place_labels` tries a label, in order: (dx, dy) in points from the point, ha, va
+_LABEL_SPOTS = ((6, 4, "left", "bottom"), (6, -4, "left", "top"), (-6, 4, "right", "bottom"),
+                (-6, -4, "right", "top"), (0, 8, "center", "bottom"), (0, -8, "center", "top"),
+                (9, 0, "left", "center"), (-9, 0, "right", "center"), (14, 10, "left", "bottom"),
+                (-14, 10, "right", "bottom"), (14, -10, "left", "top"), (-14, -10, "right", "top"))
+
+
+def _overlap_area(a, b):
+    """Area (pixels²) that two matplotlib Bboxes share."""
+    w = min(a.x1, b.x1) - max(a.x0, b.x0)
+    h = min(a.y1, b.y1) - max(a.y0, b.y0)
+    return max(0.0, w) * max(0.0, h)
+
+
+def freeze_limits(ax):
+    """Fix ``ax``'s current data limits (after autoscaling and margins), so that positions in pixels are final."""
+    ax.autoscale_view()
+    ax.set_xlim(ax.get_xlim())
+    ax.set_ylim(ax.get_ylim())
+
+
+def place_labels(ax, points, texts, marker_size=10.0, fontsize=8.5, avoid=(), pad=3.0, **text_kw):
+    """Label each point with its text, each at the first spot around it that collides with nothing.
+
+    The spots (right above, right below, left above, ... then a little farther out) are tried in
+    order; a spot is taken when the label's box stays inside the axes and meets no label placed
+    before and no point's marker (a square of ``marker_size`` points).  When no spot is free the one
+    with the least overlap is taken.  Call after the axes' limits are final (:func:`freeze_limits`):
+    positions are measured in pixels with the figure's renderer.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    points : (N, 2) array_like
+        Data coordinates of the points.
+    texts : sequence of str
+        One label per point.
+    marker_size : float
+        The markers' size in points (what a label must not cover).
+    fontsize : float
+        Label font size (points).
+    avoid : (M, 2) array_like, optional
+        Data coordinates of more markers no label may cover (e.g. unlabelled points).
+    pad : float
+        Clear space (pixels) kept around every label.
+    **text_kw
+        More keywords for :meth:`~matplotlib.axes.Axes.annotate`.
+
+    Returns
+    -------
+    list of matplotlib.text.Annotation
+        The labels placed, in the order of ``points``.
+    """
+    from matplotlib.transforms import Bbox
+
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    pts = np.asarray(points, float).reshape(-1, 2)
+    xy = ax.transData.transform(pts)
+    half = 0.5 * marker_size * fig.dpi / 72.0
+    more = np.asarray(avoid, float).reshape(-1, 2)
+    centres = np.vstack([xy, ax.transData.transform(more)]) if len(more) else xy
+    markers = [Bbox.from_extents(x - half, y - half, x + half, y + half) for x, y in centres]
+    frame = ax.get_window_extent(renderer)
+    placed, out = [], []
+    for p, text in zip(pts, texts):
+        best = None
+        for dx, dy, ha, va in _LABEL_SPOTS:
+            ann = ax.annotate(text, p, xytext=(dx, dy), textcoords="offset points", ha=ha, va=va,
+                              fontsize=fontsize, **text_kw)
+            box = ann.get_window_extent(renderer).padded(pad)  # some clear space around each label
+            outside = box.width * box.height - _overlap_area(box, frame)
+            cost = 10.0 * outside + sum(_overlap_area(box, o) for o in placed + markers)
+            if best is None or cost < best[0]:
+                if best is not None:
+                    best[1].remove()
+                best = (cost, ann, box)
+            else:
+                ann.remove()
+            if cost == 0.0:
+                break
+        placed.append(best[2])
+        out.append(best[1])
+    return out
+
+
+def log_ticks(ax, fontsize=10.0, gap=14.0):
+    """Label a logarithmic x axis with round values that never run into each other.
+
+    From the finest sequence of leading digits (1-9, then 1 2 3 5 7, 1 2 5, 1 3, 1) the first whose
+    labels, measured with the figure's renderer at ``fontsize``, keep ``gap`` pixels between
+    neighbours becomes the major ticks (``%g`` labels); the minor ticks stay, unlabelled.  Call after
+    the axes' limits are final (:func:`freeze_limits`).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes with ``xscale("log")``.
+    fontsize : float
+        The tick labels' font size (points).
+    gap : float
+        The least free space between two labels (pixels).
+
+    Returns
+    -------
+    list of float
+        The labelled values.
+    """
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
+
+    renderer = ax.figure.canvas.get_renderer()
+    prop = FontProperties(size=fontsize)
+    lo, hi = sorted(ax.get_xlim())
+    decades = range(int(np.floor(np.log10(lo))) - 1, int(np.ceil(np.log10(hi))) + 1)
+    chosen = []
+    for leads in ((1, 2, 3, 4, 5, 6, 7, 8, 9), (1, 2, 3, 5, 7), (1, 2, 5), (1, 3), (1,)):
+        vals = [float(f"{m}e{k}") for k in decades for m in leads if lo <= float(f"{m}e{k}") <= hi]
+        x = ax.transData.transform(np.column_stack([vals, np.ones(len(vals))]))[:, 0] if vals else []
+        w = [renderer.get_text_width_height_descent(f"{v:g}", prop, ismath=False)[0] for v in vals]
+        clear = all(x[i + 1] - x[i] >= 0.5 * (w[i] + w[i + 1]) + gap for i in range(len(vals) - 1))
+        if clear and len(vals) >= 2:
+            chosen = vals
+            break
+        chosen = vals
+    ax.xaxis.set_major_locator(FixedLocator(chosen))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_locator(LogLocator(subs="all"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    return chosen

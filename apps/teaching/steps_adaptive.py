@@ -101,7 +101,7 @@ def make_adaptive():
         ax2.set_ylabel("row")
         ax2.set_xticks(np.arange(0, c1 - c0, 8), [str(c0 + k) for k in range(0, c1 - c0, 8)])
         ax2.set_yticks(np.arange(0, r1 - r0, 8), [str(r0 + k) for k in range(0, r1 - r0, 8)])
-        _pass_legend(ax2, counts_crop, loc="upper center", bbox_to_anchor=(0.5, -0.07), fontsize=9.5, ncol=2)
+        _pass_legend(ax2, counts_crop, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=9.5, ncol=2)
         ax3 = fig.add_axes([0.69, 0.2, 0.26, 0.68])
         from matplotlib import colormaps
 

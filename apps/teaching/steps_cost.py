@@ -91,40 +91,34 @@ def read_study(path=STUDY_CSV):
 
 
 def _scatter(ax, rows, key, log_x=True, labels=True):
-    """Time (x) against an error column (y), colour by S, marker by B, each point labelled.
+    """Time (x) against an error column (y), colour by S, marker by B.
 
-    Points of one ``B`` are joined in order of ``S`` by a thin line.
+    Points of one ``B`` are joined in order of ``S`` by a thin line.  ``labels``: True writes
+    ``S=.., B=..`` beside every point, a callable ``labels(row)`` gives the text (None: no label),
+    False none; labels are placed where they meet no other label or marker
+    (:func:`common.place_labels`), and the log axis gets round ticks whose labels never run into each
+    other (:func:`common.log_ticks`).
     """
-    from matplotlib.ticker import FuncFormatter
-
     for b in sorted({r["B"] for r in rows}):
         line = sorted((r for r in rows if r["B"] == b), key=lambda r: r["S"])
         ax.plot([r["seconds"] for r in line], [r[key] for r in line], color="#AAAAAA", lw=1, zorder=1)
     for r in rows:
         ax.plot(r["seconds"], r[key], B_MARKERS.get(r["B"], "o"), color=S_COLOURS.get(r["S"], "#555555"), ms=10,
                 mec="black", zorder=3)
-        if labels:
-            below = r["B"] in (8, 16)
-            left = r["S"] == 4 and not below
-            ax.annotate(f"S={r['S']}, B={r['B']}", (r["seconds"], r[key]),
-                        xytext=(-6 if left else 6, -13 if below else 5), textcoords="offset points", fontsize=8.5,
-                        ha="right" if left else "left")
     if log_x:
         ax.set_xscale("log")
-        fmt = FuncFormatter(lambda v, _: f"{v:g}")
-        ax.xaxis.set_major_formatter(fmt)
-        times = [r["seconds"] for r in rows]
-        few = max(times) / min(times) < 12  # within about a decade: label more minor ticks
-        ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, pos: _minor_label(v, pos, "23457" if few else "25")))
-        ax.margins(x=0.18)
+        ax.margins(x=0.18, y=0.08)
+    c.freeze_limits(ax)
+    if log_x:
+        c.log_ticks(ax, fontsize=c.RC["xtick.labelsize"])
+    if labels:
+        text = labels if callable(labels) else (lambda r: f"S={r['S']}, B={r['B']}")
+        chosen = [(r, text(r)) for r in rows]
+        chosen = [(r, t) for r, t in chosen if t]
+        # every marker is avoided, labelled or not
+        c.place_labels(ax, [(r["seconds"], r[key]) for r, _ in chosen], [t for _, t in chosen], marker_size=11,
+                       avoid=[(r["seconds"], r[key]) for r in rows], zorder=4)
     ax.grid(alpha=0.3, which="both")
-
-
-def _minor_label(v, _pos, leads="25"):
-    """Label the minor ticks of a log axis whose leading digit is in ``leads`` (default 2s and 5s:
-    0.02, 0.05, 0.2, ...); leave the others blank, so the labels never run into each other."""
-    lead = f"{v:.0e}"[0]
-    return f"{v:g}" if lead in leads else ""
 
 
 def _legend(ax, s_values, b_values):
@@ -162,11 +156,7 @@ def make_cost():
         _legend(ax2, s_values, b_values)
         ax3 = fig.add_axes([0.7, 0.24, 0.28, 0.62])
         if study:
-            _scatter(ax3, study, "de", labels=False)
-            for r in study:
-                if r["B"] == 64:
-                    ax3.annotate(f"S={r['S']}", (r["seconds"], r["de"]), xytext=(6, 4), textcoords="offset points",
-                                 fontsize=8.5)
+            _scatter(ax3, study, "de", labels=lambda r: f"S={r['S']}" if r["B"] == 64 else None)
             ax3.set_xlabel("render time (s, log scale)")
             ax3.set_ylabel("mean CIEDE2000 vs exact S = 1")
             ax3.set_title(f"the full study: 768 x 768, medium lights\n({STUDY_REPORT}; B = 1, 16, 64, 128)")

@@ -101,8 +101,76 @@ def _draw_regions(ax, setup, counts=True, cmap="cividis"):
 
 
 # ============================================================================ step 3
-def _region_3d(setup, ix, iy, lst):
-    """``build(plotter)``: the scene, region (ix, iy)'s pyramid from the light's centre, its triangles."""
+def _region_index_axes(ax, buffer):
+    """Region indices along the grid of ``ax``: columns ``ix`` on top, rows ``iy`` on the right (twin axes)."""
+    x0, y0, rw, rh = (float(t) for t in buffer.window)
+    n = buffer.resolution
+    top, right = ax.twiny(), ax.twinx()
+    top.set_xlim(ax.get_xlim())
+    top.set_xticks(x0 + (np.arange(n) + 0.5) * rw, [str(k) for k in range(n)])
+    top.set_xlabel("region column ix", labelpad=4)
+    right.set_ylim(ax.get_ylim())
+    right.set_yticks(y0 + (np.arange(n) + 0.5) * rh, [str(k) for k in range(n)])
+    right.set_ylabel("region row iy", labelpad=4)
+    for t in (top, right):
+        t.tick_params(length=0)
+        t.grid(False)
+    return top, right
+
+
+def project_to_pixels(points, eye, focal, up, view_angle, size):
+    """Pixel positions ``(x right, y down)`` of world points in a perspective view (as VTK's camera draws them).
+
+    ``view_angle`` is the vertical field of view in degrees, ``size`` the image's ``(width, height)``.
+    """
+    eye, focal, up = (np.asarray(v, float) for v in (eye, focal, up))
+    f = (focal - eye) / np.linalg.norm(focal - eye)
+    r = np.cross(f, up)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    rel = np.asarray(points, float).reshape(-1, 3) - eye
+    z = rel @ f
+    scale = 0.5 * size[1] / np.tan(np.radians(view_angle) / 2)
+    return np.column_stack([0.5 * size[0] + scale * (rel @ r) / z, 0.5 * size[1] - scale * (rel @ u) / z])
+
+
+def label_columns(ax, anchors, texts, size, colours=None, spacing=34.0, reach=70.0, fontsize=11):
+    """Labels in two columns beside a picture's content, each with a thin leader line to its anchor.
+
+    ``anchors`` are pixel positions in the image shown in ``ax`` (image pixel coordinates, y down);
+    the left half of the anchors is labelled in a column left of them, the right half right of them,
+    each column in the anchors' top-to-bottom order and ``spacing`` pixels apart, so no two labels
+    meet however close their anchors lie.
+    """
+    a = np.asarray(anchors, float).reshape(-1, 2)
+    order = np.argsort(a[:, 0])
+    half = len(a) // 2 + len(a) % 2
+    lo_x, hi_x = a[:, 0].min(), a[:, 0].max()
+    out = []
+    for side, idx in ((-1, order[:half]), (1, order[half:])):
+        if not len(idx):
+            continue
+        idx = idx[np.argsort(a[idx, 1])]
+        x = float(np.clip(lo_x - reach if side < 0 else hi_x + reach, 20, size[0] - 20))
+        mid = float(a[idx, 1].mean())
+        ys = mid + spacing * (np.arange(len(idx)) - 0.5 * (len(idx) - 1))
+        ys += max(0.0, 18 - ys.min()) - max(0.0, ys.max() - (size[1] - 18))
+        for k, y in zip(idx, ys):
+            col = "#333333" if colours is None else colours[k]
+            out.append(ax.annotate(texts[k], a[k], xytext=(x, y), textcoords="data", ha="center", va="center",
+                                   fontsize=fontsize, fontweight="bold",
+                                   bbox=dict(boxstyle="round,pad=0.25", facecolor="white", edgecolor=col, lw=1.5),
+                                   arrowprops=dict(arrowstyle="-", color=col, lw=1.0, shrinkA=0, shrinkB=2)))
+    return out
+
+
+def _region_3d(setup, ix, iy, lst, labels3d=True):
+    """The scene, region (ix, iy)'s pyramid from the light's centre and its listed triangles in 3-D.
+
+    Returns ``(build, anchors, camera)``: ``build(plotter)`` draws it (with the list positions as
+    3-D labels when ``labels3d``), ``anchors`` (K, 3) is a world point on each listed triangle's
+    part inside the pyramid and ``camera`` ``(eye, focal, up, view_angle)`` the view ``build`` sets.
+    """
     import pyvista as pv
 
     from lightbuffer_viz.viz.lightbuffer_view import triangles_polydata
@@ -144,21 +212,22 @@ def _region_3d(setup, ix, iy, lst):
         edges = np.vstack([[f.center, q] for q in corners])
         p.add_mesh(pv.PolyData(edges, lines=np.hstack([[2, 2 * i, 2 * i + 1] for i in range(4)])),
                    color=c.OI["blue"], line_width=2.5, name="pyramid_edges")
-        cen = np.array([q.points.mean(axis=0) if q.n_points else setup.tris_world[t].mean(axis=0)
-                        for q, t in zip(inside, listed)])
-        p.add_point_labels(cen, [str(k) for k in range(len(listed))], font_size=15, text_color="black",
-                           shape_color="white", shape_opacity=0.85, show_points=False, always_visible=True,
-                           margin=1, name="order")
-        lo, hi = box_pts.min(axis=0), box_pts.max(axis=0)
-        focal = 0.5 * (lo + hi)
-        eye = np.asarray(setup.scene.camera.eye, float) if setup.scene.camera is not None else focal + [6, -6, 4]
-        view = (eye - focal) / np.linalg.norm(eye - focal)
-        p.camera_position = [tuple(focal + 2.6 * float(np.linalg.norm(hi - lo)) * view), tuple(focal),
-                             (0.0, 0.0, 1.0)]
+        if labels3d:
+            p.add_point_labels(cen, [str(k) for k in range(len(listed))], font_size=15, text_color="black",
+                               shape_color="white", shape_opacity=0.85, show_points=False, always_visible=True,
+                               margin=1, name="order")
+        p.camera_position = [tuple(eye), tuple(focal), (0.0, 0.0, 1.0)]
         p.camera.view_angle = 40.0
         p.reset_camera_clipping_range()
 
-    return build
+    cen = np.array([q.points.mean(axis=0) if q.n_points else setup.tris_world[t].mean(axis=0)
+                    for q, t in zip(inside, listed)])
+    lo, hi = box_pts.min(axis=0), box_pts.max(axis=0)
+    focal = 0.5 * (lo + hi)
+    eye = np.asarray(setup.scene.camera.eye, float) if setup.scene.camera is not None else focal + [6, -6, 4]
+    view = (eye - focal) / np.linalg.norm(eye - focal)
+    eye = focal + 2.0 * float(np.linalg.norm(hi - lo)) * view
+    return build, cen, (eye, focal, (0.0, 0.0, 1.0), 40.0)
 
 
 def make_build():
@@ -171,7 +240,8 @@ def make_build():
     ix, iy = pick_region(setup)
     lst = region_list(setup, ix, iy)
     scr = screen_triangles(setup)
-    rgb = c.pyvista_rgb(_region_3d(setup, ix, iy, lst), (640, 640))
+    build3d, anchors, camera = _region_3d(setup, ix, iy, lst, labels3d=False)
+    rgb = c.pyvista_rgb(build3d, (640, 640))
     ll = np.asarray(b.list_lengths)
     colours = [MESH_COLOURS[int(m) % len(MESH_COLOURS)] for m in lst["mesh"]]
 
@@ -179,7 +249,7 @@ def make_build():
         fig = c.new_figure(17.0, 7.4)
         fig.suptitle(f"Step 3 — building the light buffer: {len(setup.tris_world)} triangles bucketed into "
                      f"{b.resolution} x {b.resolution} lb-regions, each list sorted by depth")
-        ax = fig.add_axes([0.05, 0.13, 0.28, 0.74])
+        ax = fig.add_axes([0.05, 0.13, 0.28, 0.68])
         im = _draw_regions(ax, setup)
         for t, tri in enumerate(scr):
             ax.add_patch(Polygon(tri, closed=True, fill=False, edgecolor="#F0F0F0", lw=0.6, alpha=0.8))
@@ -187,16 +257,21 @@ def make_build():
         ax.add_patch(Rectangle((rx0, ry0), rx1 - rx0, ry1 - ry0, fill=False, edgecolor=c.OI["vermillion"], lw=3.5))
         ax.set_xlabel("screen x = a / d")
         ax.set_ylabel("screen y = b / d")
-        ax.set_title("lb-regions on the window: triangles listed in each")
-        cb = fig.colorbar(im, ax=ax, fraction=0.045, pad=0.02)
+        ax.set_title("lb-regions on the window: triangles listed in each", pad=10)
+        cb = fig.colorbar(im, ax=ax, fraction=0.045, pad=0.13)
         cb.set_label("triangles listed")
-        ax.text(0.0, -0.13, f"outlined: region ({ix}, {iy}); thin lines: the triangles seen from the light",
-                transform=ax.transAxes, fontsize=10)
+        _region_index_axes(ax, b)
+        ax.text(0.0, -0.115, f"region (ix, iy) = (column, row), from (0, 0) at the bottom left;\n"
+                f"outlined: region ({ix}, {iy}); thin lines: the triangles seen from the light",
+                transform=ax.transAxes, fontsize=10, va="top")
 
         ax3 = fig.add_axes([0.37, 0.04, 0.28, 0.84])
         c.image_axes(ax3, rgb, f"region ({ix}, {iy}) in 3-D: its pyramid from the light's centre\n"
                                f"and the {len(lst['tri'])} triangles it lists (number = list position;\n"
                                "solid: the part inside the pyramid)")
+        label_columns(ax3, project_to_pixels(anchors, *camera, (640, 640)), [str(k) for k in range(len(anchors))],
+                      (640, 640), colours=["#333333" if m == 0 else MESH_COLOURS[int(m) % len(MESH_COLOURS)]
+                                           for m in lst["mesh"]])
 
         ax2 = fig.add_axes([0.74, 0.2, 0.24, 0.67])
         n = len(lst["tri"])
@@ -229,7 +304,7 @@ def make_build():
 
     def scene3d():
         """The 3-D part on screen (interactive mode)."""
-        return c.pyvista_window(_region_3d(setup, ix, iy, lst))
+        return c.pyvista_window(_region_3d(setup, ix, iy, lst)[0])
 
     return c.Made(fig, values=values, data=dict(setup=setup, region=(ix, iy), list=lst), scene3d=scene3d)
 
@@ -281,6 +356,13 @@ def _side_view(ax, setup, nb, title=True):
     for q in (lo, hi):
         ax.plot([0, q * dp / d_h], [0, dp], color=c.OI["blue"], lw=1, ls=":", zorder=4)
     ax.plot([lo, hi], [d_h, d_h], color=c.OI["blue"], lw=4, zorder=5)
+    if title:
+        from matplotlib.lines import Line2D
+
+        ax.legend(handles=[Line2D([], [], color=c.OI["blue"], lw=4, label="the cone's width at d_h"),
+                           Line2D([], [], color=c.OI["blue"], lw=1, ls=":",
+                                  label="rays from the light's\ncentre through its ends:\nthe bound on the screen")],
+                  loc="upper right", bbox_to_anchor=(1.0, 0.8), fontsize=8.5, framealpha=0.95)
     ax.plot(ap, dp, "o", color=c.POINT, ms=10, mec="black", zorder=6)
     ax.annotate(f"p (depth d_p = {dp:.2f})", (ap, dp), xytext=(12, 8), textcoords="offset points",
                 color=c.POINT, fontsize=10.5, fontweight="bold")
@@ -329,7 +411,6 @@ def _window_view(ax, setup, nb, lim=None, depths=(), title=True):
         e = nb["half"] * max(0.0, 1.0 / d - 1.0 / nb["local"][2])
         ax.add_patch(Rectangle((sx - e[0], sy - e[1]), 2 * e[0], 2 * e[1], fill=False, edgecolor="#555555", lw=1,
                                ls=":", zorder=4))
-        ax.text(sx + e[0], sy + e[1], f" d = {d:.1f}", fontsize=8.5, color="#555555", va="bottom", zorder=4)
     ax.plot(sx, sy, "P", color=c.POINT, ms=12, mec="black", zorder=6)
     ax.set_xlim(lim[0], lim[1])
     ax.set_ylim(lim[2], lim[3])
@@ -359,14 +440,17 @@ def _role_colour(info, t):
     return ROLE_STYLE[role] + (z,)
 
 
-def _window_legend(ax):
-    """The legend of :func:`_window_view`, to the right of ``ax``."""
+def _window_legend(ax, depths=()):
+    """The legend of :func:`_window_view`, to the right of ``ax`` (``depths``: those of its dotted boxes)."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    dotted = [Line2D([], [], color="#555555", ls=":", lw=1, label=f"the bound for occluders at depth d = {d:.2f}\n"
+                                                                   "(deeper than d_h: narrower)") for d in depths]
     ax.legend(handles=[Line2D([], [], marker="P", ls="", color=c.POINT, mec="black", ms=10,
                               label="s(p): the point's screen position"),
                        Line2D([], [], color="black", ls="--", lw=2, label="bound s(p) ± h (1/d_h - 1/d_p)"),
+                       *dotted,
                        Patch(facecolor=c.OI["purple"], alpha=0.3, edgecolor=c.OI["purple"],
                              label="neighbourhood (regions)"),
                        Patch(fill=False, hatch="///", edgecolor=c.OI["purple"], label="regions walked"),
@@ -403,7 +487,7 @@ def make_neighbourhood():
         _side_view(ax, setup, nb)
         ax2 = fig.add_axes([0.34, 0.1, 0.3, 0.78])
         lim = _window_view(ax2, setup, nb, depths=depths)
-        _window_legend(ax2)
+        _window_legend(ax2, depths)
         ax3 = fig.add_axes([0.855, 0.12, 0.135, 0.36])
         d = np.linspace(d_h * 0.97, dp, 200)
         rw = float(setup.buffer.window[2])
@@ -424,7 +508,7 @@ def make_neighbourhood():
                  f"neighbourhood: regions\n   {ix0}..{ix1} x {iy0}..{iy1}\n"
                  f"regions walked {len(info.regions)}\n"
                  f"candidates {len(info.candidates)} of {len(setup.tris_world)}\n"
-                 f"  {len(info.covering)} hid luxels\n"
+                 f"  {len(info.covering)} of them hid luxels\n"
                  f"occlusion {info.occlusion:.3f}",
                  fontsize=10, va="bottom", family="monospace",
                  bbox=dict(facecolor="white", edgecolor="#888888"))

@@ -36,17 +36,19 @@ from .steps_lightbuffer import teaching_point
 
 
 
-def project_records(records, index, local_point, setup, clip=None):
+def project_records(records, index, local_point, setup, clip=None, always_clip=False):
     """The engine's projection of triangle record ``index`` from a light-local point: (m, 2) polygon.
 
     ``clip`` is the light-plane clip rectangle ``(x0, x1, y0, y1)``; default the light's own
-    (``setup.luxels.clip``), as in the occlusion kernel.
+    (``setup.luxels.clip``), as in the occlusion kernel.  ``always_clip`` clips a triangle lying
+    wholly in front of the point too (which the occlusion kernel divides directly and leaves the
+    scan conversion to clamp), so the polygon is exactly the part inside the clip rectangle.
     """
     buf = np.empty((6, MAX_POLY))
     px, py = np.empty(MAX_POLY), np.empty(MAX_POLY)
     pa, pb, dp = (float(x) for x in local_point)
     clip = np.asarray(setup.luxels.clip if clip is None else clip, float)
-    m = project_from_point(records, int(index), pa, pb, dp, clip, config.NEAR_PLANE, buf, px, py)
+    m = project_from_point(records, int(index), pa, pb, dp, clip, config.NEAR_PLANE, buf, px, py, bool(always_clip))
     return np.column_stack([px[:m], py[:m]])
 
 
@@ -311,7 +313,8 @@ def crossing_example(z_c, point=None):
 
     Returns a dict: ``setup``, ``point`` (world), ``p`` (light-local), ``local`` (3, 3) triangle,
     ``W`` (3,) ``d_p - d_t`` per vertex, ``naive`` (3, 2) ``(X / W, Y / W)`` per vertex (what dividing
-    without clipping gives; inf where ``W = 0``), ``polygon`` (the engine's clipped projection),
+    without clipping gives; inf where ``W = 0``), ``polygon`` (the engine's projection clipped in
+    homogeneous coordinates to ``W >= 0`` and the light's rectangle: what can hide a luxel),
     ``info`` (the engine's walk: visible luxels) and ``reference`` (brute-force visibility, (L,) bool).
     """
     setup = ShadowSetup(crossing_scene(z_c), 0, 8, engine="lightbuffer")
@@ -324,7 +327,7 @@ def crossing_example(z_c, point=None):
     W = p[2] - loc[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         naive = np.column_stack([X / W, Y / W])
-    polygon = project_records(setup.buffer.tri, record_of(setup, t), p, setup)
+    polygon = project_records(setup.buffer.tri, record_of(setup, t), p, setup, always_clip=True)
     info = setup.explain(point)
     ref = setup.reference_visible(point[None])[0]
     return dict(setup=setup, point=point, p=p, local=loc, W=W, naive=naive, polygon=polygon, info=info,
@@ -337,7 +340,8 @@ def _crossing_side(ax, ex, title=True):
     ap, dp = p[0], p[2]
     ax.plot([-1, 1], [0, 0], color=c.LIGHT, lw=7, solid_capstyle="butt", zorder=3)
     ax.axhline(dp, color=c.POINT, ls="--", lw=1.3)
-    ax.text(-2.9, dp - 0.06, "p's depth plane (W = 0)", color=c.POINT, fontsize=9.5, va="bottom")
+    ax.text(2.9, dp - 0.06, "p's depth plane\n(W = 0)", color=c.POINT, fontsize=9.5, va="bottom", ha="right")
+    ax.text(1.1, 0.0, "light", color="#7A4A00", fontsize=9.5, va="center")
     ax.axhspan(dp, dp + 3, color="#DDDDDD", alpha=0.6, zorder=0)
     ax.text(-2.9, dp + 0.15, "behind p: clipped away\n(W < 0)", fontsize=9, color="#555555", va="top")
     order = [0, 2]  # A and C: B projects onto A along v
@@ -350,13 +354,20 @@ def _crossing_side(ax, ex, title=True):
         elif W[v] < 0:  # the naive ray goes from t through p and on, to the wrong side of the light
             ax.plot([loc[v, 0], naive[v, 0]], [loc[v, 2], 0], color=c.OI["vermillion"], lw=1.5, ls="--")
     ax.plot(ap, dp, "o", color=c.POINT, ms=10, mec="black", zorder=5)
-    ax.annotate("p", (ap, dp), xytext=(-4, 9), textcoords="offset points", color=c.POINT, fontweight="bold")
+    ax.annotate("p", (ap, dp), xytext=(6, -5), textcoords="offset points", color=c.POINT, fontweight="bold",
+                ha="left", va="top")
     ax.set_xlim(-3.0, 3.0)
     ax.set_ylim(dp + 1.6, -0.8)
     ax.set_xlabel("a (along u)")
     ax.set_ylabel("depth d")
     if title:
+        from matplotlib.lines import Line2D
+
         ax.set_title("side view (along v)")
+        ax.legend(handles=[Line2D([], [], color="#444444", lw=1, ls="--", label="ray from p through A, B\n(W > 0)"),
+                           Line2D([], [], color=c.OI["vermillion"], lw=1.5, ls="--",
+                                  label="naive ray from C through p\n(W < 0): the wrong side")],
+                  loc="upper right", bbox_to_anchor=(1.0, 0.86), fontsize=8.5, framealpha=0.95)
     ax.grid(alpha=0.2)
 
 
@@ -433,22 +444,35 @@ def _crossing_plane(ax, ex, title=True):
         ax.set_title("near the light: the engine's polygon\n(clipped first, divided last)")
 
 
-def _sweep_curve(ax, sweep, current=None):
-    """Naive image of C (its x) and the engine polygon's extent against C's depth."""
+def _sweep_curve(ax, sweep, current=None, here="the still", short=False, **legend):
+    """Naive image of C (its x) and the largest |x| of the engine's clipped polygon against C's depth.
+
+    The dashed line marks ``d_C = d_p`` (W = 0), the solid one the depth ``current`` of C in the
+    picture shown (labelled ``here``); both are in the legend (``legend``: keywords of ``ax.legend``;
+    ``short``: one-word labels, for the small animation frames).
+    """
+    from matplotlib.lines import Line2D
+
     d = np.array([s["d_c"] for s in sweep])
     nx = np.array([s["naive_x"] for s in sweep])
     px = np.array([s["poly_max"] for s in sweep])
     dp = sweep[0]["dp"]
-    ax.plot(d, np.clip(nx, -60, 60), "o-", color=c.OI["vermillion"], ms=4, label="naive x of C = X / W")
-    ax.plot(d, np.clip(px, -60, 60), "s-", color=c.OCCLUDER, ms=4, label="engine polygon: largest |x|")
+    names = (("naive x of C'", "engine, clipped: |x|", "W = 0", here) if short else
+             ("naive x of C' = X / W", "engine's polygon (clipped): largest |x|",
+              "d_C = d_p: C on p's depth plane (W = 0)", f"C in {here} (d_C = {current or 0:.2f})"))
+    ax.plot(d, np.clip(nx, -60, 60), "o-", color=c.OI["vermillion"], ms=4, label=names[0])
+    ax.plot(d, px, "s-", color=c.OCCLUDER, ms=4, label=names[1])
     ax.axvline(dp, color=c.POINT, ls="--", lw=1.2)
-    ax.text(dp, 55, " d_C = d_p\n (W = 0)", color=c.POINT, fontsize=9, va="top")
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], color=c.POINT, ls="--", lw=1.2, label=names[2]))
     if current is not None:
         ax.axvline(current, color="black", lw=1)
+        handles.append(Line2D([], [], color="black", lw=1, label=names[3]))
     ax.set_ylim(-62, 62)
     ax.set_xlabel("depth of vertex C")
-    ax.set_ylabel("x on the light")
-    ax.legend(loc="lower left", fontsize=9)
+    ax.set_ylabel("x on the light's plane")
+    ax.legend(handles=handles, **dict(dict(loc="upper left", bbox_to_anchor=(0.0, -0.2), fontsize=8.5,
+                                            framealpha=0.95), **legend))
     ax.grid(alpha=0.3)
 
 
@@ -485,11 +509,13 @@ def make_crossing():
                    loc="upper left", fontsize=9, framealpha=0.95)
         ax3 = fig.add_axes([0.565, 0.1, 0.2, 0.74])
         _crossing_plane(ax3, ex)
-        _legend_luxels(ax3, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=9)
+        _legend_luxels(ax3, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=9,
+                       extra=[Patch(fill=False, edgecolor="#555555", ls=":", lw=1.2,
+                                    label="the light's rectangle (clip)")])
         ax4 = fig.add_axes([0.8, 0.52, 0.185, 0.32])
         _sweep_curve(ax4, sweep, ex["local"][2, 2])
         ax4.set_title("as C sinks, the naive image runs off\nto infinity and comes back flipped;\n"
-                      "the engine's polygon stays finite", fontsize=10.5)
+                      "the engine's clipped polygon stays finite", fontsize=10.5)
         fig.text(0.795, 0.05,
                  f"C: d = {ex['local'][2, 2]:.2f}; p: d_p = {ex['p'][2]:.2f}\n"
                  f"W_C = d_p - d_C = {W[2]:.2f} < 0\n"
@@ -518,11 +544,12 @@ def make_crossing():
             a2.set_xlabel("near the light: x", fontsize=9.5)
             a2.set_ylabel("")
             a3 = ff.add_axes([0.7, 0.15, 0.28, 0.7])
-            _sweep_curve(a3, sweep, s_["d_c"])
-            a3.legend(loc="lower left", fontsize=7.5)
+            _sweep_curve(a3, sweep, s_["d_c"], here="this frame", short=True, loc="upper right", bbox_to_anchor=None,
+                         fontsize=7.5, framealpha=0.85)
             frames.append(c.figure_rgb(ff))
     values = dict(dc=float(ex["local"][2, 2]), dp=float(ex["p"][2]), wc=float(W[2]), ncx=float(nc[0]),
                   ncy=float(nc[1]), n_poly=len(poly), pmax=float(np.abs(poly).max()),
                   hidden=int((~info.visible).sum()), hidden_ref=int((~ref).sum()), agree=agree, n_lux=int(ref.size),
-                  occ=info.occlusion)
+                  occ=info.occlusion, n_sweep=len(sweep), sweep_pmax=max(s_["poly_max"] for s_ in sweep),
+                  naive_max=max(abs(s_["naive_x"]) for s_ in sweep if np.isfinite(s_["naive_x"])))
     return c.Made(fig, frames=frames, fps=4.0, values=values, data=dict(example=ex, sweep=sweep))

@@ -100,15 +100,16 @@ def make_shadows():
     with c.rc():
         fig = c.new_figure(15.0, 9.6)
         gs = fig.add_gridspec(2, 3, width_ratios=[1, 1, 1.25], left=0.02, right=0.98, top=0.9, bottom=0.06,
-                              wspace=0.12, hspace=0.18)
+                              wspace=0.12, hspace=0.24)
         fig.suptitle("Step 1 — a point light casts hard shadows, an area light casts soft ones (penumbrae)")
-        for col, (res, name) in enumerate(((hard, "point light (1 luxel)"),
-                                           (soft, f"disk light, radius {RADIUS:g} ({lt.n_luxels} luxels)"))):
+        for col, (res, name, short) in enumerate(((hard, "point light (1 luxel)", "point light"),
+                                                  (soft, f"disk light, radius {RADIUS:g} ({lt.n_luxels} luxels)",
+                                                   f"disk light (r = {RADIUS:g})"))):
             ax = fig.add_subplot(gs[0, col])
             c.image_axes(ax, res.image, f"rendered: {name}")
             ax.axhline(row, color=c.OI["vermillion"], ls="--", lw=1.2)
             ax2 = fig.add_subplot(gs[1, col])
-            c.image_axes(ax2, state_rgb(res), "each pixel's state for this light")
+            c.image_axes(ax2, state_rgb(res), f"{short}: each pixel's state")
             ax2.axhline(row, color=c.OI["vermillion"], ls="--", lw=1.2)
             sh = _shares(res)
             ax2.text(0.02, 0.03, f"lit {sh[0]:.1f}%   penumbra {sh[1]:.1f}%   umbra {sh[2]:.1f}%\nof the shaded pixels",
@@ -170,7 +171,7 @@ def _grow_frame(res, radius, shares):
 
 
 # ============================================================================ step 2
-AXIS_LENGTH = 2.2
+AXIS_LENGTH = 3.0
 
 
 def window_geometry(setup):
@@ -225,15 +226,15 @@ def _frame3d(setup):
                    name="light_plane")
         p.add_mesh(light_luxels_polydata(lt), color=c.OI["orange"], lighting=False, name="luxels")
         p.add_mesh(light_outline_polydata(lt), color="#7A4A00", line_width=3, lighting=False, name="outline")
-        labels = dict(font_size=17, shape_opacity=0.85, shape_color="white", show_points=False,
+        labels = dict(font_size=16, shape_opacity=0.85, shape_color="white", show_points=False,
                       always_visible=True, margin=2)
-        p.add_point_labels(np.array([f.center - 1.2 * half * f.u - 0.6 * half * f.v]),
+        p.add_point_labels(np.array([f.center - 2.2 * half * f.u + 0.2 * half * f.v]),
                            ["light plane (d = 0), centre c"], text_color="#7A4A00", name="plane_label", **labels)
         # axes u, v, w
         for vec, colour, label in ((f.u, c.AXIS_U, "u"), (f.v, c.AXIS_V, "v"), (f.w, c.AXIS_W, "w (depth axis)")):
             p.add_mesh(pv.Arrow(start=f.center, direction=vec, scale=AXIS_LENGTH, tip_length=0.2,
                                 shaft_radius=0.035, tip_radius=0.09), color=colour, name=f"axis_{label[0]}")
-            p.add_point_labels(np.array([f.center + 1.15 * AXIS_LENGTH * vec]), [label], text_color=colour,
+            p.add_point_labels(np.array([f.center + 1.12 * AXIS_LENGTH * vec]), [label], text_color=colour,
                                bold=True, name=f"label_{label[0]}", **labels)
         # the window on its plane and the frustum from the light's centre through its corners
         cn = geo["corners"]
@@ -245,7 +246,7 @@ def _frame3d(setup):
         p.add_mesh(pv.PolyData(rays, lines=np.hstack([[2, 2 * i, 2 * i + 1] for i in range(4)])),
                    color=c.OI["blue"], line_width=2, opacity=0.7, name="frustum")
         mid = cn.mean(axis=0)
-        p.add_point_labels(np.array([mid + 0.75 * (cn[1] - mid)]), [f"window (d = {geo['depth']:.2f})"],
+        p.add_point_labels(np.array([mid + 0.7 * (0.5 * (cn[0] + cn[3]) - mid)]), [f"window (d = {geo['depth']:.2f})"],
                            text_color=c.OI["blue"], name="window_label", **labels)
         # the example vertex, its ray from the light's centre and its screen position on the window plane
         on_window = f.center + geo["depth"] * (s[0] * f.u + s[1] * f.v + f.w)
@@ -259,7 +260,7 @@ def _frame3d(setup):
         p.add_mesh(pv.Line(foot, x), color=c.AXIS_W, line_width=2, name="depth_line")
         p.add_mesh(pv.Line(f.center, foot), color="#7A4A00", line_width=2, name="foot_line")
         focal = f.center + 4.4 * f.w
-        p.camera_position = [tuple(focal + np.array([3.0, -15.0, 8.5])), tuple(focal), (0.0, 0.0, 1.0)]
+        p.camera_position = [tuple(focal + np.array([3.0, -15.0, 5.5])), tuple(focal), (0.0, 0.0, 1.0)]
         p.camera.view_angle = 46.0
         p.reset_camera_clipping_range()
 
@@ -294,7 +295,7 @@ def make_frame():
         ax2.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor=c.OI["blue"], lw=2.5))
         ax2.plot(*s, "o", color=c.OI["vermillion"], ms=9, zorder=5)
         ax2.annotate(f"the vertex at ({s[0]:.3f}, {s[1]:.3f})\n= (a/d, b/d) = ({loc[0]:.2f}/{loc[2]:.2f}, "
-                     f"{loc[1]:.2f}/{loc[2]:.2f})", s, xytext=(x0 + 0.45 * (x1 - x0), y0 + 0.3 * (y1 - y0)),
+                     f"{loc[1]:.2f}/{loc[2]:.2f})", s, xytext=(x1 - 0.02 * (x1 - x0), y1 - 0.03 * (y1 - y0)), ha="right", va="top",
                      arrowprops=dict(arrowstyle="->", color=c.OI["vermillion"]), fontsize=10,
                      bbox=dict(facecolor="white", edgecolor=c.OI["vermillion"], alpha=0.95))
         ax2.plot(0, 0, "+", color="black", ms=14, mew=2)

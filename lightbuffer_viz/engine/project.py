@@ -59,14 +59,14 @@ def _clip(xs, ys, ws, n, ox, oy, ow, ka, kb, kc, k0):
 
 
 @njit(cache=True, nogil=True)
-def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py):
+def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py, always_clip=False):
     """Project triangle record ``t`` (see :func:`project_vertices`, which does the work)."""
     return project_vertices(tri[t, 0], tri[t, 1], tri[t, 2], tri[t, 3], tri[t, 4], tri[t, 5], tri[t, 6], tri[t, 7],
-                            tri[t, 8], pa, pb, dp, clip, near, buf, px, py)
+                            tri[t, 8], pa, pb, dp, clip, near, buf, px, py, always_clip)
 
 
 @njit(cache=True, nogil=True)
-def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near, buf, px, py):
+def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near, buf, px, py, always_clip=False):
     """Project the light-local triangle ``(a_k, b_k, d_k)`` from point ``(pa, pb, dp)`` onto the light plane.
 
     Parameters
@@ -83,6 +83,10 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
         Scratch space.
     px, py : (MAX_POLY,) float64
         Output polygon vertices, light-plane coordinates (scene units).
+    always_clip : bool, optional
+        Clip against the side planes even when the triangle lies wholly in front of the point
+        (the occlusion kernels leave it False: there the scan conversion clamps instead).  True
+        gives exactly the part of the image inside the clip rectangle, as the teaching steps draw it.
 
     Returns
     -------
@@ -128,7 +132,7 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
                 out += 1
         if out == 3:
             return 0
-    if behind == 0 and beyond == 0:
+    if behind == 0 and beyond == 0 and not always_clip:
         # the common case: the whole triangle is clearly in front of the point's depth plane, so
         # the divide is safe (|X/W| stays within (scene size / FRONT) of the clip rectangle) and
         # the side planes would only trim what the scan conversion clamps away anyway
