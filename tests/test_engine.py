@@ -246,3 +246,41 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
             assert info.regions[:, 1].min() >= iy0 and info.regions[:, 1].max() <= iy1
     if engine == "clusters":
         assert filled_somewhere > 0  # the sphere's facing clusters were filled as polygons
+
+def test_project_always_clip_keeps_exactly_the_part_inside_the_rectangle():
+    """A triangle wholly in front of the point is divided directly (its whole image); with ``always_clip`` the
+    engine returns the part of that image inside the clip rectangle: the same points of the rectangle, none
+    outside it.  The image is recomputed here from q = p + (t - p) d_p / (d_p - d_t)."""
+    from matplotlib.path import Path
+
+    from lightbuffer_viz import config
+    from lightbuffer_viz.engine.project import MAX_POLY, project_vertices
+
+    rng = np.random.default_rng(7)
+    clip = np.array([-1.0, 1.0, -0.8, 0.8])
+    g = np.linspace(-1.5, 1.5, 121)
+    q = np.column_stack([np.repeat(g, len(g)), np.tile(g, len(g))])
+    in_rect = (q[:, 0] > clip[0]) & (q[:, 0] < clip[1]) & (q[:, 1] > clip[2]) & (q[:, 1] < clip[3])
+    for _ in range(20):
+        tri = np.column_stack([rng.uniform(-2.0, 2.0, (3, 2)), rng.uniform(2.0, 6.0, 3)])  # (a, b, d), d < d_p
+        pa, pb, dp = 0.3, -0.2, 8.0
+        image = np.array([pa, pb]) + (tri[:, :2] - [pa, pb]) * (dp / (dp - tri[:, 2]))[:, None]
+        out = []
+        for always in (False, True):
+            buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
+            m = project_vertices(*tri.ravel(), pa, pb, dp, clip, config.NEAR_PLANE, buf, px, py, always)
+            out.append(np.column_stack([px[:m], py[:m]]))
+        want = Path(image).contains_points(q) & in_rect
+        if len(out[0]) == 0:  # rejected: wholly outside one side of the rectangle
+            assert len(out[1]) == 0 and not want.any()
+            continue
+        assert np.allclose(out[0], image)  # the fast path: the whole image, divided directly
+        poly = out[1]
+        if len(poly) < 3:
+            assert not want.any()
+            continue
+        assert poly[:, 0].min() >= clip[0] and poly[:, 0].max() <= clip[1]
+        assert poly[:, 1].min() >= clip[2] and poly[:, 1].max() <= clip[3]
+        near = Path(image).contains_points(q, radius=1e-6) != Path(image).contains_points(q, radius=-1e-6)
+        got = Path(poly).contains_points(q, radius=1e-9) | Path(poly).contains_points(q, radius=-1e-9)
+        assert np.array_equal(got[~near & in_rect], want[~near & in_rect])
