@@ -200,7 +200,7 @@ def cmd_field(args: argparse.Namespace) -> int:
         memory (:func:`main` prints it and exits with status 2).
     """
     from .api import warmup
-    from .fields import require_memory, scene_field, state_area_shares, vertex_areas
+    from .fields import require_memory, scene_field, state_area_shares, uniform_edge, vertex_areas
     from .io import atomic_paths
     from .scene.loader import load_scene
 
@@ -213,8 +213,7 @@ def cmd_field(args: argparse.Namespace) -> int:
     refine = not args.uniform
     max_edge = args.max_edge
     if not refine and max_edge is None:
-        mesh_diag = float(((scene.bounds(False)[1] - scene.bounds(False)[0]) ** 2).sum() ** 0.5)
-        max_edge = mesh_diag * config.FIELD_UNIFORM_EDGE
+        max_edge = uniform_edge(scene)
     require_memory(scene, max_edge, refine)  # before anything is compiled or allocated (refined: its start)
     t_compile = warmup(engines=("clusters",), reference=False)  # what a field computes
     t0 = time.perf_counter()
@@ -368,15 +367,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-VIEWS = ("classification", "heatmap", "lightbuffer", "luxels", "sampling", "render", "wireframe", "anaglyph",
-         "terminator")
-
-
 def cmd_view(args: argparse.Namespace) -> int:
-    """``lbviz view``: any of :data:`VIEWS`, exported headless with ``-o`` or shown in a window.
+    """``lbviz view``: any view of :data:`lightbuffer_viz.views.VIEWS`, exported headless with ``-o`` or shown in
+    a window.
 
-    Views of a field compute it refined along the shadows, as ``lbviz field`` does; ``sampling`` and
-    ``render`` render the scene with ``--sampling`` and ``--lb``.
+    The view's inputs are computed by the registry (``spec.inputs``) with :class:`lightbuffer_viz.views.ViewOptions`
+    made from the options, as the GUI's tabs are: views of a field compute it refined along the shadows, as
+    ``lbviz field`` does; ``sampling`` and ``render`` render the scene with ``--sampling`` and ``--lb``.
 
     Parameters
     ----------
@@ -393,69 +390,25 @@ def cmd_view(args: argparse.Namespace) -> int:
     ------
     LbvizError
         For an output that cannot be written, an invalid scene, a bad light index (before any work), or
-        ``--view terminator`` on a scene with no curved receiving mesh.
+        a view the scene cannot give (``--view terminator`` on a scene with no curved receiving mesh).
     """
-    import numpy as np
-
-    from .fields import scene_field
+    from .errors import ViewError
+    from .render import RenderSettings
     from .scene.loader import load_scene
+    from .views import ViewOptions, view
 
     check_output(args.output, "--output", (".png",))
     scene = load_scene(args.scene)
-    light = args.light
-    scene.light(light)  # a clear error for a bad index, before any work
+    scene.light(args.light)  # a clear error for a bad index, before any work
+    spec = view(args.view)
+    options = ViewOptions(light=args.light, point=None if args.point is None else tuple(float(x) for x in args.point),
+                          render=RenderSettings(sampling=args.sampling, lb_resolution=args.lb).validated(args.scene))
     off = args.output is not None
-    point = None if args.point is None else [float(x) for x in args.point]
-
-    def field():
-        return scene_field(scene, args.lb)[0]  # refined along the shadows, as lbviz field
-
-    def result():
-        from .render import RenderSettings, render
-
-        return render(scene, RenderSettings(sampling=args.sampling, lb_resolution=args.lb))
-
-    if args.view == "classification":
-        from .viz.classification import classification_plotter
-
-        p = classification_plotter(scene, field(), light=light, off_screen=off)
-    elif args.view == "heatmap":
-        from .viz.heatmap import heatmap_plotter
-
-        p = heatmap_plotter(scene, field(), off_screen=off)
-    elif args.view == "lightbuffer":
-        from .viz.lightbuffer_view import lightbuffer_plotter
-
-        p = lightbuffer_plotter(scene, light=light, point=point, lb_resolution=args.lb, off_screen=off)
-    elif args.view == "luxels":
-        from .viz.luxels_view import luxels_plotter
-
-        p = luxels_plotter(scene, light=light, point=point, lb_resolution=args.lb, off_screen=off)
-    elif args.view == "sampling":
-        from .viz.sampling import sampling_plotter
-
-        p = sampling_plotter(result(), light=light, off_screen=off)
-    elif args.view == "render":
-        from .viz.render_view import render_plotter
-
-        p = render_plotter(scene, result=result(), field=field(), off_screen=off)
-    elif args.view == "terminator":
-        from .viz.heatmap import terminator_plotter
-
-        smooth = field()
-        if not np.asarray(smooth.point_data["curved"]).any():
-            raise LbvizError(f"{args.scene}: --view terminator: no receiving mesh of this scene is curved (B-spline "
-                             "patches, or vertex normals off the face normals): the treatment changes nothing here")
-        faceted = scene_field(scene, args.lb, terminator="none")[0]
-        p = terminator_plotter(scene, faceted, smooth, light=light, off_screen=off)
-    elif args.view == "wireframe":
-        from .viz.wireframe import subdivision_wireframe
-
-        p = subdivision_wireframe(scene, off_screen=off)
-    else:
-        from .viz.wireframe import anaglyph_wireframe
-
-        p = anaglyph_wireframe(scene, off_screen=off)
+    try:
+        inputs = spec.inputs(scene, options, {})
+    except ViewError as e:
+        raise LbvizError(f"{args.scene}: --view {args.view}: {e}") from None
+    p = spec.draw(inputs, off_screen=off)
     if off:
         from .viz.common import save_screenshot
 
@@ -788,16 +741,19 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--supersample", type=SUPERSAMPLE, default=1)
     pl.set_defaults(func=cmd_plan)
 
-    v = sub.add_parser("view", help="a view: classification, heatmap, lightbuffer, luxels, sampling, render, "
-                                    "wireframe, anaglyph")
+    from .views import ViewOptions, view_names
+
+    views, view_defaults = view_names(), ViewOptions()
+    v = sub.add_parser("view", help="a view: " + ", ".join(views))
     v.add_argument("scene", help=SCENE_HELP)
-    v.add_argument("--view", required=True, choices=VIEWS)
+    v.add_argument("--view", required=True, choices=views)
     v.add_argument("--light", type=INDEX, default=0, help="light index (default 0)")
     v.add_argument("--point", nargs=3, type=_number(float), metavar=("X", "Y", "Z"),
                    help="receiver point for lightbuffer / luxels "
                    "(default: a penumbra point)")
-    v.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
-    v.add_argument("--sampling", type=AT_LEAST_1, default=8, help="adaptive strip height S for sampling / render")
+    v.add_argument("--lb", type=B_TYPE, default=view_defaults.lb_resolution, help="light-buffer regions per side B")
+    v.add_argument("--sampling", type=AT_LEAST_1, default=view_defaults.render.sampling,
+                   help="adaptive strip height S for sampling / render")
     v.add_argument("-o", "--output", help="export the view as PNG (headless); without it, open a window")
     v.set_defaults(func=cmd_view)
 
@@ -833,7 +789,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("scene", nargs="?", help="scene file (.toml) or mesh file (.stl, .ply, .obj, .vtp, .vtk: made "
                    "into a scene with a ground, a disk light and a camera) to open; File > Open opens others")
     g.add_argument("--screenshot", metavar="PNG", help="save a picture of the window after the first run, then quit")
-    g.add_argument("--view", choices=VIEWS, help="the tab shown (with --screenshot): a tab per view of lbviz view")
+    g.add_argument("--view", choices=views, help="the tab shown (with --screenshot): a tab per view of lbviz view")
     g.add_argument("--no-ground", action="store_true", help="a mesh file opened gets no ground plane under it")
     g.set_defaults(func=cmd_gui)
 

@@ -234,6 +234,26 @@ def largest_receiver(scene: Scene) -> Mesh:
                key=lambda m: float(np.linalg.norm(np.ptp(m.vertices, axis=0))) if m.n_vertices else -1.0)
 
 
+def uniform_edge(scene: Scene, share: float = config.FIELD_UNIFORM_EDGE) -> float:
+    """The default longest edge of a uniform field: ``share`` of the meshes' diagonal (scene units).
+
+    What ``lbviz field --uniform`` and the GUI's uniform and adaptive fields subdivide the receivers to
+    (the one default, ``config.FIELD_UNIFORM_EDGE``).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its :attr:`~lightbuffer_viz.scene.scene.Scene.geometry_size`, the lights left out).
+    share : float, default ``config.FIELD_UNIFORM_EDGE``
+        The edge as a share of the diagonal.
+
+    Returns
+    -------
+    float
+    """
+    return scene.geometry_size * float(share)
+
+
 def scene_field(scene: Scene, lb_resolution: int = config.DEFAULT_LB_RESOLUTION, max_edge: Edges = None,
                 offset: float | None = None, progress: Callable[[int], object] | None = None, adaptive: bool = False,
                 compare: bool = False, refine: bool = True, min_edge: float | ArrayLike | None = None,

@@ -12,7 +12,8 @@ pv = pytest.importorskip("pyvista")
 from lightbuffer_viz.viz import common  # noqa: E402
 from lightbuffer_viz.viz.classification import classification_plotter, state_shares  # noqa: E402
 from lightbuffer_viz.viz.heatmap import heatmap_plotter, mean_occlusion  # noqa: E402
-from lightbuffer_viz.viz.lightbuffer_view import default_point, lightbuffer_plotter  # noqa: E402
+from lightbuffer_viz.viz.lightbuffer_view import lightbuffer_plotter  # noqa: E402
+from lightbuffer_viz.views import ViewOptions, lightbuffer_inputs, penumbra_point  # noqa: E402
 
 SIZE = (600, 450)
 
@@ -102,12 +103,18 @@ def test_heatmap_combined_numbers(two_lights, scene, field):
 @pytest.fixture(scope="module")
 def lbview(scene):
     """The default point and the light-buffer engine's explanation of it (the walk the light-buffer view draws)."""
-    point = default_point(scene, 0)
+    point = penumbra_point(scene, 0)
     return point, lb.ShadowSetup(scene, 0, 64, engine="lightbuffer").explain(point)
 
 
+def _lightbuffer_view(scene, point, **kw):
+    """The light-buffer view as ``lbviz view`` draws it: the registry's inputs for ``point``, then the view."""
+    inputs = lightbuffer_inputs(scene, ViewOptions(light=0, point=point))
+    return lightbuffer_plotter(scene, inputs.setup, inputs.explanation, inputs.point, **kw)
+
+
 def test_lightbuffer_image(scene, lbview, verify_image_cache):
-    p = lightbuffer_plotter(scene, point=lbview[0], window_size=(900, 520))  # two panels: a bit wider
+    p = _lightbuffer_view(scene, lbview[0], window_size=(900, 520))  # two panels: a bit wider
     p.show()
 
 
@@ -119,7 +126,7 @@ def test_default_point_in_penumbra(scene, lbview):
 
 def test_lightbuffer_numbers(scene, lbview):
     point, info = lbview
-    p = lightbuffer_plotter(scene, point=point, window_size=SIZE)
+    p = _lightbuffer_view(scene, point, window_size=SIZE)
     setup = p.lbviz_setup
     # the view draws the light buffer's walk, whatever the default engine is
     assert setup.engine == "lightbuffer" and p.lbviz_explanation.engine == "lightbuffer"

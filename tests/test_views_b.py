@@ -11,6 +11,7 @@ from lightbuffer_viz.engine.adaptive import PASS_NAMES
 from lightbuffer_viz.engine.hierarchy_occlusion import STAT_CLUSTERS, STAT_EDGES
 from lightbuffer_viz.render import RenderSettings, render
 from lightbuffer_viz.scene.variants import scene_with_lights, with_pattern
+from lightbuffer_viz.views import ViewOptions, luxels_inputs, penumbra_point
 from lightbuffer_viz.viz import luxels_view, render_view, sampling
 from tests.naive_fill import covered
 
@@ -40,7 +41,7 @@ def _title(renderer):
 
 # ----------------------------------------------------------------------------- luxels view
 def test_default_point_is_in_penumbra(scene):
-    pt = luxels_view.default_point(scene, 0)
+    pt = penumbra_point(scene, 0)
     occ = lb.occlusion(scene, [pt])[0]
     assert 0.0 < occ < 1.0
 
@@ -141,8 +142,9 @@ def _check_luxels_panel(scene, point, p, col, pattern, engine):
 
 def test_luxels_view(scene, verify_image_cache):
     """The default engine (clusters): luxels, filled clusters' outlines and leaf triangles."""
-    point = luxels_view.default_point(scene, 0)
-    p = luxels_view.luxels_plotter(scene, 0, point=point, window_size=(1000, 500))
+    point = penumbra_point(scene, 0)
+    inputs = luxels_inputs(scene, ViewOptions(light=0, point=point))  # as lbviz view computes them
+    p = luxels_view.luxels_plotter(inputs.lights, inputs.explanations, point, window_size=(1000, 500))
     for col, pattern in enumerate(luxels_view.PATTERNS):
         _check_luxels_panel(scene, point, p, col, pattern, "clusters")
     p.show()
@@ -150,8 +152,9 @@ def test_luxels_view(scene, verify_image_cache):
 
 def test_luxels_view_lightbuffer(scene, verify_image_cache):
     """engine="lightbuffer": the light buffer's projected triangles, no cluster drawn."""
-    point = luxels_view.default_point(scene, 0)
-    p = luxels_view.luxels_plotter(scene, 0, point=point, window_size=(1000, 500), engine="lightbuffer")
+    point = penumbra_point(scene, 0)
+    inputs = luxels_inputs(scene, ViewOptions(light=0, point=point), engine="lightbuffer")
+    p = luxels_view.luxels_plotter(inputs.lights, inputs.explanations, point, window_size=(1000, 500))
     infos = [_check_luxels_panel(scene, point, p, col, pattern, "lightbuffer")
              for col, pattern in enumerate(luxels_view.PATTERNS)]
     # both engines hide the same luxels (the clusters engine's view is checked above)

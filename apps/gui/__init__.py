@@ -6,7 +6,7 @@ and PySide6).
 - :mod:`.window` — the main window: controls, one tab per view, probe, exports, dialogs;
 - :mod:`.dialogs` — coordinate boxes, *Add mesh*, the Help windows; :mod:`.help` — the Help texts.
 
-The views are :mod:`lightbuffer_viz.viz`'s own, drawn into embedded plotters.
+The views are the registry's (:data:`lightbuffer_viz.views.VIEWS`, as ``lbviz view``), drawn into embedded plotters.
 """
 
 import os

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from lightbuffer_viz import config
+from lightbuffer_viz import config, views
 from lightbuffer_viz.api import ShadowSetup, occlusion_state
 from lightbuffer_viz.fields import state_area_shares
 from lightbuffer_viz.scene.variants import light_variant, renamed, scene_with_lights, with_frame, with_size
@@ -76,17 +76,19 @@ class Settings:
         The receiver fields: ``"refined"`` (the default, exactly the field
         ``lbviz field`` computes with its defaults: refined along the
         shadows, exact at every vertex), ``"uniform"`` (receivers subdivided
-        uniformly, see ``field_detail``, exact at every vertex) or
+        uniformly, see ``field_edge``, exact at every vertex) or
         ``"adaptive"`` (that uniform mesh, exact along state changes and in
         penumbrae, interpolated inside lit and umbra regions).  On meshes of this size
         the exact field is usually the faster (the interpolation's KD-tree
         costs more than the kernel); the status area shows both times.
     compare : bool
         Also compute the adaptive results exactly and report the error.
-    field_detail : int
+    field_edge : float
         Uniform and adaptive fields: receivers are subdivided to edges of at
-        most (mesh diagonal / ``field_detail``), coarser if that would make
-        more than ``field_faces`` triangles.
+        most ``field_edge`` x the meshes' diagonal, coarser if that would make
+        more than ``field_faces`` triangles.  Default ``config.FIELD_UNIFORM_EDGE``
+        (1/300), the edge of ``lbviz field --uniform``
+        (:func:`lightbuffer_viz.fields.uniform_edge`): the same vertices within the budget.
     field_faces : int
         Budget of receiver triangles: the 3-D views are rendered in software
         on machines without a GPU, where a million triangles take a second
@@ -101,7 +103,7 @@ class Settings:
     mode: str = "adaptive"
     field_mode: str = "refined"
     compare: bool = False
-    field_detail: int = 200
+    field_edge: float = config.FIELD_UNIFORM_EDGE
     field_faces: int = 300_000
 
     def light_controls(self, k):
@@ -121,11 +123,13 @@ class Settings:
 
 
 def field_max_edge(scene, settings):
-    """Receiver edge length for uniform and adaptive fields: mesh diagonal / ``field_detail``, doubled until
-    the subdivided receivers have at most ``field_faces`` triangles (each subdivision level makes 4)."""
+    """Receiver edge length for uniform and adaptive fields: ``field_edge`` of the meshes' diagonal, as
+    ``lbviz field --uniform`` (:func:`lightbuffer_viz.fields.uniform_edge`), doubled until the subdivided
+    receivers have at most ``field_faces`` triangles (each subdivision level makes 4)."""
+    from lightbuffer_viz.fields import uniform_edge
     from lightbuffer_viz.scene.mesh import levels_for_edge
 
-    max_edge = scene.geometry_size / settings.field_detail
+    max_edge = uniform_edge(scene, settings.field_edge)
     meshes = [scene.meshes[k] for k in scene.receivers()]
     for _ in range(32):
         faces = sum(m.n_faces * 4 ** levels_for_edge(m, max_edge) for m in meshes if m.n_faces)
@@ -362,9 +366,9 @@ def faceted_field(results, progress=None):
     return field
 
 
-#: the exact engine whose walk each point view draws (:class:`ShadowSetup`'s ``engine``): the light-buffer
-#: tab draws the paper's lb-regions, so the light buffer's walk; the luxel tab the default engine's
-VIEW_ENGINES = {"lightbuffer": "lightbuffer", "luxels": "clusters"}
+#: the exact engine whose walk each point view draws (:class:`ShadowSetup`'s ``engine``): the registry's
+#: (:data:`lightbuffer_viz.views.VIEW_ENGINES`; the light-buffer tab the light buffer's, the luxel tab the default's)
+VIEW_ENGINES = views.VIEW_ENGINES
 
 
 @dataclasses.dataclass

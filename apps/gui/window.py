@@ -28,30 +28,13 @@ from pathlib import Path
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from lightbuffer_viz import config
+from lightbuffer_viz import config, views
 from lightbuffer_viz.errors import LbvizError
 
 from . import model
 from .dialogs import OPEN_FILTER, AddMeshDialog, HelpDialog, Vec3Edit, decimals_for
 from .worker import Runner
 
-#: tab key (the view's name, as ``lbviz view --view``) -> (tab title, what it shows); drawn by Window._draw_view
-VIEWS = (
-    ("classification", "Classification", "receivers lit / penumbra / umbra for the light; right: an overview "
-     "with the light, whose two balls (the light, its aim) you drag to move it"),
-    ("heatmap", "Heatmap", "continuous occlusion per light (0 lit, 1 umbra)"),
-    ("lightbuffer", "Lightbuffer", "the light buffer's B x B lb-regions, the probed point's neighbourhood and "
-     "the regions and candidate triangles its walk examined"),
-    ("luxels", "Luxels", "the light seen from the probed point: luxels visible / hidden, the occluders "
-     "projected onto the light (the filled clusters' outlines, leaf triangles)"),
-    ("sampling", "Sampling", "which pixels the adaptive interpolation computed exactly, by pass"),
-    ("render", "Render", "the shaded image beside the 3-D scene with the same shading per vertex"),
-    ("wireframe", "Wireframe", "the triangles the scene's meshes were subdivided into (B-spline patches in "
-     "colour, other meshes grey)"),
-    ("anaglyph", "Anaglyph", "red/cyan stereo of the wireframe (red-cyan glasses, red on the left eye)"),
-    ("terminator", "Terminator", "a light's occlusion on the flat triangles beside the smooth surface, on "
-     "the curved receivers"),
-)
 #: tabs that take a right-click probe (on a 3-D surface, or on a pixel of the rendered / sampling image),
 #: and the 3-D subplots that show the probe marker (None: all)
 PICKABLE = {"classification": [(0, 0)], "heatmap": None, "render": [(0, 1)], "sampling": []}
@@ -76,6 +59,8 @@ class ViewTab(QtWidgets.QWidget):
     def __init__(self, key, parent=None):
         super().__init__(parent)
         self.key = key
+        #: the :class:`lightbuffer_viz.views.ViewInputs` last drawn
+        self.inputs = None
         self.plotter = None
         self.layout_kw = None
         self.dirty = True
@@ -334,7 +319,8 @@ class Window(QtWidgets.QMainWindow):
     def _build_tabs(self):
         self.tabs = QtWidgets.QTabWidget()
         self.view_tabs = {}
-        for key, title, what in VIEWS:
+        for key, spec in views.VIEWS.items():  # the one registry of views, as lbviz view
+            title, what = spec.title, spec.description
             tab = ViewTab(key)
             self.view_tabs[key] = tab
             i = self.tabs.addTab(tab, title)
@@ -1054,10 +1040,24 @@ class Window(QtWidgets.QMainWindow):
         if tab is not None and tab.dirty:
             self._draw_view(tab)
 
+    def view_options(self):
+        """The :class:`lightbuffer_viz.views.ViewOptions` of the tabs: the selected light, the probed point and
+        the last run's render settings (its ``B``)."""
+        r = self.results
+        return views.ViewOptions(light=self.settings.light,
+                                 point=None if self.probe is None else tuple(self.probe.point),
+                                 render=r.settings.render_settings())
+
+    def view_cache(self):
+        """What the worker already computed, handed to the registry's ``inputs`` (:data:`lightbuffer_viz.views.PIECES`):
+        the field, the render and (once made) the flat-triangle field."""
+        r = self.results
+        return {"field": r.field, "result": r.render, "faceted": r.faceted}
+
     def _draw_view(self, tab):
-        """Draw one tab's view from the last results with the library's view functions."""
-        from lightbuffer_viz.viz import classification, heatmap, lightbuffer_view, luxels_view, render_view
-        from lightbuffer_viz.viz import sampling, wireframe
+        """Draw one tab's view from the last results through the registry (:data:`lightbuffer_viz.views.VIEWS`):
+        the view's ``inputs`` from the worker's results and the probe, then its ``draw`` into the tab's plotter."""
+        from lightbuffer_viz.errors import ViewError
 
         r = self.results
         if r is None:
@@ -1065,57 +1065,33 @@ class Window(QtWidgets.QMainWindow):
                 tab.show_message("Computing...")
             return
         scene, k, key = r.scene, self.settings.light, tab.key
-        point = None if self.probe is None else self.probe.point
-        if r.field is None and key in ("classification", "heatmap", "render", "lightbuffer", "luxels", "terminator"):
+        spec = views.VIEWS[key]
+        if r.field is None and spec.needs_field:
             tab.show_message("No mesh of this scene receives shadows (receives_shadows = false on all), so there "
                              "are no fields and no point to probe: see the Sampling tab and the status area.")
             tab.dirty = False
             return
-        b = r.settings.lb_resolution
+        if key == "terminator":
+            try:
+                views.require_curved(r.field)
+            except ViewError as e:
+                text = str(e)
+                tab.show_message(text[:1].upper() + text[1:] + ", so there is nothing to compare.")
+                tab.dirty = False
+                return
+            if r.faceted is None:  # computed by the worker, not here
+                tab.show_message("Computing the field on the flat triangles (terminator none) to set beside "
+                                 "the smooth one...")
+                self._start_faceted()
+                return
         QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.CursorShape.WaitCursor)
         if tab.plotter is not None:
             tab.plotter.suppress_rendering = True  # one frame at the end, not one per actor added
         try:
+            tab.inputs = spec.inputs(scene, self.view_options(), self.view_cache())
+            spec.draw(tab.inputs, plotter=tab.plotter_for(spec.layout(scene)))
             if key == "classification":
-                classification.classification_plotter(scene, r.field, light=k,
-                                                       plotter=tab.plotter_for(classification.LAYOUT))
                 self._add_light_handles(tab.plotter, scene, scene.lights[k])
-            elif key == "heatmap":
-                heatmap.heatmap_plotter(scene, r.field, plotter=tab.plotter_for(heatmap.layout(scene)))
-            elif key == "lightbuffer":
-                # always the light-buffer engine's walk (model.VIEW_ENGINES["lightbuffer"])
-                lightbuffer_view.lightbuffer_plotter(scene, light=k, point=point, lb_resolution=b,
-                                                     plotter=tab.plotter_for(lightbuffer_view.LAYOUT))
-            elif key == "luxels":
-                luxels_view.luxels_plotter(scene, light=k, point=point, lb_resolution=b,
-                                           plotter=tab.plotter_for(luxels_view.LAYOUT),
-                                           engine=model.VIEW_ENGINES["luxels"])
-            elif key == "sampling":
-                sampling.sampling_plotter(r.render, light=k, plotter=tab.plotter_for({"shape": (1, 1)}))
-            elif key == "render":
-                render_view.render_plotter(scene, result=r.render, field=r.field,
-                                           plotter=tab.plotter_for(render_view.LAYOUT))
-            elif key == "wireframe":
-                wireframe.subdivision_wireframe(scene, plotter=tab.plotter_for({"shape": (1, 1)}))
-                if not any(m.has_patches for m in scene.meshes):
-                    tab.plotter.add_text("this scene has no B-spline patches: its meshes' triangles in grey",
-                                         position="lower_left", font_size=9, color="black", name="no_patches")
-            elif key == "anaglyph":
-                self._draw_anaglyph(tab, scene)
-            elif key == "terminator":
-                if not np.asarray(r.field.point_data["curved"]).any():
-                    tab.show_message("No receiving mesh of this scene is curved (B-spline patches, or vertex "
-                                     "normals off the face normals): the shadow-terminator treatment changes "
-                                     "nothing here, so there is nothing to compare.")
-                    tab.dirty = False
-                    return
-                if r.faceted is None:
-                    tab.show_message("Computing the field on the flat triangles (terminator none) to set beside "
-                                     "the smooth one...")
-                    self._start_faceted()
-                    return
-                heatmap.terminator_plotter(scene, r.faceted, r.field, light=k,
-                                           plotter=tab.plotter_for({"shape": (1, 2)}))
             tab.dirty = False
             tab.plotter.suppress_rendering = False
             if key in PICKABLE:
@@ -1152,32 +1128,6 @@ class Window(QtWidgets.QMainWindow):
         plotter.add_text("drag the orange ball to move the light,\nthe blue one to aim it (the light looks at it)",
                          position="lower_left", font_size=8, color="#333333", name="handles_hint")
         plotter.subplot(0, 0)
-
-    def _draw_anaglyph(self, tab, scene):
-        """The library's anaglyph view (:func:`lightbuffer_viz.viz.wireframe.anaglyph_wireframe`) moved into the
-        tab's plotter: its actors, camera and the render window's stereo settings."""
-        from lightbuffer_viz.viz.wireframe import anaglyph_wireframe
-
-        src = anaglyph_wireframe(scene, off_screen=True)
-        try:
-            p = tab.plotter_for({"shape": (1, 1)})
-            p.clear()
-            p.enable_lightkit()
-            p.set_background(src.renderer.background_color)
-            for name, actor in list(src.renderer.actors.items()):
-                p.add_actor(actor, name=name, reset_camera=False)
-            p.camera_position = src.camera_position
-            p.camera.view_angle = src.camera.view_angle
-            p.camera.SetEyeAngle(src.camera.GetEyeAngle())
-            p.enable_stereo_render()
-            rw, sw = p.ren_win, src.ren_win
-            rw.SetStereoType(sw.GetStereoType())
-            rw.SetAnaglyphColorMask(*sw.GetAnaglyphColorMask())
-            rw.SetAnaglyphColorSaturation(sw.GetAnaglyphColorSaturation())
-            p.add_text(f"{scene.name}: red/cyan anaglyph of the triangles (red-cyan glasses, red on the left eye)",
-                       font_size=10, color="black", name="anaglyph_title")
-        finally:
-            src.close()
 
     # ------------------------------------------------------------------ export
     def _ask_export_view(self):

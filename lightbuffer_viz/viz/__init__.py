@@ -1,4 +1,5 @@
-"""PyVista views and image export.  Views never compute occlusion: they call the engine.
+"""PyVista views and image export.  Views only draw: occlusion, fields and renders are computed by their callers
+(:mod:`lightbuffer_viz.views` computes each view's inputs).
 
 Import :func:`ensure_offscreen` (or any view) before creating a render
 window: on a machine without a display it selects VTK's EGL window, which

@@ -1,8 +1,8 @@
 """What every view shares: headless set-up, the scene's camera, state colours, lights in 3-D, export.
 
-Views never compute occlusion themselves: they take fields / renders made
-by the engine (``lightbuffer_viz.fields``, ``lightbuffer_viz.render``,
-``ShadowSetup.explain``) and only draw them.
+Views never compute occlusion, fields or renders themselves: they take what their callers computed
+(``lightbuffer_viz.fields``, ``lightbuffer_viz.render``, ``ShadowSetup.explain``, gathered per view by
+:mod:`lightbuffer_viz.views`) and only draw it.
 """
 
 from __future__ import annotations
@@ -208,59 +208,6 @@ def light_outline_polydata(light: AreaLight) -> pyvista.PolyData:
 
     pts = light.outline_world(64)
     return pv.lines_from_points(np.vstack([pts, pts[:1]]))
-
-
-def penumbra_point(scene: Scene, light: int | str = 0, max_edge: float | None = None) -> np.ndarray:
-    """A receiver point in the penumbra of ``light`` that shows the engine at work.
-
-    Among the receiver vertices with occlusion in [0.25, 0.75], the one whose
-    walk filled the most clusters (ties: occlusion nearest 0.5, then the
-    first), so the views that draw one point's explanation have something
-    to show; with no fill anywhere (a point light, or nothing to fill), the
-    vertex whose occlusion is nearest 0.5.  Receivers are subdivided to
-    edges of at most ``max_edge`` (default 1/64 of the scene size) and
-    offset along their normals like :func:`lightbuffer_viz.fields.scene_field`;
-    the engine computes everything (:class:`lightbuffer_viz.ShadowSetup`).
-
-    Parameters
-    ----------
-    scene : Scene
-        The scene; it needs a receiving mesh.
-    light : int or str, default 0
-        Light index or name.
-    max_edge : float, optional
-        Longest edge of the receivers searched (scene units).
-
-    Returns
-    -------
-    (3,) float64 ndarray
-        The world point.
-
-    Raises
-    ------
-    ViewError
-        When the scene has no receiving mesh.
-    """
-    from ..api import ShadowSetup
-    from ..engine.hierarchy_occlusion import STAT_CLUSTERS
-    from ..fields import receiver_meshes
-
-    max_edge = scene.size / 64 if max_edge is None else float(max_edge)
-    parts = receiver_meshes(scene, max_edge)
-    if not parts:
-        raise ViewError(f"scene {scene.name!r} has no receiving mesh to pick a point on")
-    own = scene.receiver_offsets()
-    pts = np.vstack([m.vertices + own[k] * m.vertex_normals() for k, m in parts])
-    setup = ShadowSetup(scene, light)
-    rows, stats = setup.rows(pts)
-    occ = setup.occlusion_from_rows(rows)
-    near = np.abs(occ - 0.5)
-    mid = np.flatnonzero(near <= 0.25)
-    if len(mid) and stats[mid, STAT_CLUSTERS].max() > 0:
-        best = mid[np.lexsort((mid, near[mid], -stats[mid, STAT_CLUSTERS]))[0]]
-    else:
-        best = int(np.argmin(near))
-    return pts[best].copy()
 
 
 def save_screenshot(plotter: pyvista.Plotter, path: str | os.PathLike) -> None:

@@ -19,14 +19,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import ViewError
 from . import common
-from .common import penumbra_point
 
 if TYPE_CHECKING:
     import pyvista
     from numpy.typing import ArrayLike
 
-    from ..api import Explanation
+    from ..api import Explanation, ShadowSetup
     from ..engine.light_buffer import LightBuffer
     from ..scene.scene import Scene
 
@@ -40,10 +40,6 @@ NEIGHBOURHOOD = "#000000"
 POINT = "#CC0000"
 LUXEL_LIT = "#FFD21F"
 LUXEL_HIDDEN = "#3A3A3A"
-
-
-#: a receiver point in the light's penumbra (shared with the other point views)
-default_point = penumbra_point
 
 
 def regions_polydata(buffer: LightBuffer, ix: tuple[int, int] | None = None,
@@ -214,21 +210,24 @@ def _cmap(colours):
 LAYOUT = {"shape": (1, 2), "col_weights": [1, 1.15]}
 
 
-def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None = None, lb_resolution: int = 64,
+def lightbuffer_plotter(scene: Scene, setup: ShadowSetup, info: Explanation, point: ArrayLike,
                         off_screen: bool = True, window_size: tuple[int, int] = (1400, 800),
                         plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
-    """A :class:`pyvista.Plotter` showing the light buffer of ``light`` answering one ``point``.
+    """A :class:`pyvista.Plotter` showing the light buffer of ``setup``'s light answering one ``point``.
+
+    The view only draws: the setup and its walk for the point are computed by the caller
+    (:func:`lightbuffer_viz.views.lightbuffer_inputs`).
 
     Parameters
     ----------
     scene : Scene
         The scene.
-    light : int or str, default 0
-        Light index or name.
-    point : (3,) array_like, optional
-        World point; default :func:`default_point` (a receiver in the penumbra).
-    lb_resolution : int, default 64
-        ``B``.
+    setup : ShadowSetup
+        The light-buffer engine's setup of the light (``engine="lightbuffer"``): its lb-regions are drawn.
+    info : Explanation
+        ``setup.explain(point)``.
+    point : (3,) array_like
+        The world point explained.
     off_screen : bool, default True
         Render headless; False opens a window on ``show()``.
     window_size : (int, int), default (1400, 800)
@@ -241,19 +240,22 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     pyvista.Plotter
         Viewport (0, 0): the lb-regions; (0, 1): the scene.  ``plotter.lbviz_explanation``
         holds the :class:`~lightbuffer_viz.api.Explanation` drawn (of the light-buffer engine),
-        ``plotter.lbviz_setup`` the setup (``engine="lightbuffer"``).
+        ``plotter.lbviz_setup`` the setup.
+
+    Raises
+    ------
+    ViewError
+        When ``setup`` is not the light-buffer engine's, or ``info`` another engine's walk.
     """
     import pyvista as pv
 
-    from ..api import ShadowSetup
     from .classification import legend_actor
 
-    setup = ShadowSetup(scene, light, lb_resolution, engine="lightbuffer")  # the walk this view draws
+    if setup.engine != "lightbuffer" or info.engine != "lightbuffer":
+        raise ViewError(f"the light-buffer view draws the light buffer's walk: it needs a setup and an explanation "
+                        f"of engine 'lightbuffer', got {setup.engine!r} and {info.engine!r}")
     lt = setup.light
-    if point is None:
-        point = default_point(scene, light)
     point = np.asarray(point, np.float64).reshape(3)
-    info = setup.explain(point)
     buf = setup.buffer
     b = buf.resolution
     x0, y0, rw, rh = (float(t) for t in buf.window)

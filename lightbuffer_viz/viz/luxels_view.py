@@ -23,9 +23,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..api import ShadowSetup
-from ..scene.variants import scene_with_lights, with_pattern
-from .common import TEXT, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
+from ..errors import ViewError
+from .common import TEXT, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter
 from .sampling import hex_rgb, swatch_legend
 
 if TYPE_CHECKING:
@@ -36,7 +35,6 @@ if TYPE_CHECKING:
 
     from ..api import Explanation
     from ..scene.light import AreaLight
-    from ..scene.scene import Scene
 
 #: luxel colours (Okabe–Ito): visible = yellow (lit), hidden = blue (shadow), as in the state colours
 VISIBLE_COLOUR = "#F0E442"
@@ -71,10 +69,6 @@ def luxel_colours(visible: ArrayLike) -> np.ndarray:
     """
     visible = np.asarray(visible, bool)
     return np.where(visible[:, None], hex_rgb(VISIBLE_COLOUR)[None], hex_rgb(HIDDEN_COLOUR)[None]).astype(np.uint8)
-
-
-#: a receiver point in the light's penumbra (shared with the other point views)
-default_point = penumbra_point
 
 
 def cell_grid_polydata(light: AreaLight) -> pyvista.PolyData:
@@ -211,29 +205,28 @@ def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanati
 LAYOUT = {"shape": (1, 2)}
 
 
-def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None = None, lb_resolution: int = 64,
+def luxels_plotter(lights: Sequence[AreaLight], explanations: Sequence[Explanation], point: ArrayLike,
                    off_screen: bool = True, window_size: tuple[int, int] = (1400, 700),
-                   plotter: pyvista.Plotter | None = None, engine: str = "clusters") -> pyvista.Plotter:
-    """Two viewports: ``light`` with ``pattern="grid"`` and with ``pattern="jittered"``, seen from ``point``.
+                   plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
+    """Two viewports: the light with ``pattern="grid"`` and with ``pattern="jittered"``, seen from ``point``.
+
+    The view only draws: the two lights (:data:`PATTERNS`) and the point's walk for each are computed by the
+    caller (:func:`lightbuffer_viz.views.luxels_inputs`).
 
     Parameters
     ----------
-    scene : Scene
-        The scene.
-    light : int or str, default 0
-        Light index or name.
-    point : (3,) array_like, optional
-        World point (default :func:`default_point`: a penumbra point of the light on a receiver).
-    lb_resolution : int, default 64
-        ``B`` of the light buffers (``engine="lightbuffer"``).
+    lights : sequence of two AreaLight
+        The light in each pattern, in viewport order (the same light, only its pattern differing).
+    explanations : sequence of two Explanation
+        The point's walk for each light (:meth:`lightbuffer_viz.ShadowSetup.explain`, either engine).
+    point : (3,) array_like
+        The world point explained.
     off_screen : bool, default True
         Render headless; False opens a window on ``show()``.
     window_size : (int, int), default (1400, 700)
         Window size in pixels.
     plotter : pyvista.Plotter, optional
         Draw into this plotter (of the view's ``LAYOUT``; cleared first), e.g. the GUI's embedded one.
-    engine : {"clusters", "lightbuffer"}, default "clusters"
-        The exact engine whose walk is drawn (:class:`~lightbuffer_viz.api.ShadowSetup`).
 
     Returns
     -------
@@ -244,23 +237,25 @@ def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None =
         cell per projected boundary edge, cell array ``cluster``) and ``outline``;
         the title is the upper-left text.  ``plotter.explanations`` holds the two
         :class:`~lightbuffer_viz.api.Explanation` objects (grid, jittered).
+
+    Raises
+    ------
+    ViewError
+        When ``lights`` and ``explanations`` are not one per viewport.
     """
-    base = scene.light(light)
-    index = scene.lights.index(base)
-    point = default_point(scene, index) if point is None else np.asarray(point, float).reshape(3)
+    if len(lights) != LAYOUT["shape"][1] or len(explanations) != len(lights):
+        raise ViewError(f"the luxel view draws {LAYOUT['shape'][1]} lights (patterns {', '.join(PATTERNS)}), each "
+                        f"with its explanation; got {len(lights)} lights and {len(explanations)} explanations")
+    point = np.asarray(point, float).reshape(3)
+    base = lights[0]
     p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
-    explanations = []
+    explanations = list(explanations)
     attach(p, "explanations", explanations)
     x0, x1, y0, y1 = base.extent
     half = 0.5 * max(x1 - x0, y1 - y0)
     mid = 0.5 * np.array([x0 + x1, y0 + y1])
-    for col, pattern in enumerate(PATTERNS):
-        twin = with_pattern(base, pattern)
-        lights = list(scene.lights)
-        lights[index] = twin
-        setup = ShadowSetup(scene_with_lights(scene, lights), index, lb_resolution, engine=engine)
-        info = setup.explain(point)
-        explanations.append(info)
+    for col, (twin, info) in enumerate(zip(lights, explanations)):
+        pattern = twin.pattern
         p.subplot(0, col)
         p.set_background("white", all_renderers=False)
 

@@ -7,7 +7,8 @@ vertex coloured by the same Phong shading the renderer uses
 ``lightbuffer_viz.render.shade_surface``) with the vertex's occlusion from an
 occlusion field (:func:`lightbuffer_viz.fields.scene_field`), encoded with
 :func:`lightbuffer_viz.engine.shading.encode_srgb8`, drawn unlit so the
-colours are the computed ones.  The view only draws.
+colours are the computed ones.  The view only draws: the render and the field are the caller's
+(:func:`lightbuffer_viz.views.render_field_inputs`).
 """
 
 
@@ -18,8 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..engine.shading import encode_srgb8
-from ..fields import scene_field
-from ..render import default_camera, render, shade_surface
+from ..render import default_camera, shade_surface
 from .common import TEXT, apply_camera, light_outline_polydata, new_plotter, scene_polydata
 from .sampling import add_image
 
@@ -69,19 +69,19 @@ def vertex_colours(scene: Scene, field: pyvista.PolyData, eye: ArrayLike | None 
 LAYOUT = {"shape": (1, 2)}
 
 
-def render_plotter(scene: Scene, result: RenderResult | None = None, field: pyvista.PolyData | None = None,
-                   off_screen: bool = True, window_size: tuple[int, int] = (1400, 700),
-                   plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
+def render_plotter(scene: Scene, result: RenderResult, field: pyvista.PolyData, off_screen: bool = True,
+                   window_size: tuple[int, int] = (1400, 700), plotter: pyvista.Plotter | None = None) -> pyvista.Plotter:
     """Two viewports: the rendered soft-shadow image (left) and the scene in 3-D, shaded per vertex (right).
 
     Parameters
     ----------
     scene : Scene
         The scene.
-    result : RenderResult, optional
-        Rendered if not given (``render(scene)``).
-    field : pyvista.PolyData, optional
-        Occlusion field; default ``scene_field(scene)`` (refined along the shadows, as ``lbviz field``).
+    result : RenderResult
+        The render of ``scene`` (:func:`lightbuffer_viz.render.render`).
+    field : pyvista.PolyData
+        Occlusion field of its receivers (:func:`lightbuffer_viz.fields.scene_field`; ``lbviz view`` uses the
+        one refined along the shadows, as ``lbviz field``).
     off_screen : bool, default True
         Render headless; False opens a window on ``show()``.
     window_size : (int, int), default (1400, 700)
@@ -96,10 +96,6 @@ def render_plotter(scene: Scene, result: RenderResult | None = None, field: pyvi
         Right viewport: actor ``receivers`` (point array ``rgb``), ``casters``
         (meshes that do not receive shadows, if any) and ``light_<k>`` outlines.
     """
-    if result is None:
-        result = render(scene)
-    if field is None:
-        field, _ = scene_field(scene)
     p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
 
     p.subplot(0, 0)
