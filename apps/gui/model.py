@@ -90,9 +90,11 @@ class Settings:
         (1/300), the edge of ``lbviz field --uniform``
         (:func:`lightbuffer_viz.fields.uniform_edge`): the same vertices within the budget.
     field_faces : int
-        Budget of receiver triangles: the 3-D views are rendered in software
-        on machines without a GPU, where a million triangles take a second
-        per frame.
+        Budget of receiver triangles of the uniform and adaptive fields: the 3-D views are rendered in
+        software on machines without a GPU, where a million triangles take a second per frame.  The
+        default (a million) is above the shipped scenes' uniform fields at ``config.FIELD_UNIFORM_EDGE``
+        (about 560,000 triangles, as many as their refined fields) except ``lamp_in_room`` (3.4 million),
+        so the GUI shows ``lbviz field --uniform``'s vertices wherever that field is drawable.
     """
 
     light: int = 0
@@ -104,7 +106,7 @@ class Settings:
     field_mode: str = "refined"
     compare: bool = False
     field_edge: float = config.FIELD_UNIFORM_EDGE
-    field_faces: int = 300_000
+    field_faces: int = 1_000_000
 
     def light_controls(self, k):
         """The overrides of light ``k`` (created empty on first use)."""
