@@ -454,3 +454,59 @@ def test_a_scene_without_receivers_says_so_in_its_tabs(qtbot, window, tmp_path):
     window.tabs.setCurrentWidget(window.view_tabs["sampling"])
     settle(qtbot)
     assert not window.view_tabs["sampling"].message.isVisible()
+
+
+def test_tabs_are_the_view_registry_and_draw_what_lbviz_view_draws(qtbot, window, tmp_path, monkeypatch, capsys):
+    """One registry: the tabs are :data:`lightbuffer_viz.views.VIEWS` in order (titles, tool tips), and the
+    light-buffer and luxel tabs draw the very inputs ``lbviz view`` computes for the same scene, light, point
+    and B (the walks are equal, field for field)."""
+    import dataclasses
+
+    from lightbuffer_viz import views
+    from lightbuffer_viz.cli import main
+
+    keys = [window.tabs.widget(i).key for i in range(window.tabs.count())]
+    assert keys == list(views.VIEWS)
+    for i, (key, spec) in enumerate(views.VIEWS.items()):
+        assert window.tabs.tabText(i) == spec.title and spec.description in window.tabs.tabToolTip(i)
+    open_and_wait(qtbot, window, SPHERE)
+    point = window.probe.point
+    seen = {}
+
+    def spy(name):
+        inputs = views.VIEWS[name].inputs
+
+        def wrapped(scene, options, cache):
+            seen[name] = inputs(scene, options, cache)
+            return seen[name]
+        monkeypatch.setitem(views.VIEWS, name, dataclasses.replace(views.VIEWS[name], inputs=wrapped))
+
+    b = window.results.settings.lb_resolution
+    fields = ("visible", "candidates", "scanned", "covering", "polygons", "clusters")
+    for name in ("lightbuffer", "luxels"):
+        tab = window.view_tabs[name]
+        window.tabs.setCurrentWidget(tab)
+        qtbot.waitUntil(lambda: not tab.dirty, timeout=RUN_TIMEOUT_MS)
+        gui = tab.inputs
+        assert np.array_equal(gui.point, point) and not tab.message.isVisible()
+        spy(name)
+        assert main(["view", str(SPHERE), "--view", name, "--lb", str(b), "--point",
+                     *(repr(float(x)) for x in point), "-o", str(tmp_path / f"{name}.png")]) == 0
+        cli = seen[name]
+        assert np.array_equal(cli.point, gui.point)
+        pairs = ([(cli.explanation, gui.explanation)] if name == "lightbuffer"
+                 else list(zip(cli.explanations, gui.explanations)))
+        assert len(pairs) == (1 if name == "lightbuffer" else 2)
+        for a, b_ in pairs:
+            assert a.engine == b_.engine == views.VIEW_ENGINES[name]
+            assert a.occlusion == b_.occlusion
+            for f in fields:
+                x, y = getattr(a, f), getattr(b_, f)
+                if isinstance(x, list):
+                    assert len(x) == len(y) and all(np.array_equal(u, v) for u, v in zip(x, y)), f
+                else:
+                    assert np.array_equal(x, y), f
+        if name == "lightbuffer":
+            assert np.array_equal(cli.explanation.regions, gui.explanation.regions)
+            assert cli.setup.lb_resolution == gui.setup.lb_resolution == b
+    capsys.readouterr()
