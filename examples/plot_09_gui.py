@@ -16,9 +16,9 @@ picture of it instead of opening it. On a desktop:
 or from Python, ``from apps.gui import main; main("data/scenes/paper_like.toml")``.
 
 What the window computes has no Qt in it (``apps.gui.model``): a ``Settings`` record — what the
-controls set — and ``compute(scene, settings)``, whose ``Results`` the tabs draw with the same view
-functions as ``lbviz view``. That part runs anywhere, so this example runs it, as the window would
-after you move the large light's radius slider to 1.0.
+controls set — and ``compute(scene, settings)``, whose ``Results`` the tabs draw through the same
+registry of views as ``lbviz view`` (``lightbuffer_viz.views.VIEWS``). That part runs anywhere, so
+this example runs it, as the window would after you move the large light's radius slider to 1.0.
 """
 
 import dataclasses
