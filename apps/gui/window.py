@@ -254,7 +254,8 @@ class Window(QtWidgets.QMainWindow):
         self.field_mode = QtWidgets.QComboBox()
         self.field_mode.addItems(model.FIELD_MODES)
         self.field_mode.setToolTip("receiver fields: refined along the shadows and exact at every vertex (as "
-                                   "lbviz field), uniform subdivision exact at every vertex (edges of 1/300 of the "
+                                   "lbviz field), uniform subdivision exact at every vertex (edges of "
+                                   f"{config.FIELD_UNIFORM_EDGE:.3g} of the "
                                    "meshes' diagonal, as lbviz field --uniform), or mesh-adaptive "
                                    "(uniform, exact along state changes and in penumbrae, interpolated inside "
                                    "lit and umbra regions)")
