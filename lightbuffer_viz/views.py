@@ -17,10 +17,11 @@ The views (``lightbuffer_viz/viz``) compute no occlusion, no field and no render
 
 Examples
 --------
->>> from lightbuffer_viz import examples, views
->>> scene = examples.load("sphere_on_plane")                      # doctest: +SKIP
+>>> import lightbuffer_viz as lb
+>>> from lightbuffer_viz import views
+>>> scene = lb.load_scene("sphere_on_plane")                       # doctest: +SKIP
 >>> spec = views.VIEWS["lightbuffer"]
->>> inputs = spec.inputs(scene, views.ViewOptions(light=0), {})     # doctest: +SKIP
+>>> inputs = spec.inputs(scene, views.ViewOptions(light=0), {})    # doctest: +SKIP
 >>> plotter = spec.draw(inputs)                                    # doctest: +SKIP
 """
 
