@@ -55,7 +55,7 @@ def test_classification_numbers(scene, field):
             for s in (0, 1, 2)]
     assert np.allclose(state_shares(field, 0), want) and np.isclose(sum(want), 1.0)
     assert 0 < want[1] < 1 and 0 < want[2] < 1  # the scene really has a penumbra and an umbra
-    p.subplot(0, 0)
+    p.subplot(0, 1)  # the legend is under the overview, off the main view's shadows
     labels = p.renderer.actors["legend"].lbviz_labels
     for (_, name, _), label, share in zip(common.STATES, labels, want):
         assert label.split()[0] == name

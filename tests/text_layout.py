@@ -246,3 +246,29 @@ def mpl_boxes(fig, min_area: float = 1.0) -> list[Box]:
         if leg.get_visible():
             add(f"legend{k}", leg)
     return out
+
+
+def vtk_actor_mask(plotter, names, renderer: int, threshold: int = 24) -> np.ndarray:
+    """Pixels drawn by only the named 3-D actors (``renderer.actors`` keys) of one renderer.
+
+    Like :func:`vtk_content_mask`, with every other prop hidden: e.g. the luxel view's projected
+    occluders alone, to check that its legend does not cover them.
+    """
+    _image(plotter)
+    props = vtk_props(plotter)
+    visible = [p.GetVisibility() for _, _, p in props]
+    ren = plotter.renderers[renderer]
+    wanted = {id(ren.actors[n]) for n in names if n in ren.actors}
+    try:
+        for _, _, p in props:
+            p.SetVisibility(False)
+        base = _image(plotter)
+        for (k, _, p), was in zip(props, visible):
+            if was and k == renderer and id(p) in wanted:
+                p.SetVisibility(True)
+        img = _image(plotter)
+    finally:
+        for (_, _, p), was in zip(props, visible):
+            p.SetVisibility(was)
+        plotter.render()
+    return np.abs(img - base).max(axis=2) > threshold

@@ -70,6 +70,24 @@ def _longest_edge(field):
     return float(max(np.linalg.norm(p[f[:, k]] - p[f[:, (k + 1) % 3]], axis=1).max() for k in range(3)))
 
 
+
+def _overlay_marker(point, size, colour):
+    """A square marker of ``size`` pixels drawn at ``point``'s projection over the 3-D scene (a 2-D actor whose
+    position follows the camera), so that nothing in front of the point hides it."""
+    import pyvista as pv
+    from vtkmodules.vtkRenderingCore import vtkActor2D, vtkCoordinate, vtkPolyDataMapper2D
+
+    coord = vtkCoordinate()
+    coord.SetCoordinateSystemToWorld()
+    mapper = vtkPolyDataMapper2D()
+    mapper.SetInputData(pv.PolyData(np.asarray(point, float).reshape(1, 3)))
+    mapper.SetTransformCoordinate(coord)
+    actor = vtkActor2D()
+    actor.SetMapper(mapper)
+    actor.GetProperty().SetColor(pv.Color(colour).float_rgb)
+    actor.GetProperty().SetPointSize(size)
+    return actor
+
 class ViewTab(QtWidgets.QWidget):
     """One tab: a message until the first draw, then an embedded PyVista plotter of the view's layout."""
 
@@ -1038,6 +1056,10 @@ class Window(QtWidgets.QMainWindow):
             tab.plotter.subplot(*sp)
             tab.plotter.add_mesh(pv.Sphere(radius=r, center=self.probe.point), color=PROBE_COLOUR,
                                  name="probe", pickable=False, reset_camera=False)
+            # and on top of everything, so an object in front cannot hide it: a 2-D marker at its projection
+            for name, size, colour in (("probe_on_top_edge", 13, "black"), ("probe_on_top", 9, PROBE_COLOUR)):
+                tab.plotter.add_actor(_overlay_marker(self.probe.point, size, colour), name=name,
+                                      reset_camera=False, pickable=False)
         tab.plotter.render()
 
     # ------------------------------------------------------------------ drawing

@@ -137,18 +137,21 @@ def _light_index(scene, light):
     return int(light)
 
 
-def _draw_scene(p, scene, field, k, lit_style=True):
-    """Receivers coloured by state, non-receivers grey; returns the receivers' actor."""
+def _draw_scene(p, scene, field, k, lit_style=True, culling=None):
+    """Receivers coloured by state, non-receivers grey; returns the receivers' actor.
+
+    ``culling="back"`` (the overview): faces seen from behind are not drawn, so the walls of a room
+    seen from outside open like a doll's house and show the light inside."""
     others = [i for i in range(len(scene.meshes)) if i not in scene.receivers() and scene.meshes[i].n_faces]
     if others:
         p.add_mesh(common.scene_polydata(scene, others), color=NON_RECEIVER, smooth_shading=True,
-                   name="non_receivers")
+                   culling=culling, name="non_receivers")
     mesh = field.copy()
     mesh.point_data["state"] = np.asarray(field.point_data[f"state_{k}"]).astype(np.float64)
     mesh.set_active_scalars("state")
     return p.add_mesh(mesh, scalars="state", cmap=_state_cmap(), clim=(-0.5, 2.5), n_colors=3,
                       show_scalar_bar=False, smooth_shading=True, interpolate_before_map=True,
-                      ambient=0.35 if lit_style else 0.2, diffuse=0.7, name="receivers")
+                      ambient=0.35 if lit_style else 0.2, diffuse=0.7, culling=culling, name="receivers")
 
 
 def _draw_light(p, light):
@@ -192,7 +195,13 @@ def overview_camera(p: pyvista.Plotter, scene: Scene, light: AreaLight) -> None:
     eye = focal + 2.5 * dist * (side - 0.6 * ahat + 0.6 * view_up)
     p.camera_position = [tuple(eye), tuple(focal), tuple(view_up)]
     p.reset_camera()
-    p.camera.zoom(1.3)
+    if dist > scene.geometry_size:  # a far light: the framing leaves room, fill it; a near one (a room) fits as is
+        p.camera.zoom(1.3)
+
+
+#: the overview's lower part that holds the legend (normalised viewport height): the overview's content
+#: is framed above it
+OVERVIEW_LEGEND = 0.2
 
 
 #: subplot layout of the view (the GUI makes its embedded plotter with it)
@@ -237,30 +246,32 @@ def classification_plotter(scene: Scene, field: pyvista.PolyData, light: int | s
         raise ViewError(f"the field has no state_{k}: was it computed for this scene?")
     p = common.new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
     b = int(field.field_data["lb_resolution"][0]) if "lb_resolution" in field.field_data else None
-    size = f"radius {lt.radius:g}" if lt.radius is not None else lt.shape
 
     # ---- main view: the scene camera
     p.subplot(0, 0)
-    p.set_background(common.BACKGROUND, all_renderers=False)
+    p.set_background(common.BACKGROUND_3D, all_renderers=False)
     _draw_scene(p, scene, field, k)
     common.apply_camera(p, scene)
     title = (f"{scene.name}: shadow classification of light {k} '{lt.name}'\n"
-             f"{lt.shape} {size}, {lt.n_luxels} luxels ({lt.pattern})"
+             f"{common.light_size(lt)}, {lt.n_luxels} luxels ({lt.pattern})"
              + (f", light buffer B = {b}" if b else "") + f", {field.n_points:,} receiver vertices")
-    p.add_text(title, position="upper_left", font_size=11, color=common.TEXT, name="title")
-    p.add_actor(legend_actor(legend_labels(field, k)), name="legend")
+    common.add_title(p, title, font_size=11, name="title")
 
     # ---- overview: scene and light together
     p.subplot(0, 1)
     p.set_background("#EEF1F4", all_renderers=False)
-    _draw_scene(p, scene, field, k)
+    _draw_scene(p, scene, field, k, culling="back")
     _draw_light(p, lt)
     aim = np.asarray(lt.center) + lt.w * float(np.dot(np.asarray(scene.center) - lt.center, lt.w))
     p.add_mesh(__import__("pyvista").Line(lt.center, aim), color=LIGHT_EDGE, line_width=1.5,
                lighting=False, name="light_axis")
     overview_camera(p, scene, lt)
+    p.camera.SetWindowCenter(0.0, -OVERVIEW_LEGEND)  # the content above the legend
     dist = float(np.linalg.norm(np.asarray(lt.center) - scene.center))
-    p.add_text(f"overview: light '{lt.name}' ({lt.n_luxels} luxels)\n{dist:.1f} units from the scene centre",
-               position="upper_left", font_size=9, color=common.TEXT, name="overview_title")
+    common.add_title(p, f"overview: light '{lt.name}' ({lt.n_luxels} luxels)\n{dist:.3g} units from the "
+                     "scene centre", font_size=9, name="overview_title")
+    # the legend (of both panels) here, under the overview's content: it covers no shadow of the main view
+    p.add_actor(legend_actor(legend_labels(field, k), position=(0.03, 0.02),
+                             size=(0.94, OVERVIEW_LEGEND - 0.04)), name="legend")
     p.subplot(0, 0)
     return p

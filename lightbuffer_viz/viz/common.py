@@ -297,3 +297,164 @@ def count(n: int, singular: str, plural: str | None = None) -> str:
     str
     """
     return f"{n:,} {singular if n == 1 else (plural or singular + 's')}"
+
+
+#: background of the 3-D panels: a pale blue-grey, so where a scene's ground ends reads as sky, not as a hole
+BACKGROUND_3D = "#E4E9EF"
+#: the backing behind titles and captions (white, nearly opaque): text reads on a dark ceiling as on white
+TEXT_BACKING = ((1.0, 1.0, 1.0), 0.85)
+
+
+def back_text(actor: object) -> object:
+    """Give a text actor (``vtkTextActor`` or ``vtkCornerAnnotation``) a nearly opaque white backing.
+
+    Parameters
+    ----------
+    actor : vtkTextActor or vtkCornerAnnotation
+        What ``plotter.add_text`` returned.
+
+    Returns
+    -------
+    object
+        The same actor.
+    """
+    tp = actor.GetTextProperty()
+    colour, opacity = TEXT_BACKING
+    tp.SetBackgroundColor(*colour)
+    tp.SetBackgroundOpacity(opacity)
+    return actor
+
+
+def add_title(plotter: pyvista.Plotter, text: str, position: str | tuple = "upper_left", font_size: int = 11,
+              name: str = "title", **kw) -> object:
+    """``plotter.add_text`` in :data:`TEXT` colour on a white backing (:func:`back_text`).
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter (its active renderer).
+    text : str
+        The text.
+    position : str or (float, float), default "upper_left"
+        As ``add_text``'s ``position``.
+    font_size : int, default 11
+        Font size.
+    name : str, default "title"
+        The actor's name.
+    **kw
+        More ``add_text`` keywords (e.g. ``font="courier"``).
+
+    Returns
+    -------
+    vtkTextActor or vtkCornerAnnotation
+        The text actor.
+    """
+    kw.setdefault("color", TEXT)
+    return back_text(plotter.add_text(text, position=position, font_size=font_size, name=name, **kw))
+
+
+def light_size(light: AreaLight) -> str:
+    """The light's shape and size for a caption: ``"disk of radius 0.5"``, ``"rectangle 1 x 0.5"``, ``"point"``.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+
+    Returns
+    -------
+    str
+    """
+    x0, x1, y0, y1 = light.extent
+    if light.is_point and not x1 > x0:
+        return "point"
+    if light.shape == "disk" and light.radius is not None:
+        return f"disk of radius {light.radius:g}"
+    return f"{light.shape} {x1 - x0:.3g} x {y1 - y0:.3g}"
+
+
+def nice_ticks(lo: float, hi: float, integer: bool = False, n: int = 6) -> np.ndarray:
+    """Round tick values from ``lo`` to about ``hi``: 0, 0.2, ... 1 for [0, 1]; whole numbers for counts.
+
+    The last tick is at or above ``hi`` (so a colour range ending there ends on a labelled tick).
+
+    Parameters
+    ----------
+    lo, hi : float
+        The range.
+    integer : bool, default False
+        Whole-number steps only.
+    n : int, default 6
+        About how many ticks.
+
+    Returns
+    -------
+    (K,) float64 ndarray
+        Increasing ticks, ``ticks[0] == lo`` when ``lo`` is a multiple of the step.
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    hi = max(float(hi), float(lo) + (1.0 if integer else 1e-12))
+    t = MaxNLocator(nbins=max(1, n - 1), integer=integer, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
+    t = t[t >= lo - 1e-9 * (hi - lo)]
+    keep = np.flatnonzero(t >= hi - 1e-9 * (hi - lo))
+    return np.asarray(t[: keep[0] + 1] if len(keep) else t, np.float64)
+
+
+def add_colour_bar(plotter: pyvista.Plotter, title: str, ticks: ArrayLike, fmt: str = "%.1f",
+                   vertical: bool = False, font_size: int = 14, position_x: float = 0.15, position_y: float = 0.03,
+                   width: float = 0.7, height: float = 0.08, name: str = "colour_bar") -> object:
+    """A colour bar with labels at exactly ``ticks``, its title clear of them.
+
+    The title is its own text actor (``<name>_title``) centred over the bar's box: VTK's own title touches
+    the tick labels.  Horizontal: the tick labels under the colour strip; vertical: beside it.  The colour
+    range should be ``(ticks[0], ticks[-1])``.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The plotter; the bar is for the mapper added last, in the active renderer.
+    title : str
+        The bar's title.
+    ticks : array_like of float
+        Where its labels go (e.g. :func:`nice_ticks`).
+    fmt : str, default "%.1f"
+        The labels' format.
+    vertical : bool, default False
+        Orientation.
+    font_size : int, default 14
+        Title and label font size (pixels).
+    position_x, position_y : float, default 0.15, 0.03
+        The bar's lower-left corner (strip and labels), normalised viewport coordinates.
+    width, height : float, default 0.7, 0.08
+        Its extent, normalised viewport coordinates (the title goes above it when horizontal).
+    name : str, default "colour_bar"
+        The name of the title's actor is ``<name>_title``.
+
+    Returns
+    -------
+    vtkScalarBarActor
+        The bar.
+    """
+    from vtkmodules.vtkCommonCore import vtkDoubleArray
+
+    bar = plotter.add_scalar_bar(title=title, n_labels=len(ticks), fmt=fmt, color=TEXT, vertical=vertical,
+                                 title_font_size=font_size, label_font_size=font_size,
+                                 unconstrained_font_size=True, position_x=position_x, position_y=position_y,
+                                 width=width, height=height)
+    arr = vtkDoubleArray()
+    for t in np.asarray(ticks, float):
+        arr.InsertNextValue(float(t))
+    bar.SetCustomLabels(arr)
+    bar.SetUseCustomLabels(True)
+    if not vertical:
+        bar.SetTextPositionToPrecedeScalarBar()  # the labels under the strip
+    bar.SetTitle("")  # (PyVista keeps the bar under its title; VTK draws none, the text actor below does)
+    lift = 0.006 if not vertical else 0.006 + 0.75 * font_size / max(1, plotter.window_size[1])  # over the top label
+    t = plotter.add_text(title, position=(position_x + 0.5 * width, position_y + height + lift), viewport=True,
+                         font_size=font_size, color=TEXT, name=f"{name}_title")
+    tp = t.GetTextProperty()
+    tp.SetFontSize(font_size)
+    tp.SetJustificationToCentered()
+    tp.SetVerticalJustificationToBottom()
+    return bar

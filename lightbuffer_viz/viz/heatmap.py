@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..fields import state_area_shares, vertex_areas
+from .common import BACKGROUND_3D, add_colour_bar, add_title, light_size, nice_ticks
 from .common import OCCLUSION_CMAP as CMAP
 from .common import apply_camera as _camera
 from .common import save_screenshot  # noqa: F401  (re-exported for the CLI)
@@ -76,21 +77,20 @@ def heatmap_plotter(scene: Scene, field: pyvista.PolyData, window_size: tuple[in
                     **layout(scene))
     for k, light in enumerate(scene.lights):
         p.subplot(0, k)
-        p.set_background("white")
+        p.set_background(BACKGROUND_3D)
         name = f"occlusion_{k}"
         occ = np.asarray(field.point_data[name])
         p.add_mesh(field.copy(), scalars=name, cmap=CMAP, clim=(0.0, 1.0), smooth_shading=True,
-                   show_scalar_bar=False)
-        p.add_scalar_bar(title=f"occlusion of light {k}   (0 = lit, 1 = umbra)", n_labels=6, fmt="%.1f",
-                         color="black", vertical=False, position_x=0.15, position_y=0.04, width=0.7,
-                         height=0.06, title_font_size=18, label_font_size=16)
-        size = f"radius {light.radius:g}" if light.radius is not None else light.shape
+                   show_scalar_bar=False, name="receivers")
+        add_colour_bar(p, f"occlusion of light {k}   (0 = lit, 1 = umbra)", nice_ticks(0.0, 1.0), fmt="%.1f",
+                       position_x=0.15, position_y=0.03, width=0.7, height=0.08, font_size=16)
+        size = light_size(light)
         shares = 100.0 * state_area_shares(field, k)
         head = title or f"{scene.name}: exact occlusion at every vertex"
         text = (f"{head}\nlight {k} '{light.name}': {size}, {light.n_luxels} luxels ({light.pattern})\n"
                 f"lit {shares[0]:.0f}%  penumbra {shares[1]:.0f}%  umbra {shares[2]:.0f}% of the area; "
                 f"{len(occ):,} vertices{_how(field)}")
-        p.add_text(text, position="upper_left", font_size=12, color="black")
+        add_title(p, text, font_size=12, name="title")
         _camera(p, scene)
     return p
 
@@ -129,6 +129,7 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
 
     w, h = window_size
     p = new_plotter(off_screen=off_screen, window_size=(w // 2 if w > h else w, h), plotter=plotter)
+    p.set_background(BACKGROUND_3D)
     n = len(scene.lights)
     mesh = field.copy()
     occ = mean_occlusion(scene, field)
@@ -138,21 +139,20 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
                show_scalar_bar=False, name="receivers")
     bar = (f"mean occlusion over the {n} lights (0 lit by all, 1 umbra of all)" if n > 1
            else "occlusion (0 = lit, 1 = umbra)")
-    p.add_scalar_bar(title=bar, n_labels=6, fmt="%.1f", color="black", vertical=False,
-                     position_x=0.12, position_y=0.04, width=0.76, height=0.06, title_font_size=14,
-                     label_font_size=12, unconstrained_font_size=True)
+    add_colour_bar(p, bar, nice_ticks(0.0, 1.0), fmt="%.1f", position_x=0.12, position_y=0.03, width=0.76, name="colour_bar",
+                   height=0.08, font_size=13)
     head = title or f"{scene.name}: combined occlusion of {n} light{'s' if n > 1 else ''}"
     w = vertex_areas(field)
     w = w / w.sum() if w.sum() > 0 else np.full(len(w), 1.0 / max(len(w), 1))  # area weights
     lights = "\n".join(
         f"light {k} '{lt.name}': "
-        + (f"radius {lt.radius:g}" if lt.radius is not None else lt.shape)
+        + light_size(lt)
         + f", {lt.n_luxels} luxels, mean occlusion {np.dot(w, field.point_data[f'occlusion_{k}']):.2f}"
         for k, lt in enumerate(scene.lights))
     fully = 100.0 * w[occ <= 0.0].sum(), 100.0 * w[occ >= 1.0].sum()
     text = (f"{head}\n{lights}\nlit by all {fully[0]:.0f}%   in every umbra {fully[1]:.0f}% of the area; "
             f"{len(occ):,} vertices{_how(field)}")
-    p.add_text(text, position="upper_left", font_size=11, color="black", name="title")
+    add_title(p, text, font_size=11, name="title")
     _camera(p, scene)
     return p
 
@@ -209,20 +209,19 @@ def terminator_plotter(scene: Scene, faceted: pyvista.PolyData, smooth: pyvista.
                                           (smooth, "smooth surface (terminator smooth, the default): only\n"
                                                    "shadows the smooth surface casts, and its soft terminator"))):
         p.subplot(0, col)
-        p.set_background("white")
+        p.set_background(BACKGROUND_3D)
         name = f"occlusion_{light}"
         p.add_mesh(field.copy(), scalars=name, cmap=CMAP, clim=(0.0, 1.0), smooth_shading=True,
                    show_scalar_bar=False, name="receivers")
         w_area = vertex_areas(field) * (np.asarray(field.point_data["curved"]) == 1)
         state = np.asarray(field.point_data[f"state_{light}"])
         shadowed = 100.0 * w_area[state > 0].sum() / max(w_area.sum(), 1e-300)
-        p.add_text(f"{scene.name}, light {light} '{light_obj.name}': {label}\n"
-                   f"{shadowed:.1f}% of the curved surfaces' area in shadow; {field.n_points:,} vertices",
-                   position="upper_left", font_size=11, color="black", name="title")
+        add_title(p, f"{scene.name}, light {light} '{light_obj.name}': {label}\n"
+                     f"{shadowed:.1f}% of the curved surfaces' area in shadow; {field.n_points:,} vertices",
+                  font_size=11, name="title")
         if col == 1:  # one colour bar for both panels, clear of the surfaces
-            p.add_scalar_bar(title="occlusion\n(0 lit, 1 umbra)", n_labels=6, fmt="%.1f", color="black",
-                             vertical=True, position_x=0.9, position_y=0.25, width=0.05, height=0.5,
-                             title_font_size=14, label_font_size=14)
+            add_colour_bar(p, "occlusion\n(0 lit, 1 umbra)", nice_ticks(0.0, 1.0), fmt="%.1f", vertical=True,
+                           position_x=0.86, position_y=0.2, width=0.12, height=0.5, font_size=14)
         p.camera_position = [tuple(focus + 1.6 * size * direction), tuple(focus), up]
         if cam is not None:
             p.camera.view_angle = cam.fov

@@ -40,6 +40,12 @@ NEIGHBOURHOOD = "#000000"
 POINT = "#CC0000"
 LUXEL_LIT = "#FFD21F"
 LUXEL_HIDDEN = "#3A3A3A"
+#: the ground (a scene's largest flat mesh) where its triangles were examined: neutral, in no legend
+GROUND = "#D8D2C4"
+FRUSTUM = "#555555"
+#: the left panel's layout (normalised viewport coordinates): the grid framed in GRID_BOX, the legend above
+#: it, the colour bar under it
+GRID_BOX = (0.14, 0.3, 0.98, 0.78)
 
 
 #: a receiver point in the light's penumbra (shared with the other point views)
@@ -176,6 +182,7 @@ def zoom_range(buf: LightBuffer, info: Explanation, margin: float = 0.15
 
 
 def _frame_left(p, buf, rx, ry):
+    """Fit the shown regions into :data:`GRID_BOX` of the viewport (parallel projection, y up)."""
     x0, y0, rw, rh = (float(t) for t in buf.window)
     lo = np.array([x0 + rx[0] * rw, y0 + ry[0] * rh])
     hi = np.array([x0 + (rx[1] + 1) * rw, y0 + (ry[1] + 1) * rh])
@@ -184,7 +191,29 @@ def _frame_left(p, buf, rx, ry):
     p.camera.position = (c[0], c[1], 10.0 * float(np.max(hi - lo)) + 1.0)
     p.camera.up = (0.0, 1.0, 0.0)
     p.reset_camera_clipping_range()
-    p.camera.parallel_scale = 0.5 * (hi[1] - lo[1]) * 1.75
+    vx0, vy0, vx1, vy1 = p.renderer.GetViewport()
+    ww, wh = p.window_size
+    aspect = max(1.0, (vx1 - vx0) * ww) / max(1.0, (vy1 - vy0) * wh)
+    bx0, by0, bx1, by1 = GRID_BOX
+    p.camera.parallel_scale = max(0.5 * (hi[1] - lo[1]) / (by1 - by0), 0.5 * (hi[0] - lo[0]) / ((bx1 - bx0) * aspect))
+    p.camera.SetWindowCenter(1.0 - (bx0 + bx1), 1.0 - (by0 + by1))  # the grid's centre at the box's
+
+
+def _region_axes(p, buf, rx, ry):
+    """Region-index axes along the shown grid's lower and left edges (column ``ix``, row ``iy``)."""
+    x0, y0, rw, rh = (float(t) for t in buf.window)
+    a, b = x0 + rx[0] * rw, x0 + (rx[1] + 1) * rw
+    c, d = y0 + ry[0] * rh, y0 + (ry[1] + 1) * rh
+    for key, pa, pb, rng, title in (("ix", (a, c, 0.0), (b, c, 0.0), (rx[0], rx[1] + 1), "lb-region column ix"),
+                                    ("iy", (a, d, 0.0), (a, c, 0.0), (ry[1] + 1, ry[0]), "")):
+        n = int(rng[1] - rng[0]) if key == "ix" else int(rng[0] - rng[1])
+        r = p.add_ruler(pa, pb, title=title, number_labels=min(n, 6) + 1, label_format="%.0f",
+                        font_size_factor=0.7, label_color="black", tick_color="black")
+        r.SetRange(*rng)
+        r.AdjustLabelsOn()
+        r.GetTitleTextProperty().SetColor(0.0, 0.0, 0.0)
+        p.remove_actor(r, render=False)
+        p.add_actor(r, name=f"axis_{key}", reset_camera=False, pickable=False)  # named (add_ruler names none)
 
 
 def _frustum_camera(p, scene, light, point, cand_tris):
@@ -202,6 +231,25 @@ def _frustum_camera(p, scene, light, point, cand_tris):
     p.camera_position = [tuple(near + 3.2 * reach * d), tuple(near), tuple(up)]
     p.camera.view_angle = 45.0
     p.reset_camera_clipping_range()
+
+
+def _ground_meshes(scene):
+    """Indices of the scene's ground: its largest mesh by area, if that mesh is flat (one plane)."""
+    best, area = None, 0.0
+    for k, m in enumerate(scene.meshes):
+        if not m.n_faces:
+            continue
+        v = np.asarray(m.vertices, float)
+        t = v[np.asarray(m.faces)]
+        a = 0.5 * float(np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum())
+        if a > area:
+            best, area = k, a
+    if best is None:
+        return []
+    v = np.asarray(scene.meshes[best].vertices, float)
+    centred = v - v.mean(0)
+    flat = np.linalg.svd(centred, compute_uv=False)[-1] <= 1e-9 * max(1.0, float(np.abs(centred).max()))
+    return [best] if flat else []
 
 
 def _cmap(colours):
@@ -267,12 +315,11 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     p.set_background(common.BACKGROUND, all_renderers=False)
     rx, ry = zoom_range(buf, info)
     grid = regions_polydata(buf, rx, ry)
-    top = max(1.0, float(np.max(buf.list_lengths)))
-    p.add_mesh(grid, scalars="list_length", cmap="cividis", clim=(0.0, top), show_scalar_bar=False,
+    ticks = common.nice_ticks(0.0, max(1.0, float(np.max(buf.list_lengths))), integer=True)
+    p.add_mesh(grid, scalars="list_length", cmap="cividis", clim=(0.0, float(ticks[-1])), show_scalar_bar=False,
                lighting=False, name="regions")
-    p.add_scalar_bar(title="triangles listed in each lb-region", n_labels=5, fmt="%.0f", color="black",
-                     vertical=False, position_x=0.1, position_y=0.02, width=0.8, height=0.09,
-                     title_font_size=14, label_font_size=12, unconstrained_font_size=True)
+    common.add_colour_bar(p, "triangles listed in each lb-region", ticks, fmt="%.0f", position_x=0.1,
+                          position_y=0.02, width=0.8, height=0.075, font_size=13)
     z = 2e-6
     p.add_mesh(_rect(x0 + rx[0] * rw, y0 + ry[0] * rh, x0 + (rx[1] + 1) * rw, y0 + (ry[1] + 1) * rh, z),
                color="#666666", line_width=1, lighting=False, name="window")
@@ -290,13 +337,14 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
         p.add_mesh(cross, color=POINT, line_width=3, lighting=False, name="screen_point")
     p.view_xy()
     p.enable_parallel_projection()
-    _frame_left(p, buf, rx, ry)
-    p.add_text(f"light buffer of light {setup.light_index} '{lt.name}': {b} x {b} lb-regions on its window\n"
-               f"busiest regions {rx[0]}..{rx[1]} x {ry[0]}..{ry[1]} shown",
-               position="upper_left", font_size=10, color=common.TEXT, name="left_title")
+    _region_axes(p, buf, rx, ry)
+    _frame_left(p, buf, rx, ry)  # after the axes (adding them resets the camera)
+    common.add_title(p, f"light buffer of light {setup.light_index} '{lt.name}': {b} x {b} lb-regions on its "
+                     f"window\nbusiest columns {rx[0]}..{rx[1]}, rows {ry[0]}..{ry[1]} shown\n(column ix to the right, row iy up)",
+                     font_size=10, name="left_title")
     p.add_actor(legend_actor([("neighbourhood bound", NEIGHBOURHOOD), ("regions walked", VISITED),
-                              ("the point", POINT)], position=(0.02, 0.12), size=(0.34, 0.1)),
-                name="left_legend")
+                              ("the point's position on the window", POINT)], position=(0.02, 0.8),
+                             size=(0.5, 0.11)), name="left_legend")
 
     # ------------------------------------------------------------ right: the scene
     p.subplot(0, 1)
@@ -309,6 +357,11 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     others = [k for k, m in enumerate(scene.meshes) if not m.casts_shadows and m.n_faces]
     if others:
         p.add_mesh(common.scene_polydata(scene, others), color=CASTER_GREY, opacity=0.55, name="non_casters")
+    ground = _ground_meshes(scene)
+    on_ground = np.isin(np.asarray(setup.tri_mesh)[cand], ground) & ~np.isin(cand, info.scanned)
+    if on_ground.any():  # the ground's culled triangles would paint it in the culled colour: neutral instead
+        p.add_mesh(triangles_polydata(setup.tris_world, cand[on_ground]), color=GROUND, name="ground")
+    cand = cand[~on_ground]
     if len(cand):
         cpd = triangles_polydata(setup.tris_world, cand)
         role = np.zeros(len(cand))
@@ -323,7 +376,7 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     rays = np.vstack([[point, q] for q in outline])
     p.add_mesh(pv.PolyData(rays, lines=np.hstack([np.full((len(outline), 1), 2),
                                                   np.arange(2 * len(outline)).reshape(-1, 2)]).ravel()),
-               color="#555555", line_width=1, lighting=False, name="frustum")
+               color=FRUSTUM, line_width=1, lighting=False, name="frustum")
     lux = common.light_luxels_polydata(lt, info.visible)
     p.add_mesh(lux, scalars="visible", cmap=_cmap([LUXEL_HIDDEN, LUXEL_LIT]), clim=(-0.5, 1.5), n_colors=2,
                show_scalar_bar=False, lighting=False, name="light_luxels")
@@ -333,8 +386,9 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     framed = info.scanned if len(info.scanned) else cand
     _frustum_camera(p, scene, lt, point, setup.tris_world[framed] if len(framed) else None)
     n_vis = int(np.count_nonzero(info.visible))
-    counts = (f"point ({point[0]:.3g}, {point[1]:.3g}, {point[2]:.3g}); on the light's window "
-              f"(a/d, b/d) = ({info.screen[0]:.4f}, {info.screen[1]:.4f})\n"
+    cand = np.asarray(info.candidates, np.int64)
+    counts = (f"point ({point[0]:.3g}, {point[1]:.3g}, {point[2]:.3g})\n"
+              f"its position on the light's window (a/d, b/d)   ({info.screen[0]:.4f}, {info.screen[1]:.4f})\n"
               f"lb-regions walked       {len(info.regions):6d}   (neighbourhood {ix0}..{ix1} x {iy0}..{iy1})\n"
               f"candidate triangles     {len(cand):6d}   of {len(setup.tris_world):,}\n"
               f"scan-converted          {len(info.scanned):6d}\n"
@@ -344,9 +398,11 @@ def lightbuffer_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | N
     lines = counts.splitlines()
     width = max(map(len, lines))
     counts = "\n".join(line.ljust(width) for line in lines)  # equal lengths: columns survive right-justifying
-    p.add_text(counts, position="upper_right", font_size=max(8, round(11 * window_size[0] / 1400)), color=common.TEXT, font="courier", name="counts")
+    common.add_title(p, counts, position="upper_right", font_size=max(8, round(11 * window_size[0] / 1400)),
+                     font="courier", name="counts")
+    # the luxels are off this panel (the frustum runs toward them): the counts say how many are visible
     p.add_actor(legend_actor([(label, c) for _, label, c in ROLES]
-                             + [("luxel visible from the point", LUXEL_LIT), ("luxel hidden", LUXEL_HIDDEN)],
+                             + [("the point", POINT), ("lines to the light's outline", FRUSTUM)],
                              position=(0.02, 0.02), size=(0.45, 0.2)), name="right_legend")
     p.subplot(0, 0)
     return p

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..api import ShadowSetup
 from ..scene.variants import scene_with_lights, with_pattern
-from .common import TEXT, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
+from .common import add_title, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
 
 if TYPE_CHECKING:
@@ -209,6 +209,59 @@ def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanati
 
 #: subplot layout of the view (the GUI makes its embedded plotter with it)
 LAYOUT = {"shape": (1, 2)}
+#: the window onto the light's plane: the light's extent padded by this share of its half size each side;
+#: the projected occluders (which run on far past the light) are clipped to it when drawn
+WINDOW_PAD = 0.25
+#: the drawn actors clipped to that window (their data stays the engine's whole polygons)
+CLIPPED = ("occluders", "occluder_edges", "tested", "tested_edges", "cluster_outlines")
+
+
+def _plane_window(p, light, box, legend_top):
+    """Draw the window ``box = (x0, x1, y0, y1)`` (light-plane coordinates) as a frame with axes in scene
+    units, clip the occluders to it, and fit it between the legend (below ``legend_top``) and the title."""
+    import pyvista as pv
+    from vtkmodules.vtkCommonDataModel import vtkPlane
+
+    x0, x1, y0, y1 = box
+    c, u, v = np.asarray(light.center, float), np.asarray(light.u, float), np.asarray(light.v, float)
+
+    def world(x, y):
+        return c + x * u + y * v
+
+    corners = [world(x0, y0), world(x1, y0), world(x1, y1), world(x0, y1), world(x0, y0)]
+    p.add_mesh(pv.lines_from_points(np.array(corners)), color="#9A9A9A", line_width=1, lighting=False,
+               name="window")
+    for name in CLIPPED:
+        actor = p.renderer.actors.get(name)
+        if actor is None:
+            continue
+        for normal, origin in ((u, world(x0, 0.0)), (-u, world(x1, 0.0)), (v, world(0.0, y0)), (-v, world(0.0, y1))):
+            plane = vtkPlane()
+            plane.SetOrigin(*origin)
+            plane.SetNormal(*normal)
+            actor.mapper.AddClippingPlane(plane)  # keeps the side the normal points to: inside the window
+    for key, pa, pb, rng, title in (("u", corners[0], corners[1], (x0, x1),
+                                     "u to the right, v up: scene units from the light's centre"),
+                                    ("v", corners[3], corners[0], (y1, y0), "")):
+        r = p.add_ruler(pa, pb, title=title, number_labels=5, label_format="%.2g", font_size_factor=0.6,
+                        label_color="black", tick_color="black")
+        r.SetRange(*rng)
+        r.AdjustLabelsOff()  # five labels from edge to edge of the window
+        r.GetTitleTextProperty().SetColor(0.0, 0.0, 0.0)
+        p.remove_actor(r, render=False)
+        p.add_actor(r, name=f"axis_{key}", reset_camera=False, pickable=False)  # named (add_ruler names none)
+    # fit the window into the free band (after the rulers: adding them resets the camera)
+    bx0, by0, bx1, by1 = 0.1, legend_top + 0.1, 0.97, 0.8
+    vx0, vy0, vx1, vy1 = p.renderer.GetViewport()
+    ww, wh = p.window_size
+    aspect = max(1.0, (vx1 - vx0) * ww) / max(1.0, (vy1 - vy0) * wh)
+    mid = world(0.5 * (x0 + x1), 0.5 * (y0 + y1))
+    d = 4.0 * max(x1 - x0, y1 - y0)
+    p.camera_position = [tuple(mid + d * np.asarray(light.w, float)), tuple(mid), tuple(v)]
+    p.enable_parallel_projection()
+    p.camera.parallel_scale = max(0.5 * (y1 - y0) / (by1 - by0), 0.5 * (x1 - x0) / ((bx1 - bx0) * aspect))
+    p.camera.SetWindowCenter(1.0 - (bx0 + bx1), 1.0 - (by0 + by1))
+    p.camera.clipping_range = (1e-3 * d, 10.0 * d)
 
 
 def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None = None, lb_resolution: int = 64,
@@ -253,7 +306,6 @@ def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None =
     attach(p, "explanations", explanations)
     x0, x1, y0, y1 = base.extent
     half = 0.5 * max(x1 - x0, y1 - y0)
-    mid = 0.5 * np.array([x0 + x1, y0 + y1])
     for col, pattern in enumerate(PATTERNS):
         twin = with_pattern(base, pattern)
         lights = list(scene.lights)
@@ -287,8 +339,7 @@ def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None =
             p.add_mesh(lines, color=CLUSTER_COLOUR, line_width=3, lighting=False, name="cluster_outlines")
 
         n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
-        p.add_text(title_text(pattern, twin, point, info), position="upper_left", font_size=11, color=TEXT,
-                   name="title")
+        add_title(p, title_text(pattern, twin, point, info), font_size=11, name="title")
         entries = [(f"visible luxel ({n_vis})", VISIBLE_COLOUR), (f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR)]
         if info.engine == "clusters":
             entries += [(f"{CLUSTER_LEGEND} ({len(info.clusters)})", CLUSTER_COLOUR),
@@ -298,15 +349,11 @@ def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None =
                                 TESTED_COLOUR))
         else:
             entries.append((f"occluder projected from the point ({len(info.scanned)})", OCCLUDER_COLOUR))
-        swatch_legend(p, entries, position=(0.01, 0.01), size=(0.62, 0.045 * len(entries) + 0.005))
+        legend_top = 0.01 + 0.045 * len(entries) + 0.005
+        swatch_legend(p, entries, position=(0.01, 0.01), size=(0.62, legend_top - 0.01))
 
-        # 2-D view of the light plane from the point's side: u right, v up
-        # (the clusters engine's longer title and legend: the light a little smaller and higher between them)
-        roomy = info.engine == "clusters"
-        c = twin.center + mid[0] * twin.u + (mid[1] - (0.22 * half if roomy else 0.0)) * twin.v
-        d = 4.0 * half
-        p.camera_position = [tuple(c + d * twin.w), tuple(c), tuple(twin.v)]
-        p.enable_parallel_projection()
-        p.camera.parallel_scale = (1.75 if roomy else 1.6) * half
-        p.camera.clipping_range = (1e-3 * d, 10.0 * d)
+        # 2-D view of the light plane from the point's side, u right, v up: a window a little larger than the
+        # light, between the legend and the title, the occluders clipped to it
+        pad = WINDOW_PAD * half
+        _plane_window(p, twin, (x0 - pad, x1 + pad, y0 - pad, y1 + pad), legend_top)
     return p

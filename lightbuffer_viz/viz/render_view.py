@@ -20,8 +20,11 @@ import numpy as np
 from ..engine.shading import encode_srgb8
 from ..fields import scene_field
 from ..render import default_camera, render, shade_surface
-from .common import TEXT, apply_camera, light_outline_polydata, new_plotter, scene_polydata
+from .common import add_title, light_outline_polydata, new_plotter, scene_polydata
 from .sampling import add_image
+
+#: where the image goes in its panel (normalised viewport coordinates); the 3-D panel is framed alike
+IMAGE_BOX = (0.02, 0.02, 0.98, 0.86)
 
 if TYPE_CHECKING:
     import pyvista
@@ -104,14 +107,13 @@ def render_plotter(scene: Scene, result: RenderResult | None = None, field: pyvi
 
     p.subplot(0, 0)
     p.set_background("white", all_renderers=False)
-    add_image(p, result.image, name="image")
+    add_image(p, result.image, name="image", box=IMAGE_BOX)
     h, w = result.image.shape[:2]
     s = result.settings
-    p.add_text(f"{result.scene_name}: rendered soft shadows ({w} x {h}, S = {s.sampling}, "
-               f"B = {s.lb_resolution}" + (f", {s.supersample}x{s.supersample} supersampled" if s.supersample > 1
-                                           else "") + ")\n"
-               f"{result.n_exact:,} exact occlusion evaluations",
-               position="upper_left", font_size=11, color=TEXT, name="title")
+    add_title(p, f"{result.scene_name}: rendered soft shadows ({w} x {h} pixels, S = {s.sampling}, "
+              f"B = {s.lb_resolution}" + (f", {s.supersample}x{s.supersample} supersampled" if s.supersample > 1
+                                          else "") + ")\n"
+              f"{result.n_exact:,} exact occlusion evaluations", font_size=11, name="title")
 
     p.subplot(0, 1)
     bg = np.empty((1, 1, 3), np.uint8)
@@ -126,8 +128,23 @@ def render_plotter(scene: Scene, result: RenderResult | None = None, field: pyvi
     for k, light in enumerate(scene.lights):
         p.add_mesh(light_outline_polydata(light), color="#FFD000", line_width=3, lighting=False, name=f"light_{k}")
     n_lux = ", ".join(f"'{x.name}' {x.n_luxels} luxels" for x in scene.lights)
-    p.add_text(f"3-D: the same shading per vertex ({field.n_points:,} receiver vertices)\n"
-               f"lights: {n_lux} (outlined in yellow; rotate to see)",
-               position="upper_left", font_size=11, color=TEXT, name="title")
-    apply_camera(p, scene)
+    add_title(p, f"3-D: the same shading per vertex ({field.n_points:,} receiver vertices)\n"
+              f"lights: {n_lux} (outlined in yellow; rotate to see)", font_size=11, name="title")
+    _frame_like_image(p, scene, h, w)
     return p
+
+
+def _frame_like_image(p, scene, h, w):
+    """The render's camera, its field of view widened so the 3-D panel shows what the image beside it shows,
+    at the same size and place (the image fitted into :data:`IMAGE_BOX` of an equal panel)."""
+    cam = scene.camera or default_camera(scene)
+    p.camera_position = [tuple(cam.eye), tuple(cam.look_at), tuple(cam.up)]
+    vx0, vy0, vx1, vy1 = p.renderer.GetViewport()
+    ww, wh = p.window_size
+    pw, ph = max(1.0, (vx1 - vx0) * ww), max(1.0, (vy1 - vy0) * wh)
+    bx0, by0, bx1, by1 = IMAGE_BOX
+    drawn = h / max(w / ((bx1 - bx0) * pw), h / ((by1 - by0) * ph))  # the image's height on screen, pixels
+    half = np.tan(np.radians(0.5 * cam.fov)) * ph / drawn
+    p.camera.view_angle = float(np.degrees(2.0 * np.arctan(half)))
+    p.camera.SetWindowCenter(0.0, 1.0 - (by0 + by1))  # the image's centre, lower than the panel's
+    p.reset_camera_clipping_range()
