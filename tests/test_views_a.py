@@ -125,10 +125,16 @@ def test_lightbuffer_numbers(scene, lbview):
     assert setup.engine == "lightbuffer" and p.lbviz_explanation.engine == "lightbuffer"
     assert len(p.lbviz_explanation.regions) > 0 and min(p.lbviz_explanation.neighbourhood) >= 0
     assert np.array_equal(p.lbviz_explanation.candidates, info.candidates)
-    # highlighted triangles == info.candidates, and their roles follow scanned / covering
+    # highlighted triangles + the ground's culled ones (drawn neutral) == info.candidates, and the highlighted
+    # ones' roles follow scanned / covering
     cand = _actor_data(p, "candidates", (0, 1))
     ids = np.asarray(cand["triangle_id"])
-    assert cand.n_cells == len(info.candidates) and np.array_equal(ids, info.candidates)
+    p.subplot(0, 1)
+    ground = p.renderer.actors["ground"].mapper.dataset if "ground" in p.renderer.actors else pv.PolyData()
+    gids = np.asarray(ground["triangle_id"]) if ground.n_cells else np.zeros(0, np.int64)
+    assert np.all(setup.tri_mesh[gids] == 0) and not np.isin(gids, info.scanned).any()  # mesh 0: the ground
+    assert cand.n_cells + ground.n_cells == len(info.candidates)
+    assert np.array_equal(np.sort(np.concatenate([ids, gids])), np.sort(info.candidates))
     role = np.asarray(cand["role"])
     assert np.array_equal(role == 2, np.isin(ids, info.covering))
     assert np.array_equal(role >= 1, np.isin(ids, info.scanned))
@@ -136,7 +142,7 @@ def test_lightbuffer_numbers(scene, lbview):
     # the drawn triangles are the engine's triangles
     assert np.allclose(cand.points.reshape(-1, 3, 3), setup.tris_world[ids])
     rest = _actor_data(p, "casters", (0, 1))
-    assert rest.n_cells + cand.n_cells == len(setup.tris_world)
+    assert rest.n_cells + cand.n_cells + ground.n_cells == len(setup.tris_world)
     # region colours == list lengths (the drawn cells carry their (ix, iy))
     grid = _actor_data(p, "regions", (0, 0))
     ll = setup.buffer.list_lengths

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..api import ShadowSetup
 from ..scene.variants import scene_with_lights, with_pattern
-from .common import add_title, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
+from .common import add_title, attach, nice_ticks, count, light_luxels_polydata, light_outline_polydata, new_plotter, penumbra_point
 from .sampling import hex_rgb, swatch_legend
 
 if TYPE_CHECKING:
@@ -209,14 +209,14 @@ def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanati
 
 #: subplot layout of the view (the GUI makes its embedded plotter with it)
 LAYOUT = {"shape": (1, 2)}
-#: the window onto the light's plane: the light's extent padded by this share of its half size each side;
+#: the window onto the light's plane: the light's extent padded by at least this share each side, to round edges;
 #: the projected occluders (which run on far past the light) are clipped to it when drawn
 WINDOW_PAD = 0.25
 #: the drawn actors clipped to that window (their data stays the engine's whole polygons)
 CLIPPED = ("occluders", "occluder_edges", "tested", "tested_edges", "cluster_outlines")
 
 
-def _plane_window(p, light, box, legend_top):
+def _plane_window(p, light, box, legend_top, n_labels=(5, 5)):
     """Draw the window ``box = (x0, x1, y0, y1)`` (light-plane coordinates) as a frame with axes in scene
     units, clip the occluders to it, and fit it between the legend (below ``legend_top``) and the title."""
     import pyvista as pv
@@ -240,13 +240,13 @@ def _plane_window(p, light, box, legend_top):
             plane.SetOrigin(*origin)
             plane.SetNormal(*normal)
             actor.mapper.AddClippingPlane(plane)  # keeps the side the normal points to: inside the window
-    for key, pa, pb, rng, title in (("u", corners[0], corners[1], (x0, x1),
+    for key, n, pa, pb, rng, title in (("u", n_labels[0], corners[0], corners[1], (x0, x1),
                                      "u to the right, v up: scene units from the light's centre"),
-                                    ("v", corners[3], corners[0], (y1, y0), "")):
-        r = p.add_ruler(pa, pb, title=title, number_labels=5, label_format="%.2g", font_size_factor=0.6,
+                                       ("v", n_labels[1], corners[3], corners[0], (y1, y0), "")):
+        r = p.add_ruler(pa, pb, title=title, number_labels=n, label_format="%.3g", font_size_factor=0.6,
                         label_color="black", tick_color="black")
         r.SetRange(*rng)
-        r.AdjustLabelsOff()  # five labels from edge to edge of the window
+        r.AdjustLabelsOff()  # round labels from edge to edge of the window (its edges are round)
         r.GetTitleTextProperty().SetColor(0.0, 0.0, 0.0)
         p.remove_actor(r, render=False)
         p.add_actor(r, name=f"axis_{key}", reset_camera=False, pickable=False)  # named (add_ruler names none)
@@ -354,6 +354,7 @@ def luxels_plotter(scene: Scene, light: int | str = 0, point: ArrayLike | None =
 
         # 2-D view of the light plane from the point's side, u right, v up: a window a little larger than the
         # light, between the legend and the title, the occluders clipped to it
-        pad = WINDOW_PAD * half
-        _plane_window(p, twin, (x0 - pad, x1 + pad, y0 - pad, y1 + pad), legend_top)
+        ex, ey = (nice_ticks(0.0, (1.0 + WINDOW_PAD) * max(abs(a), abs(b)), n=4) for a, b in ((x0, x1), (y0, y1)))
+        _plane_window(p, twin, (-ex[-1], ex[-1], -ey[-1], ey[-1]), legend_top,
+                      (int(round(2 * ex[-1] / ex[1])) + 1, int(round(2 * ey[-1] / ey[1])) + 1))
     return p
