@@ -7,6 +7,7 @@ Where things live:
   scan conversion, exact occlusion, brute-force reference (no PyVista, no files)
 * :mod:`lightbuffer_viz.api`    — ``occlusion`` / ``visible_luxels``: scene + points -> results
 * :mod:`lightbuffer_viz.fields` — occlusion fields on mesh vertices (PyVista PolyData)
+* :mod:`lightbuffer_viz.cluster` — Dask: lazy arrays of points, runs on a cluster (``--scheduler``)
 * :mod:`lightbuffer_viz.viz`    — PyVista views and image export
 * :mod:`lightbuffer_viz.bench`  — benchmarks (``lbviz bench``)
 * :mod:`lightbuffer_viz.examples` — the shipped scenes by name (``data/`` inside the package)
@@ -18,14 +19,14 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .api import ShadowSetup, occlusion, occlusion_state, visible_luxels
-from .errors import EngineError, LbvizError, SceneError, ViewError
+from .errors import ClusterError, EngineError, LbvizError, SceneError, ViewError
 from .scene import AreaLight, Camera, Material, Mesh, Scene
 
 if TYPE_CHECKING:
     import os
 
-__all__ = ["AreaLight", "Camera", "EngineError", "LbvizError", "Material", "Mesh", "Scene", "SceneError", "ViewError",
-           "ShadowSetup", "load_scene", "occlusion", "occlusion_state", "visible_luxels"]
+__all__ = ["AreaLight", "Camera", "ClusterError", "EngineError", "LbvizError", "Material", "Mesh", "Scene", "SceneError",
+           "ViewError", "ShadowSetup", "load_scene", "occlusion", "occlusion_state", "visible_luxels"]
 
 
 def load_scene(path: str | os.PathLike) -> Scene:

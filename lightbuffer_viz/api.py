@@ -208,7 +208,20 @@ class ShadowSetup:
         return self._rows(_points(points, self.scene.source), progress)
 
     def _rows(self, pts, progress=None):
-        """:meth:`rows` of points already validated ((N, 3) contiguous float64)."""
+        """:meth:`rows` of points already validated ((N, 3) contiguous float64): on the cluster of an enclosing
+        :func:`lightbuffer_viz.cluster.scheduler` block, else here."""
+        from .cluster import cluster_rows, current
+
+        session = current()
+        if session is not None:
+            return cluster_rows(self, pts, progress, session)
+        return self._rows_local(pts, progress)
+
+    def _rows_local(self, pts, progress=None):
+        """:meth:`rows` of validated points in this process, chunk by chunk (:func:`.cluster.point_chunks`, the
+        split the cluster path uses too; chunked only to report progress)."""
+        from .cluster import chunk_ranges, point_chunks
+
         if self.grid is not None:  # the grid's kernel takes world points to light-local coordinates itself
             local = np.ascontiguousarray(pts, np.float64)
         else:
@@ -220,9 +233,8 @@ class ShadowSetup:
         kernel = ho.hierarchy_visibility if clusters else lightbuffer_visibility
         if self.grid is not None:
             kernel = self._grid_visibility
-        chunk = config.POINT_CHUNK if progress is not None else max(1, len(pts))  # chunks only to report progress
-        for s in range(0, len(pts), chunk):
-            e = min(s + chunk, len(pts))
+        chunks = point_chunks(len(pts), None if progress is not None else len(pts))
+        for s, e in chunk_ranges(chunks):
             kernel(local[s:e], *self.kernel_args, out_rows[s:e], out_stats[s:e])
             if progress is not None:
                 progress(e - s)
@@ -612,8 +624,10 @@ def occlusion(scene: Scene, points: ArrayLike, light: int | str = 0, method: str
     ----------
     scene : Scene
         The scene whose meshes cast the shadows.
-    points : (N, 3) array_like of float
-        World points, taken as given (offset receivers along their normals).
+    points : (N, 3) array_like of float, or (N, 3) dask.array.Array
+        World points, taken as given (offset receivers along their normals).  A dask array gives a lazy
+        result chunked like it (:mod:`lightbuffer_viz.cluster`): the light is prepared here once and sent to
+        each worker once; computed, it equals the local call bit for bit.
     light : int or str, default 0
         Light index or name.
     method : {"clusters", "lightbuffer", "reference"}, default "clusters"
@@ -624,9 +638,9 @@ def occlusion(scene: Scene, points: ArrayLike, light: int | str = 0, method: str
 
     Returns
     -------
-    (N,) float64 ndarray
+    (N,) float64 ndarray, or (N,) dask.array.Array
         In [0, 1]: 0 lit, 1 umbra.  Points on or behind the light's
-        plane get 1 (the light emits forward only).
+        plane get 1 (the light emits forward only).  Lazy for dask points.
 
     Raises
     ------
@@ -644,14 +658,33 @@ def occlusion(scene: Scene, points: ArrayLike, light: int | str = 0, method: str
     """
     _method(method, scene)
     setup = ShadowSetup(scene, light, lb_resolution, engine="clusters" if method == "reference" else method)
+    if _is_dask(points):
+        from .cluster import lazy_occlusion
+
+        return lazy_occlusion(setup, points, method)
+    return _local_occlusion(setup, points, method)
+
+
+def _local_occlusion(setup, points, method):
+    """:func:`occlusion` of array-like ``points`` with a built ``setup`` (also each block of a dask array)."""
     if method == "reference":  # streamed like the engines: (N, L) visibility per run only
-        pts = _points(points, scene.source)
+        pts = _points(points, setup.scene.source)
         out = np.empty(len(pts))
         for s in range(0, len(pts), config.STREAM_POINTS // 16):
             e = min(s + config.STREAM_POINTS // 16, len(pts))
             out[s:e] = setup.occlusion_from_visible(setup.reference_visible(pts[s:e]))
         return out
     return setup.occlusion(points)
+
+
+def _local_visible(setup, points, method):
+    """:func:`visible_luxels` of array-like ``points`` with a built ``setup`` (also each block of a dask array)."""
+    return setup.reference_visible(points) if method == "reference" else setup.visible(points)
+
+
+def _is_dask(points):
+    """Whether ``points`` is a dask array (without importing dask for plain arrays)."""
+    return type(points).__module__.startswith("dask.") and hasattr(points, "map_blocks")
 
 
 def visible_luxels(scene: Scene, points: ArrayLike, light: int | str = 0, method: str = "clusters",
@@ -662,8 +695,9 @@ def visible_luxels(scene: Scene, points: ArrayLike, light: int | str = 0, method
     ----------
     scene : Scene
         The scene whose meshes cast the shadows.
-    points : (N, 3) array_like of float
-        World points, taken as given (offset receivers along their normals).
+    points : (N, 3) array_like of float, or (N, 3) dask.array.Array
+        World points, taken as given (offset receivers along their normals); a dask array gives a lazy
+        result, as in :func:`occlusion`.
     light : int or str, default 0
         Light index or name.
     method : {"clusters", "lightbuffer", "reference"}, default "clusters"
@@ -673,8 +707,8 @@ def visible_luxels(scene: Scene, points: ArrayLike, light: int | str = 0, method
 
     Returns
     -------
-    (N, L) bool ndarray
-        True where the point sees the luxel.
+    (N, L) bool ndarray, or (N, L) dask.array.Array
+        True where the point sees the luxel (lazy for dask points, chunked like them along N).
 
     Raises
     ------
@@ -683,7 +717,11 @@ def visible_luxels(scene: Scene, points: ArrayLike, light: int | str = 0, method
     """
     _method(method, scene)
     setup = ShadowSetup(scene, light, lb_resolution, engine="clusters" if method == "reference" else method)
-    return setup.reference_visible(points) if method == "reference" else setup.visible(points)
+    if _is_dask(points):
+        from .cluster import lazy_visible
+
+        return lazy_visible(setup, points, method)
+    return _local_visible(setup, points, method)
 
 
 def occlusion_state(occ: ArrayLike) -> np.ndarray:

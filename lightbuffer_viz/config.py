@@ -60,6 +60,13 @@ STREAM_POINTS = 1 << 20
 #: advance per chunk; each chunk is independent work).
 POINT_CHUNK = 16384
 
+#: Seconds a Dask scheduler (``--scheduler ADDRESS``) has to answer before the run is refused: long enough for a
+#: scheduler across a network, short enough that a wrong address is said at once.
+SCHEDULER_TIMEOUT_S = 10
+
+#: Most worker processes ``--scheduler local:N`` starts on one machine.
+MAX_LOCAL_WORKERS = 256
+
 #: Default near distance of the eye depth buffer, as a fraction of the eye's
 #: distance to the camera's look-at point: only hits farther than this along
 #: the view axis count.  Small enough never to cut visible geometry,

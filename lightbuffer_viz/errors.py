@@ -45,3 +45,10 @@ class ViewError(LbvizError):
     For example a field without the arrays it needs, or a plotter of another shape.  Raised with one
     message, like :class:`ValueError`.
     """
+
+
+class ClusterError(LbvizError):
+    """A Dask cluster that cannot be used: a scheduler that does not answer, a bad ``--scheduler``, a lost task.
+
+    Raised with one message, like :class:`ValueError`.
+    """

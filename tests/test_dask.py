@@ -1,0 +1,148 @@
+"""Dask: lazy arrays in and out, the cluster path of ShadowSetup.rows, fields and renders on a real LocalCluster.
+
+One LocalCluster of two worker processes serves the whole module (started once, its workers warmed from
+Numba's cache).  Every result is compared bit for bit with the local (threaded) call.
+"""
+
+import pickle
+import threading
+
+import dask.array as da
+import numpy as np
+import pytest
+from distributed import Client, LocalCluster
+
+import lightbuffer_viz as lb
+from lightbuffer_viz import cluster, config
+from lightbuffer_viz.api import ShadowSetup
+from lightbuffer_viz.errors import ClusterError, SceneError
+from lightbuffer_viz.scene.scene import sample_receivers
+
+
+@pytest.fixture(scope="module")
+def client():
+    with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as lc, \
+            Client(lc) as c:
+        c.run(cluster.warm_worker)
+        yield c
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return lb.load_scene("sphere_on_plane")
+
+
+@pytest.fixture(scope="module")
+def points(scene):
+    return sample_receivers(scene, 6000, seed=3)
+
+
+def test_point_chunks_cover_every_point_once():
+    for n, size in [(0, 5), (1, 5), (5, 5), (11, 5), (40000, None)]:
+        chunks = cluster.point_chunks(n, size)
+        assert sum(chunks) == n
+        assert all(0 < c <= (size or config.POINT_CHUNK) for c in chunks)
+        ranges = cluster.chunk_ranges(chunks)
+        assert [r[0] for r in ranges[1:]] == [r[1] for r in ranges[:-1]]  # contiguous
+        assert (ranges[0][0] if ranges else 0) == 0
+
+
+def test_local_path_reports_progress_in_the_shared_chunks(scene, points):
+    setup = ShadowSetup(scene)
+    seen = []
+    pts = np.concatenate([points] * 4)  # 24,000 points: two chunks of POINT_CHUNK
+    setup.rows(pts, seen.append)
+    assert tuple(seen) == cluster.point_chunks(len(pts))
+
+
+@pytest.mark.parametrize("method", ["clusters", "lightbuffer"])
+def test_lazy_occlusion_on_the_cluster_is_bit_identical(client, scene, points, method):
+    x = da.from_array(points, chunks=((1000, 2500, 2500),  (3,)))
+    lazy = lb.occlusion(scene, x, method=method)
+    assert isinstance(lazy, da.Array)
+    assert lazy.chunks == (x.chunks[0],)
+    got = client.compute(lazy).result()
+    want = lb.occlusion(scene, points, method=method)
+    assert got.dtype == np.float64
+    assert np.array_equal(got, want)
+    assert 0 < np.count_nonzero((want > 0) & (want < 1))  # the sample crosses the penumbra
+
+
+def test_lazy_visible_luxels_on_the_cluster_is_bit_identical(client, scene, points):
+    x = da.from_array(points[:3000], chunks=(700, 3))
+    lazy = lb.visible_luxels(scene, x)
+    assert lazy.chunks == (x.chunks[0], (scene.lights[0].n_luxels,))
+    assert np.array_equal(client.compute(lazy).result(), lb.visible_luxels(scene, points[:3000]))
+
+
+def test_the_setup_is_one_node_of_the_graph_not_one_copy_per_task(scene, points):
+    x = da.from_array(np.concatenate([points] * 5), chunks=(500, 3))  # 60 blocks
+    lazy = lb.occlusion(scene, x)
+    graph = dict(lazy.__dask_graph__())
+    setup_keys = [k for k, v in graph.items() if "lightbuffer-setup" in str(k)]
+    assert len(setup_keys) == 1
+    setup_bytes = len(pickle.dumps(ShadowSetup(scene)))
+    graph_bytes = len(pickle.dumps(lazy.__dask_graph__()))
+    # the points (60 blocks) + one setup: far below 60 setups
+    assert graph_bytes < setup_bytes + 2 * x.nbytes
+    assert len(x.chunks[0]) * setup_bytes > 10 * graph_bytes
+
+
+def test_lazy_points_are_validated(scene, points):
+    with pytest.raises(SceneError, match="points.*dask array"):
+        lb.occlusion(scene, da.zeros((10, 2), chunks=5))
+    bad = points[:100].copy()
+    bad[7, 1] = np.nan
+    with pytest.raises(SceneError, match="points"):
+        lb.occlusion(scene, da.from_array(bad, chunks=(50, 3))).compute(scheduler="sync")
+
+
+def test_rows_under_a_scheduler_match_the_local_rows_and_send_the_setup_once(client, scene, points):
+    setup = ShadowSetup(scene)
+    want_rows, want_stats = setup.rows(points)
+    got = []
+    with cluster.scheduler(client, warm=False) as session:
+        rows, stats = setup.rows(points, got.append)
+        again = setup.occlusion(points[:2000])
+        assert len(session._scattered) == 1  # one light, scattered once for both calls
+        key = next(iter(session._scattered.values()))[1].key
+        held = client.run(lambda dask_worker: key in dask_worker.data)
+        assert all(held.values()) and len(held) == 2  # on every worker
+    assert np.array_equal(rows, want_rows) and rows.dtype == want_rows.dtype
+    assert np.array_equal(stats, want_stats) and stats.dtype == want_stats.dtype
+    assert np.array_equal(again, setup.occlusion(points[:2000]))
+    assert sum(got) == len(points) and tuple(sorted(got)) == tuple(sorted(cluster.point_chunks(len(points))))
+    assert cluster.current() is None
+
+
+class _Unpicklable:
+    def __init__(self):
+        self.lock = threading.Lock()
+
+
+def test_a_scene_that_cannot_be_sent_gets_one_message(client, scene, points):
+    odd = lb.load_scene("sphere_on_plane")
+    odd.meshes[0].note = _Unpicklable()
+    with pytest.raises(SceneError, match="cannot be sent to Dask workers.*lock"):
+        lb.occlusion(odd, da.from_array(points, chunks=(3000, 3)))
+    with cluster.scheduler(client, warm=False):
+        with pytest.raises(SceneError, match="sphere_on_plane.toml: scene: cannot be sent to Dask workers"):
+            ShadowSetup(odd).occlusion(points[:10])
+
+
+def test_an_unreachable_scheduler_gets_one_message(monkeypatch):
+    monkeypatch.setattr(config, "SCHEDULER_TIMEOUT_S", 1)
+    with pytest.raises(ClusterError, match="tcp://127.0.0.1:1.*no Dask scheduler answered"):
+        with cluster.scheduler("tcp://127.0.0.1:1"):
+            pass
+
+
+@pytest.mark.parametrize("spec", ["local:0", "local:x", "local", ""])
+def test_bad_local_specs_are_refused(spec):
+    with pytest.raises(ClusterError, match="scheduler"):
+        cluster.parse_scheduler(spec)
+
+
+def test_local_spec_and_address_are_parsed():
+    assert cluster.parse_scheduler("local:3") == ("local", 3)
+    assert cluster.parse_scheduler("tcp://10.0.0.1:8786") == ("address", "tcp://10.0.0.1:8786")
