@@ -44,6 +44,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from . import config, examples
+from .cluster import SCHEDULER_HELP
 from .errors import LbvizError
 
 if TYPE_CHECKING:
@@ -163,14 +164,25 @@ SCENE_HELP = ("scene file (.toml), or a shipped scene's name: " + ", ".join(exam
               + " (and the hard cases under data/hard)")
 
 
-def _progress(total, desc, size=None):
+def _progress(total, desc, size=None, force=False, unit="pt"):
     """A tqdm bar on stderr for ``total`` points (None: open-ended, as refinement is), shown only for work
-    of at least 200,000 points (``size``, default ``total``)."""
+    of at least 200,000 points (``size``, default ``total``), or always with ``force`` (a run on a cluster)."""
     from tqdm import tqdm
 
     size = total if size is None else size
-    return tqdm(total=total, desc=desc, unit="pt", unit_scale=True, leave=False, disable=size < 200_000,
-                file=sys.stderr)
+    return tqdm(total=total, desc=desc, unit=unit, unit_scale=True, leave=False,
+                disable=not force and (size or 0) < 200_000, file=sys.stderr)
+
+
+def _scheduler(spec):
+    """``--scheduler``'s Dask session (:func:`lightbuffer_viz.cluster.scheduler`), or nothing without it."""
+    import contextlib
+
+    if not spec:
+        return contextlib.nullcontext()
+    from .cluster import scheduler
+
+    return scheduler(spec)
 
 
 def cmd_field(args: argparse.Namespace) -> int:
@@ -186,7 +198,8 @@ def cmd_field(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed options of ``lbviz field`` (:func:`build_parser`): ``scene``, ``output``, ``png``,
         ``no_png``, ``lb``, ``uniform``, ``max_edge``, ``min_edge``, ``tolerance``, ``terminator``,
-        ``offset``.
+        ``offset``, ``scheduler`` (``local:N`` or an address: the same field computed on a Dask cluster,
+        :mod:`lightbuffer_viz.cluster`).
 
     Returns
     -------
@@ -221,10 +234,11 @@ def cmd_field(args: argparse.Namespace) -> int:
     from .fields import receiver_count
 
     n_start = receiver_count(scene, max_edge if not refine else None) * len(scene.lights)
-    bar = _progress(None if refine else n_start, "occlusion", n_start)
-    field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update, refine=refine,
-                                 min_edge=args.min_edge, tolerance=args.tolerance, terminator=args.terminator)
-    bar.close()
+    with _scheduler(args.scheduler):  # --scheduler: the points' chunks on a Dask cluster, the same field
+        bar = _progress(None if refine else n_start, "occlusion", n_start, force=bool(args.scheduler))
+        field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update, refine=refine,
+                                     min_edge=args.min_edge, tolerance=args.tolerance, terminator=args.terminator)
+        bar.close()
     t_field = time.perf_counter() - t0
     t1 = time.perf_counter()
     # the field and its heatmap are replaced together or not at all
@@ -277,7 +291,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed options of ``lbviz render`` (:func:`build_parser`): ``scene``, ``output``,
         ``sampling``, ``lb``, ``engine``, ``terminator``, ``luxels``, ``supersample``, ``exact``,
-        ``compare_exact``.
+        ``compare_exact``, ``scheduler`` (``local:N`` or an address: the same image, its bands of rows
+        computed on a Dask cluster).
 
     Returns
     -------
@@ -304,7 +319,11 @@ def cmd_render(args: argparse.Namespace) -> int:
                               luxels=args.luxels, supersample=args.supersample,
                               engine=args.engine, terminator=args.terminator).validated(args.scene)
     log = (lambda line: print("  " + line, file=sys.stderr))
-    res = render(scene, settings, log=log)
+    with _scheduler(args.scheduler) as session:  # --scheduler: the bands of rows on a Dask cluster, the same image
+        bar = _progress(1000, "render", force=session is not None, unit="")
+        res = render(scene, settings, log=log, progress=lambda f, stage: bar.update(round(1000 * f) - bar.n))
+        bar.close()
+        exact = render(scene, dataclasses.replace(settings, sampling=1)) if args.compare_exact else None
     h, w = res.image.shape[:2]
     with atomic_paths(out, out.with_suffix(".npz")) as (tmp_png, tmp_npz):  # replaced together or not at all
         iio.imwrite(tmp_png, res.image, extension=".png")
@@ -323,7 +342,6 @@ def cmd_render(args: argparse.Namespace) -> int:
     for k, counts in enumerate(pass_counts(res)):
         print(f"  light {k}: " + ", ".join(f"{name} {n:,}" for name, n in counts.items()))
     if args.compare_exact:
-        exact = render(scene, dataclasses.replace(settings, sampling=1))
         m = compare(res, exact)
         print("error against the exact render (S = 1):")
         print(f"  occlusion error: max {m['max_occlusion_error']:.4f}, RMS {m['rms_occlusion_error']:.5f}")
@@ -760,6 +778,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "normals (or B-spline patches) describe, 'none' the flat triangles (default smooth)")
     f.add_argument("--offset", type=_number(float, 0, False),
                    help="receiver offset along the normal (default 1e-4 of each receiving mesh's diagonal)")
+    f.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     f.set_defaults(func=cmd_field)
 
     r = sub.add_parser("render", help="a soft-shadow image (adaptive interpolation, Phong shading)")
@@ -778,6 +797,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--supersample", type=SUPERSAMPLE, default=1, help="K x K samples per pixel")
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
+    r.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     r.set_defaults(func=cmd_render)
 
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")

@@ -31,6 +31,7 @@ import numpy as np
 
 from . import memory
 from .api import ShadowSetup, occlusion_state, warmup
+from .cluster import current as current_session, run_bands
 from .colour import box_downsample, ciede2000, light_rgb
 from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, surface_labels
 from .engine.depth_buffer import render_depth_buffer
@@ -136,6 +137,50 @@ class RenderResult:
 BAND_ROWS = 128
 
 
+def row_bands(h: int, step: int, band_rows: int | None = None) -> list[tuple[int, int]]:
+    """The bands of rows ``(a, b)`` (inclusive) the adaptive kernel runs on, here and on a cluster.
+
+    Parameters
+    ----------
+    h : int
+        Image rows.
+    step : int
+        The strip height ``S``; bands are whole strips.
+    band_rows : int, optional
+        Rows per band, rounded up to whole strips (default :data:`BAND_ROWS`; 0: one band).
+
+    Returns
+    -------
+    list of (int, int)
+        Each band's first and last row; a band's last row is the next band's first.
+    """
+    band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
+    return [(a, min(a + band, h - 1)) for a in range(0, max(1, h - 1), band)]
+
+
+def band_task(shared: tuple, a: int, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One band of rows ``a .. b`` of the adaptive kernel, computed whole (its first row too): a cluster's task.
+
+    Parameters
+    ----------
+    shared : tuple
+        ``(points, frame, labels, step, hier, lux, tol, weights, weighted)`` as :func:`render` passes them to
+        :func:`~lightbuffer_viz.engine.adaptive.adaptive_occlusion` (sent to each worker once).
+    a, b : int
+        The band's first and last rows.
+
+    Returns
+    -------
+    occ, passes, evaluations : ndarray
+        Rows ``a .. b`` of the occlusion, passes and per-row evaluations.
+    """
+    points, frame, labels, step, hier, lux, tol, weights, weighted = shared
+    h, w = labels.shape
+    occ, passes, ev = np.zeros((h, w)), np.zeros((h, w), np.int8), np.zeros((h, 2), np.int64)
+    adaptive_occlusion(points, frame, labels, step, hier, lux, tol, weights, weighted, occ, passes, ev, a, b, False)
+    return occ[a:b + 1].copy(), passes[a:b + 1].copy(), ev[a:b + 1].copy()
+
+
 def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[str], object] | None = None,
            plan: Plan | None = None, skip_unlit: bool | None = None,
            progress: Callable[[float, str], object] | None = None, band_rows: int | None = None) -> RenderResult:
@@ -162,7 +207,10 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
     progress : callable, optional
         ``progress(fraction, stage)`` after each stage (fraction of the
         render done, 0..1).  An exception it raises stops the render there
-        (the GUI cancels this way), also between bands of rows.
+        (the GUI cancels this way), also between bands of rows.  Inside a
+        :func:`lightbuffer_viz.cluster.scheduler` block the bands of rows
+        (:func:`row_bands`) run on the cluster and progress is told as each comes back;
+        the result is the same.
     band_rows : int, optional
         Rows per band of the adaptive kernel, rounded up to whole strips
         (default :data:`BAND_ROWS`; 0 = the whole image in one call).
@@ -253,12 +301,27 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
             else:  # the adaptive kernel's light-buffer specialisation
                 hier, lux, tol = setup.buffer, setup.luxels, setup.tolerances
             step = settings.sampling
-            band = h if band_rows == 0 else step * max(1, -(-(BAND_ROWS if band_rows is None else band_rows) // step))
-            for a in range(0, max(1, h - 1), band):
-                b = min(a + band, h - 1)  # the band's rows a .. b; its last row is the next band's first
-                adaptive_occlusion(points, frame, labels, step, hier, lux, tol, setup.luxels.weights,
-                                   setup.luxels.weighted, occ[li], passes[li], ev, a, b, a > 0)
-                tell(0.15 + 0.75 * (li + (b + 1) / h) / n_lights, f"occlusion of light {li}: {b + 1} of {h} rows")
+            bands = row_bands(h, step, band_rows)
+            session = current_session()
+            if session is None:
+                for a, b in bands:
+                    adaptive_occlusion(points, frame, labels, step, hier, lux, tol, setup.luxels.weights,
+                                       setup.luxels.weighted, occ[li], passes[li], ev, a, b, a > 0)
+                    tell(0.15 + 0.75 * (li + (b + 1) / h) / n_lights, f"occlusion of light {li}: {b + 1} of {h} rows")
+            else:  # the same bands on the cluster, each computing its first row too (kept from the band before)
+                shared = (points, frame, labels, step, hier, lux, tol, setup.luxels.weights, setup.luxels.weighted)
+                done = []
+
+                def band_done(k, li=li, done=done):
+                    done.append(k)
+                    tell(0.15 + 0.75 * (li + len(done) / len(bands)) / n_lights,
+                         f"occlusion of light {li}: {len(done)} of {len(bands)} bands")
+
+                for (a, b), (o, p, e) in zip(bands, run_bands(band_task, shared, bands, session, band_done,
+                                                              scene.source)):
+                    first = a + 1 if a > 0 else a
+                    occ[li][first:b + 1], passes[li][first:b + 1], ev[first:b + 1] = \
+                        o[first - a:], p[first - a:], e[first - a:]
             skipped = labels == SKIPPED
             occ[li][skipped] = 1.0  # no light of this one reaches them, whatever lies in between
         evaluations.append(int(ev[:, 0].sum()))

@@ -146,3 +146,78 @@ def test_bad_local_specs_are_refused(spec):
 def test_local_spec_and_address_are_parsed():
     assert cluster.parse_scheduler("local:3") == ("local", 3)
     assert cluster.parse_scheduler("tcp://10.0.0.1:8786") == ("address", "tcp://10.0.0.1:8786")
+
+
+# ------------------------------------------------------------------ fields, renders, faults (--scheduler)
+def _timing(name):
+    return name.endswith("_s")  # seconds measured: differ between any two runs
+
+
+def test_field_with_scheduler_writes_the_same_vtp(client, tmp_path):
+    import pyvista as pv
+
+    from lightbuffer_viz.cli import main
+
+    args = ["field", "sphere_on_plane", "--max-edge", "0.5", "--no-png"]
+    assert main(args + ["-o", str(tmp_path / "local.vtp")]) == 0
+    assert main(args + ["-o", str(tmp_path / "dask.vtp"), "--scheduler", client.scheduler.address]) == 0
+    a, b = pv.read(tmp_path / "local.vtp"), pv.read(tmp_path / "dask.vtp")
+    assert a.n_points > 1000 and int(a.field_data["refine_passes"][0]) > 0  # refined: several rounds of tasks
+    assert np.array_equal(a.points, b.points) and np.array_equal(a.faces, b.faces)
+    for data_a, data_b in [(a.point_data, b.point_data), (a.cell_data, b.cell_data), (a.field_data, b.field_data)]:
+        assert sorted(data_a.keys()) == sorted(data_b.keys())
+        for name in data_a.keys():
+            if not _timing(name):
+                assert np.array_equal(np.asarray(data_a[name]), np.asarray(data_b[name])), name
+
+
+def test_render_with_scheduler_writes_the_same_png_and_npz(client, tmp_path):
+    from lightbuffer_viz.cli import main
+
+    args = ["render", "sphere_on_plane", "--sampling", "4"]
+    assert main(args + ["-o", str(tmp_path / "local.png")]) == 0
+    assert main(args + ["-o", str(tmp_path / "dask.png"), "--scheduler", client.scheduler.address]) == 0
+    assert (tmp_path / "local.png").read_bytes() == (tmp_path / "dask.png").read_bytes()
+    a, b = np.load(tmp_path / "local.npz"), np.load(tmp_path / "dask.npz")
+    assert sorted(a.files) == sorted(b.files)
+    for name in a.files:
+        assert np.array_equal(a[name], b[name]), name
+    assert 0 < np.count_nonzero(a["passes_0"]) < a["passes_0"].size  # exact and interpolated pixels both
+
+
+def test_render_bands_on_the_cluster_keep_the_local_evaluations(client, scene):
+    from lightbuffer_viz.render import RenderSettings, render, row_bands
+
+    settings = RenderSettings(sampling=8)
+    local = render(scene, settings, band_rows=64)
+    assert len(row_bands(local.image.shape[0], 8, 64)) > 4
+    with cluster.scheduler(client, warm=False):
+        remote = render(scene, settings, band_rows=64)
+    assert remote.evaluations == local.evaluations and remote.counters == local.counters
+    assert np.array_equal(remote.occlusion, local.occlusion) and np.array_equal(remote.passes, local.passes)
+
+
+def test_a_worker_killed_during_a_run_changes_nothing(client, scene, points, monkeypatch):
+    import os
+    import signal
+
+    setup = ShadowSetup(scene)
+    pts = np.concatenate([points] * 3)
+    want = setup.rows(pts)
+    monkeypatch.setattr(config, "POINT_CHUNK", 300)  # 60 tasks: many in flight when the worker dies
+    before = client.run(os.getpid)
+    victim = next(iter(before.values()))
+    killed = []
+
+    def progress(k):
+        if not killed:  # the first chunk is back, the others are queued or running on both workers
+            os.kill(victim, signal.SIGKILL)
+            killed.append(victim)
+
+    with cluster.scheduler(client, warm=False):
+        got = setup.rows(pts, progress)
+    assert killed
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    client.wait_for_workers(2, timeout=60)  # the nanny starts a new worker
+    assert victim not in client.run(os.getpid).values()
+    client.run(cluster.warm_worker)
