@@ -131,7 +131,7 @@ class Session:
     @property
     def n_workers(self) -> int:
         """Workers the scheduler knows now."""
-        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+        return len(self.client.scheduler_info()["workers"])
 
     def gather(self, futures: list, progress: Callable[[int], object] | None = None,
                sizes: list[int] | None = None) -> list:

@@ -6,6 +6,7 @@ Numba's cache).  Every result is compared bit for bit with the local (threaded) 
 
 import pickle
 import threading
+import time
 
 import dask.array as da
 import numpy as np
@@ -206,7 +207,7 @@ def test_a_worker_killed_during_a_run_changes_nothing(client, scene, points, mon
     want = setup.rows(pts)
     monkeypatch.setattr(config, "POINT_CHUNK", 300)  # 60 tasks: many in flight when the worker dies
     before = client.run(os.getpid)
-    victim = next(iter(before.values()))
+    address, victim = next(iter(before.items()))
     killed = []
 
     def progress(k):
@@ -218,6 +219,11 @@ def test_a_worker_killed_during_a_run_changes_nothing(client, scene, points, mon
         got = setup.rows(pts, progress)
     assert killed
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
-    client.wait_for_workers(2, timeout=60)  # the nanny starts a new worker
+    # the scheduler drops the dead worker and its nanny starts a new one (for the tests after this one)
+    deadline = time.monotonic() + 60
+    while address in client.scheduler_info()["workers"] and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert address not in client.scheduler_info()["workers"]
+    client.wait_for_workers(2, timeout=60)
     assert victim not in client.run(os.getpid).values()
     client.run(cluster.warm_worker)
