@@ -170,7 +170,7 @@ def _progress(total, desc, size=None, force=False, unit="pt"):
     from tqdm import tqdm
 
     size = total if size is None else size
-    return tqdm(total=total, desc=desc, unit=unit, unit_scale=True, leave=False,
+    return tqdm(total=total, desc=desc, unit=unit, unit_scale=unit == "pt", leave=False,
                 disable=not force and (size or 0) < 200_000, file=sys.stderr)
 
 
@@ -320,8 +320,8 @@ def cmd_render(args: argparse.Namespace) -> int:
                               engine=args.engine, terminator=args.terminator).validated(args.scene)
     log = (lambda line: print("  " + line, file=sys.stderr))
     with _scheduler(args.scheduler) as session:  # --scheduler: the bands of rows on a Dask cluster, the same image
-        bar = _progress(1000, "render", force=session is not None, unit="")
-        res = render(scene, settings, log=log, progress=lambda f, stage: bar.update(round(1000 * f) - bar.n))
+        bar = _progress(100, "render", force=session is not None, unit="%")
+        res = render(scene, settings, log=log, progress=lambda f, stage: bar.update(round(100 * f) - bar.n))
         bar.close()
         exact = render(scene, dataclasses.replace(settings, sampling=1)) if args.compare_exact else None
     h, w = res.image.shape[:2]
