@@ -355,6 +355,66 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``lbviz sweep``: one light at many positions; per-vertex occlusion for each and the mean, a ``.vtp`` and a PNG.
+
+    The positions are an orbit about the vertical through the point the light aims at (``--orbit STEPS``,
+    ``--degrees``) or a file of centres (``--path``); :func:`lightbuffer_viz.sweep.sweep_field` computes them
+    (on threads, or with ``--scheduler`` on a Dask cluster: the same output).  ``DIR/sweep.vtp`` and
+    ``DIR/sweep.png`` (the mean occlusion) are replaced together or not at all.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz sweep`` (:func:`build_parser`): ``scene``, ``light``, ``orbit``,
+        ``degrees``, ``path``, ``output``, ``max_edge``, ``lb``, ``terminator``, ``no_png``, ``scheduler``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written, an invalid scene, path or setting.
+    """
+    import numpy as np
+
+    from .io import atomic_paths
+    from .scene.loader import load_scene
+    from .sweep import orbit_centers, path_centers, sweep_field
+
+    out_dir = Path(args.output)
+    vtp, png = out_dir / "sweep.vtp", out_dir / "sweep.png"
+    check_output(vtp, "--output (its sweep.vtp)")
+    scene = load_scene(args.scene)
+    light = scene.light(args.light)
+    centers = path_centers(args.path) if args.path else orbit_centers(light, args.orbit, args.degrees)
+    t0 = time.perf_counter()
+    with _scheduler(args.scheduler) as session:  # --scheduler: the points' chunks on a Dask cluster, the same sweep
+        bar = _progress(None, "sweep", force=session is not None)
+        field, swept = sweep_field(scene, centers, args.light, args.max_edge, args.lb, args.terminator, bar.update)
+        bar.close()
+    t_sweep = time.perf_counter() - t0
+    with atomic_paths(vtp, *([] if args.no_png else [png])) as tmps:
+        field.save(tmps[0])
+        if not args.no_png:
+            from .viz.heatmap import heatmap_plotter
+
+            plotter = heatmap_plotter(swept, field, combined=True,
+                                      title=f"{scene.name}: light {light.name!r} at {len(centers)} positions, "
+                                            "mean occlusion over the sweep")
+            plotter.screenshot(str(tmps[1]))
+            plotter.close()
+    mean = np.asarray(field.point_data["mean_occlusion"])
+    print(f"scene {scene.name!r}: light {light.name!r} at {len(centers)} positions, {field.n_points:,} receiver "
+          f"vertices; sweep {t_sweep:.3f} s; mean occlusion over the vertices {float(mean.mean()):.3f}, "
+          f"never lit {100 * float((mean >= 1).mean()):.1f}%, always lit {100 * float((mean <= 0).mean()):.1f}%")
+    print(f"wrote {vtp}" + ("" if args.no_png else f" and {png}"))
+    return 0
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     """``lbviz plan``: the effects plan, per light and mesh, as a table or JSON (``--json``).
 
@@ -799,6 +859,28 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
     r.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     r.set_defaults(func=cmd_render)
+
+    sw = sub.add_parser("sweep", help="one light at many positions: per-vertex occlusion at each and the mean "
+                        "(.vtp + PNG)")
+    sw.add_argument("scene", help=SCENE_HELP)
+    sw.add_argument("--light", type=INDEX, default=0, help="the light swept (index, default 0)")
+    where = sw.add_mutually_exclusive_group(required=True)
+    where.add_argument("--orbit", type=AT_LEAST_1, metavar="STEPS", help="STEPS positions turned about the "
+                       "vertical through the point the light aims at")
+    where.add_argument("--path", metavar="FILE", help="the light's centres: .npy (K, 3) or text rows x, y, z "
+                       "(.csv, .txt); it stays aimed where it aims")
+    sw.add_argument("--degrees", type=_number(float), default=360.0, help="the orbit's turn (default 360: a full "
+                    "circle of evenly spaced steps)")
+    sw.add_argument("-o", "--output", default="out/sweep", help="output folder: sweep.vtp (occlusion_<k> per step, "
+                    "mean_occlusion) and sweep.png (default out/sweep)")
+    sw.add_argument("--max-edge", type=_number(float, 0), help="receivers subdivided uniformly to this edge "
+                    "(default the meshes' diagonal / 300)")
+    sw.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    sw.add_argument("--terminator", choices=("smooth", "none"), default="smooth",
+                    help="shadow-terminator treatment on curved meshes (as for lbviz field; default smooth)")
+    sw.add_argument("--no-png", action="store_true", help="skip the picture")
+    sw.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
+    sw.set_defaults(func=cmd_sweep)
 
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
     pl.add_argument("scene", help=SCENE_HELP)

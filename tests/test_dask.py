@@ -198,6 +198,67 @@ def test_render_bands_on_the_cluster_keep_the_local_evaluations(client, scene):
     assert np.array_equal(remote.occlusion, local.occlusion) and np.array_equal(remote.passes, local.passes)
 
 
+def test_orbit_centres_turn_evenly_about_the_aim_vertical(scene):
+    from lightbuffer_viz.scene.variants import aim_point
+    from lightbuffer_viz.sweep import orbit_centers
+
+    light = scene.lights[0]
+    c = orbit_centers(light, 6)
+    aim = aim_point(light)
+    assert np.allclose(c[0], light.center) and np.allclose(c[:, 2], light.center[2])
+    r = np.hypot(*(c[:, :2] - aim[:2]).T)
+    assert np.allclose(r, r[0])
+    ang = np.unwrap(np.arctan2(c[:, 1] - aim[1], c[:, 0] - aim[0]))
+    assert np.allclose(np.diff(ang), np.radians(60))
+    half = orbit_centers(light, 3, 90.0)  # not a full turn: first and last 90 degrees apart
+    assert np.isclose(np.dot(half[0, :2] - aim[:2], half[-1, :2] - aim[:2]), 0.0, atol=1e-9 * r[0] ** 2)
+
+
+def test_a_bad_path_file_is_one_message(tmp_path):
+    from lightbuffer_viz.sweep import path_centers
+
+    bad = tmp_path / "path.csv"
+    bad.write_text("1, 2\n3, 4\n")
+    with pytest.raises(SceneError, match="path.csv: path: needs K >= 1 rows of three"):
+        path_centers(bad)
+    with pytest.raises(SceneError, match="missing.npy: path: cannot be read"):
+        path_centers(tmp_path / "missing.npy")
+
+
+def test_sweep_steps_match_brute_force_and_the_mean_is_their_mean(scene):
+    from lightbuffer_viz.scene.variants import scene_with_lights
+    from lightbuffer_viz.sweep import orbit_centers, sweep_field, sweep_lights
+
+    centers = orbit_centers(scene.lights[0], 3)
+    field, swept = sweep_field(scene, centers, max_edge=0.6)
+    occ = np.stack([np.asarray(field.point_data[f"occlusion_{k}"]) for k in range(3)])
+    assert np.array_equal(np.asarray(field.point_data["mean_occlusion"]), occ.mean(axis=0))
+    assert np.array_equal(np.asarray(field.field_data["sweep_centers"]), centers)
+    assert not np.array_equal(occ[0], occ[1])  # the shadow moved
+    flat = np.flatnonzero(np.asarray(field.point_data["curved"]) == 0)
+    pick = np.random.default_rng(0).choice(flat, 300, replace=False)
+    q = np.asarray(field.point_data["query_points"])[pick]
+    for k, light in enumerate(sweep_lights(scene.lights[0], centers)):
+        ref = lb.occlusion(scene_with_lights(scene, [light]), q, method="reference")
+        assert np.abs(occ[k][pick] - ref).max() <= 2.0 / light.n_luxels  # ties only
+        assert np.mean(occ[k][pick] != ref) < 0.02
+
+
+def test_sweep_with_scheduler_writes_the_same_vtp(client, tmp_path):
+    import pyvista as pv
+
+    from lightbuffer_viz.cli import main
+
+    args = ["sweep", "sphere_on_plane", "--orbit", "3", "--max-edge", "0.6", "--no-png"]
+    assert main(args + ["-o", str(tmp_path / "local")]) == 0
+    assert main(args + ["-o", str(tmp_path / "dask"), "--scheduler", client.scheduler.address]) == 0
+    a, b = pv.read(tmp_path / "local" / "sweep.vtp"), pv.read(tmp_path / "dask" / "sweep.vtp")
+    assert {"occlusion_0", "occlusion_2", "mean_occlusion"} <= set(a.point_data.keys())
+    assert sorted(a.point_data.keys()) == sorted(b.point_data.keys())
+    for name in a.point_data.keys():
+        assert np.array_equal(np.asarray(a.point_data[name]), np.asarray(b.point_data[name])), name
+
+
 def test_a_worker_killed_during_a_run_changes_nothing(client, scene, points, monkeypatch):
     import os
     import signal

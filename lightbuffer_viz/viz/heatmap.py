@@ -124,6 +124,10 @@ def mean_occlusion(scene: Scene, field: pyvista.PolyData) -> np.ndarray:
     return np.mean([np.asarray(field.point_data[f"occlusion_{k}"], np.float64) for k in range(n)], axis=0)
 
 
+#: the combined panel's caption lists each light up to this many (a sweep's steps get one line)
+MAX_LIGHT_LINES = 8
+
+
 def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None):
     from .common import new_plotter
 
@@ -144,11 +148,16 @@ def _combined_plotter(scene, field, window_size, off_screen, title, plotter=None
     head = title or f"{scene.name}: combined occlusion of {n} light{'s' if n > 1 else ''}"
     w = vertex_areas(field)
     w = w / w.sum() if w.sum() > 0 else np.full(len(w), 1.0 / max(len(w), 1))  # area weights
-    lights = "\n".join(
-        f"light {k} '{lt.name}': "
-        + (f"radius {lt.radius:g}" if lt.radius is not None else lt.shape)
-        + f", {lt.n_luxels} luxels, mean occlusion {np.dot(w, field.point_data[f'occlusion_{k}']):.2f}"
-        for k, lt in enumerate(scene.lights))
+    means = [float(np.dot(w, field.point_data[f"occlusion_{k}"])) for k in range(n)]
+    if n <= MAX_LIGHT_LINES:
+        lights = "\n".join(
+            f"light {k} '{lt.name}': "
+            + (f"radius {lt.radius:g}" if lt.radius is not None else lt.shape)
+            + f", {lt.n_luxels} luxels, mean occlusion {means[k]:.2f}"
+            for k, lt in enumerate(scene.lights))
+    else:  # a sweep's many steps: one line for all
+        lights = (f"{n} lights '{scene.lights[0].name}' .. '{scene.lights[-1].name}'; mean occlusion per light "
+                  f"{min(means):.2f} .. {max(means):.2f}")
     fully = 100.0 * w[occ <= 0.0].sum(), 100.0 * w[occ >= 1.0].sum()
     text = (f"{head}\n{lights}\nlit by all {fully[0]:.0f}%   in every umbra {fully[1]:.0f}% of the area; "
             f"{len(occ):,} vertices{_how(field)}")
