@@ -548,7 +548,8 @@ def cmd_view(args: argparse.Namespace) -> int:
 BENCH_TITLES = {"occlusion": "The shipped scenes: which luxels each point sees, every method",
                 "render": "Images: what the sampling density costs and saves",
                 "scale": "Real meshes: exact occlusion at growing tessellation",
-                "field": "Fields: refined along the shadow against uniform subdivision"}
+                "field": "Fields: refined along the shadow against uniform subdivision",
+                "distributed": "Dask: task overhead, local workers against threads, and a model for N machines"}
 
 
 def _write_tables(path, what, text):
@@ -570,7 +571,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed options of ``lbviz bench`` (:func:`build_parser`): ``what``, ``scene``, ``points``,
         ``ref_points``, ``repeats``, ``light``, ``seed``, ``no_embree``, ``output`` (and for ``scale``
-        and ``field`` those of :func:`cmd_bench_scale` and :func:`cmd_bench_field`).
+        and ``field`` those of :func:`cmd_bench_scale` and :func:`cmd_bench_field`; ``distributed`` uses
+        the first ``scene`` (default the sphere on a plane), ``points``, ``seed`` and ``output``).
 
     Returns
     -------
@@ -591,6 +593,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_bench_scale(args)
     if args.what == "field":
         return cmd_bench_field(args)
+    if args.what == "distributed":  # Dask: per-task overhead, 1 and 2 local workers, the model for N machines
+        from .bench.distributed import format_table, run_bench
+
+        scene = load_scene(args.scene[0] if args.scene else str(examples.scene_path("sphere_on_plane")))
+        warmup(engines=("clusters",), reference=False)
+        table = format_table(run_bench(scene, args.points, seed=args.seed, log=lambda s: print(s, file=sys.stderr)))
+        footer = f"Machine: {machine_line()}; one run each after a warm-up chunk."
+        print(table + "\n\n" + footer)
+        if args.output:
+            _write_tables(args.output, args.what, table + "\n\n" + footer)
+        return 0
     scenes = [load_scene(path) for path in args.scene or [str(examples.scene_path(examples.DEFAULT_SCENE))]]
     compile_s = fresh_compile_seconds()
     cache_s = warmup()
@@ -904,8 +917,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(func=cmd_view)
 
     b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density), "
-                       "scale (meshes of 2e4 .. 1.3e6 triangles), field (refined against uniform fields)")
-    b.add_argument("what", choices=["occlusion", "render", "scale", "field"])
+                       "scale (meshes of 2e4 .. 1.3e6 triangles), field (refined against uniform fields), "
+                       "distributed (Dask: task overhead, 1 and 2 local workers, a model for N machines)")
+    b.add_argument("what", choices=["occlusion", "render", "scale", "field", "distributed"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene; "
                    "field: also 'user', a 10^4-vertex STL terrain under a PLY ball, and by default the "
                    "paper-like scene, the sphere on a plane and 'user')")

@@ -4,6 +4,7 @@ One LocalCluster of two worker processes serves the whole module (started once, 
 Numba's cache).  Every result is compared bit for bit with the local (threaded) call.
 """
 
+import math
 import pickle
 import threading
 import time
@@ -288,3 +289,15 @@ def test_a_worker_killed_during_a_run_changes_nothing(client, scene, points, mon
     client.wait_for_workers(2, timeout=60)
     assert victim not in client.run(os.getpid).values()
     client.run(cluster.warm_worker)
+
+
+def test_the_distributed_model_picks_the_fewest_machines_within_the_minute():
+    from lightbuffer_viz.bench.distributed import DistributedBench
+
+    b = DistributedBench("s", 1000, 16384, 5e5, {1: 2e5, 2: 3e5}, task_overhead=0.004, scatter=0.5)
+    assert b.model_seconds(3e5, 1) == pytest.approx(1.0 + 19 * 0.004 + 0.5)  # ceil(3e5 / 16384) = 19 tasks
+    for p in (1e6, 1e8, 8.76e8, 5e9):
+        m, c = b.machines_for(p)
+        assert c >= b.chunk and math.ceil(p / c) * b.task_overhead <= 6.0 + 1e-9  # a tenth of the minute at most
+        assert b.model_seconds(p, m, c) <= 60.0
+        assert m == 1 or b.model_seconds(p, m - 1, c) > 60.0
