@@ -301,3 +301,12 @@ def test_the_distributed_model_picks_the_fewest_machines_within_the_minute():
         assert c >= b.chunk and math.ceil(p / c) * b.task_overhead <= 6.0 + 1e-9  # a tenth of the minute at most
         assert b.model_seconds(p, m, c) <= 60.0
         assert m == 1 or b.model_seconds(p, m - 1, c) > 60.0
+
+
+def test_lazy_occlusion_inside_a_scheduler_block_uses_the_scattered_light(client, scene, points):
+    x = da.from_array(points, chunks=(1500, 3))
+    with cluster.scheduler(client, warm=False) as session:
+        lazy = lb.occlusion(scene, x)
+        assert len(session._scattered) == 1
+        got = client.compute(lazy).result()
+    assert np.array_equal(got, lb.occlusion(scene, points))
