@@ -44,6 +44,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from . import config, examples
+from .cluster import SCHEDULER_HELP
 from .errors import LbvizError
 
 if TYPE_CHECKING:
@@ -163,14 +164,25 @@ SCENE_HELP = ("scene file (.toml), or a shipped scene's name: " + ", ".join(exam
               + " (and the hard cases under data/hard)")
 
 
-def _progress(total, desc, size=None):
+def _progress(total, desc, size=None, force=False, unit="pt"):
     """A tqdm bar on stderr for ``total`` points (None: open-ended, as refinement is), shown only for work
-    of at least 200,000 points (``size``, default ``total``)."""
+    of at least 200,000 points (``size``, default ``total``), or always with ``force`` (a run on a cluster)."""
     from tqdm import tqdm
 
     size = total if size is None else size
-    return tqdm(total=total, desc=desc, unit="pt", unit_scale=True, leave=False, disable=size < 200_000,
-                file=sys.stderr)
+    return tqdm(total=total, desc=desc, unit=unit, unit_scale=unit == "pt", leave=False,
+                disable=not force and (size or 0) < 200_000, file=sys.stderr)
+
+
+def _scheduler(spec):
+    """``--scheduler``'s Dask session (:func:`lightbuffer_viz.cluster.scheduler`), or nothing without it."""
+    import contextlib
+
+    if not spec:
+        return contextlib.nullcontext()
+    from .cluster import scheduler
+
+    return scheduler(spec)
 
 
 def cmd_field(args: argparse.Namespace) -> int:
@@ -186,7 +198,8 @@ def cmd_field(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed options of ``lbviz field`` (:func:`build_parser`): ``scene``, ``output``, ``png``,
         ``no_png``, ``lb``, ``uniform``, ``max_edge``, ``min_edge``, ``tolerance``, ``terminator``,
-        ``offset``.
+        ``offset``, ``scheduler`` (``local:N`` or an address: the same field computed on a Dask cluster,
+        :mod:`lightbuffer_viz.cluster`).
 
     Returns
     -------
@@ -220,10 +233,11 @@ def cmd_field(args: argparse.Namespace) -> int:
     from .fields import receiver_count
 
     n_start = receiver_count(scene, max_edge if not refine else None) * len(scene.lights)
-    bar = _progress(None if refine else n_start, "occlusion", n_start)
-    field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update, refine=refine,
-                                 min_edge=args.min_edge, tolerance=args.tolerance, terminator=args.terminator)
-    bar.close()
+    with _scheduler(args.scheduler):  # --scheduler: the points' chunks on a Dask cluster, the same field
+        bar = _progress(None if refine else n_start, "occlusion", n_start, force=bool(args.scheduler))
+        field, timings = scene_field(scene, args.lb, max_edge, args.offset, progress=bar.update, refine=refine,
+                                     min_edge=args.min_edge, tolerance=args.tolerance, terminator=args.terminator)
+        bar.close()
     t_field = time.perf_counter() - t0
     t1 = time.perf_counter()
     # the field and its heatmap are replaced together or not at all
@@ -276,7 +290,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed options of ``lbviz render`` (:func:`build_parser`): ``scene``, ``output``,
         ``sampling``, ``lb``, ``engine``, ``terminator``, ``luxels``, ``supersample``, ``exact``,
-        ``compare_exact``.
+        ``compare_exact``, ``scheduler`` (``local:N`` or an address: the same image, its bands of rows
+        computed on a Dask cluster).
 
     Returns
     -------
@@ -303,7 +318,11 @@ def cmd_render(args: argparse.Namespace) -> int:
                               luxels=args.luxels, supersample=args.supersample,
                               engine=args.engine, terminator=args.terminator).validated(args.scene)
     log = (lambda line: print("  " + line, file=sys.stderr))
-    res = render(scene, settings, log=log)
+    with _scheduler(args.scheduler) as session:  # --scheduler: the bands of rows on a Dask cluster, the same image
+        bar = _progress(100, "render", force=session is not None, unit="%")
+        res = render(scene, settings, log=log, progress=lambda f, stage: bar.update(round(100 * f) - bar.n))
+        bar.close()
+        exact = render(scene, dataclasses.replace(settings, sampling=1)) if args.compare_exact else None
     h, w = res.image.shape[:2]
     with atomic_paths(out, out.with_suffix(".npz")) as (tmp_png, tmp_npz):  # replaced together or not at all
         iio.imwrite(tmp_png, res.image, extension=".png")
@@ -322,7 +341,6 @@ def cmd_render(args: argparse.Namespace) -> int:
     for k, counts in enumerate(pass_counts(res)):
         print(f"  light {k}: " + ", ".join(f"{name} {n:,}" for name, n in counts.items()))
     if args.compare_exact:
-        exact = render(scene, dataclasses.replace(settings, sampling=1))
         m = compare(res, exact)
         print("error against the exact render (S = 1):")
         print(f"  occlusion error: max {m['max_occlusion_error']:.4f}, RMS {m['rms_occlusion_error']:.5f}")
@@ -333,6 +351,66 @@ def cmd_render(args: argparse.Namespace) -> int:
         t_exact = seconds_after_jit(exact.timings)
         print(f"  exact render took {t_exact:.3f} s ({t_exact / max(total, 1e-9):.1f}x this one)")
     print(f"wrote {out} and {out.with_suffix('.npz')}")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``lbviz sweep``: one light at many positions; per-vertex occlusion for each and the mean, a ``.vtp`` and a PNG.
+
+    The positions are an orbit about the vertical through the point the light aims at (``--orbit STEPS``,
+    ``--degrees``) or a file of centres (``--path``); :func:`lightbuffer_viz.sweep.sweep_field` computes them
+    (on threads, or with ``--scheduler`` on a Dask cluster: the same output).  ``DIR/sweep.vtp`` and
+    ``DIR/sweep.png`` (the mean occlusion) are replaced together or not at all.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz sweep`` (:func:`build_parser`): ``scene``, ``light``, ``orbit``,
+        ``degrees``, ``path``, ``output``, ``max_edge``, ``lb``, ``terminator``, ``no_png``, ``scheduler``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written, an invalid scene, path or setting.
+    """
+    import numpy as np
+
+    from .io import atomic_paths
+    from .scene.loader import load_scene
+    from .sweep import orbit_centers, path_centers, sweep_field
+
+    out_dir = Path(args.output)
+    vtp, png = out_dir / "sweep.vtp", out_dir / "sweep.png"
+    check_output(vtp, "--output (its sweep.vtp)")
+    scene = load_scene(args.scene)
+    light = scene.light(args.light)
+    centers = path_centers(args.path) if args.path else orbit_centers(light, args.orbit, args.degrees)
+    t0 = time.perf_counter()
+    with _scheduler(args.scheduler) as session:  # --scheduler: the points' chunks on a Dask cluster, the same sweep
+        bar = _progress(None, "sweep", force=session is not None)
+        field, swept = sweep_field(scene, centers, args.light, args.max_edge, args.lb, args.terminator, bar.update)
+        bar.close()
+    t_sweep = time.perf_counter() - t0
+    with atomic_paths(vtp, *([] if args.no_png else [png])) as tmps:
+        field.save(tmps[0])
+        if not args.no_png:
+            from .viz.heatmap import heatmap_plotter
+
+            plotter = heatmap_plotter(swept, field, combined=True,
+                                      title=f"{scene.name}: light {light.name!r} at {len(centers)} positions, "
+                                            "mean occlusion over the sweep")
+            plotter.screenshot(str(tmps[1]))
+            plotter.close()
+    mean = np.asarray(field.point_data["mean_occlusion"])
+    print(f"scene {scene.name!r}: light {light.name!r} at {len(centers)} positions, {field.n_points:,} receiver "
+          f"vertices; sweep {t_sweep:.3f} s; mean occlusion over the vertices {float(mean.mean()):.3f}, "
+          f"never lit {100 * float((mean >= 1).mean()):.1f}%, always lit {100 * float((mean <= 0).mean()):.1f}%")
+    print(f"wrote {vtp}" + ("" if args.no_png else f" and {png}"))
     return 0
 
 
@@ -423,7 +501,8 @@ def cmd_view(args: argparse.Namespace) -> int:
 BENCH_TITLES = {"occlusion": "The shipped scenes: which luxels each point sees, every method",
                 "render": "Images: what the sampling density costs and saves",
                 "scale": "Real meshes: exact occlusion at growing tessellation",
-                "field": "Fields: refined along the shadow against uniform subdivision"}
+                "field": "Fields: refined along the shadow against uniform subdivision",
+                "distributed": "Dask: task overhead, local workers against threads, and a model for N machines"}
 
 
 def _write_tables(path, what, text):
@@ -445,7 +524,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed options of ``lbviz bench`` (:func:`build_parser`): ``what``, ``scene``, ``points``,
         ``ref_points``, ``repeats``, ``light``, ``seed``, ``no_embree``, ``output`` (and for ``scale``
-        and ``field`` those of :func:`cmd_bench_scale` and :func:`cmd_bench_field`).
+        and ``field`` those of :func:`cmd_bench_scale` and :func:`cmd_bench_field`; ``distributed`` uses
+        the first ``scene`` (default the sphere on a plane), ``points``, ``seed`` and ``output``).
 
     Returns
     -------
@@ -466,6 +546,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_bench_scale(args)
     if args.what == "field":
         return cmd_bench_field(args)
+    if args.what == "distributed":  # Dask: per-task overhead, 1 and 2 local workers, the model for N machines
+        from .bench.distributed import format_table, run_bench
+
+        scene = load_scene(args.scene[0] if args.scene else str(examples.scene_path("sphere_on_plane")))
+        warmup(engines=("clusters",), reference=False)
+        table = format_table(run_bench(scene, args.points, seed=args.seed, log=lambda s: print(s, file=sys.stderr)))
+        footer = f"Machine: {machine_line()}; one run each after a warm-up chunk."
+        print(table + "\n\n" + footer)
+        if args.output:
+            _write_tables(args.output, args.what, table + "\n\n" + footer)
+        return 0
     scenes = [load_scene(path) for path in args.scene or [str(examples.scene_path(examples.DEFAULT_SCENE))]]
     compile_s = fresh_compile_seconds()
     cache_s = warmup()
@@ -714,6 +805,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "normals (or B-spline patches) describe, 'none' the flat triangles (default smooth)")
     f.add_argument("--offset", type=_number(float, 0, False),
                    help="receiver offset along the normal (default 1e-4 of each receiving mesh's diagonal)")
+    f.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     f.set_defaults(func=cmd_field)
 
     r = sub.add_parser("render", help="a soft-shadow image (adaptive interpolation, Phong shading)")
@@ -732,7 +824,30 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--supersample", type=SUPERSAMPLE, default=1, help="K x K samples per pixel")
     r.add_argument("--exact", action="store_true", help="exact occlusion at every pixel (same as --sampling 1)")
     r.add_argument("--compare-exact", action="store_true", help="also render exactly and print the error")
+    r.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     r.set_defaults(func=cmd_render)
+
+    sw = sub.add_parser("sweep", help="one light at many positions: per-vertex occlusion at each and the mean "
+                        "(.vtp + PNG)")
+    sw.add_argument("scene", help=SCENE_HELP)
+    sw.add_argument("--light", type=INDEX, default=0, help="the light swept (index, default 0)")
+    where = sw.add_mutually_exclusive_group(required=True)
+    where.add_argument("--orbit", type=AT_LEAST_1, metavar="STEPS", help="STEPS positions turned about the "
+                       "vertical through the point the light aims at")
+    where.add_argument("--path", metavar="FILE", help="the light's centres: .npy (K, 3) or text rows x, y, z "
+                       "(.csv, .txt); it stays aimed where it aims")
+    sw.add_argument("--degrees", type=_number(float), default=360.0, help="the orbit's turn (default 360: a full "
+                    "circle of evenly spaced steps)")
+    sw.add_argument("-o", "--output", default="out/sweep", help="output folder: sweep.vtp (occlusion_<k> per step, "
+                    "mean_occlusion) and sweep.png (default out/sweep)")
+    sw.add_argument("--max-edge", type=_number(float, 0), help="receivers subdivided uniformly to this edge "
+                    "(default the meshes' diagonal / 300)")
+    sw.add_argument("--lb", type=B_TYPE, default=config.DEFAULT_LB_RESOLUTION, help="light-buffer regions per side B")
+    sw.add_argument("--terminator", choices=("smooth", "none"), default="smooth",
+                    help="shadow-terminator treatment on curved meshes (as for lbviz field; default smooth)")
+    sw.add_argument("--no-png", action="store_true", help="skip the picture")
+    sw.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
+    sw.set_defaults(func=cmd_sweep)
 
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
     pl.add_argument("scene", help=SCENE_HELP)
@@ -759,8 +874,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(func=cmd_view)
 
     b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density), "
-                       "scale (meshes of 2e4 .. 1.3e6 triangles), field (refined against uniform fields)")
-    b.add_argument("what", choices=["occlusion", "render", "scale", "field"])
+                       "scale (meshes of 2e4 .. 1.3e6 triangles), field (refined against uniform fields), "
+                       "distributed (Dask: task overhead, 1 and 2 local workers, a model for N machines)")
+    b.add_argument("what", choices=["occlusion", "render", "scale", "field", "distributed"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene; "
                    "field: also 'user', a 10^4-vertex STL terrain under a PLY ball, and by default the "
                    "paper-like scene, the sphere on a plane and 'user')")
