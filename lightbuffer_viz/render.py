@@ -159,7 +159,7 @@ def row_bands(h: int, step: int, band_rows: int | None = None) -> list[tuple[int
 
 
 def band_task(shared: tuple, a: int, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One band of rows ``a .. b`` of the adaptive kernel, computed whole (its first row too): a cluster's task.
+    """One band of rows, ``a`` to ``b``, of the adaptive kernel, computed whole (its first row too): a cluster's task.
 
     Parameters
     ----------
