@@ -551,8 +551,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         scene = load_scene(args.scene[0] if args.scene else str(examples.scene_path("sphere_on_plane")))
         warmup(engines=("clusters",), reference=False)
-        table = format_table(run_bench(scene, args.points, seed=args.seed, log=lambda s: print(s, file=sys.stderr)))
-        footer = f"Machine: {machine_line()}; one run each after a warm-up chunk."
+        table = format_table(run_bench(scene, args.points, seed=args.seed, log=lambda s: print(s, file=sys.stderr),
+                                       repeats=args.repeats))
+        footer = f"Machine: {machine_line()}; medians of {args.repeats} runs each after a warm-up chunk."
         print(table + "\n\n" + footer)
         if args.output:
             _write_tables(args.output, args.what, table + "\n\n" + footer)

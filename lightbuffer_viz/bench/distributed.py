@@ -14,6 +14,7 @@ the workers.  The chunk is big enough when a task's work ``c / R_worker`` dwarfs
 from __future__ import annotations
 
 import math
+import statistics
 import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -106,7 +107,7 @@ def _noop(x):
 
 
 def run_bench(scene: Scene, n_points: int = 100_000, workers: tuple[int, ...] = (1, 2), seed: int = 0,
-              log: Callable[[str], object] | None = None) -> DistributedBench:
+              log: Callable[[str], object] | None = None, repeats: int = 3) -> DistributedBench:
     """Measure the threaded run and ``lbviz``'s cluster path on LocalClusters of ``workers`` processes.
 
     Parameters
@@ -121,6 +122,8 @@ def run_bench(scene: Scene, n_points: int = 100_000, workers: tuple[int, ...] = 
         Sampling seed.
     log : callable, optional
         Receives progress lines.
+    repeats : int, default 3
+        Timed runs of each configuration after its warm-up; the figures are their medians.
 
     Returns
     -------
@@ -139,12 +142,21 @@ def run_bench(scene: Scene, n_points: int = 100_000, workers: tuple[int, ...] = 
     from ..scene.scene import sample_receivers
 
     say = log or (lambda s: None)
+    repeats = max(1, int(repeats))
     pts = sample_receivers(scene, n_points, seed=seed)
     setup = ShadowSetup(scene, 0)
     setup.rows(pts[:1000])
-    t = time.perf_counter()
-    want = setup.rows(pts)[0]
-    threaded = n_points / (time.perf_counter() - t)
+
+    def median_seconds(run):
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            out = run()
+            times.append(time.perf_counter() - t)
+        return statistics.median(times), out
+
+    seconds, want = median_seconds(lambda: setup.rows(pts)[0])
+    threaded = n_points / seconds
     say(f"threaded: {threaded:,.0f} points/s")
     rates, overhead, scatter = {}, 0.0, 0.0
     for w in workers:
@@ -155,13 +167,11 @@ def run_bench(scene: Scene, n_points: int = 100_000, workers: tuple[int, ...] = 
             if w == workers[0]:
                 scatter = time.perf_counter() - t
                 n = 200
-                t = time.perf_counter()
-                session.client.gather(session.client.map(_noop, range(n), pure=False))
-                overhead = (time.perf_counter() - t) / n
+                per, _ = median_seconds(lambda: session.client.gather(session.client.map(_noop, range(n), pure=False)))
+                overhead = per / n
             setup.rows(pts[:config.POINT_CHUNK])  # the workers' first task: caches warm
-            t = time.perf_counter()
-            got = setup.rows(pts)[0]
-            rates[w] = n_points / (time.perf_counter() - t)
+            seconds, got = median_seconds(lambda: setup.rows(pts)[0])
+            rates[w] = n_points / seconds
             if not np.array_equal(got, want):
                 raise EngineError(f"bench distributed: the result on {w} worker(s) differs from the threaded one")
         say(f"{w} worker(s): {rates[w]:,.0f} points/s")
