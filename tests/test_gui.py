@@ -24,6 +24,7 @@ import lightbuffer_viz as lb  # noqa: E402
 from lightbuffer_viz.api import ShadowSetup, occlusion_state  # noqa: E402
 from lightbuffer_viz.viz.common import STATES  # noqa: E402
 from tests.test_fields import smooth_reference  # noqa: E402
+from tests.text_layout import check_layout  # noqa: E402
 
 from pathlib import Path  # noqa: E402
 
@@ -114,6 +115,9 @@ def test_opens_a_scene_runs_and_shows_every_view(qtbot, window):
         assert not tab.dirty and not tab.message.isVisible(), tab.message.text()
         shot = grab(tab)
         assert shot.reshape(-1, 3).std(axis=0).max() > 10, f"{tab.key} looks blank"
+        # in the window too, with the GUI's own additions (the overview's hint on the light's handles): no text
+        # overlaps other text, a colour bar or a legend (tests/text_layout.py measures the drawn pixels)
+        check_layout(tab.plotter)
 
 
 def _offset_receivers(field):

@@ -13,7 +13,7 @@ pv = pytest.importorskip("pyvista")
 
 import lightbuffer_viz as lb  # noqa: E402
 from lightbuffer_viz.views import ViewOptions, draw_view, view_names  # noqa: E402
-from tests.text_layout import covered_fraction, overlaps, vtk_actor_mask, vtk_boxes, vtk_content_mask  # noqa: E402
+from tests.text_layout import check_layout, covered_fraction, vtk_actor_mask, vtk_content_mask  # noqa: E402
 
 SCENES = ("paper_like", "lamp_in_room")
 VIEWS = tuple(v for v in view_names() if v != "terminator")
@@ -31,35 +31,6 @@ def build():
         scene = scenes.setdefault(name, lb.load_scene(name))
         return draw_view(view, scene, ViewOptions(), cache=caches.setdefault(name, {}))
     return make
-
-
-def _own_strip(a, b):
-    """A colour bar's strip and its own tick labels touch by design, and so do two axes of one panel at
-    their common corner."""
-    (pa, _, ka), (pb, _, kb) = a.rpartition("/"), b.rpartition("/")
-    if pa == pb and {ka, kb} == {"bar", "labels"}:
-        return True
-    ra, rb = a.split(":")[0], b.split(":")[0]
-    return ra == rb and a.split(":")[1].startswith("axis_") and b.split(":")[1].startswith("axis_")
-
-
-def check_layout(p):
-    """The boxes of every overlay: none overlaps another, a colour bar's title clears its labels by 2 px,
-    each lies inside the window.  Returns the boxes."""
-    boxes = vtk_boxes(p)
-    assert len(boxes) >= 1
-    w, h = p.window_size
-    for b in boxes:
-        assert b.x0 >= 0 and b.y0 >= 0 and b.x1 <= w and b.y1 <= h, f"{b} leaves the {w} x {h} window"
-    bad = [(a, b) for a, b in overlaps(boxes) if not _own_strip(a, b)]
-    assert bad == [], f"overlapping: {bad}"
-    by = {b.label: b for b in boxes}
-    for label, b in by.items():
-        if label.endswith("/title"):
-            labels = by.get(label[:-len("title")] + "labels")
-            if labels is not None:
-                assert not b.intersects(labels, gap=2), f"{label} closer than 2 px to its labels"
-    return boxes
 
 
 @pytest.mark.parametrize("view,name", CASES, ids=[f"{v}-{s}" for v, s in CASES])

@@ -276,3 +276,36 @@ def vtk_actor_mask(plotter, names, renderer: int, threshold: int = 24) -> np.nda
             p.SetVisibility(was)
         plotter.render()
     return np.abs(img - base).max(axis=2) > threshold
+
+
+# ------------------------------------------------------------------------------------ the checks
+def _own_strip(a, b):
+    """Pairs that are one mark by design: a colour bar's strip and its own tick labels, two axes of one panel
+    at their common corner, and an overlay ``X`` with its outline ``X_edge`` (the GUI's probe marker)."""
+    (pa, _, ka), (pb, _, kb) = a.rpartition("/"), b.rpartition("/")
+    if pa == pb and {ka, kb} == {"bar", "labels"}:
+        return True
+    ra, rb = a.split(":")[0], b.split(":")[0]
+    na, nb = a.split(":")[1], b.split(":")[1]
+    if ra == rb and {na, nb} in ({na, na + "_edge"}, {nb, nb + "_edge"}):
+        return True
+    return ra == rb and na.startswith("axis_") and nb.startswith("axis_")
+
+
+def check_layout(p):
+    """The boxes of every overlay: none overlaps another, a colour bar's title clears its labels by 2 px,
+    each lies inside the window.  Returns the boxes."""
+    boxes = vtk_boxes(p)
+    assert len(boxes) >= 1
+    w, h = p.window_size
+    for b in boxes:
+        assert b.x0 >= 0 and b.y0 >= 0 and b.x1 <= w and b.y1 <= h, f"{b} leaves the {w} x {h} window"
+    bad = [(a, b) for a, b in overlaps(boxes) if not _own_strip(a, b)]
+    assert bad == [], f"overlapping: {bad}"
+    by = {b.label: b for b in boxes}
+    for label, b in by.items():
+        if label.endswith("/title"):
+            labels = by.get(label[:-len("title")] + "labels")
+            if labels is not None:
+                assert not b.intersects(labels, gap=2), f"{label} closer than 2 px to its labels"
+    return boxes

@@ -1136,6 +1136,7 @@ class Window(QtWidgets.QMainWindow):
         axis (blue, :func:`model.aim_handle`); dropping the orange one moves the light there, the blue one aims the
         light at where it was dropped (:meth:`move_light`), as typing the coordinates does."""
         from lightbuffer_viz.scene.variants import aim_point
+        from lightbuffer_viz.viz.classification import overview_note
 
         plotter.clear_sphere_widgets()
         plotter.subplot(0, 1)
@@ -1149,8 +1150,7 @@ class Window(QtWidgets.QMainWindow):
                                           test_callback=False, interaction_event="end")
             w.ScaleOff()  # the right button probes; the ball only moves
             self.light_widgets[kind] = w
-        plotter.add_text("drag the orange ball to move the light,\nthe blue one to aim it (the light looks at it)",
-                         position="lower_left", font_size=8, color="#333333", name="handles_hint")
+        overview_note(plotter, "drag the orange ball to move the light,\nthe blue one to aim it (the light looks at it)")
         plotter.subplot(0, 0)
 
     # ------------------------------------------------------------------ export

@@ -275,3 +275,30 @@ def classification_plotter(scene: Scene, field: pyvista.PolyData, light: int | s
                              size=(0.94, OVERVIEW_LEGEND - 0.04)), name="legend")
     p.subplot(0, 0)
     return p
+
+
+#: the share of the overview's height a note (:func:`overview_note`) takes under its legend
+NOTE_HEIGHT = 0.07
+
+
+def overview_note(plotter: pyvista.Plotter, text: str) -> None:
+    """Put a short note (two lines at most) at the foot of the overview panel, the legend moved up to make
+    room, e.g. the GUI's hint on dragging the light's handles.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        A plotter drawn by :func:`classification_plotter`.
+    text : str
+        The note.
+    """
+    plotter.subplot(0, 1)
+    legend = plotter.renderer.actors.get("legend")
+    if legend is not None:
+        x, y = legend.GetPosition()
+        w, h = legend.GetPosition2()
+        legend.SetPosition(x, y + NOTE_HEIGHT)
+        legend.SetPosition2(w, max(0.05, h - NOTE_HEIGHT))
+    plotter.add_text(text, position="lower_left", font_size=8, color=common.TEXT, name="overview_note")
+    plotter.subplot(0, 0)
+

@@ -301,7 +301,8 @@ def add_title(plotter: pyvista.Plotter, text: str, position: str | tuple = "uppe
 
 
 def light_size(light: AreaLight) -> str:
-    """The light's shape and size for a caption: ``"disk of radius 0.5"``, ``"rectangle 1 x 0.5"``, ``"point"``.
+    """The light's shape and size for a caption: ``"disk of radius 0.5"``, ``"round mask of radius 0.5"``,
+    ``"rectangle 1 x 0.5"``, ``"point"``.
 
     Parameters
     ----------
@@ -317,6 +318,8 @@ def light_size(light: AreaLight) -> str:
         return "point"
     if light.shape == "disk" and light.radius is not None:
         return f"disk of radius {light.radius:g}"
+    if light.shape == "mask" and light.radius is not None:
+        return f"round mask of radius {light.radius:g}"
     return f"{light.shape} {x1 - x0:.3g} x {y1 - y0:.3g}"
 
 
