@@ -159,12 +159,9 @@ def _scalar_bar_boxes(plotter, bar, base, label, threshold):
     return out
 
 
-def vtk_content_mask(plotter, threshold: int = 24, renderers: tuple | None = None) -> np.ndarray:
-    """Pixels that the 3-D props (everything but the 2-D overlays) change from the empty background.
-
-    ``renderers``: only the props of these renderer indices (default all).  A bool image, True where
-    3-D content is drawn; e.g. to check that a legend does not cover the shadows it explains.
-    """
+def _drawn_by(plotter, keep, threshold: int) -> np.ndarray:
+    """Pixels that the visible props for which ``keep(renderer index, prop)`` holds change from the empty
+    background (every other prop hidden); the plotter is left as it was."""
     _image(plotter)  # as in vtk_boxes: the camera framed with everything shown
     props = vtk_props(plotter)
     visible = [p.GetVisibility() for _, _, p in props]
@@ -173,7 +170,7 @@ def vtk_content_mask(plotter, threshold: int = 24, renderers: tuple | None = Non
             p.SetVisibility(False)
         base = _image(plotter)
         for (k, _, p), was in zip(props, visible):
-            if was and not _is_overlay(p) and (renderers is None or k in renderers):
+            if was and keep(k, p):
                 p.SetVisibility(True)
         img = _image(plotter)
     finally:
@@ -181,6 +178,15 @@ def vtk_content_mask(plotter, threshold: int = 24, renderers: tuple | None = Non
             p.SetVisibility(was)
         plotter.render()
     return np.abs(img - base).max(axis=2) > threshold
+
+
+def vtk_content_mask(plotter, threshold: int = 24, renderers: tuple | None = None) -> np.ndarray:
+    """Pixels that the 3-D props (everything but the 2-D overlays) change from the empty background.
+
+    ``renderers``: only the props of these renderer indices (default all).  A bool image, True where
+    3-D content is drawn; e.g. to check that a legend does not cover the shadows it explains.
+    """
+    return _drawn_by(plotter, lambda k, p: not _is_overlay(p) and (renderers is None or k in renderers), threshold)
 
 
 def covered_fraction(mask: np.ndarray, box: Box) -> float:
@@ -258,24 +264,10 @@ def vtk_actor_mask(plotter, names, renderer: int, threshold: int = 24) -> np.nda
     Like :func:`vtk_content_mask`, with every other prop hidden: e.g. the luxel view's projected
     occluders alone, to check that its legend does not cover them.
     """
-    _image(plotter)
-    props = vtk_props(plotter)
-    visible = [p.GetVisibility() for _, _, p in props]
-    ren = plotter.renderers[renderer]
-    wanted = {id(ren.actors[n]) for n in names if n in ren.actors}
-    try:
-        for _, _, p in props:
-            p.SetVisibility(False)
-        base = _image(plotter)
-        for (k, _, p), was in zip(props, visible):
-            if was and k == renderer and id(p) in wanted:
-                p.SetVisibility(True)
-        img = _image(plotter)
-    finally:
-        for (_, _, p), was in zip(props, visible):
-            p.SetVisibility(was)
-        plotter.render()
-    return np.abs(img - base).max(axis=2) > threshold
+    actors = plotter.renderers[renderer].actors
+    # VTK objects compared by their C++ address: Python ids of wrappers that are let go are reused
+    wanted = {actors[n].GetAddressAsString("vtkObject") for n in names if n in actors}
+    return _drawn_by(plotter, lambda k, p: k == renderer and p.GetAddressAsString("vtkObject") in wanted, threshold)
 
 
 # ------------------------------------------------------------------------------------ the checks
