@@ -66,6 +66,27 @@ def point_chunks(n: int, size: int | None = None) -> tuple[int, ...]:
     return tuple(min(size, n - s) for s in range(0, n, size))
 
 
+def cluster_chunk(n: int, workers: int) -> int:
+    """Points per task on a cluster of ``workers`` workers: large enough that the scheduler's cost per task
+    stays small (up to ``config.CLUSTER_CHUNK``), small enough that every worker gets
+    ``config.CLUSTER_TASKS_PER_WORKER`` tasks while the points allow, never below ``config.POINT_CHUNK``.
+
+    Parameters
+    ----------
+    n : int
+        Number of points.
+    workers : int
+        Workers of the cluster (at least 1 is assumed).
+
+    Returns
+    -------
+    int
+        The ``size`` to pass to :func:`point_chunks`.
+    """
+    per_worker = -(-int(n) // (max(1, int(workers)) * config.CLUSTER_TASKS_PER_WORKER))
+    return max(config.POINT_CHUNK, min(config.CLUSTER_CHUNK, per_worker))
+
+
 def chunk_ranges(chunks: tuple[int, ...]) -> list[tuple[int, int]]:
     """``(start, end)`` of each chunk of :func:`point_chunks` (or of a dask array's chunks along one axis).
 
@@ -347,7 +368,7 @@ def cluster_rows(setup: ShadowSetup, points: np.ndarray, progress: Callable[[int
         As :meth:`ShadowSetup.rows <lightbuffer_viz.api.ShadowSetup.rows>`: bit for bit the local result.
     """
     gy = len(setup.luxels.rows)
-    chunks = point_chunks(len(points))
+    chunks = point_chunks(len(points), cluster_chunk(len(points), len(session.client.nthreads())))
     if not chunks:
         return setup._rows_local(points)
     remote = session.scatter(setup, setup.scene.source)

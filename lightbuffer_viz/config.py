@@ -60,6 +60,13 @@ STREAM_POINTS = 1 << 20
 #: advance per chunk; each chunk is independent work).
 POINT_CHUNK = 16384
 
+#: Largest chunk of points a Dask task gets (``lbviz bench distributed``'s model: at about 3.5 ms of
+#: scheduler cost per task and 400,000 points/s per worker, a task of 16,384 points spends about 8 % of
+#: its time on the scheduler, one of 65,536 about 2 %); the cluster path uses chunks between POINT_CHUNK
+#: and this, at least CLUSTER_TASKS_PER_WORKER per worker while the points allow (cluster.cluster_chunk).
+CLUSTER_CHUNK = 65536
+CLUSTER_TASKS_PER_WORKER = 4
+
 #: Seconds a Dask scheduler (``--scheduler ADDRESS``) has to answer before the run is refused: long enough for a
 #: scheduler across a network, short enough that a wrong address is said at once.
 SCHEDULER_TIMEOUT_S = 10

@@ -49,6 +49,18 @@ def test_point_chunks_cover_every_point_once():
         assert (ranges[0][0] if ranges else 0) == 0
 
 
+def test_cluster_tasks_are_big_but_every_worker_gets_several():
+    """The cluster's chunk: POINT_CHUNK at least, CLUSTER_CHUNK at most, else CLUSTER_TASKS_PER_WORKER tasks
+    per worker."""
+    lo, hi, k = config.POINT_CHUNK, config.CLUSTER_CHUNK, config.CLUSTER_TASKS_PER_WORKER
+    assert cluster.cluster_chunk(10, 2) == lo  # few points: the local chunk (one task)
+    assert cluster.cluster_chunk(10**9, 2) == hi  # a huge field: the largest task
+    n = 2 * k * (lo + hi) // 2
+    size = cluster.cluster_chunk(n, 2)
+    assert lo < size < hi and len(cluster.point_chunks(n, size)) == 2 * k
+    assert cluster.cluster_chunk(n, 0) == cluster.cluster_chunk(n, 1)
+
+
 def test_local_path_reports_progress_in_the_shared_chunks(scene, points):
     setup = ShadowSetup(scene)
     seen = []
@@ -113,7 +125,8 @@ def test_rows_under_a_scheduler_match_the_local_rows_and_send_the_setup_once(cli
     assert np.array_equal(rows, want_rows) and rows.dtype == want_rows.dtype
     assert np.array_equal(stats, want_stats) and stats.dtype == want_stats.dtype
     assert np.array_equal(again, setup.occlusion(points[:2000]))
-    assert sum(got) == len(points) and tuple(sorted(got)) == tuple(sorted(cluster.point_chunks(len(points))))
+    tasks = cluster.point_chunks(len(points), cluster.cluster_chunk(len(points), 2))
+    assert sum(got) == len(points) and tuple(sorted(got)) == tuple(sorted(tasks))
     assert cluster.current() is None
 
 
@@ -268,6 +281,7 @@ def test_a_worker_killed_during_a_run_changes_nothing(client, scene, points, mon
     pts = np.concatenate([points] * 3)
     want = setup.rows(pts)
     monkeypatch.setattr(config, "POINT_CHUNK", 300)  # 60 tasks: many in flight when the worker dies
+    monkeypatch.setattr(config, "CLUSTER_CHUNK", 300)
     before = client.run(os.getpid)
     address, victim = next(iter(before.items()))
     killed = []

@@ -38,7 +38,7 @@ class DistributedBench:
     points : int
         Points evaluated per run.
     chunk : int
-        Points per task (``config.POINT_CHUNK``).
+        Points per task of the run on the most workers (:func:`lightbuffer_viz.cluster.cluster_chunk`).
     threaded : float
         Rate of the threaded local run.
     workers : dict of int to float
@@ -137,7 +137,7 @@ def run_bench(scene: Scene, n_points: int = 100_000, workers: tuple[int, ...] = 
     """
     from .. import config
     from ..api import ShadowSetup
-    from ..cluster import scheduler
+    from ..cluster import cluster_chunk, scheduler
     from ..errors import EngineError
     from ..scene.scene import sample_receivers
 
@@ -175,7 +175,8 @@ def run_bench(scene: Scene, n_points: int = 100_000, workers: tuple[int, ...] = 
             if not np.array_equal(got, want):
                 raise EngineError(f"bench distributed: the result on {w} worker(s) differs from the threaded one")
         say(f"{w} worker(s): {rates[w]:,.0f} points/s")
-    return DistributedBench(scene.name, n_points, config.POINT_CHUNK, threaded, rates, overhead, scatter)
+    chunk = cluster_chunk(n_points, max(workers))
+    return DistributedBench(scene.name, n_points, chunk, threaded, rates, overhead, scatter)
 
 
 def format_table(b: DistributedBench, field_points: float = 1e8, sweep_vertices: float = 1e5) -> str:
