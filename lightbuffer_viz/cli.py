@@ -355,10 +355,11 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    """``lbviz sweep``: one light at many positions; per-vertex occlusion for each and the mean, a ``.vtp`` and a PNG.
+    """``lbviz sweep``: one light at many positions or sizes; per-vertex occlusion for each and the mean, a ``.vtp``
+    and a PNG.
 
-    The positions are an orbit about the vertical through the point the light aims at (``--orbit STEPS``,
-    ``--degrees``) or a file of centres (``--path``); :func:`lightbuffer_viz.sweep.sweep_field` computes them
+    The steps are an orbit about the vertical through the point the light aims at (``--orbit STEPS``,
+    ``--degrees``), a file of centres (``--path``) or the light where it is at several sizes (``--sizes``); :func:`lightbuffer_viz.sweep.sweep_field` computes them
     (on threads, or with ``--scheduler`` on a Dask cluster: the same output).  ``DIR/sweep.vtp`` and
     ``DIR/sweep.png`` (the mean occlusion) are replaced together or not at all.
 
@@ -366,7 +367,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     ----------
     args : argparse.Namespace
         The parsed options of ``lbviz sweep`` (:func:`build_parser`): ``scene``, ``light``, ``orbit``,
-        ``degrees``, ``path``, ``output``, ``max_edge``, ``lb``, ``terminator``, ``no_png``, ``scheduler``.
+        ``degrees``, ``path``, ``sizes``, ``output``, ``max_edge``, ``lb``, ``terminator``, ``no_png``, ``scheduler``.
 
     Returns
     -------
@@ -382,18 +383,25 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     from .io import atomic_paths
     from .scene.loader import load_scene
-    from .sweep import orbit_centers, path_centers, sweep_field
+    from .sweep import orbit_centers, path_centers, size_steps, sweep_field
 
     out_dir = Path(args.output)
     vtp, png = out_dir / "sweep.vtp", out_dir / "sweep.png"
     check_output(vtp, "--output (its sweep.vtp)")
     scene = load_scene(args.scene)
     light = scene.light(args.light)
-    centers = path_centers(args.path) if args.path else orbit_centers(light, args.orbit, args.degrees)
+    scales = None
+    if args.sizes:
+        centers, scales = size_steps(light, args.sizes)
+        steps = f"{len(centers)} sizes (x {', '.join(f'{f:g}' for f in scales)})"
+    else:
+        centers = path_centers(args.path) if args.path else orbit_centers(light, args.orbit, args.degrees)
+        steps = f"{len(centers)} positions"
     t0 = time.perf_counter()
     with _scheduler(args.scheduler) as session:  # --scheduler: the points' chunks on a Dask cluster, the same sweep
         bar = _progress(None, "sweep", force=session is not None)
-        field, swept = sweep_field(scene, centers, args.light, args.max_edge, args.lb, args.terminator, bar.update)
+        field, swept = sweep_field(scene, centers, args.light, args.max_edge, args.lb, args.terminator, bar.update,
+                                   scales=scales)
         bar.close()
     t_sweep = time.perf_counter() - t0
     with atomic_paths(vtp, *([] if args.no_png else [png])) as tmps:
@@ -402,12 +410,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             from .viz.heatmap import heatmap_plotter
 
             plotter = heatmap_plotter(swept, field, combined=True,
-                                      title=f"{scene.name}: light {light.name!r} at {len(centers)} positions, "
+                                      title=f"{scene.name}: light {light.name!r} at {steps}, "
                                             "mean occlusion over the sweep")
             plotter.screenshot(str(tmps[1]))
             plotter.close()
     mean = np.asarray(field.point_data["mean_occlusion"])
-    print(f"scene {scene.name!r}: light {light.name!r} at {len(centers)} positions, {field.n_points:,} receiver "
+    print(f"scene {scene.name!r}: light {light.name!r} at {steps}, {field.n_points:,} receiver "
           f"vertices; sweep {t_sweep:.3f} s; mean occlusion over the vertices {float(mean.mean()):.3f}, "
           f"never lit {100 * float((mean >= 1).mean()):.1f}%, always lit {100 * float((mean <= 0).mean()):.1f}%")
     print(f"wrote {vtp}" + ("" if args.no_png else f" and {png}"))
@@ -828,7 +836,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     r.set_defaults(func=cmd_render)
 
-    sw = sub.add_parser("sweep", help="one light at many positions: per-vertex occlusion at each and the mean "
+    sw = sub.add_parser("sweep", help="one light at many positions or sizes: per-vertex occlusion at each and the mean "
                         "(.vtp + PNG)")
     sw.add_argument("scene", help=SCENE_HELP)
     sw.add_argument("--light", type=INDEX, default=0, help="the light swept (index, default 0)")
@@ -837,6 +845,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "vertical through the point the light aims at")
     where.add_argument("--path", metavar="FILE", help="the light's centres: .npy (K, 3) or text rows x, y, z "
                        "(.csv, .txt); it stays aimed where it aims")
+    where.add_argument("--sizes", metavar="F1,F2,...", help="the light where it is at several sizes: factors on "
+                       "its size (radius, width and height, or outline; 1 = as the scene gives it)")
     sw.add_argument("--degrees", type=_number(float), default=360.0, help="the orbit's turn (default 360: a full "
                     "circle of evenly spaced steps)")
     sw.add_argument("-o", "--output", default="out/sweep", help="output folder: sweep.vtp (occlusion_<k> per step, "

@@ -1,4 +1,4 @@
-"""Sweeps: one light of a scene at many positions, its occlusion at every receiver vertex for each, and the mean.
+"""Sweeps: one light of a scene at many positions or sizes, its occlusion at every receiver vertex for each, and the mean.
 
 A sweep is a field (:func:`lightbuffer_viz.fields.scene_field`, uniform: the same vertices for every step) of a
 scene whose lights are the swept light's positions (:func:`sweep_lights`), so it is computed by the same engine,
@@ -101,8 +101,9 @@ def path_centers(path: str | os.PathLike) -> np.ndarray:
     return pts.astype(np.float64)
 
 
-def sweep_lights(light: AreaLight, centers: np.ndarray) -> list[AreaLight]:
-    """``light`` moved to each of ``centers``, aimed at the point it aims at now (named ``NAME@k``).
+def sweep_lights(light: AreaLight, centers: np.ndarray, scales: np.ndarray | None = None) -> list[AreaLight]:
+    """``light`` moved to each of ``centers``, aimed at the point it aims at now, and scaled by each of
+    ``scales`` (named ``NAME@k``).
 
     Parameters
     ----------
@@ -110,28 +111,68 @@ def sweep_lights(light: AreaLight, centers: np.ndarray) -> list[AreaLight]:
         The light swept.
     centers : (K, 3) array_like of float
         Its centres.
+    scales : (K,) array_like of float, optional
+        Its size at each step, a factor on its own (:func:`lightbuffer_viz.scene.variants.scaled_light`);
+        default 1 at every step.
 
     Returns
     -------
     list of AreaLight
-        One light per step; luxels, size and intensity kept.
+        One light per step; luxels and intensity kept (and the size, without ``scales``).
 
     Raises
     ------
     SceneError
-        For a centre equal to the aim point.
+        For a centre equal to the aim point, or a scale that is not a positive number.
     """
     import dataclasses
 
-    from .scene.variants import with_frame
+    from .scene.variants import scaled_light, with_frame
 
-    return [dataclasses.replace(with_frame(light, center=c), name=f"{light.name}@{k}")
-            for k, c in enumerate(np.asarray(centers, np.float64))]
+    centers = np.asarray(centers, np.float64)
+    scales = np.ones(len(centers)) if scales is None else np.asarray(scales, np.float64).reshape(-1)
+    if len(scales) != len(centers):
+        raise SceneError("sweep", "sizes", f"needs one scale per step ({len(centers)}), got {len(scales)}")
+    return [dataclasses.replace(scaled_light(with_frame(light, center=c), f), name=f"{light.name}@{k}")
+            for k, (c, f) in enumerate(zip(centers, scales))]
+
+
+def size_steps(light: AreaLight, text: str) -> tuple[np.ndarray, np.ndarray]:
+    """The steps of a size sweep from ``--sizes F1,F2,...``: the light where it is, scaled by each factor.
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light swept.
+    text : str
+        Comma-separated factors > 0 on the light's size (1 = as the scene gives it).
+
+    Returns
+    -------
+    centers : (K, 3) float64 ndarray
+        The light's centre at every step.
+    scales : (K,) float64 ndarray
+        The factors.
+
+    Raises
+    ------
+    SceneError
+        For a list that is not positive finite numbers.
+    """
+    try:
+        scales = np.array([float(x) for x in str(text).split(",") if x.strip()], np.float64)
+    except ValueError:
+        scales = np.array([np.nan])
+    if len(scales) < 1 or not np.isfinite(scales).all() or (scales <= 0).any():
+        raise SceneError("sweep", "--sizes", f"needs comma-separated factors > 0 on the light's size (e.g. "
+                         f"0.5,1,2), got {text!r}")
+    return np.repeat(np.asarray(light.center, np.float64)[None], len(scales), axis=0), scales
 
 
 def sweep_field(scene: Scene, centers: np.ndarray, light: int | str = 0, max_edge: float | None = None,
                 lb_resolution: int = config.DEFAULT_LB_RESOLUTION, terminator: str = "smooth",
-                progress: Callable[[int], object] | None = None) -> tuple[pyvista.PolyData, Scene]:
+                progress: Callable[[int], object] | None = None,
+                scales: np.ndarray | None = None) -> tuple[pyvista.PolyData, Scene]:
     """Occlusion of ``light`` at each of ``centers`` at every receiver vertex, and its mean over the steps.
 
     Parameters
@@ -151,12 +192,14 @@ def sweep_field(scene: Scene, centers: np.ndarray, light: int | str = 0, max_edg
         As in :func:`lightbuffer_viz.fields.occlusion_field`.
     progress : callable, optional
         ``progress(k)`` after each chunk of ``k`` point evaluations.
+    scales : (K,) array_like of float, optional
+        The light's size at each step, a factor on its own (:func:`sweep_lights`; :func:`size_steps`).
 
     Returns
     -------
     field : pyvista.PolyData
         Point arrays ``occlusion_<k>`` and ``state_<k>`` per step, ``mean_occlusion``; field data
-        ``sweep_centers`` (K, 3) and the timings of :func:`~lightbuffer_viz.fields.scene_field`.
+        ``sweep_centers`` (K, 3), ``sweep_scales`` (K,) and the timings of :func:`~lightbuffer_viz.fields.scene_field`.
     sweep_scene : Scene
         The scene with one light per step (for the views).
 
@@ -172,7 +215,7 @@ def sweep_field(scene: Scene, centers: np.ndarray, light: int | str = 0, max_edg
     centers = np.asarray(centers, np.float64)
     if centers.ndim != 2 or centers.shape[1] != 3 or len(centers) < 1:
         raise SceneError(scene.source, "sweep centers", f"needs (K, 3) points, K >= 1, got shape {centers.shape}")
-    swept = scene_with_lights(scene, sweep_lights(scene.light(light), centers))
+    swept = scene_with_lights(scene, sweep_lights(scene.light(light), centers, scales))
     if max_edge is None:
         lo, hi = scene.bounds(False)
         max_edge = float(np.linalg.norm(hi - lo)) * config.FIELD_UNIFORM_EDGE
@@ -180,4 +223,5 @@ def sweep_field(scene: Scene, centers: np.ndarray, light: int | str = 0, max_edg
     occ = np.stack([np.asarray(field.point_data[f"occlusion_{k}"]) for k in range(len(centers))])
     field.point_data["mean_occlusion"] = occ.mean(axis=0)
     field.field_data["sweep_centers"] = centers
+    field.field_data["sweep_scales"] = np.ones(len(centers)) if scales is None else np.asarray(scales, np.float64)
     return field, swept

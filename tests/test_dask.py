@@ -258,6 +258,35 @@ def test_sweep_steps_match_brute_force_and_the_mean_is_their_mean(scene):
         assert np.mean(occ[k][pick] != ref) < 0.02
 
 
+def test_a_size_sweep_scales_the_light_in_place_and_matches_brute_force(scene, tmp_path):
+    """--sizes: the light where it is at each factor; step k is the field of the light scaled by factor k
+    (brute force), the factor-1 step is the scene's own light, and a larger light casts a wider penumbra."""
+    from lightbuffer_viz.cli import main
+    from lightbuffer_viz.scene.variants import scaled_light, scene_with_lights
+    from lightbuffer_viz.sweep import size_steps, sweep_field
+
+    centers, scales = size_steps(scene.lights[0], "0.5,1,2")
+    np.testing.assert_array_equal(scales, [0.5, 1.0, 2.0])
+    field, _ = sweep_field(scene, centers, max_edge=0.6, scales=scales)
+    np.testing.assert_array_equal(np.asarray(field.field_data["sweep_scales"]), scales)
+    occ = np.stack([np.asarray(field.point_data[f"occlusion_{k}"]) for k in range(3)])
+    flat = np.flatnonzero(np.asarray(field.point_data["curved"]) == 0)
+    pick = np.random.default_rng(1).choice(flat, 300, replace=False)
+    q = np.asarray(field.point_data["query_points"])[pick]
+    for k, f in enumerate(scales):
+        light = scaled_light(scene.lights[0], f)
+        ref = lb.occlusion(scene_with_lights(scene, [light]), q, method="reference")
+        assert np.abs(occ[k][pick] - ref).max() <= 2.0 / light.n_luxels  # ties only
+    np.testing.assert_array_equal(occ[1][pick], lb.occlusion(scene, q))  # factor 1: the light as given
+    penumbra = [(np.asarray(field.point_data[f"state_{k}"]) == 1).sum() for k in range(3)]
+    assert penumbra[0] < penumbra[1] < penumbra[2]
+    for bad in ("0,1", "a,b", ""):
+        with pytest.raises(SceneError, match="--sizes"):
+            size_steps(scene.lights[0], bad)
+    assert main(["sweep", "sphere_on_plane", "--sizes", "1,3", "--max-edge", "0.8", "--no-png",
+                 "-o", str(tmp_path)]) == 0
+
+
 def test_sweep_with_scheduler_writes_the_same_vtp(client, tmp_path):
     import pyvista as pv
 
