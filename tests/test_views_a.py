@@ -213,3 +213,31 @@ def test_explain_clusters_against_brute_force(scene, lbview):
     assert np.array_equal(vis, full)
     # the leaf triangles handled one by one are not in any filled cluster
     assert not set(np.concatenate(info.cluster_triangles).tolist()) & set(info.candidates.tolist())
+
+
+def test_region_axes_get_round_steps():
+    """The light-buffer panel's region-index ticks: a 1-2-5 step giving at most 6 intervals, the smallest such."""
+    from lightbuffer_viz.viz.lightbuffer_view import region_step
+
+    for n in range(1, 300):
+        step = region_step(n)
+        mant = step / 10 ** int(np.floor(np.log10(step)))
+        assert mant in (1, 2, 5) and -(-n // step) <= 6, (n, step)
+        smaller = [m * 10 ** k for k in range(4) for m in (1, 2, 5) if m * 10 ** k < step]
+        assert all(-(-n // s) > 6 for s in smaller), (n, step)
+
+
+def test_the_zoomed_regions_start_and_end_on_the_step(scene, lbview):
+    """The panel's shown regions end on multiples of the tick step (or the grid's edge) and hold the point's
+    neighbourhood."""
+    from lightbuffer_viz.viz.lightbuffer_view import region_step, zoom_range
+
+    setup, info = lb.ShadowSetup(scene, 0, 64, engine="lightbuffer"), lbview[1]
+    b = setup.buffer.resolution
+    ranges = zoom_range(setup.buffer, info)
+    for axis, (lo, hi) in enumerate(ranges):
+        step = region_step(hi - lo + 1)
+        assert lo % step == 0 and ((hi + 1) % step == 0 or hi == b - 1)
+        assert 0 <= lo <= hi < b
+        n_lo, n_hi = info.neighbourhood[2 * axis:2 * axis + 2]
+        assert lo <= n_lo <= n_hi <= hi

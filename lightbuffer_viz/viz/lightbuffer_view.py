@@ -173,8 +173,35 @@ def zoom_range(buf: LightBuffer, info: Explanation, margin: float = 0.15
     out = []
     for lo, hi in ((ix.min(), ix.max()), (iy.min(), iy.max())):
         pad = int(np.ceil(margin * (hi - lo + 1)))
-        out.append((int(max(0, lo - pad)), int(min(b - 1, hi + pad))))
+        lo, hi = int(max(0, lo - pad)), int(min(b - 1, hi + pad))
+        step = region_step(hi - lo + 1)  # the ends on multiples of the axis' step: round region indices
+        lo, end = step * (lo // step), min(b, step * -(-(hi + 1) // step))
+        out.append((lo, end - 1))
     return tuple(out)
+
+
+def region_step(n: int, most: int = 6) -> int:
+    """The step of round region-index ticks (1, 2, 5, 10, 20, ...) giving at most ``most`` intervals over
+    ``n`` regions.
+
+    Parameters
+    ----------
+    n : int
+        Regions along the axis.
+    most : int, default 6
+        The most intervals.
+
+    Returns
+    -------
+    int
+    """
+    k = 0
+    while True:
+        for m in (1, 2, 5):
+            step = m * 10 ** k
+            if -(-int(n) // step) <= most:
+                return step
+        k += 1
 
 
 def _frame_left(p, buf, rx, ry):
@@ -203,10 +230,12 @@ def _region_axes(p, buf, rx, ry):
     for key, pa, pb, rng, title in (("ix", (a, c, 0.0), (b, c, 0.0), (rx[0], rx[1] + 1), "lb-region column ix"),
                                     ("iy", (a, d, 0.0), (a, c, 0.0), (ry[1] + 1, ry[0]), "")):
         n = int(rng[1] - rng[0]) if key == "ix" else int(rng[0] - rng[1])
-        r = p.add_ruler(pa, pb, title=title, number_labels=min(n, 6) + 1, label_format="%.0f",
-                        font_size_factor=0.7, label_color="black", tick_color="black")
+        step = region_step(n)
+        whole = n % step == 0 and min(rng) % step == 0  # ends on the step: a label on every multiple of it
+        r = p.add_ruler(pa, pb, title=title, number_labels=n // step + 1 if whole else min(n, 6) + 1,
+                        label_format="%.0f", font_size_factor=0.7, label_color="black", tick_color="black")
         r.SetRange(*rng)
-        r.AdjustLabelsOn()
+        r.SetAdjustLabels(not whole)  # else (the grid's far edge cut the range) VTK's own round labels
         r.GetTitleTextProperty().SetColor(0.0, 0.0, 0.0)
         p.remove_actor(r, render=False)
         p.add_actor(r, name=f"axis_{key}", reset_camera=False, pickable=False)  # named (add_ruler names none)
