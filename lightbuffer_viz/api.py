@@ -30,8 +30,8 @@ from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows, trace
 from .engine.parallel import for_ranges
 from .engine.point_grid import build_point_grid, grid_points_visibility
 from .engine.project import MAX_POLY, project_vertices
-from .engine.reference import reference_visibility
-from .errors import SceneError
+from .engine.reference import reference_ray_visibility, reference_visibility
+from .errors import EngineError, SceneError
 from .scene.validate import describe, integer, real_array
 
 if TYPE_CHECKING:
@@ -46,6 +46,11 @@ METHODS = ("clusters", "lightbuffer", "reference")
 #: the exact engines: the cluster hierarchy (default; docs/design.md §9) and the paper's light buffer
 ENGINES = ("clusters", "lightbuffer")
 STATE_NAMES = ("lit", "penumbra", "umbra")
+#: the one refusal of what distant lights do not run on yet
+DISTANT_ONLY = ("distant lights run on the clusters engine (engine='clusters'); the light-buffer engine and "
+                "renders of distant lights are not built yet")
+#: a distant light's culling rectangle on d = 0: the whole plane, as far as float64 goes (hierarchy._planes)
+DISTANT_CLIP = np.array([-1e300, 1e300, -1e300, 1e300])
 
 
 class ShadowSetup:
@@ -94,12 +99,20 @@ class ShadowSetup:
         memory.require(scene.n_triangles * memory.BYTES_PER_TRIANGLE, f"the light structures of {scene.n_triangles:,} "
                        "triangles", "use coarser meshes (a primitive's resolution, or a decimated mesh)")
         lt = self.light
-        self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
         self.scale = scene.size
+        self.distant = lt.is_distant
+        if self.distant:
+            if engine != "clusters":
+                raise EngineError(DISTANT_ONLY)
+            # the frame's origin beyond the scene along the light's direction: every caster at d > 0, so the
+            # plane d = 0 can hold each point's virtual luxels (docs/design.md §14; hierarchy_occlusion)
+            self.frame = LightFrame(scene.center + self.scale * lt.direction, lt.u, lt.v, lt.w)
+        else:
+            self.frame = LightFrame(lt.center, lt.u, lt.v, lt.w)
         self._tris = None
         self.luxels = make_luxels(lt.mask, lt.samples, lt.cell_origin, lt.cell_size, lt.weight_grid(),
                                   lt.pattern == "grid" or lt.grid == (1, 1),
-                                  self.scale, config.BOUND_SLACK)
+                                  1.0 if self.distant else self.scale, config.BOUND_SLACK, distant=self.distant)
         c = self.luxels.clip
         min_area = config.MIN_PROJECTED_AREA * (c[1] - c[0]) * (c[3] - c[2])
         self.tolerances = ho.Tolerances(float(self.scale), config.BOUND_SLACK, config.NEAR_PLANE, float(min_area))
@@ -108,7 +121,12 @@ class ShadowSetup:
         #: a one-luxel light's direction grid (engine "clusters"; engine/point_grid.py), else None
         self.grid = None
         t0 = time.perf_counter()
-        if engine == "clusters" and lt.n_luxels == 1:
+        if self.distant:
+            # each point's virtual luxels may lie anywhere on d = 0: the triangles' plane-side culling bounds
+            # are taken over the whole plane (a plane parallel to it is still culled, exactly)
+            self.hierarchy = for_light(scene_topology(scene), self.frame, DISTANT_CLIP)
+            self.kernel_args = (self.hierarchy, self.luxels, self.tolerances)
+        elif engine == "clusters" and lt.n_luxels == 1:
             j, i = np.argwhere(lt.mask)[0]
             self.grid = build_point_grid(self._tris_local(), np.arange(len(self.tris_world)), lt.samples[j, i],
                                          (j, i), config.BOUND_SLACK, config.NEAR_PLANE * self.scale)
@@ -154,6 +172,8 @@ class ShadowSetup:
     @property
     def buffer(self):
         """The paper's light buffer of this light (built on first use; the views of the method draw it)."""
+        if self.distant:
+            raise EngineError(DISTANT_ONLY)
         if self._buffer is None:
             self._buffer = build_light_buffer(self._tris_local(), self.lb_resolution, self.luxels.clip,
                                               self.scale, config.BOUND_SLACK, config.DEGENERATE_AREA)
@@ -350,7 +370,11 @@ class ShadowSetup:
         ------
         SceneError
             When ``point`` is not three finite numbers.
+        EngineError
+            For a distant light (its explanations, drawn on each point's own lattice, are not built yet).
         """
+        if self.distant:
+            raise EngineError("explanations of distant lights are not built yet (" + DISTANT_ONLY + ")")
         p = real_array(point, "ShadowSetup.explain", "point", (3,))
         local = np.ascontiguousarray(to_light(p, self.frame))
         rows = np.empty(len(self.luxels.rows), np.uint64)
@@ -456,12 +480,15 @@ class ShadowSetup:
             When ``points`` is not an (N, 3) array of finite numbers.
         """
         pts = _points(points, self.scene.source)
-        lux = self.light.luxel_positions()
+        lux = self.light.luxel_directions() if self.distant else self.light.luxel_positions()
         out = np.empty((len(pts), len(lux)), bool)
         chunk = max(1, config.POINT_CHUNK // 16)
         for s in range(0, len(pts), chunk):
             e = min(s + chunk, len(pts))
-            reference_visibility(pts[s:e], lux, self.tris_world, self.frame.center, self.frame.w, out[s:e])
+            if self.distant:  # rays along the luxels' directions with no far end
+                reference_ray_visibility(pts[s:e], lux, self.tris_world, out[s:e])
+            else:
+                reference_visibility(pts[s:e], lux, self.tris_world, self.frame.center, self.frame.w, out[s:e])
             if progress is not None:
                 progress(e - s)
         return out

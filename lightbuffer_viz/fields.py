@@ -207,7 +207,8 @@ def refinement_edges(scene: Scene, vertices: ArrayLike) -> tuple[float, np.ndarr
     out = []
     for light in scene.lights:
         x0, x1, y0, y1 = light.extent
-        dist = float(np.linalg.norm(light.center - 0.5 * (lo + hi)))
+        # a distant light's extent is already an angle (tangent coordinates); a finite one's over its distance
+        dist = 1.0 if light.is_distant else float(np.linalg.norm(light.center - 0.5 * (lo + hi)))
         width = 0.0 if light.is_point else max(x1 - x0, y1 - y0) / max(dist, 1e-300) * diag * config.PENUMBRA_GAP
         edge = width / config.EDGES_PER_PENUMBRA if width > 0 else start / 32
         out.append(min(max(edge, start / 64), start))
@@ -578,7 +579,9 @@ def _field(base, scene, lb_resolution, max_edge, refine, min_edge, tolerance, te
         rows, stats = setup.rows(q, progress)
         out = setup.occlusion_from_rows(rows)
         if terminator == "smooth":  # nothing behind the smooth surface's tangent plane is seen
-            cut, above = tangent_cut(q, normals, scene.lights[li].luxel_positions(), curved)
+            lt = scene.lights[li]
+            cut, above = tangent_cut(q, normals, lt.luxel_directions() if lt.is_distant else lt.luxel_positions(),
+                                     curved, directions=lt.is_distant)
             if len(cut):
                 out[cut] = setup.occlusion_from_visible(rows_to_bool(rows[cut], setup.light.mask) & above)
         candidates[li] += float(stats[:, 1].sum()) if len(stats) else 0.0

@@ -520,8 +520,8 @@ def hanika_shift(points: np.ndarray, tri: np.ndarray, normals: np.ndarray, bary:
     return points - ((bary * below)[:, :, None] * normals).sum(1)
 
 
-def tangent_cut(points: np.ndarray, normals: np.ndarray, luxels: np.ndarray, where: np.ndarray | None = None
-               ) -> tuple[np.ndarray, np.ndarray]:
+def tangent_cut(points: np.ndarray, normals: np.ndarray, luxels: np.ndarray, where: np.ndarray | None = None,
+                directions: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Which points see some luxel below their tangent plane, and which luxels they see above it.
 
     The smooth surface's own occlusion, the second half of the ``"smooth"``
@@ -538,6 +538,9 @@ def tangent_cut(points: np.ndarray, normals: np.ndarray, luxels: np.ndarray, whe
         World positions of the luxel samples.
     where : (N,) bool ndarray, optional
         Only these points (the others, and points with a zero normal, are never cut).
+    directions : bool, default False
+        ``luxels`` are a distant light's directions toward its luxels (``AreaLight.luxel_directions``), the
+        same from every point.
 
     Returns
     -------
@@ -546,14 +549,20 @@ def tangent_cut(points: np.ndarray, normals: np.ndarray, luxels: np.ndarray, whe
     above : (M, L) bool ndarray
         For those points, the luxels strictly in front of it.
     """
-    centre = luxels.mean(axis=0)
-    radius = float(np.linalg.norm(luxels - centre, axis=1).max()) if len(luxels) else 0.0
-    some = ((centre - points) * normals).sum(1) <= radius  # some luxel may be behind
+    if directions:  # a luxel is behind the tangent plane where its direction is
+        some = np.ones(len(points), bool)
+    else:
+        centre = luxels.mean(axis=0)
+        radius = float(np.linalg.norm(luxels - centre, axis=1).max()) if len(luxels) else 0.0
+        some = ((centre - points) * normals).sum(1) <= radius  # some luxel may be behind
     some &= (normals != 0).any(axis=1)
     if where is not None:
         some &= where
     near = np.nonzero(some)[0]
-    above = np.einsum("mlk,mk->ml", luxels[None, :, :] - points[near, None, :], normals[near]) > 0
+    if directions:
+        above = normals[near] @ luxels.T > 0
+    else:
+        above = np.einsum("mlk,mk->ml", luxels[None, :, :] - points[near, None, :], normals[near]) > 0
     keep = ~above.all(axis=1)
     return near[keep], above[keep]
 

@@ -30,13 +30,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import memory
-from .api import ShadowSetup, occlusion_state, warmup
+from .api import DISTANT_ONLY, ShadowSetup, occlusion_state, warmup
 from .cluster import current as current_session, run_bands
 from .colour import box_downsample, ciede2000, light_rgb
 from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, surface_labels
 from .engine.depth_buffer import render_depth_buffer
 from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, encode_srgb8, shade
-from .errors import SceneError
+from .errors import EngineError, SceneError
 from .plan import make_plan
 from .scene.scene import Camera, default_camera
 from .scene.variants import scene_with_luxels
@@ -226,8 +226,11 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
     SceneError
         When the scene has no light, or for invalid settings.
     EngineError
-        When the render's pixels and triangles would not fit in memory.
+        When the render's pixels and triangles would not fit in memory, or the scene has a distant light
+        (renders of distant lights are not built yet).
     """
+    if any(light.is_distant for light in scene.lights):
+        raise EngineError(DISTANT_ONLY)
     settings = (settings or RenderSettings()).validated(scene.source)
     if not scene.lights:
         raise SceneError(scene.source, "lights", "rendering needs at least one light")

@@ -104,6 +104,9 @@ class Work(NamedTuple):
     rows: np.ndarray     # (64,) uint64: the visible bits of the point being walked
     stats: np.ndarray    # (N_STATS,) int64: its counters
     point: np.ndarray    # (1, 3) float64: a single light-local point (see point_visibility)
+    lattice: np.ndarray  # (4,) float64: a distant light's lattice seen from the point (distant_luxels)
+    clip: np.ndarray     # (4,) float64: its clip rectangle
+    samples: np.ndarray  # (64 * 64 * 2,) float64: its samples
 
 
 class Trace(NamedTuple):
@@ -139,7 +142,8 @@ def new_work():
     return Work(np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY), np.empty((2, 64)),
                 np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)),
                 np.empty((RAY_TEST, RAY_FIELDS)), np.empty((LEAF_RAYS, RAY_FIELDS)),
-                np.empty(64, np.uint64), np.zeros(N_STATS, np.int64), np.empty((1, 3)))
+                np.empty(64, np.uint64), np.zeros(N_STATS, np.int64), np.empty((1, 3)), np.empty(4), np.empty(4),
+                np.empty(64 * 64 * 2))
 
 
 @njit(cache=True, nogil=True)
@@ -362,6 +366,40 @@ def _facing(cone, k, wx, wy, wz, tol):
 
 
 @njit(cache=True, nogil=True)
+def distant_luxels(lattice, clip, samples, pa, pb, dp, lattice_p, clip_p, samples_p):
+    """A distant light's luxels seen from the light-local point ``(pa, pb, dp)``, ``dp > 0``, as a finite
+    light's on the plane ``d = 0`` (docs/design.md §14).
+
+    The ray from ``p`` along the luxel of tangent coordinates ``τ`` (direction ``τ_x u + τ_y v - w``)
+    reaches ``d = 0`` at ``(pa, pb) + dp τ`` after ``dp`` along ``-w``.  Every caster lies at ``d > 0``
+    (the frame's origin is beyond the scene), so the ray and the segment from ``p`` to that virtual luxel
+    cross the same triangles, and the finite walk decides the ray exactly with that lattice: the
+    "translation" of the design's plan, with the scaling by ``dp`` that puts the point back at its depth.
+
+    Parameters
+    ----------
+    lattice, clip : (4,) float64
+        The light's ``Luxels.lattice`` and ``Luxels.clip`` in tangent coordinates.
+    samples : (gy, gx, 2) float64
+        Its samples in tangent coordinates.
+    pa, pb, dp : float
+        The point (light-local).
+    lattice_p, clip_p : (4,) float64
+        Output: the lattice and clip rectangle on ``d = 0`` seen from the point (scene units).
+    samples_p : (gy, gx, 2) float64
+        Output: the samples seen from the point.
+    """
+    lattice_p[0], lattice_p[1] = pa + dp * lattice[0], pb + dp * lattice[1]
+    lattice_p[2], lattice_p[3] = dp * lattice[2], dp * lattice[3]
+    clip_p[0], clip_p[1] = pa + dp * clip[0], pa + dp * clip[1]
+    clip_p[2], clip_p[3] = pb + dp * clip[2], pb + dp * clip[3]
+    for j in range(samples.shape[0]):
+        for i in range(samples.shape[1]):
+            samples_p[j, i, 0] = pa + dp * samples[j, i, 0]
+            samples_p[j, i, 1] = pb + dp * samples[j, i, 1]
+
+
+@njit(cache=True, nogil=True)
 def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, trace):
     """Visible luxel bits of points ``n0 .. n1 - 1`` through the hierarchy (the walk above).
 
@@ -385,7 +423,9 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
         This thread's scratch (:func:`new_work`).
     out_rows : (N, gy) uint64
         Output: visible bits of each point walked.  A point with ``d <= 0``
-        (on or behind the light plane) sees nothing.
+        (on or behind the light plane) sees nothing; for a distant light
+        (``lux.distant``) it sees every luxel (nothing lies beyond ``d = 0``),
+        and every other point walks the finite light of :func:`distant_luxels`.
     out_stats : (N, N_STATS) int64
         Output: nodes visited, leaf triangles examined, triangles
         scan-converted, clusters filled, boundary edges filled.
@@ -415,9 +455,26 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     wpad = 4.0 * slack * scale
     rows = work.rows[:gy]
     stats = work.stats
+    distant = lux.distant
+    lattice_p, clip_p, samples_p = work.lattice, work.clip, work.samples[:gy * gx * 2].reshape((gy, gx, 2))
     for n in range(n0, n1):
         # one point's walk: it ends when the stack is empty or every luxel is hidden (top = -1)
         pa, pb, dp = points[n, 0], points[n, 1], points[n, 2]
+        if distant:
+            if not dp > 0.0:  # on or beyond d = 0, where nothing lies: the whole light is visible
+                for j in range(gy):
+                    out_rows[n, j] = rows_mask[j]
+                for k in range(N_STATS):
+                    out_stats[n, k] = 0
+                continue
+            # the finite light this point sees (every use of the light's geometry below reads these)
+            distant_luxels(lux.lattice, lux.clip, lux.samples, pa, pb, dp, lattice_p, clip_p, samples_p)
+            lattice, clip, samples = lattice_p, clip_p, samples_p
+            x0, y0, inv_dx, inv_dy = lattice[0], lattice[1], 1.0 / lattice[2], 1.0 / lattice[3]
+            pad_x = slack * (abs(clip[1] - clip[0]) + scale)
+            pad_y = slack * (abs(clip[3] - clip[2]) + scale)
+            cx0, cx1, cy0, cy1 = clip[0], clip[1], clip[2], clip[3]
+            min_area = tol.min_area * dp * dp
         for k in range(N_STATS):
             stats[k] = 0
         for j in range(gy):

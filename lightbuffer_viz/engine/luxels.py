@@ -36,6 +36,11 @@ class Luxels(NamedTuple):
         False (jittered) tests each sample against the polygon.
     weighted : bool
         True for a non-homogeneous light (weighted sums instead of popcount).
+    distant : bool
+        True for a distant light (docs/design.md §14): ``samples``, ``lattice``, ``clip`` and ``half`` are
+        then tangent coordinates ``τ`` (dimensionless), and the cluster walk sees, from each point
+        ``(a_p, b_p, d_p)``, the finite light whose luxels lie on the plane ``d = 0`` at
+        ``(a_p, b_p) + d_p τ`` (:func:`lightbuffer_viz.engine.hierarchy_occlusion.distant_luxels`).
     """
 
     rows: np.ndarray
@@ -46,13 +51,14 @@ class Luxels(NamedTuple):
     half: np.ndarray
     grid: bool
     weighted: bool
+    distant: bool = False
 
     @property
     def n_luxels(self):
         return int(sum(bin(int(r)).count("1") for r in self.rows))
 
 
-def make_luxels(mask, samples, cell_origin, cell_size, intensity, grid, scale, slack):
+def make_luxels(mask, samples, cell_origin, cell_size, intensity, grid, scale, slack, distant=False):
     """Build :class:`Luxels`.
 
     Parameters
@@ -66,6 +72,8 @@ def make_luxels(mask, samples, cell_origin, cell_size, intensity, grid, scale, s
         Scene size; pads the clip rectangle of tiny (point) lights.
     slack : float
         Relative padding of the clip rectangle.
+    distant : bool, default False
+        A distant light: the coordinates are tangent coordinates (pass ``scale=1``).
     """
     mask = np.asarray(mask, bool)
     gy, gx = mask.shape
@@ -86,4 +94,4 @@ def make_luxels(mask, samples, cell_origin, cell_size, intensity, grid, scale, s
     weights[mask] = 1.0 if intensity is None else np.asarray(intensity, float)[mask]
     return Luxels(rows=rows_from_mask(mask), samples=np.ascontiguousarray(s), weights=weights,
                   lattice=np.array([x0, y0, dx, dy]), clip=clip, half=half,
-                  grid=bool(grid), weighted=intensity is not None)
+                  grid=bool(grid), weighted=intensity is not None, distant=bool(distant))

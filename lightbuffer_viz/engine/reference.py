@@ -70,3 +70,59 @@ def reference_visibility(points, luxels, tris, light_center, light_w, out):
                     visible = False
                     break
             out[n, m] = visible
+
+
+@njit(parallel=True, cache=True, nogil=True)
+def reference_ray_visibility(points, directions, tris, out):
+    """Visibility of every (point, luxel) pair of a distant light: rays with no far end.
+
+    Luxel ``m`` is visible from ``p`` iff the ray ``p + s D_m``, ``s > 0``, crosses no triangle
+    (docs/design.md §14).  The same Möller–Trumbore test as :func:`reference_visibility`, with the
+    segment's far end removed.
+
+    Parameters
+    ----------
+    points : (N, 3) float64
+        World points (scene units).
+    directions : (L, 3) float64
+        World directions of the luxels, toward the light (any positive length).
+    tris : (T, 3, 3) float64
+        World triangles (degenerate ones never hit).
+    out : (N, L) bool
+        Output: True where the luxel is visible.
+    """
+    n_tri = tris.shape[0]
+    e1 = np.empty((n_tri, 3))
+    e2 = np.empty((n_tri, 3))
+    for t in range(n_tri):
+        for c in range(3):
+            e1[t, c] = tris[t, 1, c] - tris[t, 0, c]
+            e2[t, c] = tris[t, 2, c] - tris[t, 0, c]
+    for n in prange(points.shape[0]):
+        p0, p1, p2 = points[n, 0], points[n, 1], points[n, 2]
+        for m in range(directions.shape[0]):
+            d0, d1, d2 = directions[m, 0], directions[m, 1], directions[m, 2]
+            visible = True
+            for t in range(n_tri):
+                h0 = d1 * e2[t, 2] - d2 * e2[t, 1]
+                h1 = d2 * e2[t, 0] - d0 * e2[t, 2]
+                h2 = d0 * e2[t, 1] - d1 * e2[t, 0]
+                det = e1[t, 0] * h0 + e1[t, 1] * h1 + e1[t, 2] * h2
+                if det == 0.0:
+                    continue
+                inv = 1.0 / det
+                s0, s1, s2 = p0 - tris[t, 0, 0], p1 - tris[t, 0, 1], p2 - tris[t, 0, 2]
+                u = (s0 * h0 + s1 * h1 + s2 * h2) * inv
+                if u < 0.0 or u > 1.0:
+                    continue
+                q0 = s1 * e1[t, 2] - s2 * e1[t, 1]
+                q1 = s2 * e1[t, 0] - s0 * e1[t, 2]
+                q2 = s0 * e1[t, 1] - s1 * e1[t, 0]
+                v = (d0 * q0 + d1 * q1 + d2 * q2) * inv
+                if v < 0.0 or u + v > 1.0:
+                    continue
+                s = (e2[t, 0] * q0 + e2[t, 1] * q1 + e2[t, 2] * q2) * inv
+                if s > 0.0:
+                    visible = False
+                    break
+            out[n, m] = visible

@@ -24,11 +24,14 @@ import numpy as np
 
 from .. import config
 from ..errors import SceneError
-from .validate import integer, positive, real_array, vec3
+from .validate import integer, number, positive, real_array, vec3
 
 PATTERNS = ("grid", "jittered")
 #: the shapes a light may have (the loader's [[lights]] shape = ...)
-SHAPES = ("disk", "rectangle", "polygon", "mask", "point")
+SHAPES = ("disk", "rectangle", "polygon", "mask", "point", "distant")
+#: a distant light's angular diameter must be below this (degrees): its luxels are tangent coordinates
+#: ``tan`` of the angle off its direction, which stay well conditioned far below 90 degrees
+MAX_ANGULAR_DIAMETER = 30.0
 #: how a light's intensity falls off with the point lit (the paper's "attenuation factor", §4;
 #: see :mod:`lightbuffer_viz.engine.shading`)
 ATTENUATIONS = ("none", "inverse_square", "spot")
@@ -130,6 +133,14 @@ class AreaLight:
         full intensity inside ``spot_angle - spot_softness``, none outside ``spot_angle``.
     transmission : (gy, gx) float64 ndarray or None
         Window transmission in [0, 1] per luxel; None = an open window.
+    direction : (3,) float64 ndarray or None
+        A distant light's unit direction *toward* the light (``w = -direction``); None for a finite light.
+        A distant light's ``center`` is the origin, a placeholder: the engine puts its frame's origin
+        beyond the scene along ``direction`` (docs/design.md §14), and its luxel coordinates
+        (``cell_origin``, ``cell_size``, ``samples``, ``radius``) are tangent coordinates ``τ``, not
+        scene units.
+    angular_diameter : float or None
+        A distant light's angular diameter in degrees; None for a finite light.
     frame_given : tuple or None
         ``(center, aim, up)`` as given when the frame was made (``up`` None for the default), so a scene
         writer can write back the very values that rebuild this frame (:func:`light_frame` of them);
@@ -157,6 +168,8 @@ class AreaLight:
     spot_softness: float = 5.0  # degrees; inner half-angle = spot_angle - spot_softness
     transmission: np.ndarray | None = None  # window transmission per luxel (gy, gx) in [0, 1]
     frame_given: tuple | None = field(default=None, repr=False)  # (center, aim, up) the frame was made from
+    direction: np.ndarray | None = None  # a distant light's unit direction toward it; None: a finite light
+    angular_diameter: float | None = None  # a distant light's angular diameter, degrees
 
     # ----------------------------------------------------------- constructors
     @classmethod
@@ -213,6 +226,81 @@ class AreaLight:
 
         return cls._build(center, aim, up, "disk", (-r, r, -r, r), g, inside, pattern, seed, intensity,
                           name, source, field, radius=r)
+
+    @classmethod
+    def distant(cls, direction: "np.typing.ArrayLike", angular_diameter: float, luxels: int = 16,
+                pattern: str = "grid", seed: int = 0, intensity: "np.typing.ArrayLike | None" = None,
+                up: "np.typing.ArrayLike | None" = None, name: str = "light", source: str = "<arrays>",
+                field: str = "light") -> "AreaLight":
+        """A light at infinity seen as a disk of ``angular_diameter`` degrees (the sun: about 0.53).
+
+        Its luxels are directions: luxel ``i`` is the direction ``direction + τ_x u + τ_y v`` (up to
+        length), with ``τ`` on the ``luxels x luxels`` grid over the disk ``|τ| <= tan α`` (``α`` half
+        the angular diameter) exactly as a disk light's cells lie on its disk (docs/design.md §14: the
+        gnomonic map sends the cone of half-angle ``α`` to that disk).  Luxel ``i`` is visible from ``p``
+        iff the ray from ``p`` along it hits no triangle.
+
+        Parameters
+        ----------
+        direction : (3,) array_like of float
+            Toward the light (any nonzero length; normalised).  ``w = -direction``.
+        angular_diameter : float
+            Degrees, ``0 < angular_diameter < MAX_ANGULAR_DIAMETER`` (30).
+        luxels : int, default 16
+            ``G``: a ``G x G`` grid over the disk's bounding square, 1..64.
+        pattern : {"grid", "jittered"}, default "grid"
+            Sample at the cell centres, or at one seeded random point of each cell inside the disk.
+        seed : int, default 0
+            Seed of the jittered pattern.
+        intensity : (G, G) array_like of float, optional
+            Relative luxel intensities, >= 0 (default uniform; limb darkening, for instance).
+        up : (3,) array_like of float, optional
+            Up direction of the light frame (see :func:`light_frame`).
+        name : str, default "light"
+            The light's name.
+        source, field : str
+            Where the light comes from (file and dotted field), for errors.
+
+        Returns
+        -------
+        AreaLight
+            The light (``shape="distant"``; ``radius`` is ``tan α``, in tangent coordinates).
+
+        Raises
+        ------
+        SceneError
+            For a zero or non-finite direction, an angular diameter outside (0, 30) degrees, or any other
+            invalid argument (the message names ``field`` and the key).
+
+        Examples
+        --------
+        >>> from lightbuffer_viz import AreaLight
+        >>> AreaLight.distant((0, 0, 1), 0.53, luxels=8).n_luxels
+        52
+        """
+        s = vec3(direction, source, f"{field}.direction")
+        length = float(np.linalg.norm(s))
+        if not length > 0.0:
+            raise SceneError(source, f"{field}.direction", "must be a nonzero vector (toward the light)")
+        s = s / length
+        ang = number(angular_diameter, source, f"{field}.angular_diameter")
+        if not 0.0 < ang < MAX_ANGULAR_DIAMETER:
+            raise SceneError(source, f"{field}.angular_diameter", f"must be > 0 and < {MAX_ANGULAR_DIAMETER:g} "
+                             f"(degrees; the sun is about 0.53), got {ang!r}")
+        r = float(np.tan(np.radians(ang / 2.0)))
+        g = _grid_size(luxels, source, field, square=True)
+
+        def inside(x, y):
+            return x * x + y * y <= r * r * (1 + config.DISK_EDGE_SLACK)
+
+        light = cls._build(s, np.zeros(3), up, "distant", (-r, r, -r, r), g, inside, pattern, seed, intensity,
+                           name, source, field, radius=r)
+        light.center = np.zeros(3)
+        light.direction = s
+        light.angular_diameter = ang
+        # the direction as given (a writer writes it back: normalising twice may move the last bit)
+        light.frame_given = (vec3(direction, source, f"{field}.direction"),) + light.frame_given[1:]
+        return light
 
     @classmethod
     def point(cls, center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", name: str = "light",
@@ -434,7 +522,8 @@ class AreaLight:
         u, v, w = light_frame(center, aim, up, source, field)
         gx, gy = grid
         x0, x1, y0, y1 = (float(e) for e in ext)
-        size_field = f"{field}." + {"disk": "radius", "polygon": "vertices"}.get(shape, "width")
+        size_field = f"{field}." + {"disk": "radius", "polygon": "vertices",
+                                    "distant": "angular_diameter"}.get(shape, "width")
         span = max(x1 - x0, y1 - y0)
         if not max(abs(x0), abs(x1), abs(y0), abs(y1)) <= config.MAX_COORDINATE:
             raise SceneError(source, size_field, f"the light extends {span:.3g}; supported: up to "
@@ -497,6 +586,10 @@ class AreaLight:
             size = "a point"
         gx, gy = self.grid
         kind = "weighted" if self.intensity is not None else "homogeneous"
+        if self.is_distant:
+            return (f"AreaLight {self.name!r}: distant, {self.angular_diameter:.4g} degrees across, toward "
+                    f"{reprs.vec(self.direction)}; {self.n_luxels} luxel{'s' if self.n_luxels != 1 else ''} on "
+                    f"{gx} x {gy} ({self.pattern}, {kind})")
         return (f"AreaLight {self.name!r}: {self.shape}, {size}, at {reprs.vec(self.center)} facing "
                 f"{reprs.vec(self.w)}; {self.n_luxels} luxel{'s' if self.n_luxels != 1 else ''} on {gx} x {gy} "
                 f"({self.pattern}, {kind})"
@@ -507,6 +600,11 @@ class AreaLight:
     def grid(self) -> tuple[int, int]:
         """``(gx, gy)``: columns and rows of the luxel grid."""
         return self.mask.shape[1], self.mask.shape[0]
+
+    @property
+    def is_distant(self) -> bool:
+        """Whether the light is at infinity (:meth:`distant`): its luxels are directions."""
+        return self.direction is not None
 
     @property
     def n_luxels(self) -> int:
@@ -541,9 +639,39 @@ class AreaLight:
         -------
         (L, 3) float64 ndarray
             World coordinates.
+
+        Raises
+        ------
+        SceneError
+            For a distant light, whose luxels are directions (:meth:`luxel_directions`).
         """
+        if self.is_distant:
+            raise SceneError("<light>", f"{self.name}.luxels", "a distant light's luxels are directions, not "
+                             "positions (luxel_directions)")
         xy = self.luxel_offsets()
         return self.center + xy[:, :1] * self.u + xy[:, 1:] * self.v
+
+    def luxel_directions(self) -> np.ndarray:
+        """(L, 3) float64 world directions toward a distant light's luxels, in luxel order.
+
+        Luxel ``i`` of tangent coordinates ``τ`` is the direction ``direction + τ_x u + τ_y v`` (not
+        normalised: its component along ``direction`` is 1).
+
+        Returns
+        -------
+        (L, 3) float64 ndarray
+            World directions.
+
+        Raises
+        ------
+        SceneError
+            For a finite light (its luxels are positions: :meth:`luxel_positions`).
+        """
+        if not self.is_distant:
+            raise SceneError("<light>", f"{self.name}.luxels", "only a distant light's luxels are directions "
+                             "(luxel_positions)")
+        t = self.luxel_offsets()
+        return self.direction + t[:, :1] * self.u + t[:, 1:] * self.v
 
     def weight_grid(self) -> np.ndarray | None:
         """(gy, gx) float64 luxel weights: intensity x window transmission; None when both are absent.

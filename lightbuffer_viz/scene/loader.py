@@ -41,7 +41,7 @@ Format (all tables but ``[[meshes]]`` optional)::
 
     [[lights]]                   # zero or more
     name = "key"                 # default "light<k>"
-    shape = "disk"               # disk | rectangle | polygon | mask | point
+    shape = "disk"               # disk | rectangle | polygon | mask | point | distant
     center = [0, -8, 15]
     aim = [0, 0, 0.5]            # default: centre of the meshes' bounding box
     up = [0, 0, 1]               # up, pattern, seed, intensity: not for point
@@ -51,6 +51,8 @@ Format (all tables but ``[[meshes]]`` optional)::
     #   mask lights take radius (equal-area radius of the lit cells) or width
     vertices = [[0, 0], [1, 0], [0, 1]]   # polygon, light-plane (u, v) offsets
     mask = "../lights/paper_disk_16x16_100.txt"   # mask (see load_mask)
+    direction = [0.3, -0.5, 0.8] # distant: toward the light (no center, aim or attenuation)
+    angular_diameter = 0.53      # distant: degrees, 0 < a < 30 (the sun: about 0.53)
     luxels = 16                  # 1..64, or [gx, gy] for rectangle / polygon (not for mask, point)
     pattern = "grid"             # grid | jittered
     seed = 0
@@ -119,6 +121,7 @@ _LIGHT_SHAPE_KEYS = {
     "polygon": (("vertices", "luxels"), ("vertices",)),
     "mask": (("mask", "radius", "width", "height"), ("mask",)),
     "point": ((), ()),
+    "distant": (("direction", "angular_diameter", "luxels"), ("direction", "angular_diameter")),
 }
 #: every key some mesh / light may have: a misspelt key is reported before anything else
 _ANY_MESH_KEY = set(_MESH_COMMON + _MESH_SOURCES + ("rotate_deg", "tolerance")).union(*(p for _, p in PRIMITIVES.values()))
@@ -435,11 +438,19 @@ def _light(t, k, base, centre):
     if "luxels" in t and shape in ("mask", "point"):
         why = "the mask file sets the luxel grid" if shape == "mask" else "a point light is one luxel"
         raise SceneError(src, t.at("luxels"), f"not allowed with shape = {shape!r} ({why})")
-    t.allow(_LIGHT_COMMON + own + (_LIGHT_AREA if shape != "point" else ()))
-    t.require("center", *required)
+    if shape == "distant":  # at infinity: a direction, no centre or aim, no fall-off
+        common = tuple(key for key in _LIGHT_COMMON if key not in ("center", "aim", "attenuation", "spot_angle",
+                                                                   "spot_softness"))
+        t.allow(common + own + _LIGHT_AREA)
+    else:
+        t.allow(_LIGHT_COMMON + own + (_LIGHT_AREA if shape != "point" else ()))
+    t.require(*(() if shape == "distant" else ("center",)), *required)
     where = {"name": t.get("name", text, f"light{k}"), "source": src, "field": t.field}
-    center, aim = t.data["center"], t.data.get("aim", centre)
-    if shape == "point":
+    center, aim = t.data.get("center"), t.data.get("aim", centre)
+    if shape == "distant":
+        kwargs = {key: t.data[key] for key in own + _LIGHT_AREA if key in t and key != "transmission"}
+        light = AreaLight.distant(**kwargs, **where)
+    elif shape == "point":
         light = AreaLight.point(center, aim, **where)
     else:
         kwargs = {key: t.data[key] for key in own + _LIGHT_AREA if key in t and key != "transmission"}

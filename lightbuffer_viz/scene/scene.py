@@ -231,6 +231,8 @@ class Scene:
             size).
         """
         light = self.lights[k]
+        if light.is_distant:  # at infinity: every vertex is in front of it
+            return
         # each mesh against a tolerance of its own size (a far, unrelated mesh must not change the verdict)
         ahead = [float(((m.vertices - light.center) @ light.w).max()) > config.MIN_CASTER_DEPTH * _diagonal(m.vertices)
                  for m in self.meshes if m.n_vertices]
@@ -246,7 +248,7 @@ class Scene:
         return sum(m.n_faces for m in self.meshes)
 
     def bounds(self, with_lights: bool = True) -> np.ndarray:
-        """(2, 3) bounding box of the meshes (and of the lights' outlines).
+        """(2, 3) bounding box of the meshes (and of the finite lights' outlines).
 
         Parameters
         ----------
@@ -260,7 +262,7 @@ class Scene:
         """
         pts = [m.bounds() for m in self.meshes if m.n_vertices]
         if with_lights:
-            pts += [light.outline_world(16) for light in self.lights]
+            pts += [light.outline_world(16) for light in self.lights if not light.is_distant]
         allp = np.vstack(pts)
         return np.stack([allp.min(0), allp.max(0)])
 

@@ -242,6 +242,8 @@ def light_table(light, mask_file=None, index=0, mask_now=None):
     aim, a mask light without its file).
     """
     where = f"lights[{index}]"
+    if light.is_distant:
+        return _distant_table(light, index)
     frame = _frame_values(light)
     if frame is None:
         raise SceneError("<writer>", where, f"light {light.name!r}: no centre, aim and up rebuild its frame exactly")
@@ -293,6 +295,31 @@ def light_table(light, mask_file=None, index=0, mask_now=None):
             return table
     raise SceneError("<writer>", where, f"light {light.name!r} would not load back identically "
                      f"(it differs in {', '.join(differs)})")
+
+
+def _distant_table(light, index):
+    """The ``[[lights]]`` table of a distant light (:meth:`AreaLight.distant`), checked to load back."""
+    direction, _, up = light.frame_given
+    t = {"name": light.name, "shape": "distant", "direction": _plain(direction),
+         "angular_diameter": float(light.angular_diameter), "luxels": _luxels(light)}
+    if up is not None:
+        t["up"] = _plain(up)
+    if light.pattern != "grid":
+        t["pattern"] = light.pattern
+    if light.seed != 0:
+        t["seed"] = int(light.seed)
+    if light.intensity is not None:
+        t["intensity"] = _plain(light.intensity)
+    if light.transmission is not None:
+        t["transmission"] = _plain(light.transmission)
+    for name, key in (("temperature", "color_temperature"), ("illuminant", "illuminant"), ("power", "power")):
+        if name in light.color:
+            t[key] = _plain(light.color[name])
+    differs = light_differences(light, light_from_table(t, "<writer>", Path.cwd(), np.zeros(3), index))
+    if differs:
+        raise SceneError("<writer>", f"lights[{index}]", f"light {light.name!r} would not load back identically "
+                         f"(it differs in {', '.join(differs)})")
+    return t
 
 
 def _insert_after(table, key, extra):
