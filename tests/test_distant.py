@@ -279,3 +279,10 @@ luxels = 8
     assert np.all(occ[ground & (r > 1.5)] == 0)  # the sun at the zenith: the shadow is a disk under the sphere
     assert np.all(occ[ground & (r < 0.8)] == 1)
     assert ((occ[ground] > 0) & (occ[ground] < 1)).any()
+
+
+def test_captions_name_a_distant_light_by_its_angle():
+    from lightbuffer_viz.viz.common import light_size
+
+    assert light_size(AreaLight.distant((0, 0, 1), 0.53)) == "distant, 0.53\N{DEGREE SIGN} across"
+    assert "distant, 0.53 degrees across" in repr(AreaLight.distant((0, 0, 1), 0.53, name="sun"))

@@ -314,6 +314,8 @@ def light_size(light: AreaLight) -> str:
     str
     """
     x0, x1, y0, y1 = light.extent
+    if light.is_distant:
+        return f"distant, {light.angular_diameter:g}\N{DEGREE SIGN} across"
     if light.is_point and not x1 > x0:
         return "point"
     if light.shape == "disk" and light.radius is not None:
