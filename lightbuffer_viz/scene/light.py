@@ -87,7 +87,8 @@ def light_frame(center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", up: "
 class AreaLight:
     """A planar light made of luxels.
 
-    Build it with :meth:`disk`, :meth:`rectangle`, :meth:`polygon`, :meth:`from_mask` or :meth:`point`;
+    Build it with :meth:`disk`, :meth:`rectangle`, :meth:`polygon`, :meth:`from_mask`, :meth:`point` or
+    :meth:`distant` (a light at infinity);
     the constructors validate their arguments, and the fields below are what they fill in.
 
     Parameters
