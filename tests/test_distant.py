@@ -286,3 +286,30 @@ def test_captions_name_a_distant_light_by_its_angle():
 
     assert light_size(AreaLight.distant((0, 0, 1), 0.53)) == "distant, 0.53\N{DEGREE SIGN} across"
     assert "distant, 0.53 degrees across" in repr(AreaLight.distant((0, 0, 1), 0.53, name="sun"))
+
+
+def test_the_classification_overview_points_toward_a_distant_light():
+    """The overview draws an arrow from the scene toward the light (not an outline at its placeholder centre)
+    and says its direction; the layout reads (no overlaps)."""
+    pytest.importorskip("pyvista")
+    from lightbuffer_viz.views import ViewOptions, draw_view
+    from tests.text_layout import check_layout
+
+    scene = load_scene("sphere_on_plane")
+    from lightbuffer_viz.scene.variants import scene_with_lights
+
+    scene = scene_with_lights(scene, [AreaLight.distant((-0.3, -0.5, 0.8), SUN, luxels=8, name="sun")])
+    p = draw_view("classification", scene, ViewOptions())
+    try:
+        ren = p.renderers[1]
+        assert "light_outline" not in ren.actors
+        a, b = np.asarray(ren.actors["light_axis"].mapper.dataset.points)[[0, -1]]
+        toward = (b - a) / np.linalg.norm(b - a)
+        np.testing.assert_allclose(toward, np.array([-0.3, -0.5, 0.8]) / np.linalg.norm([-0.3, -0.5, 0.8]),
+                                   atol=1e-6)
+        title = ren.actors["overview_title"]
+        text = title.GetInput() if hasattr(title, "GetInput") else title.GetText(2)
+        assert "distant, toward (-0.30, -0.51, 0.81)" in text
+        check_layout(p)
+    finally:
+        p.close()

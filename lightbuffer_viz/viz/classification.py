@@ -12,6 +12,7 @@ The view only draws: the states come from the field (i.e. the engine).
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -261,15 +262,25 @@ def classification_plotter(scene: Scene, field: pyvista.PolyData, light: int | s
     p.subplot(0, 1)
     p.set_background("#EEF1F4", all_renderers=False)
     _draw_scene(p, scene, field, k, culling="back")
-    _draw_light(p, lt)
-    aim = np.asarray(lt.center) + lt.w * float(np.dot(np.asarray(scene.center) - lt.center, lt.w))
-    p.add_mesh(__import__("pyvista").Line(lt.center, aim), color=LIGHT_EDGE, line_width=1.5,
-               lighting=False, name="light_axis")
-    overview_camera(p, scene, lt)
+    pv = __import__("pyvista")
+    if lt.is_distant:
+        # a light at infinity: an arrow from the scene centre toward it (its luxels are directions)
+        toward = np.asarray(lt.direction, float) / np.linalg.norm(lt.direction)
+        tip = np.asarray(scene.center, float) + 0.8 * scene.geometry_size * toward
+        p.add_mesh(pv.Line(scene.center, tip), color=LIGHT_EDGE, line_width=2, lighting=False, name="light_axis")
+        p.add_mesh(pv.Sphere(radius=0.04 * scene.geometry_size, center=tip), color=LIGHT_FILL, lighting=False,
+                   name="light_luxels")
+        overview_camera(p, scene, SimpleNamespace(center=tip))  # framed as a light at the arrow's tip
+        where = f"distant, toward ({toward[0]:.2f}, {toward[1]:.2f}, {toward[2]:.2f})"
+    else:
+        _draw_light(p, lt)
+        aim = np.asarray(lt.center) + lt.w * float(np.dot(np.asarray(scene.center) - lt.center, lt.w))
+        p.add_mesh(pv.Line(lt.center, aim), color=LIGHT_EDGE, line_width=1.5, lighting=False, name="light_axis")
+        overview_camera(p, scene, lt)
+        where = f"{float(np.linalg.norm(np.asarray(lt.center) - scene.center)):.3g} units from the scene centre"
     p.camera.SetWindowCenter(0.0, -OVERVIEW_LEGEND)  # the content above the legend
-    dist = float(np.linalg.norm(np.asarray(lt.center) - scene.center))
-    common.add_title(p, f"overview: light '{lt.name}' ({lt.n_luxels} luxels)\n{dist:.3g} units from the "
-                     "scene centre", font_size=9, name="overview_title")
+    common.add_title(p, f"overview: light '{lt.name}' ({lt.n_luxels} luxels)\n{where}", font_size=9,
+                     name="overview_title")
     # the legend (of both panels) here, under the overview's content: it covers no shadow of the main view
     p.add_actor(legend_actor(legend_labels(field, k), position=(0.03, 0.02),
                              size=(0.94, OVERVIEW_LEGEND - 0.04)), name="legend")
