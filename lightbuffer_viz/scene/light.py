@@ -83,6 +83,14 @@ def light_frame(center: "np.typing.ArrayLike", aim: "np.typing.ArrayLike", up: "
     return u, v, w
 
 
+def _in_disk(r):
+    """The cell-centre test of a disk of radius ``r`` (disk lights; distant lights in tangent coordinates):
+    ``x^2 + y^2 <= r^2 (1 + DISK_EDGE_SLACK)``."""
+    def inside(x, y):
+        return x * x + y * y <= r * r * (1 + config.DISK_EDGE_SLACK)
+    return inside
+
+
 @dataclass(eq=False)
 class AreaLight:
     """A planar light made of luxels.
@@ -222,10 +230,7 @@ class AreaLight:
         r = positive(radius, source, f"{field}.radius", allow_zero=True)
         g = _grid_size(luxels, source, field, square=True)
 
-        def inside(x, y):
-            return x * x + y * y <= r * r * (1 + config.DISK_EDGE_SLACK)
-
-        return cls._build(center, aim, up, "disk", (-r, r, -r, r), g, inside, pattern, seed, intensity,
+        return cls._build(center, aim, up, "disk", (-r, r, -r, r), g, _in_disk(r), pattern, seed, intensity,
                           name, source, field, radius=r)
 
     @classmethod
@@ -291,10 +296,7 @@ class AreaLight:
         r = float(np.tan(np.radians(ang / 2.0)))
         g = _grid_size(luxels, source, field, square=True)
 
-        def inside(x, y):
-            return x * x + y * y <= r * r * (1 + config.DISK_EDGE_SLACK)
-
-        light = cls._build(s, np.zeros(3), up, "distant", (-r, r, -r, r), g, inside, pattern, seed, intensity,
+        light = cls._build(s, np.zeros(3), up, "distant", (-r, r, -r, r), g, _in_disk(r), pattern, seed, intensity,
                            name, source, field, radius=r)
         light.center = np.zeros(3)
         light.direction = s

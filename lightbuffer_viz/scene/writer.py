@@ -233,6 +233,26 @@ def _luxels(light):
     return int(gx) if gx == gy else [int(gx), int(gy)]
 
 
+def _sample_keys(light, t):
+    """Into table ``t``: the keys of the light's samples that differ from the loader's defaults (pattern,
+    seed, intensity and transmission tables)."""
+    if light.pattern != "grid":
+        t["pattern"] = light.pattern
+    if light.seed != 0:
+        t["seed"] = int(light.seed)
+    if light.intensity is not None:
+        t["intensity"] = _plain(light.intensity)
+    if light.transmission is not None:
+        t["transmission"] = _plain(light.transmission)
+
+
+def _colour_keys(light, t):
+    """Into table ``t``: the light's colour keys (temperature, illuminant, power) that it was given."""
+    for name, key in (("temperature", "color_temperature"), ("illuminant", "illuminant"), ("power", "power")):
+        if name in light.color:
+            t[key] = _plain(light.color[name])
+
+
 def light_table(light, mask_file=None, index=0, mask_now=None):
     """The ``[[lights]]`` table that the loader builds back into ``light``, field for field.
 
@@ -270,17 +290,8 @@ def light_table(light, mask_file=None, index=0, mask_now=None):
             sizes = [{"width": wd, "height": ht}]
             if light.radius is not None:
                 sizes.insert(0, {"radius": float(light.radius)})
-        if light.pattern != "grid":
-            t["pattern"] = light.pattern
-        if light.seed != 0:
-            t["seed"] = int(light.seed)
-        if light.intensity is not None:
-            t["intensity"] = _plain(light.intensity)
-        if light.transmission is not None:
-            t["transmission"] = _plain(light.transmission)
-    for name, key in (("temperature", "color_temperature"), ("illuminant", "illuminant"), ("power", "power")):
-        if name in light.color:
-            t[key] = _plain(light.color[name])
+        _sample_keys(light, t)
+    _colour_keys(light, t)
     if light.attenuation != "none":
         t["attenuation"] = light.attenuation
         if light.attenuation == "spot":
@@ -304,17 +315,8 @@ def _distant_table(light, index):
          "angular_diameter": float(light.angular_diameter), "luxels": _luxels(light)}
     if up is not None:
         t["up"] = _plain(up)
-    if light.pattern != "grid":
-        t["pattern"] = light.pattern
-    if light.seed != 0:
-        t["seed"] = int(light.seed)
-    if light.intensity is not None:
-        t["intensity"] = _plain(light.intensity)
-    if light.transmission is not None:
-        t["transmission"] = _plain(light.transmission)
-    for name, key in (("temperature", "color_temperature"), ("illuminant", "illuminant"), ("power", "power")):
-        if name in light.color:
-            t[key] = _plain(light.color[name])
+    _sample_keys(light, t)
+    _colour_keys(light, t)
     differs = light_differences(light, light_from_table(t, "<writer>", Path.cwd(), np.zeros(3), index))
     if differs:
         raise SceneError("<writer>", f"lights[{index}]", f"light {light.name!r} would not load back identically "
