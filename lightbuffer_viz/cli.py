@@ -422,6 +422,108 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sun(args: argparse.Namespace) -> int:
+    """``lbviz sun``: hours of direct sun at every receiver vertex from a finite sun and a point sun, over a time
+    range at a site (:func:`lightbuffer_viz.sun.sun_study`).
+
+    The site comes from ``--lat``, ``--lon``, ``--tz`` or else the scene's ``[site]`` table; the scene's own
+    lights are ignored.  Writes, replaced together or not at all: the ``.vtp`` (``sun_hours``,
+    ``sun_hours_point``, ``sun_hours_difference``, with ``--irradiance`` ``direct_irradiation_kwh_m2``), a CSV of
+    the vertices and one of the steps beside it, the three-panel heatmap PNG and the sun-path plot.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``lbviz sun`` (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    LbvizError
+        For an output that cannot be written, a missing or invalid site, time range or setting.
+    """
+    import numpy as np
+
+    from .io import atomic_paths
+    from .scene.loader import load_scene
+    from .sun import Site, SunSettings, parse_step, sun_path, sun_study
+
+    vtp = Path(args.output)
+    check_output(vtp, "--output", (".vtp",))
+    stem = vtp.with_suffix("")
+    csv, steps_csv = stem.with_suffix(".csv"), Path(f"{stem}_steps.csv")
+    png, path_png = stem.with_suffix(".png"), Path(f"{stem}_path.png")
+    scene = load_scene(args.scene)
+    given = {k: v for k, v in (("latitude", args.lat), ("longitude", args.lon), ("timezone", args.tz))
+             if v is not None}
+    if scene.site is not None:
+        site = dataclasses.replace(scene.site, **given)
+    elif {"latitude", "longitude"} <= set(given):
+        site = Site(source=scene.source, **given)
+    else:
+        raise LbvizError(f"{scene.source}: site: the scene has no [site] table; give --lat and --lon (and --tz)")
+    settings = SunSettings(args.luxels, "grid", args.limb_darkening, args.irradiance, args.angular_diameter)
+    end = args.end or str(args.start)[:10]
+    n_steps = len(sun_path(site, args.start, end, args.step).times)
+    parse_step(args.step, scene.source, "--step")
+    bar = None
+    with _scheduler(args.scheduler) as session:  # --scheduler: bands of steps on a Dask cluster, the same numbers
+        bar = _progress(n_steps, "sun", force=True, unit="step")
+        field, steps, info = sun_study(scene, site, args.start, end, args.step, settings, args.max_edge,
+                                       progress=bar.update)
+        bar.close()
+    cols = ["sun_hours", "sun_hours_point", "sun_hours_difference"]
+    if args.irradiance:
+        cols.append("direct_irradiation_kwh_m2")
+    mesh_of_vertex = _vertex_mesh(field, scene)
+    table = np.column_stack([np.asarray(field.points), np.asarray(field.point_data["Normals"])]
+                            + [np.asarray(field.point_data[c]) for c in cols])
+    outputs = [vtp, csv, steps_csv] + ([] if args.no_png else [png, path_png])
+    with atomic_paths(*outputs) as tmps:
+        field.save(tmps[0])
+        import pandas as pd
+
+        vertices = pd.DataFrame(table, columns=["x", "y", "z", "nx", "ny", "nz"] + cols)
+        vertices["mesh"] = mesh_of_vertex
+        vertices.to_csv(tmps[1], index=False, float_format="%.9g")
+        steps.to_csv(tmps[2], index=False, float_format="%.6g")
+        if not args.no_png:
+            from .viz.sun_view import sun_hours_plotter, sun_path_figure
+
+            plotter = sun_hours_plotter(scene, field)
+            plotter.screenshot(str(tmps[3]))
+            plotter.close()
+            sun_path_figure(steps, site).savefig(tmps[4], format="png")
+    hours = np.asarray(field.point_data["sun_hours"])
+    diff = np.abs(np.asarray(field.point_data["sun_hours_difference"]))
+    print(f"scene {scene.name!r} at latitude {site.latitude:g}, longitude {site.longitude:g} ({site.timezone}): "
+          f"{info['steps']:,} steps, {info['steps_evaluated']:,} with the sun up; {info['vertices']:,} receiver "
+          f"vertices")
+    print(f"evaluated {info['pairs']:,} (vertex, time) pairs for the finite sun and {info['pairs_point']:,} for the "
+          f"point sun, of {info['pairs_possible']:,} ({100 * info['pairs'] / max(info['pairs_possible'], 1):.0f}%: "
+          "night and faces turned away skipped)")
+    print(f"sun {info['total_s']:.2f} s (receivers {info['geometry_s']:.2f} s, suns {info['build_s']:.2f} s, "
+          f"occlusion {info['query_s']:.2f} s: {info['pairs'] / max(info['query_s'], 1e-9):,.0f} pairs/s); "
+          f"sun hours {hours.min():.2f} .. {hours.max():.2f}, largest finite - point difference {diff.max():.2f} h")
+    print("wrote " + ", ".join(map(str, outputs)))
+    return 0
+
+
+def _vertex_mesh(field, scene):
+    """(V,) the name of a mesh each vertex of ``field`` lies on (cell array ``mesh_id``)."""
+    import numpy as np
+
+    ids = np.asarray(field.cell_data["mesh_id"])
+    faces = np.asarray(field.faces).reshape(-1, 4)[:, 1:] if field.n_cells else np.zeros((0, 3), int)
+    out = np.zeros(field.n_points, np.int64)
+    out[faces.ravel()] = np.repeat(ids, 3)
+    return [scene.meshes[k].name for k in out]
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     """``lbviz plan``: the effects plan, per light and mesh, as a table or JSON (``--json``).
 
@@ -859,6 +961,34 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-png", action="store_true", help="skip the picture")
     sw.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     sw.set_defaults(func=cmd_sweep)
+
+    su = sub.add_parser("sun", help="hours of direct sun at every receiver vertex, finite and point sun, over a "
+                        "time range at a site (.vtp, CSV, heatmap and sun-path PNGs)")
+    su.add_argument("scene", help=SCENE_HELP + "; its lights are ignored")
+    su.add_argument("--lat", type=_number(float), help="latitude, degrees north (default the scene's [site])")
+    su.add_argument("--lon", type=_number(float), help="longitude, degrees east (default the scene's [site])")
+    su.add_argument("--tz", help="IANA time zone of the times, e.g. Europe/Paris (default the scene's [site], "
+                    "else UTC)")
+    su.add_argument("--start", required=True, help="ISO date or date-time, local time (2026-06-21, "
+                    "2026-06-21T06:00)")
+    su.add_argument("--end", help="ISO date or date-time; a date alone means the end of that day (default the "
+                    "end of the start's day)")
+    su.add_argument("--step", default="10min", help="time step: 10min, 1h, 30s ... (default 10min)")
+    su.add_argument("-o", "--output", default="out/sun.vtp", help="output .vtp (default out/sun.vtp); NAME.csv, "
+                    "NAME_steps.csv, NAME.png and NAME_path.png beside it")
+    su.add_argument("--luxels", type=_number(int, 1, False, config.MAX_LUXELS), default=config.SUN_LUXELS,
+                    help=f"G: the sun's disk sampled by a G x G grid (default {config.SUN_LUXELS})")
+    su.add_argument("--limb-darkening", action="store_true", help="weigh the disk by the linear limb-darkening "
+                    f"law, u = {config.SUN_LIMB_DARKENING_U:g}")
+    su.add_argument("--irradiance", action="store_true", help="also direct_irradiation_kwh_m2 from pvlib's "
+                    "clear-sky direct normal irradiance")
+    su.add_argument("--angular-diameter", type=_number(float, 0), help="the sun's angular diameter, degrees "
+                    "(default the true one at each step, 0.524..0.542)")
+    su.add_argument("--max-edge", type=_number(float, 0), help="receivers subdivided uniformly to this edge "
+                    "(default the meshes' diagonal / 300)")
+    su.add_argument("--no-png", action="store_true", help="skip the pictures")
+    su.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
+    su.set_defaults(func=cmd_sun)
 
     pl = sub.add_parser("plan", help="which effects the scene calls for, which stages run, and why")
     pl.add_argument("scene", help=SCENE_HELP)

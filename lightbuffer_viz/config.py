@@ -128,3 +128,19 @@ PENUMBRA_GAP = 1 / 20
 
 #: Edges across a typical penumbra at the default minimum edge.
 EDGES_PER_PENUMBRA = 8
+
+# ----------------------------------------------------------------------------------------- sun studies
+#: luxels per side of the sun's disk in a sun study (lbviz sun --luxels): 15 x 15 cells, 177 inside the
+#: disk; the penumbra is resolved in steps of 1/15 of the disk's 0.53 degrees
+SUN_LUXELS = 15
+#: steps of a sun study per band of work (one Dask task; the local run sums the same bands in the same order,
+#: so both give the same numbers bit for bit)
+SUN_BAND_STEPS = 24
+#: the linear limb-darkening coefficient u of I(mu) / I(1) = 1 - u (1 - mu) (lbviz sun --limb-darkening):
+#: 0.6, the grey-atmosphere Eddington approximation I(mu) / I(1) = (2 + 3 mu) / 5 (Mihalas, Stellar
+#: Atmospheres, 2nd ed. 1978, §3-3), close to the Sun's measured broadband darkening in the visible
+SUN_LIMB_DARKENING_U = 0.6
+#: the Sun's nominal radius (IAU 2015 Resolution B3) and the astronomical unit (IAU 2012 Resolution B2), km:
+#: the disk's angular diameter at each step is 2 asin(R_sun / distance), 0.524..0.542 degrees over a year
+SOLAR_RADIUS_KM = 695_700.0
+ASTRONOMICAL_UNIT_KM = 149_597_870.7

@@ -23,104 +23,21 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from . import config
+from .api import ShadowSetup
 from .errors import SceneError
-from .scene.validate import number, text, vec3
+from .scene.light import AreaLight
+from .scene.site import Site
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     import pandas
+    import pyvista
 
-#: the scene's up axis (sun studies keep z up; [site] north turns the compass about it)
-UP = np.array([0.0, 0.0, 1.0])
+    from .scene.scene import Scene
 
-
-@dataclasses.dataclass(frozen=True)
-class Site:
-    """Where a scene is on Earth, and how its axes lie.
-
-    Attributes
-    ----------
-    latitude : float
-        Degrees, -90..90, north positive.
-    longitude : float
-        Degrees, -180..180, east positive.
-    timezone : str, default "UTC"
-        An IANA time zone (``"Europe/Paris"``): the times of a sun path are local times there.
-    altitude : float, default 0
-        Metres above sea level (pvlib's atmospheric refraction and clear sky use it).
-    north : (3,) float, default (0, 1, 0)
-        The scene's horizontal direction of geographic north (any length; not vertical).
-    source : str, default "<arrays>"
-        Where the values came from, for error messages.
-
-    Raises
-    ------
-    SceneError
-        For a value out of range, an unknown time zone, or a north that is not horizontal-able.
-    """
-
-    latitude: float
-    longitude: float
-    timezone: str = "UTC"
-    altitude: float = 0.0
-    north: tuple = (0.0, 1.0, 0.0)
-    source: str = "<arrays>"
-
-    def __post_init__(self) -> None:
-        import zoneinfo
-
-        src = self.source
-        object.__setattr__(self, "latitude", number(self.latitude, src, "site.latitude", -90.0, 90.0))
-        object.__setattr__(self, "longitude", number(self.longitude, src, "site.longitude", -180.0, 180.0))
-        object.__setattr__(self, "altitude", number(self.altitude, src, "site.altitude", -500.0, 9000.0))
-        tz = text(self.timezone, src, "site.timezone")
-        try:
-            zoneinfo.ZoneInfo(tz)
-        except (zoneinfo.ZoneInfoNotFoundError, ValueError):
-            raise SceneError(src, "site.timezone", f"is not a known IANA time zone (e.g. \"UTC\", "
-                             f"\"Europe/Paris\", \"America/New_York\"), got {tz!r}") from None
-        object.__setattr__(self, "timezone", tz)
-        n = vec3(self.north, src, "site.north")
-        flat = n - UP * float(n @ UP)
-        if float(np.linalg.norm(flat)) <= 1e-9 * max(1.0, float(np.linalg.norm(n))):
-            raise SceneError(src, "site.north", f"needs a horizontal direction (z is up), got {n.tolist()}")
-        object.__setattr__(self, "north", tuple(float(x) for x in flat / np.linalg.norm(flat)))
-
-    @classmethod
-    def from_table(cls, table: dict, source: str = "<arrays>") -> Site:
-        """A site from a scene file's ``[site]`` table (keys ``latitude``, ``longitude``, ``timezone``,
-        ``altitude``, ``north``).
-
-        Parameters
-        ----------
-        table : dict
-            The table.
-        source : str, default "<arrays>"
-            The file, for error messages.
-
-        Returns
-        -------
-        Site
-
-        Raises
-        ------
-        SceneError
-            For an unknown key, a missing latitude or longitude, or an invalid value.
-        """
-        if not isinstance(table, dict):
-            raise SceneError(source, "site", f"needs a table, got {type(table).__name__}")
-        known = {"latitude", "longitude", "timezone", "altitude", "north"}
-        extra = sorted(set(table) - known)
-        if extra:
-            raise SceneError(source, f"site.{extra[0]}", f"is not a site key (allowed: {', '.join(sorted(known))})")
-        for key in ("latitude", "longitude"):
-            if key not in table:
-                raise SceneError(source, f"site.{key}", "is required (degrees)")
-        return cls(source=str(source), **table)
-
-    def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(east, north, up)``: the site's compass as unit vectors in scene coordinates (right-handed)."""
-        north = np.asarray(self.north, np.float64)
-        return np.cross(north, UP), north, UP.copy()
+__all__ = ["Site", "SunPath", "SunSettings", "limb_darkening", "parse_step", "sun_light", "sun_path", "sun_study"]
 
 
 class SunPath(NamedTuple):
@@ -140,6 +57,9 @@ class SunPath(NamedTuple):
         Whether the sun's centre is above the horizon (elevation > 0).
     dni : (K,) float64 ndarray or None
         Clear-sky direct normal irradiance (W/m^2, pvlib's Ineichen model), when asked for.
+    angular_diameter : (K,) float64 ndarray
+        The disk's angular diameter (degrees): ``2 asin(R_sun / distance)`` with the Earth-sun distance of
+        pvlib (:func:`pvlib.solarposition.nrel_earthsun_distance`), 0.524..0.542.
     """
 
     times: pandas.DatetimeIndex
@@ -148,6 +68,7 @@ class SunPath(NamedTuple):
     directions: np.ndarray
     up: np.ndarray
     dni: np.ndarray | None
+    angular_diameter: np.ndarray
 
 
 def parse_step(step: str, source: str = "<arrays>", field: str = "step") -> pandas.Timedelta:
@@ -189,7 +110,8 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
         The site.
     start, end : str
         ISO dates or date-times (``"2026-06-21"``, ``"2026-06-21T05:00"``), local times of ``site.timezone``
-        unless they carry an offset.
+        unless they carry an offset.  An ``end`` that is a date alone means the end of that day: from
+        ``"2026-01-01"`` to ``"2026-12-31"`` is the whole year (its last step the last one before midnight).
     step : str, default "10min"
         The step (:func:`parse_step`).
     irradiance : bool, default False
@@ -209,6 +131,7 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
 
     td = parse_step(step, site.source)
     ends = []
+    whole_day = _date_only(end)
     for name, value in (("start", start), ("end", end)):
         try:
             t = pd.Timestamp(value)
@@ -220,7 +143,10 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
         ends.append(t.tz_localize(site.timezone) if t.tzinfo is None else t.tz_convert(site.timezone))
     if ends[1] < ends[0]:
         raise SceneError(site.source, "end", f"is before the start ({ends[1]} < {ends[0]})")
-    times = pd.date_range(ends[0], ends[1], freq=td)
+    if whole_day:
+        times = pd.date_range(ends[0], ends[1] + pd.Timedelta(days=1), freq=td, inclusive="left")
+    else:
+        times = pd.date_range(ends[0], ends[1], freq=td)
     pos = pvlib.solarposition.get_solarposition(times, site.latitude, site.longitude, altitude=site.altitude)
     el = pos["apparent_elevation"].to_numpy(np.float64)
     az = pos["azimuth"].to_numpy(np.float64)
@@ -234,4 +160,377 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
         place = pvlib.location.Location(site.latitude, site.longitude, tz=site.timezone, altitude=site.altitude)
         dni = place.get_clearsky(times, model="ineichen")["dni"].to_numpy(np.float64, copy=True)
         dni[el <= 0.0] = 0.0
-    return SunPath(times, el, az, dirs, el > 0.0, dni)
+    distance = pvlib.solarposition.nrel_earthsun_distance(times).to_numpy(np.float64) * config.ASTRONOMICAL_UNIT_KM
+    diameter = np.degrees(2.0 * np.arcsin(config.SOLAR_RADIUS_KM / distance))
+    return SunPath(times, el, az, dirs, el > 0.0, dni, diameter)
+
+
+def _date_only(value: object) -> bool:
+    """Whether ``value`` is a date with no time of day (``"2026-06-21"``)."""
+    import datetime
+
+    if isinstance(value, datetime.datetime):
+        return False
+    if isinstance(value, datetime.date):
+        return True
+    try:
+        datetime.date.fromisoformat(str(value).strip())
+    except ValueError:
+        return False
+    return True
+
+
+# ------------------------------------------------------------------------------------------ the sun as a light
+@dataclasses.dataclass(frozen=True)
+class SunSettings:
+    """How a sun study samples the sun.
+
+    Attributes
+    ----------
+    luxels : int, default ``config.SUN_LUXELS``
+        ``G``: the disk's luxel grid is ``G x G`` (1..64; 1 is a point sun).
+    pattern : {"grid", "jittered"}, default "grid"
+        Cell centres, or one seeded random point per cell.
+    limb_darkening : bool, default False
+        Weigh the luxels by the linear limb-darkening law (:func:`limb_darkening`): the disk's rim is darker
+        than its centre, as the paper's non-homogeneous light intensity.
+    irradiance : bool, default False
+        Also the direct irradiation in kWh/m^2 from pvlib's clear-sky direct normal irradiance.
+    angular_diameter : float, optional
+        Degrees, the same at every step; default the true one at each step (:attr:`SunPath.angular_diameter`).
+    """
+
+    luxels: int = config.SUN_LUXELS
+    pattern: str = "grid"
+    limb_darkening: bool = False
+    irradiance: bool = False
+    angular_diameter: float | None = None
+
+
+def limb_darkening(light: AreaLight, u: float = config.SUN_LIMB_DARKENING_U) -> np.ndarray:
+    """(G, G) relative intensities of a distant light's cells under the linear limb-darkening law.
+
+    ``I(mu) / I(1) = 1 - u (1 - mu)``, ``mu = cos`` of the angle between the line of sight and the Sun's
+    surface normal there: ``mu = sqrt(1 - rho^2)`` with ``rho = sin(theta) / sin(alpha)`` the sample's share
+    of the disk's radius (``theta = atan |tau|`` its angle from the centre, ``alpha`` the disk's half-angle).
+    Each cell is also weighed by the solid angle of its tangent-plane cell, ``(1 + |tau|^2)^(-3/2)`` (a
+    change below 1e-5 for the sun).  ``u = 0.6`` by default: see ``config.SUN_LIMB_DARKENING_U``.
+
+    Parameters
+    ----------
+    light : AreaLight
+        A distant light (:meth:`AreaLight.distant`).
+    u : float, default ``config.SUN_LIMB_DARKENING_U``
+        The coefficient, 0..1.
+
+    Returns
+    -------
+    (G, G) float64 ndarray
+        The weights of every cell (those outside the disk too, which are not luxels).
+    """
+    tau = light.samples
+    t2 = (tau ** 2).sum(axis=-1)
+    sin_theta = np.sqrt(t2 / (1.0 + t2))
+    sin_alpha = light.radius / np.sqrt(1.0 + light.radius ** 2)
+    rho = np.minimum(sin_theta / sin_alpha, 1.0) if sin_alpha > 0 else np.zeros_like(t2)
+    mu = np.sqrt(1.0 - rho ** 2)
+    return (1.0 - u * (1.0 - mu)) * (1.0 + t2) ** -1.5
+
+
+def sun_light(direction: np.ndarray, angular_diameter: float, settings: SunSettings = SunSettings(),
+              name: str = "sun") -> AreaLight:
+    """The sun toward ``direction`` as a distant light of ``angular_diameter`` degrees with ``settings``' luxels.
+
+    Parameters
+    ----------
+    direction : (3,) float64 ndarray
+        Toward the sun's centre (scene coordinates).
+    angular_diameter : float
+        Degrees.
+    settings : SunSettings
+        Luxels, pattern and limb darkening.
+    name : str, default "sun"
+        The light's name.
+
+    Returns
+    -------
+    AreaLight
+    """
+    light = AreaLight.distant(direction, angular_diameter, luxels=settings.luxels, pattern=settings.pattern,
+                              name=name, source="lbviz sun", field="sun")
+    if settings.limb_darkening and settings.luxels > 1:
+        light = AreaLight.distant(direction, angular_diameter, luxels=settings.luxels, pattern=settings.pattern,
+                                  intensity=limb_darkening(light), name=name, source="lbviz sun", field="sun")
+    return light
+
+
+# ------------------------------------------------------------------------------------------------ sun study
+@dataclasses.dataclass
+class _SunWork:
+    """What every band of a sun study needs (sent to each Dask worker once)."""
+
+    scene: Scene  # the scene with no lights
+    points: np.ndarray  # (N, 3) query points
+    normals: np.ndarray  # (N, 3) unit normals (zero: no normal)
+    lifts: np.ndarray  # (N,) each vertex's receiver offset: the rays start that far toward the sun
+    directions: np.ndarray  # (K, 3) toward the sun at the steps evaluated
+    diameters: np.ndarray  # (K,) degrees
+    dni: np.ndarray | None  # (K,) W/m^2
+    step_hours: float
+    up: np.ndarray  # (3,) the site's up
+    settings: SunSettings
+
+
+class SunBand(NamedTuple):
+    """A band of steps' sums: ``sun_hours``, ``sun_hours_point``, irradiation (or None), and per step the
+    vertices evaluated for the finite and the point sun and the mean visible share over all vertices."""
+
+    hours: np.ndarray
+    hours_point: np.ndarray
+    irradiation: np.ndarray | None
+    evaluated: np.ndarray
+    evaluated_point: np.ndarray
+    mean_visible: np.ndarray
+    build_s: float
+    query_s: float
+
+
+def _visible_share(setup: ShadowSetup, light: AreaLight, q: np.ndarray, normals: np.ndarray, cosn: np.ndarray,
+                   up: np.ndarray) -> np.ndarray:
+    """(n,) float64: the (weighted) share of ``light``'s luxels each point sees.  A luxel is hidden by the
+    scene (the engine), by the surface itself where its direction is behind the point's tangent plane, and
+    by the Earth where it is below the horizon; the last two are tested only where some luxel can be."""
+    from .engine.bits import rows_to_bool
+
+    dirs = light.luxel_directions()
+    above = dirs @ up > 0.0
+    tan_a = float(light.radius)
+    out = np.empty(len(q))
+    for s in range(0, len(q), config.STREAM_POINTS):
+        e = min(s + config.STREAM_POINTS, len(q))
+        rows, _ = setup.rows(q[s:e])
+        share = 1.0 - setup.occlusion_from_rows(rows)
+        n, c = normals[s:e], cosn[s:e]
+        has = (n != 0.0).any(axis=1)
+        cut = np.flatnonzero(has & (c <= tan_a)) if above.all() else np.arange(e - s)
+        if len(cut):
+            vis = rows_to_bool(rows[cut], setup.light.mask) & above
+            front = n[cut] @ dirs.T > 0.0
+            vis &= front | ~has[cut, None]
+            share[cut] = 1.0 - setup.occlusion_from_visible(vis)
+        out[s:e] = share
+    return out
+
+
+def sun_band(work: _SunWork, a: int, b: int, progress: Callable[[int], object] | None = None) -> SunBand:
+    """Steps ``a..b-1`` of a sun study: the sums of their sun hours over every vertex.
+
+    A vertex turned away from the whole disk (``n . s <= -tan(alpha)``; from the centre, ``n . s <= 0``, for
+    the point sun) is not evaluated and gets nothing for that step.  The rays of a vertex start from its query
+    point moved its receiver offset toward the sun, as a ray tracer starts its rays at ``t_min``: a point
+    that lies on another caster's plane (a wall's foot on the ground, a face where two boxes meet) is then
+    off that plane for every luxel and for the point sun alike, not a tie decided luxel by luxel.
+
+    Parameters
+    ----------
+    work : _SunWork
+        The study (:func:`sun_study`).
+    a, b : int
+        The steps (indices into ``work.directions``).
+    progress : callable, optional
+        ``progress(1)`` after each step.
+
+    Returns
+    -------
+    SunBand
+    """
+    import time
+
+    from .scene.variants import scene_with_lights
+
+    n = len(work.points)
+    hours, hours_p = np.zeros(n), np.zeros(n)
+    irr = np.zeros(n) if work.dni is not None else None
+    evaluated, evaluated_p = np.zeros(b - a, np.int64), np.zeros(b - a, np.int64)
+    mean_visible = np.zeros(b - a)
+    build_s = query_s = 0.0
+    point_settings = dataclasses.replace(work.settings, luxels=1, limb_darkening=False)
+    for k in range(a, b):
+        s_dir, diameter = work.directions[k], float(work.diameters[k])
+        cosn = work.normals @ s_dir
+        has = (work.normals != 0.0).any(axis=1)
+        t0 = time.perf_counter()
+        light = sun_light(s_dir, diameter, work.settings)
+        setup = ShadowSetup(scene_with_lights(work.scene, [light]), 0)
+        centre = sun_light(s_dir, diameter, point_settings, name="sun centre")
+        setup_p = ShadowSetup(scene_with_lights(work.scene, [centre]), 0)
+        t1 = time.perf_counter()
+        idx = np.flatnonzero(~has | (cosn > -float(light.radius)))
+        share = np.zeros(n)
+        # the rays start a receiver offset toward the sun (a ray tracer's t_min): a point on another caster's
+        # plane, such as a wall's foot on the ground, is then off it for every luxel alike (no tie)
+        start = work.points + work.lifts[:, None] * s_dir
+        if len(idx):
+            share[idx] = _visible_share(setup, light, start[idx], work.normals[idx], cosn[idx], work.up)
+        idx_p = np.flatnonzero((~has | (cosn > 0.0)) & (float(s_dir @ work.up) > 0.0))
+        if len(idx_p):
+            hours_p[idx_p] += work.step_hours * (1.0 - setup_p.occlusion(start[idx_p]))
+        query_s += time.perf_counter() - t1
+        build_s += t1 - t0
+        hours += work.step_hours * share
+        if irr is not None:
+            irr += work.dni[k] * np.where(has, np.maximum(cosn, 0.0), 1.0) * share * (work.step_hours / 1000.0)
+        evaluated[k - a], evaluated_p[k - a] = len(idx), len(idx_p)
+        mean_visible[k - a] = float(share.mean()) if n else 0.0
+        if progress is not None:
+            progress(1)
+    return SunBand(hours, hours_p, irr, evaluated, evaluated_p, mean_visible, build_s, query_s)
+
+
+def _remote_band(work: _SunWork, a: int, b: int) -> SunBand:
+    """:func:`sun_band` as a Dask task (no progress callback crosses the wire)."""
+    return sun_band(work, a, b)
+
+
+def sun_study(scene: Scene, site: Site, start: str, end: str, step: str = "10min",
+              settings: SunSettings = SunSettings(), max_edge: float | None = None,
+              progress: Callable[[int], object] | None = None) -> tuple[pyvista.PolyData, pandas.DataFrame, dict]:
+    """Hours of direct sun (and optionally irradiation) at every receiver vertex of ``scene`` over a time range.
+
+    The sun at each step is a distant disk light (:func:`sun_light`) through the default engine's exact
+    kernels; the scene's own lights are ignored.  Steps when no part of the disk is above the horizon are
+    skipped, and so is every vertex turned away from the sun at a step (:func:`sun_band`).  A luxel below the
+    horizon counts as hidden (the Earth), and so does one behind a vertex's own tangent plane.  Each step
+    stands for ``step`` of time: ``sun_hours = sum_k step_hours x visible share``.
+
+    Inside a :func:`lightbuffer_viz.cluster.scheduler` block the bands of steps (``config.SUN_BAND_STEPS``)
+    run on the cluster; here they run one after another with the points on threads.  Either way the bands'
+    sums are added in band order, so the numbers are the same bit for bit.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its receiving meshes carry the result, its casting meshes cast the shadows; it may have no lights.
+    site : Site
+        Where the scene is (its latitude, longitude, time zone and north).
+    start, end, step : str
+        The time range (:func:`sun_path`).
+    settings : SunSettings
+        Luxels, limb darkening, irradiance, angular diameter.
+    max_edge : float, optional
+        Receivers subdivided uniformly to this edge (scene units); default
+        :func:`lightbuffer_viz.fields.uniform_edge`.
+    progress : callable, optional
+        ``progress(k)`` after every ``k`` steps.
+
+    Returns
+    -------
+    field : pyvista.PolyData
+        The receivers with point arrays ``sun_hours``, ``sun_hours_point``, ``sun_hours_difference``
+        (finite minus point) and, with irradiance, ``direct_irradiation_kwh_m2``; ``Normals``,
+        ``query_points``; cell array ``mesh_id``; field data describing the run (site, range, luxels, pairs).
+    steps : pandas.DataFrame
+        One row per step of the range: ``time``, ``elevation_deg``, ``azimuth_deg``, ``angular_diameter_deg``,
+        ``dni_w_m2`` (with irradiance), ``evaluated``, ``evaluated_point`` (vertices evaluated),
+        ``mean_visible`` (the sun's mean visible share over all vertices).
+    info : dict
+        ``steps``, ``steps_evaluated``, ``vertices``, ``pairs`` (vertex, time pairs evaluated for the finite
+        sun), ``pairs_point``, ``pairs_possible`` (vertices x steps), ``geometry_s``, ``build_s``, ``query_s``,
+        ``total_s``.
+
+    Raises
+    ------
+    SceneError
+        When no mesh receives shadows, or for an invalid time range or setting.
+    """
+    import time
+
+    import pandas as pd
+
+    from .cluster import current, run_bands
+    from .fields import scene_field, uniform_edge
+    from .scene.variants import scene_with_lights
+
+    t_start = time.perf_counter()
+    if not isinstance(settings, SunSettings):
+        raise SceneError(scene.source, "settings", f"expected SunSettings, got {type(settings).__name__}")
+    bare = scene_with_lights(scene, [])
+    path = sun_path(site, start, end, step, irradiance=settings.irradiance)
+    diam = path.angular_diameter if settings.angular_diameter is None \
+        else np.full(len(path.times), float(settings.angular_diameter))
+    sun_light(np.array([0.0, 0.0, 1.0]), float(diam[0]) if len(diam) else 0.53, settings)  # checks the settings
+    up = np.asarray(site.axes()[2])
+    tan_half = np.tan(np.radians(diam / 2.0))
+    keep = np.flatnonzero(path.directions @ up > -tan_half)  # some of the disk above the horizon
+    geometry, _ = scene_field(bare, max_edge=uniform_edge(scene) if max_edge is None else max_edge, refine=False)
+    geometry_s = time.perf_counter() - t_start
+    q = np.ascontiguousarray(geometry.point_data["query_points"], np.float64)
+    normals = np.ascontiguousarray(geometry.point_data["Normals"], np.float64)
+    step_hours = parse_step(step, site.source).total_seconds() / 3600.0
+    lifts = np.ascontiguousarray(geometry.point_data["receiver_offset"], np.float64)
+    work = _SunWork(bare, q, normals, lifts, path.directions[keep], diam[keep],
+                    None if path.dni is None else path.dni[keep], step_hours, up, settings)
+    bands = [(a, min(a + config.SUN_BAND_STEPS, len(keep))) for a in range(0, len(keep), config.SUN_BAND_STEPS)]
+    session = current()
+    if session is not None:
+        sizes = [b - a for a, b in bands]
+        results = run_bands(_remote_band, work, bands, session,
+                            None if progress is None else (lambda i: progress(sizes[i])), scene.source)
+    else:
+        results = [sun_band(work, a, b, progress) for a, b in bands]
+    n = len(q)
+    hours, hours_p = np.zeros(n), np.zeros(n)
+    irr = np.zeros(n) if settings.irradiance else None
+    for r in results:  # in band order, here and on a cluster alike
+        hours += r.hours
+        hours_p += r.hours_point
+        if irr is not None:
+            irr += r.irradiation
+    evaluated = np.zeros(len(path.times), np.int64)
+    evaluated_p = np.zeros(len(path.times), np.int64)
+    mean_visible = np.zeros(len(path.times))
+    if results:
+        evaluated[keep] = np.concatenate([r.evaluated for r in results])
+        evaluated_p[keep] = np.concatenate([r.evaluated_point for r in results])
+        mean_visible[keep] = np.concatenate([r.mean_visible for r in results])
+
+    field = geometry
+    for key in [k for k in field.point_data.keys() if k not in ("Normals", "query_points", "receiver_offset")]:
+        del field.point_data[key]
+    for key in list(field.field_data.keys()):
+        del field.field_data[key]
+    field.point_data["sun_hours"] = hours
+    field.point_data["sun_hours_point"] = hours_p
+    field.point_data["sun_hours_difference"] = hours - hours_p
+    if irr is not None:
+        field.point_data["direct_irradiation_kwh_m2"] = irr
+    steps = pd.DataFrame({"time": path.times, "elevation_deg": path.elevation, "azimuth_deg": path.azimuth,
+                          "angular_diameter_deg": diam})
+    if path.dni is not None:
+        steps["dni_w_m2"] = path.dni
+    steps["evaluated"] = evaluated
+    steps["evaluated_point"] = evaluated_p
+    steps["mean_visible"] = mean_visible
+    info = {"steps": len(path.times), "steps_evaluated": len(keep), "vertices": n,
+            "pairs": int(evaluated.sum()), "pairs_point": int(evaluated_p.sum()),
+            "pairs_possible": n * len(path.times), "geometry_s": geometry_s,
+            "build_s": float(sum(r.build_s for r in results)), "query_s": float(sum(r.query_s for r in results))}
+    info["total_s"] = time.perf_counter() - t_start
+    fd = field.field_data
+    fd["scene"] = [scene.name]
+    fd["site"] = [f"latitude {site.latitude:g}, longitude {site.longitude:g}, {site.timezone}"]
+    fd["site_latitude"], fd["site_longitude"] = [site.latitude], [site.longitude]
+    fd["site_timezone"], fd["site_north"] = [site.timezone], np.asarray(site.north)
+    fd["start"], fd["end"], fd["step"] = [str(path.times[0]) if len(path.times) else str(start)], \
+        [str(path.times[-1]) if len(path.times) else str(end)], [str(step)]
+    fd["step_hours"] = [step_hours]
+    fd["angular_diameter_deg"] = [float(np.mean(diam[keep])) if len(keep) else float(np.mean(diam))]
+    fd["luxels"] = [int(settings.luxels)]
+    fd["sun_luxels"] = [sun_light(np.array([0.0, 0.0, 1.0]), 0.53, settings).n_luxels]
+    fd["limb_darkening"] = [int(settings.limb_darkening)]
+    fd["limb_darkening_u"] = [config.SUN_LIMB_DARKENING_U if settings.limb_darkening else 0.0]
+    for key in ("steps", "steps_evaluated", "pairs", "pairs_point", "pairs_possible"):
+        fd[key] = [info[key]]
+    for key in ("geometry_s", "build_s", "query_s", "total_s"):
+        fd[key] = [info[key]]
+    return field, steps, info

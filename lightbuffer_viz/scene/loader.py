@@ -75,6 +75,13 @@ Format (all tables but ``[[meshes]]`` optional)::
     width = 768                  # pixels, 1..8192
     height = 768
 
+    [site]                       # where on Earth, for sun studies (lbviz sun; see scene/site.py)
+    latitude = 45.76             # degrees, north positive (required in [site])
+    longitude = 4.84             # degrees, east positive (required in [site])
+    timezone = "Europe/Paris"    # IANA time zone of the times given (default "UTC")
+    altitude = 170.0             # metres above sea level (default 0)
+    north = [0.0, 1.0, 0.0]      # the scene's direction of geographic north (default +y; z is up)
+
 A mesh is built (primitive, file, example or patch), then scaled, rotated
 (about x, then y, then z) and translated about the world origin
 (:meth:`Mesh.transformed`; a patch's control net is transformed with it).
@@ -97,6 +104,7 @@ from .mesh import Mesh
 from .patches import DEFAULT_TOLERANCE, check_tolerance, control_net, patch_mesh, read_patch_file
 from .primitives import PRIMITIVES
 from .scene import Camera, Material, Scene
+from .site import Site
 from .validate import boolean, choice, describe, integer, number, positive, real_array, text, vec3
 
 #: ``pyvista_example`` names -> ``pyvista.examples`` loader.  Only loaders of
@@ -108,7 +116,7 @@ EXAMPLES = {"airplane": "load_airplane", "ant": "load_ant", "nut": "load_nut", "
 #: billions of triangles.
 MAX_RESOLUTION = 4096
 
-_TOP_KEYS = ("scene", "materials", "meshes", "lights", "camera")
+_TOP_KEYS = ("scene", "materials", "meshes", "lights", "camera", "site")
 _MESH_SOURCES = ("primitive", "file", "pyvista_example", "patch", "control_points")
 _MESH_COMMON = ("name", "material", "casts_shadows", "receives_shadows", "scale", "translate", "flip_normals")
 _LIGHT_COMMON = ("name", "shape", "center", "aim", "color_temperature", "illuminant", "power",
@@ -230,7 +238,9 @@ def scene_from_tables(tables: dict, source: str, base: str | os.PathLike, defaul
     _unique([light.name for light in lights], source, "lights")
 
     camera = _camera(data.table("camera")) if "camera" in data else None
-    return Scene(meshes, lights, materials, camera, name=name, description=description, source=source, **looks)
+    site = Site.from_table(tables["site"], source) if "site" in tables else None
+    return Scene(meshes, lights, materials, camera, name=name, description=description, source=source, site=site,
+                 **looks)
 
 
 def mesh_from_table(table: dict, source: str, base: str | os.PathLike, materials: dict | None = None,

@@ -9,6 +9,7 @@ from ..errors import SceneError
 from . import reprs
 from .light import AreaLight
 from .mesh import Mesh
+from .site import Site
 from .validate import integer, number, vec3
 
 
@@ -135,6 +136,9 @@ class Scene:
         Linear RGB ambient light, multiplied by each material's diffuse colour (for renderers).
     background : (3,) tuple of float, default (1, 1, 1)
         Linear RGB of pixels that see no surface (for renderers).
+    site : Site, optional
+        Where the scene is on Earth and where north is (a scene file's ``[site]``,
+        :class:`~lightbuffer_viz.scene.site.Site`); sun studies read it.
 
     Raises
     ------
@@ -160,6 +164,7 @@ class Scene:
     source: str = "<arrays>"
     ambient: tuple = (0.03, 0.03, 0.03)  # linear RGB ambient light (multiplied by each material's diffuse)
     background: tuple = (1.0, 1.0, 1.0)  # linear RGB of pixels that see no surface
+    site: Site | None = None  # where on Earth ([site]; sun studies)
 
     def __post_init__(self):
         def a(t):
@@ -194,6 +199,8 @@ class Scene:
                                  f"unknown material {m.material!r}; defined: {', '.join(sorted(self.materials))}")
         for k in range(len(self.lights)):
             self.check_light(k)
+        if self.site is not None and not isinstance(self.site, Site):
+            raise SceneError(self.source, "site", f"expected a Site, got {a(type(self.site))}")
 
     def __repr__(self):
         lo, hi = self.bounds(with_lights=False)

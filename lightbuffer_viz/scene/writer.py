@@ -403,8 +403,9 @@ def scene_tables(scene, document, folder=None, mask_files=None):
         lights.append(_relative(light_table(light, mask, k, now), _LIGHT_PATHS, folder))
     if lights:
         out["lights"] = lights
-    if "camera" in t:
-        out["camera"] = t["camera"]
+    for key in ("camera", "site"):
+        if key in t:
+            out[key] = t[key]
     return out
 
 
