@@ -47,8 +47,8 @@ METHODS = ("clusters", "lightbuffer", "reference")
 ENGINES = ("clusters", "lightbuffer")
 STATE_NAMES = ("lit", "penumbra", "umbra")
 #: the one refusal of what distant lights do not run on yet
-DISTANT_ONLY = ("distant lights run on the clusters engine (engine='clusters'); the light-buffer engine and "
-                "renders of distant lights are not built yet")
+DISTANT_ONLY = ("distant lights run on the clusters engine (engine='clusters'); the light-buffer engine is not "
+                "built for them yet")
 #: a distant light's culling rectangle on d = 0: the whole plane, as far as float64 goes (hierarchy._planes)
 DISTANT_CLIP = np.array([-1e300, 1e300, -1e300, 1e300])
 

@@ -14,7 +14,8 @@ work, and the renderer follows it (``render.render`` applies
 * **attenuation**: evaluated only where the light sets one;
 * **unlit points**: points on or behind the light's plane, or whose normal
   faces away from it, get no light whatever the occlusion, so no occlusion
-  work is done for them;
+  work is done for them (a distant light has no plane: the points whose
+  normal faces away from its direction);
 
 and per mesh: whether it enters the light buffers (``casts_shadows``),
 whether its points get occlusion at all (``receives_shadows``), and whether
@@ -210,11 +211,16 @@ class Plan:
 
 
 def _one_luxel(light):
-    """``light`` reduced to one luxel at its centre (the hard-shadow path)."""
+    """``light`` reduced to one luxel at its centre (the hard-shadow path); a distant light to its centre
+    direction (one luxel at ``τ = 0``, still a distant light of its angular diameter)."""
     import dataclasses
 
     from .scene.light import AreaLight
 
+    if light.is_distant:
+        one = AreaLight.distant(light.direction, light.angular_diameter, luxels=1, up=light.v, name=light.name)
+        return dataclasses.replace(light, cell_origin=one.cell_origin, cell_size=one.cell_size, mask=one.mask,
+                                   samples=one.samples, intensity=None, transmission=None, pattern="grid")
     point = AreaLight.point(light.center, light.center + light.w, name=light.name)
     return dataclasses.replace(light, shape="disk", cell_origin=point.cell_origin, cell_size=point.cell_size,
                                mask=point.mask, samples=point.samples, intensity=None, transmission=None,
@@ -234,12 +240,15 @@ def light_angular_size(light: AreaLight, points: ArrayLike) -> float:
     Returns
     -------
     float
-        Radians (0.0 for a point light or no points).
+        Radians (0.0 for a point light or no points).  A distant light's rectangle is in tangent
+        coordinates: it subtends the same angle from every point.
     """
     x0, x1, y0, y1 = light.extent
     half = float(np.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1))))
     if half == 0.0 or len(points) == 0:
         return 0.0
+    if light.is_distant:
+        return float(2.0 * np.arctan(half))
     dist = np.linalg.norm(np.asarray(points) - light.center, axis=1)
     return float(2.0 * np.arctan(half / max(dist.min(), 1e-300)))
 
@@ -285,6 +294,8 @@ def make_plan(scene: Scene, settings: RenderSettings | None = None, sample: int 
     lights = []
     for i, light in enumerate(scene.lights):
         reasons = []
+        if light.is_distant:
+            reasons.append(f"distant ({light.angular_diameter:g} deg across): parallel light, no fall-off")
         size = light_angular_size(light, verts)
         if light.n_luxels == 1:
             path, luxels = "hard", 1

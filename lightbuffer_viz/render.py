@@ -33,9 +33,9 @@ from . import memory
 from .api import DISTANT_ONLY, ShadowSetup, occlusion_state, warmup
 from .cluster import current as current_session, run_bands
 from .colour import box_downsample, ciede2000, light_rgb
-from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, surface_labels
+from .engine.adaptive import PASS_NAMES, SKIPPED, adaptive_occlusion, distant_surface_labels, surface_labels
 from .engine.depth_buffer import render_depth_buffer
-from .engine.shading import ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, encode_srgb8, shade
+from .engine.shading import ATT_DISTANT, ATT_INVERSE_SQUARE, ATT_NONE, ATT_SPOT, encode_srgb8, shade
 from .errors import EngineError, SceneError
 from .plan import make_plan
 from .scene.scene import Camera, default_camera
@@ -226,14 +226,20 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
     SceneError
         When the scene has no light, or for invalid settings.
     EngineError
-        When the render's pixels and triangles would not fit in memory, or the scene has a distant light
-        (renders of distant lights are not built yet).
+        When the render's pixels and triangles would not fit in memory, or the scene has a distant light and
+        ``settings.engine`` is ``"lightbuffer"`` (distant lights run on the clusters engine).
+
+    Notes
+    -----
+    A distant light (:meth:`~lightbuffer_viz.scene.light.AreaLight.distant`; docs/design.md §14) renders
+    through the same strips and engine as a finite one: its occlusion is exact at every computed pixel, and
+    it shades as parallel light of irradiance ``power`` x colour along its centre direction
+    (:data:`~lightbuffer_viz.engine.shading.ATT_DISTANT`: no fall-off, nothing behind it).
     """
-    if any(light.is_distant for light in scene.lights):
-        raise EngineError(DISTANT_ONLY)
     settings = (settings or RenderSettings()).validated(scene.source)
     if not scene.lights:
         raise SceneError(scene.source, "lights", "rendering needs at least one light")
+    check_distant_lights(scene, settings.engine)
     stages = Stages(RENDER_STAGES)
     tell = progress or (lambda fraction, stage: None)
     with stages(STAGE_JIT):
@@ -297,7 +303,10 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
             # interpolation never crosses a change of surface, of the side seen (front / back face),
             # nor of facing toward this light (the attached-shadow boundary: a thin fin's far side
             # can sit between two lit samples)
-            surface_labels(surf_rx, n, points, f.center, f.w, plan.skip_unlit, labels)
+            if setup.distant:
+                distant_surface_labels(surf_rx, n, -f.w, plan.skip_unlit, labels)
+            else:
+                surface_labels(surf_rx, n, points, f.center, f.w, plan.skip_unlit, labels)
             ev = np.zeros((h, 2), np.int64)
             if settings.engine == "clusters":
                 hier, lux, tol = setup.kernel_args
@@ -348,6 +357,36 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
                         passes=passes, surface=db.surface, points=points, evaluations=evaluations,
                         timings=stages.seconds, settings=settings, scene_name=scene.name,
                         light_names=[x.name for x in scene.lights], counters=counters, plan=plan)
+
+
+def check_distant_lights(scene: Scene, engine: str = "clusters") -> None:
+    """Refuse what a render cannot do with the scene's distant lights, with one clear message.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    engine : str, default "clusters"
+        The render's engine.
+
+    Raises
+    ------
+    EngineError
+        For a distant light with ``engine="lightbuffer"`` (:data:`~lightbuffer_viz.api.DISTANT_ONLY`).
+    SceneError
+        For a distant light with an attenuation other than ``"none"`` (one made with
+        :func:`dataclasses.replace`; the loader refuses the key): a light at infinity has no distance to fall
+        off over and no cone about a position.
+    """
+    for k, light in enumerate(scene.lights):
+        if not light.is_distant:
+            continue
+        if engine != "clusters":
+            raise EngineError(f"light {k} {light.name!r} is distant: " + DISTANT_ONLY)
+        if light.attenuation != "none":
+            raise SceneError(scene.source, f"lights[{k}].attenuation",
+                             f"must be 'none' for a distant light (got {light.attenuation!r}): a light at infinity "
+                             "has no distance to fall off over and no spot cone; its irradiance is set by power")
 
 
 def smooth_positions(db: DepthBuffer, tris: np.ndarray, vnorm: np.ndarray, eye: np.ndarray) -> np.ndarray:
@@ -472,6 +511,9 @@ def warmup_render() -> float:
     scene = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],
                   [AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4)], camera=cam)
     render(scene, RenderSettings(sampling=2))
+    # a distant light's labels (its occlusion is the same walk, its shading the same kernel)
+    distant_surface_labels(np.zeros((1, 1), np.int32), np.zeros((1, 1, 3)), np.array([0.0, 0.0, 1.0]), True,
+                           np.empty((1, 1), np.int32))
     from .engine.bspline import normals_of_many  # the exact patch normals
 
     g = np.linspace(0.0, 1.0, 4)
@@ -512,10 +554,11 @@ def shade_surface(scene: Scene, position: np.ndarray, normal: np.ndarray, surfac
     mesh_mat = np.array([index[m.material] for m in scene.meshes] + [-1], np.int32)
     material = mesh_mat[surface]  # surface -1 -> last entry -> -1
     lights = scene.lights
-    centers = np.array([x.center for x in lights])
+    check_distant_lights(scene)
+    centers = np.array([x.center for x in lights])  # (a distant light's placeholder: not used)
     ws = np.array([x.w for x in lights])
     rgb = np.array([light_rgb(x.color) for x in lights])
-    kinds = np.array([ATTENUATION[x.attenuation] for x in lights], np.int64)
+    kinds = np.array([ATT_DISTANT if x.is_distant else ATTENUATION[x.attenuation] for x in lights], np.int64)
     params = np.zeros((len(lights), 3))
     # an inverse-square light has its nominal intensity at the point the camera looks at (the scene's
     # centre without a camera): a far object added to the scene changes no pixel

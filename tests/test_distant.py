@@ -9,7 +9,7 @@ from lightbuffer_viz import AreaLight, Scene, config
 from lightbuffer_viz.engine.bits import rows_to_bool
 from lightbuffer_viz.engine.reference import reference_visibility
 from lightbuffer_viz.errors import EngineError, SceneError
-from lightbuffer_viz.render import render
+from lightbuffer_viz.render import RenderSettings, render
 from lightbuffer_viz.scene import load_scene
 from lightbuffer_viz.scene.mesh import Mesh
 from lightbuffer_viz.scene.writer import light_table
@@ -223,12 +223,12 @@ def test_scene_file_bad_distant_light_is_named(tmp_path, lines, field, words):
 
 
 # ------------------------------------------------------------------ what is not built refuses clearly
-def test_light_buffer_engine_renders_and_positions_refuse_a_distant_light():
+def test_light_buffer_engine_and_positions_refuse_a_distant_light():
     scene = random_scene(0, (0, 0, 1), SUN)
     with pytest.raises(EngineError, match="distant lights run on the clusters engine"):
         lb.ShadowSetup(scene, engine="lightbuffer")
-    with pytest.raises(EngineError, match="renders of distant lights are not built yet"):
-        render(scene)
+    with pytest.raises(EngineError, match="light 0 'light' is distant: distant lights run on the clusters engine"):
+        render(scene, RenderSettings(engine="lightbuffer"))
     with pytest.raises(SceneError, match="directions"):
         scene.lights[0].luxel_positions()
     with pytest.raises(EngineError, match="distant"):

@@ -208,6 +208,41 @@ def surface_labels(surface, normal, points, light_center, light_w, skip_unlit, o
                 out[i, j] = 2 * s + (1 if f > 0.0 else 0)
 
 
+@njit(parallel=True, cache=True, nogil=True)
+def distant_surface_labels(surface, normal, direction, skip_unlit, out):
+    """Labels the interpolation must not cross, for one distant light (docs/design.md §14).
+
+    :func:`surface_labels` for a light at infinity: there is no light plane to be behind, and a point
+    faces the light when its normal faces the light's centre direction (the direction shading uses).
+
+    Parameters
+    ----------
+    surface : (H, W) int32
+        Surface id (< 0: nothing to compute).
+    normal : (H, W, 3) float64
+        Unit normals already turned toward the eye.
+    direction : (3,) float64
+        Unit direction toward the light (``-w``).
+    skip_unlit : bool
+        Mark -3 (not to be computed) the points whose normal faces away from ``direction`` (``n . s <= 0``):
+        Phong shading gives them nothing from this light.
+    out : (H, W) int32
+        ``2 * surface + (normal faces the light)``; -1 where ``surface < 0``; -3 where skipped.
+    """
+    h, w = surface.shape
+    for i in prange(h):
+        for j in range(w):
+            s = surface[i, j]
+            if s < 0:
+                out[i, j] = -1
+                continue
+            f = normal[i, j, 0] * direction[0] + normal[i, j, 1] * direction[1] + normal[i, j, 2] * direction[2]
+            if skip_unlit and f <= 0.0:
+                out[i, j] = SKIPPED
+            else:
+                out[i, j] = 2 * s + (1 if f > 0.0 else 0)
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, weighted, total, work,
               occ, passes, stack):

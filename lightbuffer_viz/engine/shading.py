@@ -32,6 +32,15 @@ increasing distance"):
   between them ``smoothstep(t) = t^2 (3 - 2 t)`` of
   ``t = (cos θ - cos θ_outer) / (cos θ_inner - cos θ_outer)``: monotone in
   the angle, continuous, with zero slope at both cone edges.
+* :data:`ATT_DISTANT`: a distant light (docs/design.md §14), parallel light
+  of irradiance ``I_k`` on a surface facing it: ``L = -w`` at every point
+  (``c`` is not used), no light plane to be behind, no fall-off and no spot
+  cone, ``a_k = 1``.  ``L`` is the disk's centre direction: across a disk
+  of angular radius ``α`` the cosine ``N . L`` of a luxel differs from the
+  centre's by at most ``sin θ sin α + (1 - cos α)`` (``θ`` the angle of
+  incidence), below ``0.0047`` for the sun (``α = 0.265°``), and the
+  luxels average out the odd part of it, leaving ``≈ α² / 4 ~ 5e-6`` of the
+  value: far below one 8-bit step.
 
 All arrays are float64 except the material indices (int32) and attenuation
 kinds (int64); colours are linear RGB (encode to sRGB once, at output:
@@ -42,7 +51,7 @@ import numpy as np
 from numba import njit, prange
 
 #: attenuation kinds (``att_kind`` values)
-ATT_NONE, ATT_INVERSE_SQUARE, ATT_SPOT = 0, 1, 2
+ATT_NONE, ATT_INVERSE_SQUARE, ATT_SPOT, ATT_DISTANT = 0, 1, 2, 3
 
 
 @njit(cache=True, nogil=True)
@@ -104,13 +113,14 @@ def shade(position, normal, material, eye, kd, ks, shininess, light_center, ligh
     shininess : (M,) float64
         Phong exponent (> 0).
     light_center : (K, 3) float64
-        Light centres (scene units).
+        Light centres (scene units); not used for a distant light (:data:`ATT_DISTANT`).
     light_w : (K, 3) float64
-        Unit light vectors (the lit side is ``(p - c) . w > 0``).
+        Unit light vectors (the lit side is ``(p - c) . w > 0``; a distant light's ``w`` points from it
+        toward the scene, ``L = -w``).
     light_rgb : (K, 3) float64
         Light colour times power, linear RGB.
     att_kind : (K,) int64
-        Attenuation kind of each light (:data:`ATT_NONE` ...).
+        Attenuation kind of each light (:data:`ATT_NONE` ...; :data:`ATT_DISTANT` for a distant light).
     att_params : (K, 3) float64
         Attenuation parameters (see :func:`attenuation`).
     occlusion : (K, H, W) float64
@@ -141,19 +151,25 @@ def shade(position, normal, material, eye, kd, ks, shininess, light_center, ligh
                 nx, ny, nz = -nx, -ny, -nz
             r, g, b = ambient[0] * kd[m, 0], ambient[1] * kd[m, 1], ambient[2] * kd[m, 2]
             for k in range(n_lights):
-                c0, c1, c2 = light_center[k, 0], light_center[k, 1], light_center[k, 2]
-                if (p0 - c0) * light_w[k, 0] + (p1 - c1) * light_w[k, 1] + (p2 - c2) * light_w[k, 2] <= 0.0:
-                    continue  # on or behind the light's plane: a one-sided emitter sends nothing
-                if occlusion[k, i, j] >= 1.0:
-                    continue  # umbra: nothing of this light arrives
-                lx, ly, lz = c0 - p0, c1 - p1, c2 - p2
-                ll = np.sqrt(lx * lx + ly * ly + lz * lz)
-                lx, ly, lz = lx / ll, ly / ll, lz / ll
+                kind = att_kind[k]
+                if kind == ATT_DISTANT:  # parallel light: toward the light everywhere, nothing behind it
+                    if occlusion[k, i, j] >= 1.0:
+                        continue
+                    lx, ly, lz = -light_w[k, 0], -light_w[k, 1], -light_w[k, 2]
+                else:
+                    c0, c1, c2 = light_center[k, 0], light_center[k, 1], light_center[k, 2]
+                    if (p0 - c0) * light_w[k, 0] + (p1 - c1) * light_w[k, 1] + (p2 - c2) * light_w[k, 2] <= 0.0:
+                        continue  # on or behind the light's plane: a one-sided emitter sends nothing
+                    if occlusion[k, i, j] >= 1.0:
+                        continue  # umbra: nothing of this light arrives
+                    lx, ly, lz = c0 - p0, c1 - p1, c2 - p2
+                    ll = np.sqrt(lx * lx + ly * ly + lz * lz)
+                    lx, ly, lz = lx / ll, ly / ll, lz / ll
                 n_dot_l = nx * lx + ny * ly + nz * lz
                 if n_dot_l <= 0.0:
                     continue
                 scale = 1.0 - occlusion[k, i, j]
-                if att_kind[k] != ATT_NONE:
+                if kind != ATT_NONE and kind != ATT_DISTANT:
                     scale *= attenuation(att_kind[k], att_params[k], light_center[k], light_w[k], position[i, j])
                 if scale == 0.0:
                     continue

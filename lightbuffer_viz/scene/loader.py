@@ -441,6 +441,13 @@ def _light(t, k, base, centre):
     if shape == "distant":  # at infinity: a direction, no centre or aim, no fall-off
         common = tuple(key for key in _LIGHT_COMMON if key not in ("center", "aim", "attenuation", "spot_angle",
                                                                    "spot_softness"))
+        for key in ("center", "aim", "attenuation", "spot_angle", "spot_softness"):
+            if key in t:
+                why = ("it has a direction instead of a center and aim" if key in ("center", "aim") else
+                       "parallel light has no distance to fall off over and no spot cone; set its "
+                       "irradiance with power")
+                raise SceneError(src, t.at(key), f"unknown key for shape = 'distant' (a light at infinity: {why}); "
+                                 f"allowed keys: {', '.join(sorted(common + own + _LIGHT_AREA))}")
         t.allow(common + own + _LIGHT_AREA)
     else:
         t.allow(_LIGHT_COMMON + own + (_LIGHT_AREA if shape != "point" else ()))

@@ -109,6 +109,10 @@ def with_luxels(light: AreaLight, g: int) -> AreaLight:
         square cells), or an invalid ``g``.
     """
     _regrid_intensity(light, g)
+    if light.is_distant:
+        built = AreaLight.distant(light.direction, light.angular_diameter, luxels=g, pattern=light.pattern,
+                                  seed=light.seed, intensity=light.intensity, up=light.v)
+        return _rebuilt(light, built)
     if light.shape in ("disk", "mask") and light.radius is not None:
         built = AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=g,
                                pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)

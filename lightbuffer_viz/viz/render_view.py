@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
     from ..render import RenderResult
+    from ..scene.light import AreaLight
     from ..scene.scene import Scene
 
 
@@ -97,7 +98,7 @@ def render_plotter(scene: Scene, result: RenderResult, field: pyvista.PolyData, 
     pyvista.Plotter
         Left viewport: actor ``image`` (cell array ``rgb`` = ``result.image``).
         Right viewport: actor ``receivers`` (point array ``rgb``), ``casters``
-        (meshes that do not receive shadows, if any) and ``light_<k>`` outlines.
+        (meshes that do not receive shadows, if any) and ``light_<k>`` outlines (an arrow toward a distant light).
     """
     p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
 
@@ -122,12 +123,42 @@ def render_plotter(scene: Scene, result: RenderResult, field: pyvista.PolyData, 
     if others:
         p.add_mesh(scene_polydata(scene, others), color="#B0B0B0", smooth_shading=True, name="casters")
     for k, light in enumerate(scene.lights):
-        p.add_mesh(light_outline_polydata(light), color="#FFD000", line_width=3, lighting=False, name=f"light_{k}")
-    n_lux = ", ".join(f"'{x.name}' {x.n_luxels} luxels" for x in scene.lights)
+        shape = distant_arrow_polydata(scene, light) if light.is_distant else light_outline_polydata(light)
+        p.add_mesh(shape, color="#FFD000", line_width=3, lighting=False, name=f"light_{k}")
+    n_lux = ", ".join(f"'{x.name}' {x.n_luxels} luxels" + (f" (distant, {x.angular_diameter:g}\N{DEGREE SIGN})"
+                                                          if x.is_distant else "") for x in scene.lights)
+    drawn = ("outlined in yellow" if not any(x.is_distant for x in scene.lights) else
+             "a distant one as a yellow arrow toward it" if all(x.is_distant for x in scene.lights) else
+             "outlined in yellow, a distant one as an arrow toward it")
     add_title(p, f"3-D: the same shading per vertex ({field.n_points:,} receiver vertices)\n"
-              f"lights: {n_lux} (outlined in yellow; rotate to see)", font_size=11, name="title")
+              f"lights: {n_lux} ({drawn}; rotate to see)", font_size=11, name="title")
     _frame_like_image(p, scene, h, w)
     return p
+
+
+def distant_arrow_polydata(scene: Scene, light: AreaLight) -> pyvista.PolyData:
+    """A distant light drawn as an arrow toward it, from above the scene's centre (its luxels are directions).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its centre and size place the arrow).
+    light : AreaLight
+        A distant light (:meth:`~lightbuffer_viz.scene.light.AreaLight.distant`).
+
+    Returns
+    -------
+    pyvista.PolyData
+        An arrow from ``centre + 0.25 size s`` to ``centre + 0.45 size s`` (``s`` the unit direction toward the
+        light, ``size`` the scene's geometry size), pointing toward the light.
+    """
+    import pyvista as pv
+
+    toward = np.asarray(light.direction, float) / np.linalg.norm(light.direction)
+    size = float(scene.geometry_size)
+    start = np.asarray(scene.center, float) + 0.25 * size * toward
+    return pv.Arrow(start=start, direction=toward, scale=0.2 * size, tip_length=0.3, tip_radius=0.08,
+                    shaft_radius=0.025)
 
 
 def _frame_like_image(p, scene, h, w):
