@@ -9,8 +9,8 @@ import pytest
 
 import lightbuffer_viz as lb
 from lightbuffer_viz import AreaLight, Scene, config
-from lightbuffer_viz.engine.adaptive import PASS_INTERPOLATED, PASS_ROW
 from lightbuffer_viz.colour import light_rgb
+from lightbuffer_viz.engine.adaptive import PASS_INTERPOLATED, PASS_ROW
 from lightbuffer_viz.errors import EngineError, SceneError
 from lightbuffer_viz.plan import make_plan
 from lightbuffer_viz.render import RenderSettings, compare, render, shade_surface
