@@ -323,3 +323,18 @@ def test_the_render_view_of_a_distant_light_draws_an_arrow_toward_it():
         check_layout(p)
     finally:
         p.close()
+
+
+def test_a_scaled_and_moved_scene_renders_the_same_shadows_of_a_distant_light():
+    """A distant light's luxels are directions: scaling and moving the scene leaves it as it is, and the
+    render's occlusion is the same picture (up to the odd tie)."""
+    from lightbuffer_viz.scene.variants import scaled_scene
+
+    scene = sun_scene(size=48)
+    res = render(scene, RenderSettings(sampling=4))
+    big = scaled_scene(scene, 1e3, (5e3, -2e3, 1e3))
+    assert np.array_equal(big.lights[0].samples, scene.lights[0].samples)
+    moved = render(big, RenderSettings(sampling=4))
+    assert np.array_equal(moved.surface, res.surface)
+    assert np.mean(moved.occlusion[0] != res.occlusion[0]) < 0.002
+    assert (res.occlusion[0] == 1).any() and (res.occlusion[0] == 0).any()

@@ -456,7 +456,7 @@ def scaled_scene(scene: "Scene", scale: float = 1.0, translate: "np.typing.Array
     Returns
     -------
     Scene
-        The scaled copy.
+        The scaled copy (distant lights unchanged: their luxels are directions).
     """
     s = float(scale)
     t = np.asarray(translate, float)
@@ -464,6 +464,7 @@ def scaled_scene(scene: "Scene", scale: float = 1.0, translate: "np.typing.Array
     lights = [dataclasses.replace(
         x, center=x.center * s + t, cell_origin=x.cell_origin * s, cell_size=x.cell_size * s, samples=x.samples * s,
         radius=None if x.radius is None else x.radius * s, outline=None if x.outline is None else x.outline * s)
+        if not x.is_distant else x  # a distant light's luxels are directions: unchanged
         for x in scene.lights]
     cam = scene.camera
     if cam is not None:
