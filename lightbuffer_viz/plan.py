@@ -299,7 +299,8 @@ def make_plan(scene: Scene, settings: RenderSettings | None = None, sample: int 
         size = light_angular_size(light, verts)
         if light.n_luxels == 1:
             path, luxels = "hard", 1
-            reasons.append("one luxel: one ray along its direction" if light.is_distant else "a point light (one luxel)")
+            reasons.append("one luxel: one ray along its direction" if light.is_distant
+                           else "a point light (one luxel)")
         elif size < pixel_angle:
             path, luxels = "hard", 1
             reasons.append(f"spans {np.degrees(size) * 3600:.0f}\" < one pixel ({np.degrees(pixel_angle) * 3600:.0f}\") "
