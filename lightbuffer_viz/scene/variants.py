@@ -109,6 +109,10 @@ def with_luxels(light: AreaLight, g: int) -> AreaLight:
         square cells), or an invalid ``g``.
     """
     _regrid_intensity(light, g)
+    if light.is_distant:
+        built = AreaLight.distant(light.direction, light.angular_diameter, luxels=g, pattern=light.pattern,
+                                  seed=light.seed, intensity=light.intensity, up=light.v)
+        return _rebuilt(light, built)
     if light.shape in ("disk", "mask") and light.radius is not None:
         built = AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=g,
                                pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
@@ -452,7 +456,7 @@ def scaled_scene(scene: "Scene", scale: float = 1.0, translate: "np.typing.Array
     Returns
     -------
     Scene
-        The scaled copy.
+        The scaled copy (distant lights unchanged: their luxels are directions).
     """
     s = float(scale)
     t = np.asarray(translate, float)
@@ -460,6 +464,7 @@ def scaled_scene(scene: "Scene", scale: float = 1.0, translate: "np.typing.Array
     lights = [dataclasses.replace(
         x, center=x.center * s + t, cell_origin=x.cell_origin * s, cell_size=x.cell_size * s, samples=x.samples * s,
         radius=None if x.radius is None else x.radius * s, outline=None if x.outline is None else x.outline * s)
+        if not x.is_distant else x  # a distant light's luxels are directions: unchanged
         for x in scene.lights]
     cam = scene.camera
     if cam is not None:
