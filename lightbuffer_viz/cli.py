@@ -612,7 +612,8 @@ BENCH_TITLES = {"occlusion": "The shipped scenes: which luxels each point sees, 
                 "render": "Images: what the sampling density costs and saves",
                 "scale": "Real meshes: exact occlusion at growing tessellation",
                 "field": "Fields: refined along the shadow against uniform subdivision",
-                "distributed": "Dask: task overhead, local workers against threads, and a model for N machines"}
+                "distributed": "Dask: task overhead, local workers against threads, and a model for N machines",
+                "sun": "Sun studies: a day, a year and one step against a plain field"}
 
 
 def _write_tables(path, what, text):
@@ -656,6 +657,20 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_bench_scale(args)
     if args.what == "field":
         return cmd_bench_field(args)
+    if args.what == "sun":  # a day, a year and one step against the plain field (bench/sun.py)
+        from .bench.sun import format_table, run_bench
+
+        scene = load_scene(args.scene[0] if args.scene else str(examples.scene_path("city_block")))
+        warmup(engines=("clusters",), reference=False)
+        with _scheduler(args.scheduler):
+            runs, step, edge = run_bench(scene, args.points, args.repeats, year=not args.no_year,
+                                         log=lambda s: print(s, file=sys.stderr))
+        table = format_table(scene, runs, step, edge, args.scheduler or "threads")
+        footer = f"Machine: {machine_line()}."
+        print(table + "\n\n" + footer)
+        if args.output:
+            _write_tables(args.output, args.what, table + "\n\n" + footer)
+        return 0
     if args.what == "distributed":  # Dask: per-task overhead, 1 and 2 local workers, the model for N machines
         from .bench.distributed import format_table, run_bench
 
@@ -985,7 +1000,7 @@ def build_parser() -> argparse.ArgumentParser:
     su.add_argument("--angular-diameter", type=_number(float, 0), help="the sun's angular diameter, degrees "
                     "(default the true one at each step, 0.524..0.542)")
     su.add_argument("--max-edge", type=_number(float, 0), help="receivers subdivided uniformly to this edge "
-                    "(default the meshes' diagonal / 300)")
+                    "(default the meshes' diagonal / 100)")
     su.add_argument("--no-png", action="store_true", help="skip the pictures")
     su.add_argument("--scheduler", metavar="local:N|ADDRESS", help=SCHEDULER_HELP)
     su.set_defaults(func=cmd_sun)
@@ -1017,7 +1032,7 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks: occlusion (methods side by side), render (sampling density), "
                        "scale (meshes of 2e4 .. 1.3e6 triangles), field (refined against uniform fields), "
                        "distributed (Dask: task overhead, 1 and 2 local workers, a model for N machines)")
-    b.add_argument("what", choices=["occlusion", "render", "scale", "field", "distributed"])
+    b.add_argument("what", choices=["occlusion", "render", "scale", "field", "distributed", "sun"])
     b.add_argument("--scene", action="append", help="scene file (repeatable; default the paper-like scene; "
                    "field: also 'user', a 10^4-vertex STL terrain under a PLY ball, and by default the "
                    "paper-like scene, the sphere on a plane and 'user')")
@@ -1033,6 +1048,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--no-lightbuffer", action="store_true", help="scale: leave the paper's light buffer out")
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--no-embree", action="store_true")
+    b.add_argument("--no-year", action="store_true", help="sun: leave the year at hourly steps out")
+    b.add_argument("--scheduler", metavar="local:N|ADDRESS", help="sun: the year's bands of steps on a Dask "
+                   "cluster")
     b.add_argument("-o", "--output", help="also write the tables (markdown) here")
     b.set_defaults(func=cmd_bench)
 

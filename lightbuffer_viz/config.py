@@ -144,3 +144,6 @@ SUN_LIMB_DARKENING_U = 0.6
 #: the disk's angular diameter at each step is 2 asin(R_sun / distance), 0.524..0.542 degrees over a year
 SOLAR_RADIUS_KM = 695_700.0
 ASTRONOMICAL_UNIT_KM = 149_597_870.7
+#: a sun study's receivers are subdivided uniformly to this share of the meshes' diagonal unless --max-edge says
+#: otherwise (coarser than a field's 1/300: a year at hourly steps is some 4,400 suns)
+SUN_UNIFORM_EDGE = 1 / 100

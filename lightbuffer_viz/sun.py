@@ -418,8 +418,8 @@ def sun_study(scene: Scene, site: Site, start: str, end: str, step: str = "10min
     settings : SunSettings
         Luxels, limb darkening, irradiance, angular diameter.
     max_edge : float, optional
-        Receivers subdivided uniformly to this edge (scene units); default
-        :func:`lightbuffer_viz.fields.uniform_edge`.
+        Receivers subdivided uniformly to this edge (scene units); default ``config.SUN_UNIFORM_EDGE`` of the
+        meshes' diagonal (:func:`lightbuffer_viz.fields.uniform_edge`).
     progress : callable, optional
         ``progress(k)`` after every ``k`` steps.
 
@@ -462,7 +462,8 @@ def sun_study(scene: Scene, site: Site, start: str, end: str, step: str = "10min
     up = np.asarray(site.axes()[2])
     tan_half = np.tan(np.radians(diam / 2.0))
     keep = np.flatnonzero(path.directions @ up > -tan_half)  # some of the disk above the horizon
-    geometry, _ = scene_field(bare, max_edge=uniform_edge(scene) if max_edge is None else max_edge, refine=False)
+    edge = uniform_edge(scene, config.SUN_UNIFORM_EDGE) if max_edge is None else max_edge
+    geometry, _ = scene_field(bare, max_edge=edge, refine=False)
     geometry_s = time.perf_counter() - t_start
     q = np.ascontiguousarray(geometry.point_data["query_points"], np.float64)
     normals = np.ascontiguousarray(geometry.point_data["Normals"], np.float64)
@@ -524,6 +525,7 @@ def sun_study(scene: Scene, site: Site, start: str, end: str, step: str = "10min
     fd["start"], fd["end"], fd["step"] = [str(path.times[0]) if len(path.times) else str(start)], \
         [str(path.times[-1]) if len(path.times) else str(end)], [str(step)]
     fd["step_hours"] = [step_hours]
+    fd["max_edge"] = [float(edge)]
     fd["angular_diameter_deg"] = [float(np.mean(diam[keep])) if len(keep) else float(np.mean(diam))]
     fd["luxels"] = [int(settings.luxels)]
     fd["sun_luxels"] = [sun_light(np.array([0.0, 0.0, 1.0]), 0.53, settings).n_luxels]

@@ -36,8 +36,8 @@ def _range_text(field: pyvista.PolyData) -> str:
 
 
 def difference_limit(field: pyvista.PolyData) -> float:
-    """The symmetric colour range of the difference panel: a round number at or above 99.5 % of the differences
-    (the few largest saturate; the caption gives the largest).
+    """The symmetric colour range of the difference panel (hours): a round number at or above 99.5 % of the
+    differences (the few largest saturate; the caption gives the largest).
 
     Parameters
     ----------
@@ -83,7 +83,7 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     point = np.asarray(field.point_data["sun_hours_point"], np.float64)
     diff = np.asarray(field.point_data["sun_hours_difference"], np.float64)
     ticks = nice_ticks(0.0, max(float(hours.max(initial=0.0)), float(point.max(initial=0.0)), 1e-3))
-    lim = difference_limit(field)
+    lim = 60.0 * difference_limit(field)  # the difference panel is in minutes
     dticks = nice_ticks(-lim, lim, n=5)
     w = vertex_areas(field)
     w = w / w.sum() if w.sum() > 0 else np.full(len(w), 1.0 / max(len(w), 1))
@@ -102,12 +102,12 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
         ("sun_hours_point", point, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (point sun)",
          "point sun: one ray to the disk's centre, 0 or 1 per step\n(what most sun-hour tools compute)\n"
          f"mean {float(w @ point):.2f} h"),
-        ("sun_hours_difference", diff, DIFFERENCE_CMAP, (-lim, lim), dticks, "%.2g",
-         "finite minus point sun (hours)",
+        ("sun_hours_difference", 60.0 * diff, DIFFERENCE_CMAP, (-lim, lim), dticks, "%.3g",
+         "finite minus point sun (minutes)",
          f"finite minus point sun: where point-sun tools err\n"
          f"off by more than one step ({fd['step'][0]}) on {on:.1f}% of the area, at most "
-         f"{float(np.abs(diff).max(initial=0.0)):.2f} h\n"
-         f"net {float(w @ diff):+.3f} h: the disk moves sun hours, it adds none"),
+         f"{60 * float(np.abs(diff).max(initial=0.0)):.0f} min\n"
+         f"net {60 * float(w @ diff):+.2f} min: the disk moves sun hours, it adds none"),
     )
     for k, (name, values, cmap, clim, tk, tfmt, bar, caption) in enumerate(panels):
         p.subplot(0, k)
@@ -169,9 +169,9 @@ def sun_path_figure(steps: pandas.DataFrame, site: Site, title: str | None = Non
     t = steps["time"]
     head = title or (f"sun path over latitude {site.latitude:g}, longitude {site.longitude:g}\n"
                      f"{str(t.iloc[0])[:16]} .. {str(t.iloc[-1])[:16]} ({len(t):,} steps, "
-                     f"{int(up.sum()):,} with the sun up); elevation 90° at the centre, 0° at the rim")
+                     f"{int(up.sum()):,} with the sun up)\nelevation: 90° at the centre, 0° at the rim")
     ax.set_title(head, fontsize=10, pad=18)
-    fig.subplots_adjust(top=0.86, bottom=0.08)
+    fig.subplots_adjust(top=0.84, bottom=0.08)
     return fig
 
 
