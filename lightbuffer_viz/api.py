@@ -47,8 +47,8 @@ METHODS = ("clusters", "lightbuffer", "reference")
 ENGINES = ("clusters", "lightbuffer")
 STATE_NAMES = ("lit", "penumbra", "umbra")
 #: the one refusal of what distant lights do not run on yet
-DISTANT_ONLY = ("distant lights run on the clusters engine (engine='clusters'); the light-buffer engine and "
-                "renders of distant lights are not built yet")
+DISTANT_ONLY = ("renders of distant lights are not built yet; distant lights run on points and fields, with either "
+                "engine ('clusters' or 'lightbuffer')")
 #: a distant light's culling rectangle on d = 0: the whole plane, as far as float64 goes (hierarchy._planes)
 DISTANT_CLIP = np.array([-1e300, 1e300, -1e300, 1e300])
 
@@ -102,8 +102,6 @@ class ShadowSetup:
         self.scale = scene.size
         self.distant = lt.is_distant
         if self.distant:
-            if engine != "clusters":
-                raise EngineError(DISTANT_ONLY)
             # the frame's origin beyond the scene along the light's direction: every caster at d > 0, so the
             # plane d = 0 can hold each point's virtual luxels (docs/design.md §14; hierarchy_occlusion)
             self.frame = LightFrame(scene.center + self.scale * lt.direction, lt.u, lt.v, lt.w)
@@ -121,7 +119,7 @@ class ShadowSetup:
         #: a one-luxel light's direction grid (engine "clusters"; engine/point_grid.py), else None
         self.grid = None
         t0 = time.perf_counter()
-        if self.distant:
+        if self.distant and engine == "clusters":
             # each point's virtual luxels may lie anywhere on d = 0: the triangles' plane-side culling bounds
             # are taken over the whole plane (a plane parallel to it is still culled, exactly)
             self.hierarchy = for_light(scene_topology(scene), self.frame, DISTANT_CLIP)
@@ -171,12 +169,17 @@ class ShadowSetup:
 
     @property
     def buffer(self):
-        """The paper's light buffer of this light (built on first use; the views of the method draw it)."""
-        if self.distant:
-            raise EngineError(DISTANT_ONLY)
+        """The paper's light buffer of this light (built on first use; the views of the method draw it).
+
+        For a distant light it is orthographic (``buffer.orthographic``; docs/design.md §14): its ``window``
+        ``(x0, y0, region_width, region_height)`` is in light-plane ``(a, b)`` along the light's ``u, v``
+        (scene units, about this setup's ``frame``), not the screen ``(a/d, b/d)``, and a region lists the
+        triangles whose ``(a, b)`` footprint touches it; there is no near window.
+        """
         if self._buffer is None:
             self._buffer = build_light_buffer(self._tris_local(), self.lb_resolution, self.luxels.clip,
-                                              self.scale, config.BOUND_SLACK, config.DEGENERATE_AREA)
+                                              self.scale, config.BOUND_SLACK, config.DEGENERATE_AREA,
+                                              orthographic=self.distant)
         return self._buffer
 
     @property

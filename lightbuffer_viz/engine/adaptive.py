@@ -59,7 +59,7 @@ def _engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, st
         def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
             lbuf = (hier.tri, hier.offsets, hier.items, hier.depth, hier.region_dmin, hier.window, hier.resolution,
                     hier.d_min, hier.near_offsets, hier.near_items, hier.near_depth, hier.near_grid, hier.d_split,
-                    hier.near_dmin)
+                    hier.near_dmin, hier.orthographic)
             lx = (lux.rows, lux.samples, lux.lattice, lux.clip, lux.half, lux.grid)
             tl = (tol.scale, tol.slack, tol.near, tol.min_area)
             sc = (scratch.buf, scratch.px, scratch.py, scratch.spans)

@@ -16,9 +16,19 @@ cache line pair:
 9..11  unit plane normal ``(na, nb, nd)``
 12     plane offset ``n . vertex0``
 13, 14 min / max over the luxels' clip rectangle of the signed
-       distance of the light plane's corners (for plane-side culling)
+       distance of the light plane's corners (for plane-side culling);
+       for a distant light, of ``n . (τ_x, τ_y, -1)`` over the ``τ``
+       rectangle's corners (the signed distance of the ray's point on
+       ``d = 0`` is then ``n . p - o + d_p`` times it)
 15     minimum depth ``min(d0, d1, d2)``
 ====== =============================================================
+
+A **distant light** (docs/design.md §14) gets an *orthographic* buffer
+(``build_light_buffer(..., orthographic=True)``): the screen is
+``s(x) = (a, b)`` with no divide, the window is the bounding rectangle of the
+casters' ``(a, b)``, a triangle is listed in the regions its ``(a, b)``
+footprint touches, keyed by its least depth there (:func:`_region_depth_ortho`),
+and there is no near window (nothing lies behind a light at infinity).
 """
 
 from typing import NamedTuple
@@ -42,7 +52,10 @@ class LightBuffer(NamedTuple):
     resolution : int
         ``B``.
     window : (4,) float64
-        ``(x0, y0, region_width, region_height)`` in screen units.
+        ``(x0, y0, region_width, region_height)`` in screen units: ``(a/d, b/d)``
+        (dimensionless) for a finite light; for a distant light (``orthographic``)
+        light-plane ``(a, b)``, scene units along the light's ``u, v``, the
+        orthographic screen ``s(x) = (a, b)`` of docs/design.md §14.
     offsets : (B*B + 1,) int64
         Region ``r = iy * B + ix`` lists ``items[offsets[r]:offsets[r+1]]``.
     items : (M,) int32
@@ -66,6 +79,9 @@ class LightBuffer(NamedTuple):
         Depth below which geometry goes to the near window (0: none does).
     near_dmin : float
         Smallest depth in the near window (``inf`` when empty).
+    orthographic : bool
+        True for a distant light's buffer (module doc): the screen is ``(a, b)``,
+        the records' culling columns are per direction, the near window is empty.
     """
 
     tri: np.ndarray
@@ -83,13 +99,14 @@ class LightBuffer(NamedTuple):
     near_grid: np.ndarray
     d_split: float
     near_dmin: float
+    orthographic: bool = False
 
     @property
     def kernel_tuple(self):
         """The tuple the kernels read (``lbuf`` of :func:`.occlusion.point_rows`)."""
         return (self.tri, self.offsets, self.items, self.depth, self.region_dmin, self.window, self.resolution,
                 self.d_min, self.near_offsets, self.near_items, self.near_depth, self.near_grid, self.d_split,
-                self.near_dmin)
+                self.near_dmin, self.orthographic)
 
     @property
     def list_lengths(self):
@@ -98,16 +115,17 @@ class LightBuffer(NamedTuple):
         return np.diff(self.offsets).reshape(b, b)
 
 
-def triangle_records(tri_local, light_clip):
-    """(T, 3, 3) light-local triangles -> (T, 16) records (see module doc)."""
+def triangle_records(tri_local, light_clip, distant=False):
+    """(T, 3, 3) light-local triangles -> (T, 16) records (see module doc); ``distant``: ``light_clip`` is
+    the luxels' ``τ`` rectangle and columns 13, 14 are a distant light's (module doc)."""
     t = np.ascontiguousarray(tri_local, np.float64).reshape(-1, 3, 3)
     rec = np.empty((len(t), 16))
-    _records(t, np.asarray(light_clip, np.float64), rec)
+    _records(t, np.asarray(light_clip, np.float64), rec, bool(distant))
     return rec
 
 
 @njit(cache=True, nogil=True)
-def _records(t, clip, rec):
+def _records(t, clip, rec, distant):
     for i in range(t.shape[0]):
         for v in range(3):
             for k in range(3):
@@ -126,7 +144,9 @@ def _records(t, clip, rec):
         lo, hi = np.inf, -np.inf
         for cx in (clip[0], clip[1]):
             for cy in (clip[2], clip[3]):
-                sd = na * cx + nb * cy - o
+                # finite: the signed distance of the light-plane corner (cx, cy, 0); distant: the rate
+                # n . (τ, -1) at which it changes along the ray per unit of depth travelled
+                sd = na * cx + nb * cy - (nd if distant else o)
                 lo, hi = min(lo, sd), max(hi, sd)
         rec[i, 13], rec[i, 14] = lo, hi
         rec[i, 15] = min(t[i, 0, 2], t[i, 1, 2], t[i, 2, 2])
@@ -156,7 +176,7 @@ def _clip_depth(poly, lo, hi):
     return poly
 
 
-def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenerate_area):
+def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenerate_area, orthographic=False):
     """Bucket light-local triangles into a ``resolution x resolution`` light buffer (and near window).
 
     Parameters
@@ -175,6 +195,10 @@ def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenera
         Relative padding of window and region tests.
     degenerate_area : float
         Triangles with area below ``(degenerate_area * scale)**2`` are dropped.
+    orthographic : bool, default False
+        A distant light's buffer (module doc): ``light_clip`` is the luxels'
+        ``τ`` rectangle, and every triangle must lie at ``d > 0`` (the frame's
+        origin beyond the scene, :class:`lightbuffer_viz.ShadowSetup`).
 
     Geometry beside the light, near its plane, would make the window (screen
     ``a/d``) unbounded.  The paper proposes the faces of a cube of windows;
@@ -189,8 +213,10 @@ def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenera
     area2 = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
     keep = np.nonzero((area2 > 2 * (degenerate_area * scale) ** 2) & (t[:, :, 2].max(axis=1) > 0))[0]
     t = t[keep]
-    rec = triangle_records(t, light_clip)
+    rec = triangle_records(t, light_clip, orthographic)
     b = int(resolution)
+    if orthographic:
+        return _orthographic_buffer(t, rec, keep, b, slack)
     lateral = float(np.abs(t[:, :, :2]).max()) if len(t) else 0.0
     d_split = lateral / WINDOW_LIMIT if len(t) and t[:, :, 2].min() < lateral / WINDOW_LIMIT else 0.0
     # parts for the perspective window (d >= d_split), fanned into triangles that keep their record index
@@ -216,21 +242,47 @@ def build_light_buffer(tri_local, resolution, light_clip, scale, slack, degenera
     wx0, wx1, wy0, wy1 = window(far_tris, slack)
     win = np.array([wx0, wy0, (wx1 - wx0) / b, (wy1 - wy0) / b])
     scr = screen(far_tris.reshape(-1, 3)).reshape(-1, 3, 2) if len(far_tris) else np.zeros((0, 3, 2))
-    scr = np.ascontiguousarray(scr)
-    counts = np.zeros(b * b, np.int64)
-    _bucket(scr, far_owner, far_dmin, rec, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32),
-            np.zeros(0), True)
-    offsets = np.zeros(b * b + 1, np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    items = np.empty(offsets[-1], np.int32)
-    depth = np.empty(len(items))
-    _bucket(scr, far_owner, far_dmin, rec, b, win, slack, np.zeros(b * b, np.int64), offsets, items, depth, False)
-    region_dmin = np.full(b * b, np.inf)
-    _sort_regions(offsets, items, depth, region_dmin)
+    offsets, items, depth, region_dmin = _region_lists(scr, far_owner, far_dmin, rec, b, win, slack, False)
     d_min = float(far_dmin.min()) if len(far_dmin) else np.inf
     near = _near_window(near_parts, b, slack)
     return LightBuffer(rec, keep.astype(np.int64), b, win, offsets, items, depth, region_dmin, d_min, *near,
                        float(d_split), float(min((p[:, 2].min() for _, p in near_parts), default=np.inf)))
+
+
+def _orthographic_buffer(t, rec, keep, b, slack):
+    """A distant light's buffer of the kept light-local triangles ``t`` (T, 3, 3) and their records (module doc).
+
+    Every triangle lies at ``d > 0`` and is listed whole: the screen ``(a, b)`` is bounded wherever the
+    triangle is, so nothing needs a near window.
+    """
+    wx0, wx1, wy0, wy1 = window(t, slack, orthographic=True)
+    win = np.array([wx0, wy0, (wx1 - wx0) / b, (wy1 - wy0) / b])
+    scr = np.ascontiguousarray(t[:, :, :2])
+    dmin = t[:, :, 2].min(axis=1) if len(t) else np.zeros(0)
+    offsets, items, depth, region_dmin = _region_lists(scr, np.arange(len(t), dtype=np.int64), dmin, rec, b, win,
+                                                       slack, True)
+    d_min = float(dmin.min()) if len(dmin) else np.inf
+    return LightBuffer(rec, keep.astype(np.int64), b, win, offsets, items, depth, region_dmin, d_min,
+                       *_near_window([], b, slack), 0.0, np.inf, True)
+
+
+def _region_lists(scr, owner, part_dmin, rec, b, win, slack, ortho):
+    """The regions' CSR lists of screen triangle parts ``scr`` (P, 3, 2), sorted by depth key (:func:`_bucket`).
+
+    Returns ``(offsets (B*B + 1,) int64, items (M,) int32, depth (M,) float64, region_dmin (B*B,) float64)``.
+    """
+    counts = np.zeros(b * b, np.int64)
+    _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, np.zeros(1, np.int64), np.zeros(0, np.int32),
+            np.zeros(0), True, ortho)
+    offsets = np.zeros(b * b + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    items = np.empty(offsets[-1], np.int32)
+    depth = np.empty(len(items))
+    _bucket(scr, owner, part_dmin, rec, b, win, slack, np.zeros(b * b, np.int64), offsets, items, depth, False,
+            ortho)
+    region_dmin = np.full(b * b, np.inf)
+    _sort_regions(offsets, items, depth, region_dmin)
+    return offsets, items, depth, region_dmin
 
 
 def _near_window(parts, b, slack):
@@ -264,7 +316,7 @@ def _near_window(parts, b, slack):
 
 
 @njit(cache=True, nogil=True)
-def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, depth, count_only):
+def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, depth, count_only, ortho):
     """Count (``count_only``) or list the regions each screen triangle touches, with depth keys.
 
     ``scr`` (P, 3, 2) float64 screen vertices of triangle parts, ``owner``
@@ -273,7 +325,8 @@ def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, d
     A region is touched when it overlaps the triangle's bounding box and no
     triangle edge separates it (2-D separating axes), both with a tolerance
     of ``slack`` region sizes: conservative, so every touched region is
-    listed.  Each listing gets the key :func:`_region_depth`.
+    listed.  Each listing gets the key :func:`_region_depth` (``ortho``: the
+    screen is a distant light's ``(a, b)``, the key :func:`_region_depth_ortho`).
     """
     x0, y0, rw, rh = win[0], win[1], win[2], win[3]
     fill = offsets[:-1].copy() if not count_only else offsets
@@ -297,7 +350,10 @@ def _bucket(scr, owner, part_dmin, rec, b, win, slack, counts, offsets, items, d
                     counts[r] += 1
                 else:
                     items[fill[r]] = owner[t]
-                    depth[fill[r]] = _region_depth(rec, owner[t], part_dmin[t], rx0, ry0, rw, rh, slack)
+                    if ortho:
+                        depth[fill[r]] = _region_depth_ortho(rec, owner[t], part_dmin[t], rx0, ry0, rw, rh, slack)
+                    else:
+                        depth[fill[r]] = _region_depth(rec, owner[t], part_dmin[t], rx0, ry0, rw, rh, slack)
                     fill[r] += 1
 
 
@@ -350,6 +406,36 @@ def _region_depth(rec, t, dmin, rx0, ry0, rw, rh, slack):
             if not d > 0.0:
                 return dmin
             best = min(best, d)
+    key = max(dmin, min(best, dmax))
+    return key - slack * key
+
+
+#: Smallest ``|n_d|`` of a unit plane normal for which :func:`_region_depth_ortho` reads the plane's depth at
+#: the region's corners: the rounding of ``(o - n_a a - n_b b) / n_d`` then stays below 1e-11 of the scene's
+#: size, far under the key's slack (every depth is at least half the scene's size, ShadowSetup's frame).
+#: Steeper triangles (whose footprints are slivers anyway) are keyed by their least depth.
+ORTHO_MIN_ND = 1e-3
+
+
+@njit(cache=True, nogil=True)
+def _region_depth_ortho(rec, t, dmin, rx0, ry0, rw, rh, slack):
+    """A lower bound of the depth of triangle ``t`` wherever its ``(a, b)`` footprint lies in a region
+    (a distant light's orthographic buffer).
+
+    Over the screen point ``(a, b)`` the plane ``n . x = o`` lies at depth
+    ``d = (o - n_a a - n_b b) / n_d``, linear in ``(a, b)``, so its least value
+    over the region's rectangle is at a corner.  The key is the larger of that
+    and the triangle's own minimum (capped at its maximum), less ``slack``:
+    a lower bound, so walks stay exact (as :func:`_region_depth`).
+    """
+    dmax = max(rec[t, 2], rec[t, 5], rec[t, 8])
+    na, nb, nd, o = rec[t, 9], rec[t, 10], rec[t, 11], rec[t, 12]
+    if abs(nd) < ORTHO_MIN_ND:
+        return dmin
+    best = np.inf
+    for cx in (rx0, rx0 + rw):
+        for cy in (ry0, ry0 + rh):
+            best = min(best, (o - na * cx - nb * cy) / nd)
     key = max(dmin, min(best, dmax))
     return key - slack * key
 

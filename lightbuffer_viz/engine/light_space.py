@@ -69,15 +69,17 @@ def screen(local):
     return local[..., :2] / local[..., 2:3]
 
 
-def window(tri_local, slack):
+def window(tri_local, slack, orthographic=False):
     """Smallest screen rectangle ``(x0, x1, y0, y1)`` holding every vertex of (T, 3, 3) triangles.
 
     Padded by ``slack`` times its size (and never of zero width), so every
     vertex is strictly inside.  An empty set gives the unit square.
+    ``orthographic``: a distant light's screen ``(a, b)`` (scene units;
+    docs/design.md §14) instead of ``(a/d, b/d)``.
     """
     if len(tri_local) == 0:
         return -1.0, 1.0, -1.0, 1.0
-    s = screen(tri_local.reshape(-1, 3))
+    s = tri_local.reshape(-1, 3)[:, :2] if orthographic else screen(tri_local.reshape(-1, 3))
     lo, hi = s.min(axis=0), s.max(axis=0)
     span = np.maximum(hi - lo, np.abs(np.concatenate([lo, hi])).max() * 1e-6 + 1e-300)
     pad = span * slack + 1e-300

@@ -20,6 +20,25 @@ For each point ``p`` (light-local ``(a_p, b_p, d_p)``):
 Each triangle is examined at most once per point (a per-thread stamp array).
 The bounds are padded by ``config.BOUND_SLACK``: they only choose which
 triangles are examined, so the result never depends on ``B``.
+
+**Distant lights** (docs/design.md §14; the buffer is ``orthographic``, the
+luxels are directions ``τ``, tangent coordinates).  The same walk, with:
+
+1. The screen position is ``s(p) = (a_p, b_p)``; luxel ``τ`` leaves ``p``
+   and crosses depth ``d`` at ``s(p) + (d_p - d) τ``, so only regions within
+   ``(t_x, t_y)(d_p - d_h)`` of ``s(p)`` can hold an occluder (``t``: the
+   luxels' half-extents in ``τ``; the cone's footprint).
+2. A region at offset ``(δu, δv)`` holds occluders only down to depth
+   ``d_p - max(δu/t_x, δv/t_y)``.
+3. Plane-side culling against the segment from ``p`` to the ray's point on
+   ``d = 0`` (beyond which nothing lies): its signed distance is
+   ``sp + d_p n . (τ, -1)``, bounded over the ``τ`` rectangle by the records'
+   columns 13, 14.
+4. Projection is the translation of :mod:`.project` (``distant=True``),
+   clipped before the divide with ``W >= NEAR_PLANE * scale``, then the same
+   scan conversion, in ``τ``.
+
+A point with ``d_p <= 0`` lies beyond every caster and sees the whole light.
 """
 
 import numpy as np
@@ -51,11 +70,13 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
         Light-local point (scene units).
     lbuf : tuple
         ``(tri, offsets, items, depth, region_dmin, window, b, d_min,
-        near_offsets, near_items, near_depth, near_grid, d_split, near_dmin)``,
-        the light buffer and its near window (see
-        :class:`.light_buffer.LightBuffer`).
+        near_offsets, near_items, near_depth, near_grid, d_split, near_dmin,
+        orthographic)``, the light buffer and its near window (see
+        :class:`.light_buffer.LightBuffer`); ``orthographic``: a distant
+        light's (module doc).
     lux : tuple
-        ``(rows_mask, samples, lattice, clip, half, grid)`` (see :class:`.luxels.Luxels`).
+        ``(rows_mask, samples, lattice, clip, half, grid)`` (see :class:`.luxels.Luxels`;
+        tangent coordinates for a distant light).
     tol : tuple
         ``(scale, slack, near, min_area)``: scene size and the tolerances of
         :mod:`lightbuffer_viz.config` (``min_area`` already multiplied by the
@@ -67,7 +88,7 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
         every earlier call's on this array.
     rows : (gy,) uint64
         Output: visible bits.  A point with ``dp <= 0`` (on or behind the
-        light plane) sees nothing.
+        light plane) sees nothing; for a distant light it sees every luxel.
     stats : (3,) int64
         Output: lb-regions visited, candidate triangles examined (unique),
         triangles scan-converted.
@@ -81,7 +102,7 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
         :func:`no_trace` (``counts`` of size 0) to record nothing.
     """
     tri, offsets, items, depth, region_dmin, window, b, d_min = lbuf[:8]
-    n_offsets, n_items, n_depth, n_grid, d_split, n_dmin = lbuf[8:]
+    n_offsets, n_items, n_depth, n_grid, d_split, n_dmin, ortho = lbuf[8:]
     rows_mask, samples, lattice, clip, half, grid = lux
     scale, slack, near, min_area = tol
     buf, px, py, spans = scratch
@@ -98,10 +119,14 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
     stats[1] = 0
     stats[2] = 0
     if not dp > 0.0:
-        for j in range(gy):
-            rows[j] = 0
+        if not ortho:  # behind a finite light; beyond every caster of a distant one
+            for j in range(gy):
+                rows[j] = 0
         return
-    sx, sy = pa / dp, pb / dp
+    if ortho:
+        sx, sy = pa, pb
+    else:
+        sx, sy = pa / dp, pb / dp
     # Two walks share one loop body: phase 0 the perspective window (steps 1-2 above), phase 1 the
     # near window (parts of triangles closer to the light's plane than d_split: a light inside the
     # scene).  On a segment from the point to a luxel, a point at depth d < d_split lies, along u and v,
@@ -111,9 +136,14 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
         if phase == 0:
             if not dp > d_min:
                 continue
-            inv = 1.0 / d_min - 1.0 / dp
-            ex = hx * inv * (1.0 + slack) + slack * rw
-            ey = hy * inv * (1.0 + slack) + slack * rh
+            if ortho:  # the cone's footprint: (t_x, t_y)(d_p - d_h)
+                inv = dp - d_min
+                ex = hx * inv * (1.0 + slack) + slack * (rw + scale)
+                ey = hy * inv * (1.0 + slack) + slack * (rh + scale)
+            else:
+                inv = 1.0 / d_min - 1.0 / dp
+                ex = hx * inv * (1.0 + slack) + slack * rw
+                ey = hy * inv * (1.0 + slack) + slack * rh
             cx0 = max(int(np.floor((sx - ex - wx0) / rw)), 0)
             cx1 = min(int(np.floor((sx + ex - wx0) / rw)), b - 1)
             cy0 = max(int(np.floor((sy - ey - wy0) / rh)), 0)
@@ -148,7 +178,10 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
                     q = max(_ratio(du, hx, rw, slack), _ratio(dv, hy, rh, slack))
                     if q == np.inf:
                         continue
-                    limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
+                    if ortho:
+                        limit = min(dp, dp - q + slack * scale)
+                    else:
+                        limit = min(dp, (1.0 + slack) / (1.0 / dp + q))
                     if region_dmin[r] > limit:
                         continue
                     stats[0] += 1
@@ -171,10 +204,14 @@ def point_rows(pa, pb, dp, lbuf, lux, tol, scratch, stamp, stamp_id, rows, stats
                         t_cand[t_count[1]] = t
                         t_count[1] += 1
                     # plane-side culling: the point and the whole light rectangle strictly on one side
+                    # (distant: the segment from the point to its rays' points on d = 0, see the module doc)
                     sp = tri[t, 9] * pa + tri[t, 10] * pb + tri[t, 11] * dp - tri[t, 12]
-                    if (sp > cull_tol and tri[t, 13] > cull_tol) or (sp < -cull_tol and tri[t, 14] < -cull_tol):
+                    lo, hi = tri[t, 13], tri[t, 14]
+                    if ortho:
+                        lo, hi = sp + dp * lo, sp + dp * hi
+                    if (sp > cull_tol and lo > cull_tol) or (sp < -cull_tol and hi < -cull_tol):
                         continue
-                    m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py)
+                    m = project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py, False, ortho, scale)
                     if m < 3 or abs(polygon_area(px, py, m)) <= min_area:
                         continue
                     stats[2] += 1

@@ -26,6 +26,18 @@ triangle, divided directly; the scan conversion clamps it to the grid.  The pape
 Figure 5 non-linearity (the image of an edge's midpoint is not the midpoint
 of its image) is why interpolation happens in ``(X, Y, W)``, not after the
 divide.
+
+A *distant* light (docs/design.md §14, ``distant=True``) has luxels that are
+directions ``τ`` (tangent coordinates).  The ray from ``p`` along ``τ``
+meets ``t`` iff ``τ = (a_t - a_p, b_t - b_p) / (d_p - d_t)``, so the map is
+the translation::
+
+    X = a_t - a_p,   Y = b_t - b_p,   W = d_p - d_t,   τ = (X / W, Y / W)
+
+(the finite map with the point moved to unit depth), clipped by the same
+planes before the divide: ``W >= near * scale`` (relative to the scene's
+size, since ``d_p`` means nothing at infinity) and the four planes through
+the point and the luxels' ``τ`` rectangle.
 """
 
 from numba import njit
@@ -59,14 +71,15 @@ def _clip(xs, ys, ws, n, ox, oy, ow, ka, kb, kc, k0):
 
 
 @njit(cache=True, nogil=True)
-def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py, always_clip=False):
+def project_from_point(tri, t, pa, pb, dp, clip, near, buf, px, py, always_clip=False, distant=False, scale=1.0):
     """Project triangle record ``t`` (see :func:`project_vertices`, which does the work)."""
     return project_vertices(tri[t, 0], tri[t, 1], tri[t, 2], tri[t, 3], tri[t, 4], tri[t, 5], tri[t, 6], tri[t, 7],
-                            tri[t, 8], pa, pb, dp, clip, near, buf, px, py, always_clip)
+                            tri[t, 8], pa, pb, dp, clip, near, buf, px, py, always_clip, distant, scale)
 
 
 @njit(cache=True, nogil=True)
-def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near, buf, px, py, always_clip=False):
+def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near, buf, px, py, always_clip=False,
+                     distant=False, scale=1.0):
     """Project the light-local triangle ``(a_k, b_k, d_k)`` from point ``(pa, pb, dp)`` onto the light plane.
 
     Parameters
@@ -87,6 +100,12 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
         Clip against the side planes even when the triangle lies wholly in front of the point
         (the occlusion kernels leave it False: there the scan conversion clamps instead).  True
         gives exactly the part of the image inside the clip rectangle, as the teaching steps draw it.
+    distant : bool, optional
+        A distant light (module doc): ``clip``, ``px`` and ``py`` are tangent coordinates ``τ``
+        (dimensionless), the map is the translation ``(a_t - a_p, b_t - b_p, d_p - d_t)`` and the
+        near plane is ``W >= near * scale``.
+    scale : float, optional
+        The scene's size (scene units); read only when ``distant``.
 
     Returns
     -------
@@ -96,7 +115,8 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
     """
     xs, ys, ws = buf[0], buf[1], buf[2]
     ox, oy, ow = buf[3], buf[4], buf[5]
-    wmin = near * dp
+    unit = scale if distant else dp  # the depth the near plane and FRONT are relative to
+    wmin = near * unit
     behind = 0
     beyond = 0  # vertices behind the light's own plane (d < 0): a lamp inside the scene
     for k in range(3):
@@ -106,8 +126,12 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
             ta, tb, td = a1, b1, d1
         else:
             ta, tb, td = a2, b2, d2
-        xs[k] = ta * dp - pa * td
-        ys[k] = tb * dp - pb * td
+        if distant:
+            xs[k] = ta - pa
+            ys[k] = tb - pb
+        else:
+            xs[k] = ta * dp - pa * td
+            ys[k] = tb * dp - pb * td
         ws[k] = dp - td
         if ws[k] < wmin:
             behind += 1
@@ -134,11 +158,12 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
             return 0
     if behind == 0 and beyond == 0 and not always_clip:
         # the common case: the whole triangle is clearly in front of the point's depth plane, so
-        # the divide is safe (|X/W| stays within (scene size / FRONT) of the clip rectangle) and
+        # the divide is safe (|X/W| stays within (scene size / FRONT) of the clip rectangle; a distant
+        # light's within 1 / FRONT) and
         # the side planes would only trim what the scan conversion clamps away anyway
         front = True
         for k in range(3):
-            if ws[k] < FRONT * dp:
+            if ws[k] < FRONT * unit:
                 front = False
         if front:
             for k in range(3):
