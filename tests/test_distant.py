@@ -1,5 +1,6 @@
 """Distant area lights (docs/design.md §14): the cluster engine against rays with no far end, the limit of
-far finite disks, the penumbra of a vertical edge, scene files and the refusals of what is not built."""
+far finite disks, the penumbra of a vertical edge, scene files and the refusals of what is not built (the
+light-buffer engine: tests/test_lightbuffer_distant.py)."""
 
 import numpy as np
 import pytest
@@ -223,16 +224,13 @@ def test_scene_file_bad_distant_light_is_named(tmp_path, lines, field, words):
 
 
 # ------------------------------------------------------------------ what is not built refuses clearly
-def test_light_buffer_engine_renders_and_positions_refuse_a_distant_light():
+def test_renders_positions_and_explanations_refuse_a_distant_light():
+    """(The light-buffer engine runs it: tests/test_lightbuffer_distant.py.)"""
     scene = random_scene(0, (0, 0, 1), SUN)
-    with pytest.raises(EngineError, match="distant lights run on the clusters engine"):
-        lb.ShadowSetup(scene, engine="lightbuffer")
     with pytest.raises(EngineError, match="renders of distant lights are not built yet"):
         render(scene)
     with pytest.raises(SceneError, match="directions"):
         scene.lights[0].luxel_positions()
-    with pytest.raises(EngineError, match="distant"):
-        lb.ShadowSetup(scene).buffer  # noqa: B018 (the light-buffer views)
     with pytest.raises(EngineError, match="explanations of distant lights are not built yet"):
         lb.ShadowSetup(scene).explain((0.0, 0.0, 0.0))
 
