@@ -283,7 +283,7 @@ def test_scene_file_keys_a_distant_light_cannot_have_are_refused_with_why(tmp_pa
 
 def test_what_a_render_of_a_distant_light_still_refuses_is_named():
     scene = sun_scene()
-    with pytest.raises(EngineError, match="light 0 'sun' is distant: distant lights run on the clusters engine"):
+    with pytest.raises(EngineError, match="light 0 'sun' is distant: renders of distant lights run on the clusters engine"):
         render(scene, RenderSettings(engine="lightbuffer"))
     spot = dataclasses.replace(scene.lights[0], attenuation="spot")
     with pytest.raises(SceneError, match=r"lights\[0\].attenuation.*must be 'none' for a distant light"):
