@@ -470,8 +470,7 @@ def cmd_sun(args: argparse.Namespace) -> int:
     end = args.end or str(args.start)[:10]
     n_steps = len(sun_path(site, args.start, end, args.step).times)
     parse_step(args.step, scene.source, "--step")
-    bar = None
-    with _scheduler(args.scheduler) as session:  # --scheduler: bands of steps on a Dask cluster, the same numbers
+    with _scheduler(args.scheduler):  # --scheduler: bands of steps on a Dask cluster, the same numbers
         bar = _progress(n_steps, "sun", force=True, unit="step")
         field, steps, info = sun_study(scene, site, args.start, end, args.step, settings, args.max_edge,
                                        progress=bar.update)

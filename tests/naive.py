@@ -88,6 +88,13 @@ def classify(points, luxels, tris, lightbuffer, reference, tol):
     return len(n_idx), int(ties.sum()), int((~ties).sum())
 
 
+def ray_ties(points, dirs, tris, n_idx, l_idx, tol, far):
+    """Ties of rays: the segment to a point ``far`` along the direction (beyond every triangle) is a tie."""
+    ends = points[n_idx] + far * dirs[l_idx] / np.linalg.norm(dirs[l_idx], axis=1)[:, None]
+    k = np.arange(len(n_idx))
+    return tie_pairs(points[n_idx], ends, tris, k, k, tol)
+
+
 def nearest_hits(origin, dirs, tris, near, chunk=256):
     """Brute-force nearest ray/triangle hits: every ray against every triangle (Möller–Trumbore).
 

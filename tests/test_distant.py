@@ -15,7 +15,7 @@ from lightbuffer_viz.scene import load_scene
 from lightbuffer_viz.scene.mesh import Mesh
 from lightbuffer_viz.scene.writer import light_table
 from tests import tie_log
-from tests.naive import tie_pairs
+from tests.naive import ray_ties
 
 SUN = 0.53  # degrees
 
@@ -34,13 +34,6 @@ def random_direction(rng):
     d = rng.normal(size=3)
     d[2] = abs(d[2]) + 0.2  # from above, at any azimuth
     return d
-
-
-def ray_ties(points, dirs, tris, n_idx, l_idx, tol, far):
-    """Ties of rays: the segment to a point ``far`` along the direction (beyond every triangle) is a tie."""
-    ends = points[n_idx] + far * dirs[l_idx] / np.linalg.norm(dirs[l_idx], axis=1)[:, None]
-    k = np.arange(len(n_idx))
-    return tie_pairs(points[n_idx], ends, tris, k, k, tol)
 
 
 def check_exact(scene, points, name):

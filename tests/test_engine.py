@@ -10,7 +10,7 @@ import lightbuffer_viz as lb
 from lightbuffer_viz import config
 from lightbuffer_viz.scene.primitives import box, plane, sphere
 from tests import tie_log
-from tests.naive import classify
+from tests.naive import classify, ray_ties
 
 B_VALUES = (1, 4, 16, 64, 256)
 
@@ -28,7 +28,12 @@ def compare(scene, points, name, light=0, b_values=B_VALUES):
     fast = setup.visible(points)
     ref = setup.reference_visible(points)
     tol = config.TIE_TOLERANCE * scene.size
-    disagree, ties, real = classify(points, setup.light.luxel_positions(), setup.tris_world, fast, ref, tol)
+    if setup.light.is_distant:  # rays along the luxels' directions, with no far end
+        n_idx, l_idx = np.nonzero(fast != ref)
+        tie = ray_ties(points, setup.light.luxel_directions(), setup.tris_world, n_idx, l_idx, tol, 4 * scene.size)
+        disagree, ties, real = len(n_idx), int(tie.sum()), int((~tie).sum())
+    else:
+        disagree, ties, real = classify(points, setup.light.luxel_positions(), setup.tris_world, fast, ref, tol)
     tie_log.record(name, fast.size, disagree, ties)
     assert real == 0, f"{real} (point, luxel) pairs disagree away from any edge"
     occ = setup.occlusion(points)

@@ -13,7 +13,8 @@ from lightbuffer_viz.engine.project import MAX_POLY
 from lightbuffer_viz.engine.reference import reference_ray_visibility
 from lightbuffer_viz.scene.mesh import Mesh
 from tests import tie_log
-from tests.test_distant import SUN, random_direction, random_scene, ray_ties
+from tests.naive import ray_ties
+from tests.test_distant import SUN, random_direction, random_scene
 
 
 def lb_setup(scene, resolution=config.DEFAULT_LB_RESOLUTION):
