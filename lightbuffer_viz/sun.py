@@ -421,7 +421,7 @@ def sun_study(scene: Scene, site: Site, start: str, end: str, step: str = "10min
         Receivers subdivided uniformly to this edge (scene units); default ``config.SUN_UNIFORM_EDGE`` of the
         meshes' diagonal (:func:`lightbuffer_viz.fields.uniform_edge`).
     progress : callable, optional
-        ``progress(k)`` after every ``k`` steps.
+        ``progress(k)`` after every ``k`` steps (the steps skipped, with the sun down, first at once).
 
     Returns
     -------
@@ -472,6 +472,8 @@ def sun_study(scene: Scene, site: Site, start: str, end: str, step: str = "10min
     work = _SunWork(bare, q, normals, lifts, path.directions[keep], diam[keep],
                     None if path.dni is None else path.dni[keep], step_hours, up, settings)
     bands = [(a, min(a + config.SUN_BAND_STEPS, len(keep))) for a in range(0, len(keep), config.SUN_BAND_STEPS)]
+    if progress is not None and len(keep) < len(path.times):
+        progress(len(path.times) - len(keep))  # the night's steps, skipped
     session = current()
     if session is not None:
         sizes = [b - a for a, b in bands]

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..fields import vertex_areas
-from .common import BACKGROUND_3D, add_colour_bar, add_title, apply_camera, new_plotter, nice_ticks
+from .common import BACKGROUND_3D, add_colour_bar, add_title, apply_camera, new_plotter, nice_ticks, scene_polydata
 
 if TYPE_CHECKING:
     import matplotlib.figure
@@ -25,6 +25,8 @@ if TYPE_CHECKING:
 HOURS_CMAP = "inferno"
 #: finite minus point sun: blue where the point sun says more sun than there is, red where less
 DIFFERENCE_CMAP = "RdBu_r"
+#: casters that carry no result (a mast, trees), drawn for context in a colour no colour map uses
+CASTER_COLOUR = (0.55, 0.62, 0.52)
 
 
 def _range_text(field: pyvista.PolyData) -> str:
@@ -88,6 +90,8 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     w = vertex_areas(field)
     w = w / w.sum() if w.sum() > 0 else np.full(len(w), 1.0 / max(len(w), 1))
     p = new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 3), plotter=plotter)
+    rest = [k for k, m in enumerate(scene.meshes) if m.casts_shadows and not m.receives_shadows and m.n_faces]
+    others = scene_polydata(scene, rest) if rest else None
     diam = float(np.mean(fd["angular_diameter_deg"])) if "angular_diameter_deg" in fd else 0.53
     limb = ", limb-darkened" if int(fd["limb_darkening"][0]) else ""
     head = title or f"{scene.name}: hours of direct sun, {_range_text(field)}"
@@ -104,10 +108,10 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
          f"mean {float(w @ point):.2f} h"),
         ("sun_hours_difference", 60.0 * diff, DIFFERENCE_CMAP, (-lim, lim), dticks, "%.3g",
          "finite minus point sun (minutes)",
-         f"finite minus point sun: where point-sun tools err\n"
-         f"off by more than one step ({fd['step'][0]}) on {on:.1f}% of the area, at most "
-         f"{60 * float(np.abs(diff).max(initial=0.0)):.0f} min\n"
-         f"net {60 * float(w @ diff):+.2f} min: the disk moves sun hours, it adds none"),
+         "finite minus point sun: where point-sun tools err\n"
+         f"off by more than one step ({fd['step'][0]}) on {on:.1f}% of the area\n"
+         f"at most {60 * float(np.abs(diff).max(initial=0.0)):.0f} min; net over the area "
+         f"{60 * float(w @ diff):+.2f} min"),
     )
     for k, (name, values, cmap, clim, tk, tfmt, bar, caption) in enumerate(panels):
         p.subplot(0, k)
@@ -115,8 +119,10 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
         mesh = field.copy()
         mesh.point_data[name] = values
         mesh.set_active_scalars(name)
+        if others is not None:  # casters that carry no result (trees, masts), for where the shadows come from
+            p.add_mesh(others, color=CASTER_COLOUR, smooth_shading=True, name=f"casters_{k}")
         p.add_mesh(mesh, scalars=name, cmap=cmap, clim=clim, ambient=0.5, diffuse=0.55, specular=0.0,
-                   show_scalar_bar=False, name=f"receivers_{k}")
+                   show_scalar_bar=False, name=f"receivers_{k}")  # (last: the colour bar is its mapper's)
         add_colour_bar(p, bar, tk, fmt=tfmt, position_x=0.12, position_y=0.03, width=0.76, height=0.07,
                        font_size=13, name=f"colour_bar_{k}")
         text = add_title(p, caption, position=(0.012, 0.985), viewport=True, font_size=12, name=f"title_{k}")
