@@ -295,21 +295,52 @@ class SunBand(NamedTuple):
     query_s: float
 
 
+def centre_luxel(light: AreaLight) -> int | None:
+    """The index (in luxel order) of the luxel whose direction is exactly the light's, or None.
+
+    An odd grid's middle cell has its sample at ``tau = (0, 0)`` exactly when ``-r + (G // 2 + 1/2) (2r / G)``
+    rounds to 0 (checked, not assumed); its ray is then the point sun's ray bit for bit, so the point sun
+    costs nothing beyond the finite one.
+
+    Parameters
+    ----------
+    light : AreaLight
+        A distant light.
+
+    Returns
+    -------
+    int or None
+    """
+    gx, gy = light.grid
+    if gx % 2 == 0 or gy % 2 == 0:
+        return None
+    j, i = gy // 2, gx // 2
+    if not light.mask[j, i] or light.samples[j, i, 0] != 0.0 or light.samples[j, i, 1] != 0.0:
+        return None
+    return int(np.count_nonzero(light.mask.ravel()[: j * gx + i]))
+
+
 def _visible_share(setup: ShadowSetup, light: AreaLight, q: np.ndarray, normals: np.ndarray, cosn: np.ndarray,
-                   up: np.ndarray) -> np.ndarray:
-    """(n,) float64: the (weighted) share of ``light``'s luxels each point sees.  A luxel is hidden by the
-    scene (the engine), by the surface itself where its direction is behind the point's tangent plane, and
-    by the Earth where it is below the horizon; the last two are tested only where some luxel can be."""
+                   up: np.ndarray, centre: int | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+    """The (weighted) share of ``light``'s luxels each point sees, (n,) float64, and whether it sees luxel
+    ``centre`` ((n,) bool, or None without one).  A luxel is hidden by the scene (the engine), by the surface
+    itself where its direction is behind the point's tangent plane, and by the Earth where it is below the
+    horizon; the last two are tested only where some luxel can be."""
     from .engine.bits import rows_to_bool
 
     dirs = light.luxel_directions()
     above = dirs @ up > 0.0
     tan_a = float(light.radius)
     out = np.empty(len(q))
+    seen = None if centre is None else np.empty(len(q), bool)
+    if centre is not None:
+        cj, ci = np.argwhere(light.mask)[centre]
     for s in range(0, len(q), config.STREAM_POINTS):
         e = min(s + config.STREAM_POINTS, len(q))
         rows, _ = setup.rows(q[s:e])
         share = 1.0 - setup.occlusion_from_rows(rows)
+        if centre is not None:
+            seen[s:e] = ((rows[:, cj] >> np.uint64(ci)) & np.uint64(1)).astype(bool)
         n, c = normals[s:e], cosn[s:e]
         has = (n != 0.0).any(axis=1)
         cut = np.flatnonzero(has & (c <= tan_a)) if above.all() else np.arange(e - s)
@@ -318,8 +349,10 @@ def _visible_share(setup: ShadowSetup, light: AreaLight, q: np.ndarray, normals:
             front = n[cut] @ dirs.T > 0.0
             vis &= front | ~has[cut, None]
             share[cut] = 1.0 - setup.occlusion_from_visible(vis)
+            if centre is not None:
+                seen[s + cut] = vis[:, centre]
         out[s:e] = share
-    return out
+    return out, seen
 
 
 def sun_band(work: _SunWork, a: int, b: int, progress: Callable[[int], object] | None = None) -> SunBand:
@@ -329,7 +362,9 @@ def sun_band(work: _SunWork, a: int, b: int, progress: Callable[[int], object] |
     the point sun) is not evaluated and gets nothing for that step.  The rays of a vertex start from its query
     point moved its receiver offset toward the sun, as a ray tracer starts its rays at ``t_min``: a point
     that lies on another caster's plane (a wall's foot on the ground, a face where two boxes meet) is then
-    off that plane for every luxel and for the point sun alike, not a tie decided luxel by luxel.
+    off that plane for every luxel and for the point sun alike, not a tie decided luxel by luxel.  The point
+    sun is the finite sun's centre luxel when that luxel's direction is exactly the sun's
+    (:func:`centre_luxel`: an odd grid), else a one-luxel light of its own.
 
     Parameters
     ----------
@@ -355,25 +390,32 @@ def sun_band(work: _SunWork, a: int, b: int, progress: Callable[[int], object] |
     mean_visible = np.zeros(b - a)
     build_s = query_s = 0.0
     point_settings = dataclasses.replace(work.settings, luxels=1, limb_darkening=False)
+    has = (work.normals != 0.0).any(axis=1)
     for k in range(a, b):
         s_dir, diameter = work.directions[k], float(work.diameters[k])
         cosn = work.normals @ s_dir
-        has = (work.normals != 0.0).any(axis=1)
         t0 = time.perf_counter()
         light = sun_light(s_dir, diameter, work.settings)
         setup = ShadowSetup(scene_with_lights(work.scene, [light]), 0)
-        centre = sun_light(s_dir, diameter, point_settings, name="sun centre")
-        setup_p = ShadowSetup(scene_with_lights(work.scene, [centre]), 0)
+        centre = centre_luxel(light)
+        setup_p = None
+        if centre is None:
+            point = sun_light(s_dir, diameter, point_settings, name="sun centre")
+            setup_p = ShadowSetup(scene_with_lights(work.scene, [point]), 0)
         t1 = time.perf_counter()
         idx = np.flatnonzero(~has | (cosn > -float(light.radius)))
-        share = np.zeros(n)
+        p_mask = (~has | (cosn > 0.0)) & (float(s_dir @ work.up) > 0.0)
         # the rays start a receiver offset toward the sun (a ray tracer's t_min): a point on another caster's
         # plane, such as a wall's foot on the ground, is then off it for every luxel alike (no tie)
         start = work.points + work.lifts[:, None] * s_dir
+        share = np.zeros(n)
         if len(idx):
-            share[idx] = _visible_share(setup, light, start[idx], work.normals[idx], cosn[idx], work.up)
-        idx_p = np.flatnonzero((~has | (cosn > 0.0)) & (float(s_dir @ work.up) > 0.0))
-        if len(idx_p):
+            share[idx], seen = _visible_share(setup, light, start[idx], work.normals[idx], cosn[idx], work.up,
+                                              centre)
+            if seen is not None:  # the centre luxel's ray is the point sun's; its masks are the point sun's too
+                hours_p[idx] += work.step_hours * seen
+        idx_p = np.flatnonzero(p_mask)
+        if setup_p is not None and len(idx_p):
             hours_p[idx_p] += work.step_hours * (1.0 - setup_p.occlusion(start[idx_p]))
         query_s += time.perf_counter() - t1
         build_s += t1 - t0

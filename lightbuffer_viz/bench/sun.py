@@ -63,8 +63,8 @@ class StepCost:
 
 
 def edge_for_vertices(scene: Scene, target: int) -> float:
-    """The uniform receiver edge whose vertex count is nearest ``target`` (bisection on the edge; the counts move in
-    steps, a mesh's subdivision level at a time).
+    """The longest uniform receiver edge that gives at least ``target`` vertices (bisection on the edge; the counts
+    move in steps, a mesh's subdivision level at a time, so the count may be well above ``target``).
 
     Parameters
     ----------
@@ -80,18 +80,14 @@ def edge_for_vertices(scene: Scene, target: int) -> float:
     """
     from ..fields import receiver_count
 
-    lo, hi = scene.geometry_size * 1e-4, scene.geometry_size
-    best = hi
+    lo, hi = scene.geometry_size * 1e-4, scene.geometry_size  # receiver_count(lo) >= target > receiver_count(hi)
     for _ in range(40):
         mid = float(np.sqrt(lo * hi))
-        n = receiver_count(scene, mid)
-        if abs(n - target) < abs(receiver_count(scene, best) - target):
-            best = mid
-        if n > target:
+        if receiver_count(scene, mid) >= target:
             lo = mid
         else:
             hi = mid
-    return best
+    return lo
 
 
 def _run(scene, site, start, end, step, edge, what, repeats, log):
@@ -256,9 +252,9 @@ def format_table(scene: Scene, runs: list[SunRun], step: StepCost, edge: float, 
              f"{step.vertices:,} vertices against a plain disk-light field of the same luxels on the same vertices "
              "(a disk as wide as the sun, 1000 scene sizes away along its direction), medians:\n\n"
              "| | ms per step |\n|---|---:|\n"
-             f"| sun-study step: finite sun ({step.luxels} luxels) and point sun, suns built {step.sun_build_ms:.1f} "
-             f"ms | {step.sun_ms:.0f} |\n"
-             f"| of which the point sun alone (one ray per vertex) | {step.point_ms:.0f} |\n"
+             f"| sun-study step: finite sun ({step.luxels} luxels) and the point sun (its centre luxel), suns built "
+             f"{step.sun_build_ms:.1f} ms | {step.sun_ms:.0f} |\n"
+             f"| a point sun alone, one ray per vertex (what point-sun tools compute) | {step.point_ms:.0f} |\n"
              f"| plain disk-light field (build {step.field_build_ms:.1f} ms + occlusion) | {step.field_ms:.0f} |\n"
              f"| ratio, sun-study step / field | {step.sun_ms / max(step.field_ms, 1e-9):.2f} |")
     return text
