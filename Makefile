@@ -2,7 +2,7 @@
 #   make demo   the paper-like scene: soft-shadow render + occlusion fields and heatmap, into out/
 #   make test   the test suite (on a virtual X screen: the GUI tests open real windows)
 #   make docs   the documentation site (Sphinx + PyData theme + sphinx-gallery, warnings as errors), into docs/_build/html
-#   make bench  the benchmarks: occlusion on the shipped scenes, scale (meshes to 1.3M triangles), render, Dask (installs the optional Embree peer)
+#   make bench  the benchmarks: occlusion on the shipped scenes, scale (meshes to 1.3M triangles), render, Dask, sun studies (installs the optional Embree peer)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -55,6 +55,7 @@ bench: sysdeps $(VENV)/.stamp-peers
 	$(BIN)/lbviz bench scale -o out/bench_scale.md
 	$(BIN)/lbviz bench render -o out/bench_render.md
 	$(BIN)/lbviz bench distributed --points 200000 --repeats 3 -o out/bench_distributed.md
+	$(BIN)/lbviz bench sun --repeats 3 -o out/bench_sun.md
 
 clean:
 	rm -rf out $(VENV) docs/_build docs/gallery docs/api/generated docs/_generated docs/sg_execution_times.rst
