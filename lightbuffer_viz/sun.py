@@ -1,10 +1,11 @@
-"""The sun over a site: where it is at each step of a time range, in the scene's axes (building block of sun studies).
+"""Sun studies: hours of direct sun (and irradiation) at every receiver vertex, from the sun as a disk.
 
 Solar positions come from pvlib (:func:`pvlib.solarposition.get_solarposition`, NREL's SPA), never from an
-algorithm of our own; clear-sky direct normal irradiance, when asked for, from pvlib's Ineichen model
-(:meth:`pvlib.location.Location.get_clearsky`).  This module turns them into what the engine needs: unit
-vectors toward the sun in the scene's coordinates.  A scene's axes are x east, y north, z up unless its
-``[site]`` table says where north is (:class:`Site`, :meth:`Site.from_table`)::
+algorithm of our own; the Earth-sun distance (the disk's size) from :func:`pvlib.solarposition.nrel_earthsun_distance`;
+clear-sky direct normal irradiance, when asked for, from pvlib's Ineichen model
+(:meth:`pvlib.location.Location.get_clearsky`).  :func:`sun_path` turns them into unit vectors toward the sun
+in the scene's coordinates: x east, y north, z up unless the scene's ``[site]`` table says where north is
+(:class:`~lightbuffer_viz.scene.site.Site`)::
 
     [site]
     latitude = 48.85        # degrees, north positive
@@ -12,8 +13,11 @@ vectors toward the sun in the scene's coordinates.  A scene's axes are x east, y
     timezone = "Europe/Paris"
     north = [0.0, 1.0, 0.0] # the scene's horizontal direction of geographic north (default +y)
 
-The sun as a light (a distant disk of about 0.53 degrees through the same exact kernels) is designed in
-docs/design.md §14; this module gives its directions.
+:func:`sun_study` (``lbviz sun``) puts the sun at each step as a distant disk light (:func:`sun_light`,
+optionally limb-darkened) through the default engine's exact kernels, and sums at every vertex the hours of
+the finite sun, of the point sun beside it, and optionally the direct irradiation.  docs/design.md §14
+derives distant lights and gives the sun study's decisions (horizon, tangent plane, the rays' start, the
+point sun, bands of steps).
 """
 
 from __future__ import annotations
