@@ -370,15 +370,21 @@ class ShadowSetup:
         ------
         SceneError
             When ``point`` is not three finite numbers.
-        EngineError
-            For a distant light (its explanations, drawn on each point's own lattice, are not built yet).
+
+        Notes
+        -----
+        A distant light (docs/design.md §14) is walked as the finite light on the frame's plane ``d = 0`` whose
+        luxels sit at ``(a_p, b_p) + d_p τ`` (:func:`.engine.hierarchy_occlusion.distant_luxels`); the
+        explanation records that walk, gives those virtual luxels (``virtual_luxels``) and expresses every
+        projected polygon and outline in the light's tangent coordinates ``τ``, where the luxels are.
         """
-        if self.distant:
-            raise EngineError("explanations of distant lights are not built yet (" + DISTANT_ONLY + ")")
         p = real_array(point, "ShadowSetup.explain", "point", (3,))
         local = np.ascontiguousarray(to_light(p, self.frame))
         rows = np.empty(len(self.luxels.rows), np.uint64)
-        screen = local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan)
+        if self.distant:  # the orthographic screen of a light at infinity: s(x) = (a, b) (§14)
+            screen = local[:2].copy()
+        else:
+            screen = local[:2] / local[2] if local[2] > 0 else np.full(2, np.nan)
         if self.grid is not None:
             g = self.grid
             record = np.full(len(g.tri) + 1, -1, np.int64)
@@ -426,10 +432,18 @@ class ShadowSetup:
             nr, nc, ns, nv = (int(x) for x in counts[:4])
             extra = dict(regions=regions[:nr].copy(), neighbourhood=tuple(int(x) for x in counts[4:8]))
         occ = self.occlusion_from_rows(rows[None])[0]
+        polygons = [polys[k, :sizes[k]].copy() for k in range(ns)]
+        if self.distant:
+            # from the plane d = 0 of the point's virtual light to tangent coordinates: τ = (q - (a_p, b_p)) / d_p
+            virtual = _virtual_luxels(self.light.luxel_offsets(), local)
+            polygons, extra["tested_polygons"], extra["cluster_outlines"] = (
+                [_to_tangent(q, local) for q in group] for group in
+                (polygons, extra["tested_polygons"], extra["cluster_outlines"]))
+            extra["virtual_luxels"] = virtual
         return Explanation(
             point=p, screen=screen, engine=self.engine, stats=stats.copy(),
             candidates=index[cand[:nc]], scanned=index[scan[:ns]],
-            covering=index[cover[:nv]], polygons=[polys[k, :sizes[k]].copy() for k in range(ns)],
+            covering=index[cover[:nv]], polygons=polygons,
             visible=rows_to_bool(rows[None], self.light.mask)[0], occlusion=float(occ), **extra)
 
     def _image(self, record, local):
@@ -444,9 +458,14 @@ class ShadowSetup:
         return self._project(np.array([r[0:3], r[0:3] + r[3:6], r[0:3] + r[6:9]]), local)
 
     def _project(self, v, local):
-        """(m, 2) image of light-local triangle ``v`` (3, 3) projected from ``local``, clipped (§5)."""
+        """(m, 2) image of light-local triangle ``v`` (3, 3) projected from ``local``, clipped (§5); for a
+        distant light onto the plane d = 0, clipped to the point's virtual light (§14)."""
         buf, px, py = np.empty((6, MAX_POLY)), np.empty(MAX_POLY), np.empty(MAX_POLY)
-        m = project_vertices(*v.ravel(), *local, self.luxels.clip, self.tolerances.near, buf, px, py)
+        clip = self.luxels.clip
+        if self.distant:
+            pa, pb, dp = local
+            clip = np.array([pa + dp * clip[0], pa + dp * clip[1], pb + dp * clip[2], pb + dp * clip[3]])
+        m = project_vertices(*v.ravel(), *local, clip, self.tolerances.near, buf, px, py)
         return np.column_stack([px[:m], py[:m]])
 
     def _outline(self, node, local):
@@ -526,6 +545,18 @@ class ShadowSetup:
         for x in w:
             total += x
         return 1.0 - s / total
+
+
+def _virtual_luxels(tau, local):
+    """(L, 2) where the rays from light-local ``local = (a_p, b_p, d_p)`` along tangent coordinates ``tau``
+    (L, 2) reach the plane d = 0: ``(a_p, b_p) + d_p τ``, the per-point finite light of a distant light (§14)."""
+    return local[:2] + local[2] * np.asarray(tau, float)
+
+
+def _to_tangent(q, local):
+    """Points ``q`` (..., 2) on the plane d = 0 seen from ``local`` -> tangent coordinates ``(q - (a_p, b_p)) / d_p``
+    (the inverse of :func:`_virtual_luxels`)."""
+    return (np.asarray(q, float) - local[:2]) / local[2]
 
 
 #: the last few cluster topologies built, newest last: (caster meshes, key, Topology)
@@ -614,6 +645,14 @@ class Explanation:
     tested_polygons : list of (m, 2) float64
         The images of ``tested`` on the light plane (as ``polygons``; made
         for drawing, the walk itself does not project them).
+    virtual_luxels : (L, 2) float64 or None
+        A distant light (docs/design.md §14): where each luxel's ray from the
+        point reaches the frame's plane ``d = 0``, ``(a_p, b_p) + d_p τ``
+        (scene units, luxel order): the finite light the walk saw.  Its
+        ``polygons``, ``tested_polygons`` and ``cluster_outlines`` are then in
+        the light's tangent coordinates ``τ`` (where its luxels are), and
+        ``screen`` is the orthographic screen position ``(a, b)``.  None for
+        a finite light.
     """
 
     point: np.ndarray
@@ -635,6 +674,7 @@ class Explanation:
     cluster_outlines: list = field(default_factory=list)
     tested: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     tested_polygons: list = field(default_factory=list)
+    virtual_luxels: np.ndarray | None = None
 
     @property
     def hiding(self) -> np.ndarray:

@@ -233,8 +233,6 @@ def test_light_buffer_engine_renders_and_positions_refuse_a_distant_light():
         scene.lights[0].luxel_positions()
     with pytest.raises(EngineError, match="distant"):
         lb.ShadowSetup(scene).buffer  # noqa: B018 (the light-buffer views)
-    with pytest.raises(EngineError, match="explanations of distant lights are not built yet"):
-        lb.ShadowSetup(scene).explain((0.0, 0.0, 0.0))
 
 
 def test_a_one_luxel_distant_light_is_a_hard_sun():

@@ -1,0 +1,127 @@
+"""Explanations of distant lights (docs/design.md §14): ``ShadowSetup.explain`` records the walk of the per-point
+virtual finite light on ``d = 0``; its visible luxels are the ray reference's, and its projected polygons, in
+tangent coordinates, cover exactly the hidden luxels' directions."""
+
+import numpy as np
+import pytest
+
+import lightbuffer_viz as lb
+from lightbuffer_viz import AreaLight, Scene
+from lightbuffer_viz.engine.light_space import to_light
+from lightbuffer_viz.scene.mesh import Mesh
+from lightbuffer_viz.scene.primitives import plane, sphere
+
+
+def sun_scene(pattern="jittered", angle=4.0, direction=(0.35, -0.25, 1.0)):
+    """A fine sphere (clusters to fill) and a few loose triangles (leaves) over a ground, under a distant light."""
+    rng = np.random.default_rng(5)
+    centres = rng.uniform([-2.5, -2.5, 0.6], [2.5, 2.5, 1.6], (12, 1, 3))
+    tri = centres + rng.normal(0, 0.35, (12, 3, 3))
+    loose = Mesh(tri.reshape(-1, 3), np.arange(36).reshape(-1, 3), name="loose")
+    ball = sphere(center=(0.0, 0.0, 1.6), radius=0.8, resolution=(48, 24))
+    ground = plane(center=(0, 0, 0), size=(8, 8))
+    light = AreaLight.distant(direction, angle, luxels=16, pattern=pattern, seed=3, name="sun")
+    return Scene(meshes=[ground, ball, loose], lights=[light])
+
+
+def winding(q, segments):
+    """(L,) winding numbers about points ``q`` (L, 2) of directed segments (E, 2, 2) (rightward ray from q)."""
+    a, b = segments[:, 0][None], segments[:, 1][None]  # (1, E, 2)
+    qx, qy = q[:, None, 0], q[:, None, 1]
+    up = (a[..., 1] <= qy) & (b[..., 1] > qy)
+    down = (b[..., 1] <= qy) & (a[..., 1] > qy)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = a[..., 0] + (qy - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
+    right = x > qx
+    return (np.where(up & right, 1, 0) - np.where(down & right, 1, 0)).sum(axis=1)
+
+
+def ring(poly):
+    """(m, 2) polygon -> (m, 2, 2) its closed chain of edges."""
+    poly = np.asarray(poly, float)
+    return np.stack([poly, np.roll(poly, -1, axis=0)], 1)
+
+
+def covered(info, tau):
+    """(L,) whether each tangent-coordinate sample lies in a projected polygon, a tested triangle's image or a
+    filled cluster's outline (nonzero winding), as drawn by the luxel view."""
+    hit = np.zeros(len(tau), bool)
+    for poly in list(info.polygons) + list(info.tested_polygons):
+        if len(poly) >= 3:
+            hit |= winding(tau, ring(poly)) != 0
+    for outline in info.cluster_outlines:
+        hit |= winding(tau, np.asarray(outline, float).reshape(-1, 2, 2)) != 0
+    return hit
+
+
+def pick_points(setup, ref, pts):
+    """Three penumbra points (the one with the most fills first), two umbra and two lit points."""
+    vis = ref.mean(axis=1)
+    pen = np.flatnonzero((vis > 0.15) & (vis < 0.85))
+    umbra, lit = np.flatnonzero(vis == 0), np.flatnonzero(vis == 1)
+    assert len(pen) >= 3 and len(umbra) >= 2 and len(lit) >= 2
+    fills = setup.rows(pts[pen])[1][:, 3]
+    pen = pen[np.argsort(-fills, kind="stable")]
+    return list(pen[:3]) + list(umbra[:2]) + list(lit[:2])
+
+
+def ground_points(n=600, seed=1):
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(-3.5, 3.5, (n, 2)), np.full(n, 1e-4)])
+
+
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_explanations_of_a_distant_light_equal_the_ray_reference_and_cover_exactly_the_hidden_luxels(pattern):
+    scene = sun_scene(pattern)
+    setup = lb.ShadowSetup(scene)
+    pts = ground_points()
+    ref = setup.reference_visible(pts)
+    tau = scene.lights[0].luxel_offsets()
+    kinds = set()
+    for i in pick_points(setup, ref, pts):
+        info = setup.explain(pts[i])
+        np.testing.assert_array_equal(info.visible, ref[i], err_msg=f"point {i}: visible luxels")
+        assert info.occlusion == pytest.approx(1.0 - ref[i].mean())
+        hit = covered(info, tau)
+        # every hidden luxel lies under what the walk projected, and no visible one does
+        np.testing.assert_array_equal(hit, ~ref[i], err_msg=f"point {i}: polygons against the hidden luxels")
+        if len(info.clusters):
+            kinds.add("filled")
+        if len(info.scanned):
+            kinds.add("scanned")
+        if len(info.tested):
+            kinds.add("tested")
+    assert {"filled", "scanned"} <= kinds, f"the points exercise only {kinds}"
+
+
+def test_a_distant_explanation_gives_the_virtual_luxels_on_the_frame_plane():
+    """The virtual luxels are (a_p, b_p) + d_p τ, and the segments to them cross what the rays cross."""
+    from lightbuffer_viz.engine.reference import reference_visibility
+
+    scene = sun_scene("grid")
+    setup = lb.ShadowSetup(scene)
+    pts = ground_points(200, 4)
+    ref = setup.reference_visible(pts)
+    i = pick_points(setup, ref, pts)[0]
+    info = setup.explain(pts[i])
+    local = to_light(pts[i], setup.frame)
+    tau = scene.lights[0].luxel_offsets()
+    np.testing.assert_allclose(info.virtual_luxels, local[:2] + local[2] * tau, rtol=0, atol=1e-12 * scene.size)
+    np.testing.assert_allclose(info.screen, local[:2])
+    f = setup.frame
+    ends = f.center + info.virtual_luxels[:, :1] * f.u + info.virtual_luxels[:, 1:] * f.v
+    seg = np.empty((1, len(ends)), bool)
+    reference_visibility(pts[i:i + 1], ends, setup.tris_world, f.center, f.w, seg)
+    np.testing.assert_array_equal(seg[0], info.visible)
+    # the finite light's explanations keep no virtual luxels
+    finite = lb.ShadowSetup(Scene(scene.meshes, [AreaLight.disk((0, 0, 6), (0, 0, 0), 0.5, luxels=8)]))
+    assert finite.explain(pts[i]).virtual_luxels is None
+
+
+def test_a_point_beyond_every_caster_is_explained_as_seeing_the_whole_sun():
+    scene = sun_scene("grid")
+    setup = lb.ShadowSetup(scene)
+    beyond = scene.center + 3 * scene.size * scene.lights[0].direction
+    info = setup.explain(beyond)
+    assert info.visible.all() and info.occlusion == 0.0
+    assert len(info.nodes) == 0 and len(info.polygons) == 0
