@@ -225,6 +225,34 @@ def require_curved(field: pyvista.PolyData) -> None:
                         "face normals): the shadow-terminator treatment changes nothing here")
 
 
+#: why the light-buffer view cannot show a distant light (one message: registry, CLI and GUI tab)
+DISTANT_LIGHT_BUFFER = ("the light-buffer view is not available for a distant light yet: it draws the paper's light "
+                        "buffer, and a light at infinity needs the orthographic light buffer (docs/design.md §14), "
+                        "which is not built yet; the luxel view shows the sun seen from the point")
+
+
+def unavailable(name: str, scene: Scene, light: int | str = 0) -> str | None:
+    """Why view ``name`` cannot show ``light`` of ``scene``, or None when it can (as far as known before drawing).
+
+    Parameters
+    ----------
+    name : str
+        A view's name (:func:`view_names`).
+    scene : Scene
+        The scene.
+    light : int or str, default 0
+        The light shown.
+
+    Returns
+    -------
+    str or None
+        One sentence (:data:`DISTANT_LIGHT_BUFFER` for the light-buffer view of a distant light).
+    """
+    if name == "lightbuffer" and scene.light(light).is_distant:
+        return DISTANT_LIGHT_BUFFER
+    return None
+
+
 def _light_index(scene, options):
     return scene.lights.index(scene.light(options.light))
 
@@ -244,9 +272,13 @@ def _field(scene, options, cache):
 def _result(scene, options, cache):
     """The render with ``options.render``, as ``lbviz render`` makes it (kept in ``cache``)."""
     if cache.get("result") is None:
+        from .errors import EngineError
         from .render import render
 
-        cache["result"] = render(scene, options.render.validated(scene.source))
+        try:
+            cache["result"] = render(scene, options.render.validated(scene.source))
+        except EngineError as e:  # what the renderer does not draw yet (a distant light): one message, the view's
+            raise ViewError(f"this view needs a render of the scene: {e}") from None
     return cache["result"]
 
 
@@ -375,11 +407,19 @@ def lightbuffer_inputs(scene: Scene, options: ViewOptions, cache: dict | None = 
     -------
     ViewInputs
         ``point``, ``setup`` and ``explanation`` set.
+
+    Raises
+    ------
+    ViewError
+        For a distant light (:data:`DISTANT_LIGHT_BUFFER`).
     """
     from .api import ShadowSetup
 
     cache = {} if cache is None else cache
     k = _light_index(scene, options)
+    why = unavailable("lightbuffer", scene, k)
+    if why is not None:
+        raise ViewError(why)
     point = _point(scene, options, cache)
     setup = ShadowSetup(scene, k, options.lb_resolution, engine=VIEW_ENGINES["lightbuffer"])
     return ViewInputs(scene, k, point=point, setup=setup, explanation=setup.explain(point))

@@ -144,6 +144,10 @@ def with_pattern(light: AreaLight, pattern: str) -> AreaLight:
     if light.is_point or pattern == light.pattern:
         return light
     light = dataclasses.replace(light, pattern=pattern)
+    if light.is_distant:  # its disk of directions, re-placed in tangent coordinates on its own frame
+        built = AreaLight.distant(light.direction, light.angular_diameter, luxels=light.grid[0], pattern=pattern,
+                                  seed=light.seed, intensity=light.intensity, up=light.v)
+        return _rebuilt(light, built)
     if light.shape in ("disk", "mask") and light.radius is not None:
         return with_radius(light, light.radius)
     if light.shape == "mask":  # a mask of given width and height

@@ -15,16 +15,23 @@ the light's plane to hide them:
 
 All numbers, outlines and polygons come from
 :meth:`lightbuffer_viz.ShadowSetup.explain` of that engine; the view only draws.
+
+A distant light (docs/design.md §14) is drawn on its tangent plane: its luxels are directions of tangent
+coordinates ``τ``, the sun's disk is the disk ``|τ| <= tan α``, and the explanation's polygons are already in
+``τ``.  The axes are in degrees from the light's centre, ``(180 / π) τ`` (``tan θ`` read as ``θ``: exact at the
+centre, 1e-5 off at the sun's rim, 2 % at a 30° disk's), and the title names the light by its angular diameter.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ViewError
-from .common import add_title, attach, count, light_luxels_polydata, light_outline_polydata, new_plotter, nice_ticks
+from .common import (add_title, attach, count, light_luxels_polydata, light_outline_polydata, light_size, new_plotter,
+                     nice_ticks)
 from .sampling import hex_rgb, swatch_legend
 
 if TYPE_CHECKING:
@@ -154,6 +161,40 @@ def outline_polydata(light: AreaLight, outlines: Sequence[ArrayLike]) -> pyvista
     return pd
 
 
+#: a distant light is drawn in degrees from its centre: tangent coordinates times this (small-angle reading)
+DEGREES_PER_TANGENT = 180.0 / np.pi
+
+
+def drawing_light(light: AreaLight) -> tuple[AreaLight, float]:
+    """The light as the view draws it, and the factor from its coordinates to the drawing's.
+
+    A finite light is drawn as it is (factor 1).  A distant light's tangent coordinates are drawn as degrees
+    (:data:`DEGREES_PER_TANGENT`): a disk light about the world origin, with the distant light's frame, grid,
+    mask and samples scaled by the factor (only for drawing; nothing is computed with it).
+
+    Parameters
+    ----------
+    light : AreaLight
+        The light.
+
+    Returns
+    -------
+    (AreaLight, float)
+        The light to draw and the factor to apply to the explanation's polygons and outlines.
+    """
+    if not light.is_distant:
+        return light, 1.0
+    k = DEGREES_PER_TANGENT
+    return dataclasses.replace(light, shape="disk", center=np.zeros(3), samples=k * light.samples,
+                               cell_origin=k * np.asarray(light.cell_origin), cell_size=k * np.asarray(light.cell_size),
+                               radius=k * light.radius, direction=None, angular_diameter=None), k
+
+
+def _scaled(items, k):
+    """Polygons or outlines times ``k`` (the drawing's units)."""
+    return [np.asarray(x, float) * k for x in items] if k != 1.0 else list(items)
+
+
 def _add_polygons(p, light, polygons, colour, lift, name, edge_name):
     """Light-plane polygons as translucent fills behind the luxels (a hidden luxel keeps its colour) and
     outlines over them; nothing when there are none."""
@@ -188,8 +229,9 @@ def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanati
         Several lines.
     """
     n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
+    name = f"'{light.name}' ({light_size(light)})" if light.is_distant else f"'{light.name}'"
     head = (f"{pattern} luxels: {n_vis} / {n_lux} visible, occlusion {info.occlusion:.3f}\n"
-            f"light '{light.name}' seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
+            f"light {name} seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
     if info.engine == "clusters":
         n_edges = sum(len(o) for o in info.cluster_outlines)
         return (head + f"clusters engine: {len(info.clusters)} clusters filled ({n_edges} edges), "
@@ -210,9 +252,14 @@ WINDOW_PAD = 0.25
 CLIPPED = ("occluders", "occluder_edges", "tested", "tested_edges", "cluster_outlines")
 
 
-def _plane_window(p, light, box, legend_top, n_labels=(5, 5)):
-    """Draw the window ``box = (x0, x1, y0, y1)`` (light-plane coordinates) as a frame with axes in scene
-    units, clip the occluders to it, and fit it between the legend (below ``legend_top``) and the title."""
+#: the horizontal axis's title, for a finite light and for a distant one (drawn in degrees, drawing_light)
+AXIS_TITLES = ("u to the right, v up: scene units from the light's centre",
+               "u to the right, v up: degrees from the light's centre (on its tangent plane)")
+
+
+def _plane_window(p, light, box, legend_top, n_labels=(5, 5), axis_title=AXIS_TITLES[0]):
+    """Draw the window ``box = (x0, x1, y0, y1)`` (light-plane coordinates) as a frame with axes titled
+    ``axis_title``, clip the occluders to it, and fit it between the legend (below ``legend_top``) and the title."""
     import pyvista as pv
     from vtkmodules.vtkCommonDataModel import vtkPlane
 
@@ -235,7 +282,7 @@ def _plane_window(p, light, box, legend_top, n_labels=(5, 5)):
             plane.SetNormal(*normal)
             actor.mapper.AddClippingPlane(plane)  # keeps the side the normal points to: inside the window
     for key, n, pa, pb, rng, title in (("u", n_labels[0], corners[0], corners[1], (x0, x1),
-                                     "u to the right, v up: scene units from the light's centre"),
+                                     axis_title),
                                        ("v", n_labels[1], corners[3], corners[0], (y1, y0), "")):
         r = p.add_ruler(pa, pb, title=title, number_labels=n, label_format="%.3g", font_size_factor=0.6,
                         label_color="black", tick_color="black")
@@ -300,14 +347,15 @@ def luxels_plotter(lights: Sequence[AreaLight], explanations: Sequence[Explanati
         raise ViewError(f"the luxel view draws {LAYOUT['shape'][1]} lights (patterns {', '.join(PATTERNS)}), each "
                         f"with its explanation; got {len(lights)} lights and {len(explanations)} explanations")
     point = np.asarray(point, float).reshape(3)
-    base = lights[0]
     p = new_plotter(off_screen=off_screen, window_size=window_size, plotter=plotter, **LAYOUT)
     explanations = list(explanations)
     attach(p, "explanations", explanations)
+    base, k = drawing_light(lights[0])
     x0, x1, y0, y1 = base.extent
     half = 0.5 * max(x1 - x0, y1 - y0)
-    for col, (twin, info) in enumerate(zip(lights, explanations)):
-        pattern = twin.pattern
+    for col, (given, info) in enumerate(zip(lights, explanations)):
+        pattern = given.pattern
+        twin, k = drawing_light(given)  # a distant light: its tangent plane, in degrees
         p.subplot(0, col)
         p.set_background("white", all_renderers=False)
 
@@ -324,17 +372,17 @@ def luxels_plotter(lights: Sequence[AreaLight], explanations: Sequence[Explanati
         outline = light_outline_polydata(twin)
         outline.points = outline.points + lift
         p.add_mesh(outline, color="#555555", line_width=2, lighting=False, name="outline")
-        _add_polygons(p, twin, info.polygons, OCCLUDER_COLOUR, lift, "occluders", "occluder_edges")
+        _add_polygons(p, twin, _scaled(info.polygons, k), OCCLUDER_COLOUR, lift, "occluders", "occluder_edges")
         # triangles the walk tested against a few luxels' segments: drawn by their images, as the others
-        _add_polygons(p, twin, info.tested_polygons, TESTED_COLOUR, lift, "tested", "tested_edges")
+        _add_polygons(p, twin, _scaled(info.tested_polygons, k), TESTED_COLOUR, lift, "tested", "tested_edges")
 
         if info.engine == "clusters" and len(info.clusters):
-            lines = outline_polydata(twin, info.cluster_outlines)
+            lines = outline_polydata(twin, _scaled(info.cluster_outlines, k))
             lines.points = lines.points + 2 * lift  # over the occluders' outlines
             p.add_mesh(lines, color=CLUSTER_COLOUR, line_width=3, lighting=False, name="cluster_outlines")
 
         n_vis, n_lux = int(np.count_nonzero(info.visible)), int(info.visible.size)
-        add_title(p, title_text(pattern, twin, point, info), font_size=11, name="title")
+        add_title(p, title_text(pattern, given, point, info), font_size=11, name="title")
         entries = [(f"visible luxel ({n_vis})", VISIBLE_COLOUR), (f"hidden luxel ({n_lux - n_vis})", HIDDEN_COLOUR)]
         if info.engine == "clusters":
             entries += [(f"{CLUSTER_LEGEND} ({len(info.clusters)})", CLUSTER_COLOUR),
@@ -351,5 +399,6 @@ def luxels_plotter(lights: Sequence[AreaLight], explanations: Sequence[Explanati
         # light, between the legend and the title, the occluders clipped to it
         ex, ey = (nice_ticks(0.0, (1.0 + WINDOW_PAD) * max(abs(a), abs(b)), n=4) for a, b in ((x0, x1), (y0, y1)))
         _plane_window(p, twin, (-ex[-1], ex[-1], -ey[-1], ey[-1]), legend_top,
-                      (int(round(2 * ex[-1] / ex[1])) + 1, int(round(2 * ey[-1] / ey[1])) + 1))
+                      (int(round(2 * ex[-1] / ex[1])) + 1, int(round(2 * ey[-1] / ey[1])) + 1),
+                      AXIS_TITLES[given.is_distant])
     return p
