@@ -125,3 +125,92 @@ def test_a_point_beyond_every_caster_is_explained_as_seeing_the_whole_sun():
     info = setup.explain(beyond)
     assert info.visible.all() and info.occlusion == 0.0
     assert len(info.nodes) == 0 and len(info.polygons) == 0
+
+
+# ------------------------------------------------------------------ the views
+def _drawn_xy(ds, light):
+    """Drawn world points of a luxel-view actor back to the light's drawing coordinates (u, v; degrees)."""
+    q = np.asarray(ds.points).reshape(-1, 3)
+    return np.column_stack([q @ light.u, q @ light.v])
+
+
+def test_the_luxel_view_draws_a_distant_light_on_its_tangent_plane_in_degrees():
+    """Luxels at (180/π) τ, coloured by the ray reference, the drawn occluders covering exactly the hidden ones,
+    the title naming the light by its angle and the axes saying degrees; nothing overlaps."""
+    pytest.importorskip("pyvista")
+    from lightbuffer_viz.views import ViewOptions, draw_view
+    from lightbuffer_viz.viz import luxels_view
+    from tests.text_layout import check_layout
+
+    scene = sun_scene("grid")
+    setup = lb.ShadowSetup(scene)
+    pts = ground_points()
+    ref = setup.reference_visible(pts)
+    point = pts[pick_points(setup, ref, pts)[0]]
+    p = draw_view("luxels", scene, ViewOptions(point=point), window_size=(1400, 700))
+    try:
+        k = luxels_view.DEGREES_PER_TANGENT
+        for col, pattern in enumerate(luxels_view.PATTERNS):
+            ren = p.renderers[col]
+            twin = lb.ShadowSetup(Scene(scene.meshes, [lb.scene.variants.with_pattern(scene.lights[0], pattern)]))
+            tau = twin.light.luxel_offsets()
+            want = twin.reference_visible(point[None])[0]
+            lux = ren.actors["luxels"].mapper.dataset
+            centres = _drawn_xy(lux, scene.lights[0]).reshape(-1, 4, 2).mean(axis=1)
+            np.testing.assert_allclose(centres, k * tau, atol=1e-9)
+            np.testing.assert_array_equal(np.asarray(lux.cell_data["visible"]).astype(bool), want)
+            # the disk's outline is the cone |τ| = tan α, in degrees
+            ring_xy = _drawn_xy(ren.actors["outline"].mapper.dataset, scene.lights[0])
+            np.testing.assert_allclose(np.hypot(*ring_xy.T), k * np.tan(np.radians(2.0)), rtol=1e-9)
+            # what the view drew (polygons, tested triangles, cluster outlines) holds exactly the hidden luxels
+            info = p.explanations[col]
+            drawn = type(info)(**{**info.__dict__})
+            drawn.polygons, drawn.tested_polygons, drawn.cluster_outlines = [], [], []
+            for name, dest in (("occluders", drawn.polygons), ("tested", drawn.tested_polygons)):
+                if name in ren.actors:
+                    ds = ren.actors[name].mapper.dataset
+                    dest += [_drawn_xy(ds.get_cell(c), scene.lights[0]) / k for c in range(ds.n_cells)]
+            if "cluster_outlines" in ren.actors:
+                ds = ren.actors["cluster_outlines"].mapper.dataset
+                seg = _drawn_xy(ds, scene.lights[0]).reshape(-1, 2, 2) / k
+                ids = np.asarray(ds.cell_data["cluster"])
+                drawn.cluster_outlines = [seg[ids == c] for c in range(len(info.clusters))]
+            assert len(info.clusters) and len(drawn.polygons)
+            np.testing.assert_array_equal(covered(drawn, tau), ~want)
+            title = ren.actors["title"].GetInput() if hasattr(ren.actors["title"], "GetInput") \
+                else ren.actors["title"].GetText(2)
+            assert f"{pattern} luxels: {int(want.sum())} / {want.size} visible" in title
+            assert "light 'sun' (distant, 4\N{DEGREE SIGN} across)" in title
+            axis = ren.actors["axis_u"]
+            assert "degrees from the light's centre" in axis.GetTitle()
+        check_layout(p)
+    finally:
+        p.close()
+
+
+def test_every_view_of_a_distant_light_draws_or_says_in_one_message_why_not():
+    """The light-buffer view refuses with one message (the orthographic light buffer is not built); the views that
+    need a render draw once renders of distant lights exist and until then say so; the others draw."""
+    pytest.importorskip("pyvista")
+    from lightbuffer_viz.errors import ViewError
+    from lightbuffer_viz.views import DISTANT_LIGHT_BUFFER, ViewOptions, draw_view, unavailable, view_names
+
+    scene = sun_scene("grid")
+    cache = {}
+    assert unavailable("lightbuffer", scene, 0) == DISTANT_LIGHT_BUFFER
+    assert all(unavailable(n, scene, 0) is None for n in view_names() if n != "lightbuffer")
+    with pytest.raises(ViewError) as e:
+        draw_view("lightbuffer", scene, ViewOptions(), cache)
+    assert str(e.value) == DISTANT_LIGHT_BUFFER
+    drawn = []
+    for name in view_names():
+        if name == "lightbuffer":
+            continue
+        try:
+            p = draw_view(name, scene, ViewOptions(), cache, window_size=(800, 500))
+        except ViewError as err:
+            assert name in ("sampling", "render") and "needs a render" in str(err), f"{name}: {err}"
+            continue
+        p.close()
+        drawn.append(name)
+    assert {"classification", "heatmap", "luxels", "wireframe", "anaglyph", "terminator"} <= set(drawn)
