@@ -1,6 +1,6 @@
 """Teaching demonstrations (apps.teaching): every step renders headless, and its numbers are the engine's.
 
-One module-scoped fixture renders all ten steps into a temporary folder; the tests check the
+One module-scoped fixture renders all eleven steps into a temporary folder; the tests check the
 files (PNG / GIF decode, sizes, not blank, README links) and compare the numbers behind a few
 pictures with independent computations: brute-force ray tests (engine.reference), the projection
 formula, the exact S = 1 render, winding numbers counted naively (tests/naive_fill.py).
@@ -68,9 +68,9 @@ def _blockers(setup, points):
 
 # ------------------------------------------------------------------ the interface and the files
 def test_steps_interface():
-    """STEPS: numbers 1..10 in order, unique file-safe slugs, titles and captions."""
-    assert [s.number for s in STEPS] == list(range(1, 11))
-    assert len({s.slug for s in STEPS}) == 10
+    """STEPS: numbers 1..11 in order, unique file-safe slugs, titles and captions."""
+    assert [s.number for s in STEPS] == list(range(1, 12))
+    assert len({s.slug for s in STEPS}) == 11
     for s in STEPS:
         assert s.title and s.caption and re.fullmatch(r"[a-z0-9_]+", s.slug)
 
@@ -78,7 +78,7 @@ def test_steps_interface():
 def test_written_files(made):
     """Every PNG decodes, is big enough and not blank; GIFs have several different frames and stay small."""
     out, paths, lines = made
-    assert len(lines) == 10 and all(f"step {k}/10" in line for k, line in zip(range(1, 11), lines))
+    assert len(lines) == 11 and all(f"step {k}/11" in line for k, line in zip(range(1, 12), lines))
     assert all(p.exists() for p in paths) and (out / "README.md") in paths
     total = 0
     for s in STEPS:
@@ -117,7 +117,7 @@ def test_readme(made):
 
 
 # ------------------------------------------------------------------ every picture reads at a glance
-@pytest.mark.parametrize("number", range(1, 11))
+@pytest.mark.parametrize("number", range(1, 12))
 def test_no_text_overlaps(made, number):
     """In every step's still no two texts (titles, axis and tick labels, annotations, legends, colour bars)
     overlap, none leaves the figure, and in each of its 3-D parts no two overlays (labels, texts) overlap.
@@ -143,7 +143,7 @@ def test_layout_measured_the_3d_parts(made):
     """The 3-D parts were measured: steps 2, 3 and 10 each render one; step 2's labels (its axes, the light's
     plane, the window, the vertex) are six separate overlays, all inside the picture."""
     assert [len(LAYOUT[k]["vtk"]) for k in (2, 3, 10)] == [1, 1, 1]
-    assert all(LAYOUT[k]["vtk"] == [] for k in (1, 4, 5, 6, 7, 8, 9))
+    assert all(LAYOUT[k]["vtk"] == [] for k in (1, 4, 5, 6, 7, 8, 9, 11))
     labels = LAYOUT[2]["vtk"][0]
     assert len(labels) == 6 and all(b.x0 >= 0 and b.y0 >= 0 and b.x1 <= 900 and b.y1 <= 760 for b in labels)
 
@@ -450,6 +450,53 @@ def test_step10_tint_is_the_nonzero_winding_region():
         img = np.asarray(fig.canvas.buffer_rgba())[..., 0]
         filled = img[((3 - q[:, 1]) / 6 * 300).astype(int), ((q[:, 0] + 3) / 6 * 300).astype(int)] < 128
         assert np.array_equal(filled, covered(q, [edges]))
+
+
+def test_step11_a_distant_light_is_a_virtual_finite_light_per_point(made):
+    """Step 11: its numbers are the engine's walk for the point under the distant light (recomputed on a fresh
+    setup), the virtual light on d = 0 is (a_p, b_p) + d_p τ for p and for q, the visible luxels are the rays'
+    (no far end), and the bottom panels draw the engine's polygons: in τ on the right, moved to d = 0 in the
+    middle, and what they hold is exactly the hidden luxels."""
+    d, v = step(11).data, step(11).made.values
+    scene, point, second = d["scene"], d["point"], d["second"]
+    sun = lb.ShadowSetup(scene)
+    info = sun.explain(point)
+    ref = sun.reference_visible(point[None])[0]
+    lt = sun.light
+    assert lt.is_distant and v["angle"] == lt.angular_diameter and v["n_lux"] == lt.n_luxels == ref.size
+    assert np.array_equal(info.visible, ref) and v["vis"] == v["ref"] == int(ref.sum())
+    assert 0 < v["occ"] < 1 and v["occ"] == pytest.approx(lb.occlusion(scene, [point])[0])
+    assert v["nodes"] == len(info.nodes) == info.stats[STAT_NODES]
+    assert v["clusters"] == len(info.clusters) == info.stats[STAT_CLUSTERS] and v["leaf"] == len(info.candidates)
+    # the virtual lights: the sun's disk scaled by the point's depth and moved under it
+    f = sun.frame
+    tan_a = np.tan(np.radians(lt.angular_diameter / 2))
+    for x, (ka, kb, kd, kr) in ((point, ("ap", "bp", "dp", "rp")), (second, ("aq", "bq", "dq", "rq"))):
+        a, b, dd = (x - f.center) @ f.u, (x - f.center) @ f.v, (x - f.center) @ f.w
+        assert (v[ka], v[kb], v[kd]) == pytest.approx((a, b, dd), abs=1e-9 * scene.size)
+        assert v[kr] == pytest.approx(dd * tan_a, rel=1e-12)
+        np.testing.assert_allclose(sun.explain(x).virtual_luxels, [a, b] + dd * lt.luxel_offsets(), atol=1e-9)
+    assert v["dq"] < v["dp"] and abs(v["aq"] - v["ap"]) > 1.0  # another depth and another place
+    # under the finite disk from the same point: that engine's own count
+    fin = lb.ShadowSetup(d["finite_scene"])
+    vf = fin.reference_visible(point[None])[0]
+    assert v["vis_f"] == int(fin.explain(point).visible.sum()) == int(vf.sum()) and v["n_lux_f"] == vf.size
+    # the bottom panels: the engine's polygons in τ (right) and on d = 0 (middle); what they hold is the hidden luxels
+    _, _, _, ax4, ax5 = d["axes"]
+    polys = [q for q in info.polygons + info.tested_polygons if len(q) >= 3]
+    drawn = [p.vertices[:len(q)] for p, q in zip(_by_gid(ax5, "tangent_polygons").get_paths(), polys)]
+    assert len(drawn) == len(polys) and all(np.allclose(p, q) for p, q in zip(drawn, polys))
+    seg5 = np.asarray(_by_gid(ax5, "tangent_outlines").get_segments()).reshape(-1, 2, 2)
+    if info.cluster_outlines:
+        assert np.allclose(seg5, np.vstack(info.cluster_outlines))
+    ends = np.cumsum([len(o) for o in info.cluster_outlines])[:-1]
+    tau = lt.luxel_offsets()
+    assert np.array_equal(covered(tau, np.split(seg5, ends) if len(seg5) else [], drawn), ~ref)
+    moved = [p.vertices[:len(q)] for p, q in zip(_by_gid(ax4, "virtual_polygons").get_paths(), polys)]
+    dp = v["dp"]
+    assert all(np.allclose(m, [v["ap"], v["bp"]] + dp * np.asarray(q)) for m, q in zip(moved, polys))
+    seg4 = np.asarray(_by_gid(ax4, "virtual_outlines").get_segments()).reshape(-1, 2, 2)
+    assert np.array_equal(covered(info.virtual_luxels, np.split(seg4, ends) if len(seg4) else [], moved), ~ref)
 
 
 # ------------------------------------------------------------------ without -o: windows, one after another

@@ -1,10 +1,11 @@
 """Teaching demonstrations: the method of Fossum & Fussell (1987) explained step by step.
 
-Ten steps, each a picture (PNG) and, where motion helps, an animation (GIF), with a short caption
+Eleven steps, each a picture (PNG) and, where motion helps, an animation (GIF), with a short caption
 whose numbers are measured while the picture is made — every number and every shape comes from
 the engine (:mod:`lightbuffer_viz`), never from a re-implementation here.  Steps 2-7 show the
 paper's light buffer, so they run ``ShadowSetup(..., engine="lightbuffer")``; step 10 sets it beside
-the library's default engine, the cluster hierarchy (``engine="clusters"``):
+the library's default engine, the cluster hierarchy (``engine="clusters"``), and step 11 shows how that
+engine walks a light at infinity (docs/design.md §14):
 
 1. point lights give hard shadows, area lights penumbrae        (:mod:`.steps_shadows`)
 2. the light coordinate system and the window (Figure 1)         (:mod:`.steps_shadows`)
@@ -16,6 +17,7 @@ the library's default engine, the cluster hierarchy (``engine="clusters"``):
 8. adaptive sampling along strips, binary search (Figure 2)      (:mod:`.steps_adaptive`)
 9. what accuracy costs in time: a live measurement               (:mod:`.steps_cost`)
 10. clusters: one polygon instead of thousands of triangles      (:mod:`.steps_clusters`)
+11. a light at infinity: projection becomes a translation       (:mod:`.steps_distant`)
 
 Use :func:`run_steps`: with ``out_dir`` it writes ``NN_slug.png`` (and ``NN_slug.gif``), the
 filled caption ``NN_slug.txt`` and a ``README.md`` listing the steps found in ``out_dir``; without,
@@ -30,6 +32,7 @@ from .common import Step
 from .steps_adaptive import make_adaptive
 from .steps_clusters import make_clusters
 from .steps_cost import make_cost
+from .steps_distant import make_distant
 from .steps_lightbuffer import make_build, make_neighbourhood
 from .steps_projection import make_crossing, make_projection
 from .steps_scan import make_scan
@@ -150,11 +153,27 @@ STEPS = (
          "{t_cl:,.0f} µs ({speedup:.0f}x faster; wall time on {threads} Numba threads), with the same visible "
          "luxels at {agree} of the {n_pts} points.",
          make_clusters),
+    Step(11, "distant_light", "A light at infinity: projection becomes a translation",
+         "One point under a distant light: its cone of rays reaches the frame's plane d = 0, beyond every caster, "
+         "on a finite light of its own, the sun's disk scaled by the point's depth and moved under it, which the "
+         "cluster walk handles as it handles the finite disk beside it.",
+         "A distant light {angle:g}° across ({n_lux} luxels, about the angle the disk light subtends from the "
+         "ground) shines from the disk's direction; its luxels are directions of tangent coordinates τ, and the "
+         "ray from p along τ reaches the frame's plane d = 0, beyond every caster, at (a_p, b_p) + d_p τ. For p at "
+         "(a_p, b_p, d_p) = ({ap:.2f}, {bp:.2f}, {dp:.2f}) that is a finite disk of radius d_p tan α = {rp:.3f} "
+         "centred at ({ap:.2f}, {bp:.2f}), and for a point q on the box (d_q = {dq:.2f}) the same disk scaled to "
+         "{rq:.3f} and moved to ({aq:.2f}, {bq:.2f}). The engine walks that virtual light as it walks a finite "
+         "one: for p it visited {nodes} nodes, filled {filled} and examined {leaf} leaf triangles, "
+         "leaving {vis} of {n_lux} luxels visible (occlusion {occ:.3f}), as rays with no far end find ({ref}). "
+         "Divided by d_p and moved by (-a_p, -b_p) its picture is the sun's disk in tangent coordinates, where "
+         "the image of a vertex t is the translation (a_t - a_p, b_t - b_p) / (d_p - d_t) in place of the disk "
+         "light's central projection (under the disk p sees {vis_f} of {n_lux_f} luxels).",
+         make_distant),
 )
 
 
 def step(number):
-    """The :class:`Step` with this number (1..10); an unknown number is a clear LbvizError (a ValueError)."""
+    """The :class:`Step` with this number (1..11); an unknown number is a clear LbvizError (a ValueError)."""
     from lightbuffer_viz.errors import LbvizError
 
     for s in STEPS:
@@ -178,7 +197,7 @@ def run_steps(steps=None, out_dir=None, progress=None):
     Parameters
     ----------
     steps : iterable of int, optional
-        Step numbers (1..10) in the order to make them; None makes all.
+        Step numbers (1..11) in the order to make them; None makes all.
     out_dir : path-like, optional
         Folder for ``NN_slug.png``, ``NN_slug.gif`` (animated steps), ``NN_slug.txt`` (the filled
         caption) and ``README.md`` (every step found in the folder: title, caption, pictures).

@@ -96,7 +96,7 @@ class Step:
     Attributes
     ----------
     number : int
-        1..10, the order of the sequence.
+        1..11, the order of the sequence.
     slug : str
         File-name part: outputs are ``f"{number:02d}_{slug}.png"`` (and ``.gif``).
     title : str
