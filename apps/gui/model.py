@@ -14,7 +14,9 @@ import numpy as np
 from lightbuffer_viz import config, views
 from lightbuffer_viz.api import ShadowSetup, occlusion_state
 from lightbuffer_viz.fields import state_area_shares
-from lightbuffer_viz.scene.variants import light_variant, renamed, scene_with_lights, with_frame, with_size
+from lightbuffer_viz.errors import EngineError
+from lightbuffer_viz.scene.variants import (light_variant, renamed, scene_with_lights, with_direction, with_frame,
+                                            with_size)
 from lightbuffer_viz.stages import STAGE_JIT, seconds_after_jit
 from lightbuffer_viz.viz.common import count
 
@@ -23,6 +25,34 @@ MODES = ("adaptive", "exact")
 FIELD_MODES = ("refined", "uniform", "adaptive")
 #: luxel grids offered for a light (None = the light's own grid, e.g. the paper's 100-luxel mask)
 LUXEL_CHOICES = (None, 4, 8, 16, 32, 64)
+#: the kinds of light *Add* offers: a disk above the scene, or a distant light (the sun)
+LIGHT_KINDS = (("disk", "disk above the scene"), ("distant", "distant (sun)"))
+#: a new distant light: the sun's angular diameter (degrees), and where it starts in the sky
+SUN_DIAMETER = 0.53
+SUN_START = (45.0, 135.0)  # elevation, azimuth (degrees): high in the south-east
+
+
+def sky_direction(elevation, azimuth):
+    """(3,) unit vector toward the sky point at ``elevation`` above the horizon and ``azimuth`` clockwise from
+    north (degrees), with z up and north +y, east +x (the sun study's convention, :mod:`lightbuffer_viz.sun`)."""
+    el, az = np.radians(float(elevation)), np.radians(float(azimuth))
+    return np.array([np.sin(az) * np.cos(el), np.cos(az) * np.cos(el), np.sin(el)])
+
+
+def sky_angles(direction):
+    """``(elevation, azimuth)`` in degrees of a direction (inverse of :func:`sky_direction`; azimuth in
+    [0, 360), 0 straight up or down)."""
+    d = np.asarray(direction, float)
+    d = d / np.linalg.norm(d)
+    el = float(np.degrees(np.arcsin(np.clip(d[2], -1.0, 1.0))))
+    az = float(np.degrees(np.arctan2(d[0], d[1]))) % 360.0 if np.hypot(d[0], d[1]) > 1e-12 else 0.0
+    return el, az
+
+
+def distant_table(name, elevation=SUN_START[0], azimuth=SUN_START[1], angular_diameter=SUN_DIAMETER, luxels=16):
+    """A ``[[lights]]`` table of a distant light (``shape = "distant"``) named ``name``."""
+    return {"name": name, "shape": "distant", "direction": [float(x) for x in sky_direction(elevation, azimuth)],
+            "angular_diameter": float(angular_diameter), "luxels": int(luxels)}
 
 
 class Cancelled(Exception):
@@ -35,7 +65,8 @@ class LightControls:
 
     ``radius`` (disks, round masks), ``width`` / ``height`` (rectangles, masks sized by width) and
     ``scale`` (polygons, of the scene's outline) size it; ``center`` and ``aim`` ((3,) world points) place
-    it; ``name`` renames it.  Applied by :func:`edited_light` through :mod:`lightbuffer_viz.scene.variants`.
+    it; a distant light has ``direction`` ((3,) toward it) and ``angular_diameter`` (degrees) instead;
+    ``name`` renames it.  Applied by :func:`edited_light` through :mod:`lightbuffer_viz.scene.variants`.
     """
 
     radius: float | None = None
@@ -47,10 +78,13 @@ class LightControls:
     center: np.ndarray | None = None
     aim: np.ndarray | None = None
     name: str | None = None
+    direction: np.ndarray | None = None
+    angular_diameter: float | None = None
 
     def copy(self):
         return dataclasses.replace(self, center=None if self.center is None else np.array(self.center, float),
-                                   aim=None if self.aim is None else np.array(self.aim, float))
+                                   aim=None if self.aim is None else np.array(self.aim, float),
+                                   direction=None if self.direction is None else np.array(self.direction, float))
 
 
 @dataclasses.dataclass
@@ -152,7 +186,9 @@ def edited_light(light, c):
         sizes = {"width": c.width, "height": c.height, "scale": c.scale}
         if any(v is not None for v in sizes.values()):
             light = with_size(light, **sizes)
-    if c.center is not None or c.aim is not None:
+    if light.is_distant:
+        light = with_direction(light, c.direction, c.angular_diameter)
+    if c.center is not None or c.aim is not None:  # (a distant light refuses: it has no position)
         light = with_frame(light, center=c.center, aim=c.aim)
     if c.name is not None and c.name != light.name:
         light = renamed(light, c.name)
@@ -176,7 +212,8 @@ class Results:
         The scene as computed (with the light overrides).
     settings : Settings
         A copy of the settings it was computed with.
-    render : RenderResult
+    render : RenderResult or None
+        None when the renderer does not draw this scene's lights yet (a distant light); ``render_note`` says why.
     field : pyvista.PolyData or None
         Occlusion fields on the receivers (``occlusion_<k>``, ``state_<k>``); None when no mesh
         receives shadows.
@@ -203,24 +240,30 @@ class Results:
     field_args: dict = dataclasses.field(default_factory=dict)
     #: the same field on the flat triangles (``terminator="none"``), for the terminator tab; made on demand
     faceted: object = None
+    #: why there is no render (``render`` None): the renderer's own message
+    render_note: str | None = None
 
     def summary(self):
         """The status area's text: timing breakdown, counts and (when compared) errors."""
         r, s = self.render, self.settings
-        h, w = r.image.shape[:2]
-        lines = [f"{self.scene.name}: {w} x {h} px, {len(self.scene.lights)} light(s), "
+        size = "no render" if r is None else "{1} x {0} px".format(*r.image.shape[:2])
+        lines = [f"{self.scene.name}: {size}, {len(self.scene.lights)} light(s), "
                  f"{self.scene.n_triangles:,} triangles; mode {s.mode}"
                  + (f", S = {s.sampling}" if s.mode == "adaptive" else "")
-                 + f", B = {s.lb_resolution}, K = {s.supersample}; fields {s.field_mode}", "timing (s):"]
+                 + f", B = {s.lb_resolution}, K = {s.supersample}; fields {s.field_mode}"]
+        if r is None:
+            lines.append(f"no render: {self.render_note}")
+        lines.append("timing (s):")
         total = 0.0
         for stage, sec in self.timings.items():
             lines.append(f"  {stage:<30} {sec:8.3f}")
             if stage != f"render: {STAGE_JIT}" and not stage.startswith("exact") and stage != "compare":
                 total += sec
         lines.append(f"  {'total (this run, after JIT)':<30} {total:8.3f}")
-        shaded = int((r.surface >= 0).sum())
-        lines.append(f"exact occlusion evaluations: {r.n_exact:,} of {shaded * len(self.scene.lights):,} "
-                     f"pixel x light ({100 * r.n_exact / max(1, shaded * len(self.scene.lights)):.1f}%)")
+        if r is not None:
+            shaded = int((r.surface >= 0).sum())
+            lines.append(f"exact occlusion evaluations: {r.n_exact:,} of {shaded * len(self.scene.lights):,} "
+                         f"pixel x light ({100 * r.n_exact / max(1, shaded * len(self.scene.lights)):.1f}%)")
         for k, light in enumerate(self.scene.lights if self.field is not None else []):
             lit, pen, umb = state_area_shares(self.field, k)
             lines.append(f"  light {k} {light.name!r}: {light.n_luxels} luxels; of the receivers' area lit "
@@ -282,8 +325,12 @@ def compute(base, settings, progress=None):
         return report
 
     rep = stage("render")
-    res = render(scene, settings.render_settings(), progress=rep)
-    timings.update({f"render: {k}": v for k, v in res.timings.items()})
+    res, note = None, None
+    try:
+        res = render(scene, settings.render_settings(), progress=rep)
+        timings.update({f"render: {k}": v for k, v in res.timings.items()})
+    except EngineError as e:  # what the renderer does not draw yet (a distant light): the fields still run
+        note = str(e)
 
     rep = stage("field")
     refined = settings.field_mode == "refined"
@@ -307,8 +354,9 @@ def compute(base, settings, progress=None):
                                compare=settings.compare and field_adaptive, **field_args)
     timings["field (receiver vertices)"] = time.perf_counter() - t0
 
-    out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings, field_args=field_args)
-    if settings.compare:
+    out = Results(scene=scene, settings=settings, render=res, field=field, timings=timings, field_args=field_args,
+                  render_note=note)
+    if settings.compare and res is not None:
         rep = stage("exact")
         t0 = time.perf_counter()
         out.exact_render = res if not adaptive else render(scene, settings.render_settings(exact=True),
@@ -383,7 +431,8 @@ class Probe:
     light : int
     explanations : dict
         Engine name -> :class:`~lightbuffer_viz.api.Explanation` of that engine's walk for the point, one
-        per engine of :data:`VIEW_ENGINES` (the two tabs that draw the point each show their own engine's).
+        per engine of :data:`VIEW_ENGINES` (the two tabs that draw the point each show their own engine's);
+        a distant light has no light-buffer walk (:data:`lightbuffer_viz.views.DISTANT_LIGHT_BUFFER`).
     """
 
     point: np.ndarray
@@ -396,8 +445,9 @@ class Probe:
         return self.explanations[VIEW_ENGINES["luxels"]]
 
     def for_view(self, key):
-        """The explanation behind view ``key`` (``"lightbuffer"`` or ``"luxels"``)."""
-        return self.explanations[VIEW_ENGINES[key]]
+        """The explanation behind view ``key`` (``"lightbuffer"`` or ``"luxels"``); None where that engine
+        does not run the light (the light buffer of a distant light)."""
+        return self.explanations.get(VIEW_ENGINES[key])
 
     @property
     def state(self):
@@ -412,7 +462,10 @@ class Probe:
                  "luxels visible"]
         for key in ("luxels", "lightbuffer"):
             x = self.for_view(key)
-            if x.engine == "clusters":
+            if x is None:
+                lines.append("light buffer (Light buffer tab): not available for a distant light yet (the "
+                             "orthographic light buffer is not built)")
+            elif x.engine == "clusters":
                 n_edges = sum(len(o) for o in x.cluster_outlines)
                 lines.append(f"clusters engine (Luxels tab): {len(x.nodes)} nodes visited, {len(x.clusters)} "
                              f"clusters filled ({n_edges} edges), {len(x.candidates)} leaf triangles, "
@@ -432,6 +485,8 @@ def probe(scene, settings, point):
     point = np.asarray(point, float).reshape(3)
     explanations = {}
     for engine in dict.fromkeys(VIEW_ENGINES.values()):
+        if engine == "lightbuffer" and scene.light(settings.light).is_distant:
+            continue  # (views.DISTANT_LIGHT_BUFFER)
         setup = ShadowSetup(scene, settings.light, settings.lb_resolution, engine=engine)
         explanations[engine] = setup.explain(point)
     return Probe(point=point, light=settings.light, explanations=explanations)

@@ -42,6 +42,11 @@ PROBE_COLOUR = "#009E73"  # Okabe–Ito bluish green: apart from the lit / penum
 #: the handles of the classification overview: the light's centre (orange) and its aim point (sky blue)
 HANDLE_COLOURS = {"center": "#E69F00", "aim": "#56B4E9"}
 FIELD_FILTER = "VTK PolyData (*.vtp);;NumPy arrays (*.npz);;CSV table (*.csv)"
+#: the Light group's note under the position and aim: a finite light is dragged, a distant one is set by angles
+DRAG_HINT = ("In the Classification tab's overview (right), drag the orange ball to move the light and the blue one "
+             "(on its axis) to aim it; or type the coordinates.")
+DISTANT_HINT = ("A distant light (the sun) has no position: its direction is set by elevation and azimuth (z up, "
+                "north +y, east +x) and its size by its angular diameter.")
 
 
 def _longest_edge(field):
@@ -208,12 +213,20 @@ class Window(QtWidgets.QMainWindow):
         self.light_combo = QtWidgets.QComboBox()
         self.light_combo.setToolTip("the light the per-light views show and the controls below edit")
         row = QtWidgets.QHBoxLayout()
+        self.add_kind = QtWidgets.QComboBox()
+        for kind, text in model.LIGHT_KINDS:
+            self.add_kind.addItem(text, kind)
+        self.add_kind.setToolTip("the kind of light Add adds: a disk above the scene aimed at its centre, or a "
+                                 f"distant light (the sun: {model.SUN_DIAMETER:g}° across, its direction set by "
+                                 "elevation and azimuth)")
         self.add_light_button = QtWidgets.QPushButton("Add")
-        self.add_light_button.setToolTip("add a disk light above the scene, aimed at its centre")
+        self.add_light_button.setToolTip("add a light of the kind chosen beside (a disk above the scene aimed at its "
+                                         "centre, or a distant light: the sun)")
         self.add_light_button.clicked.connect(lambda: self.add_light())
         self.remove_light_button = QtWidgets.QPushButton("Remove")
         self.remove_light_button.setToolTip("remove this light (a scene keeps at least one)")
         self.remove_light_button.clicked.connect(lambda: self.remove_light())
+        row.addWidget(self.add_kind)
         row.addWidget(self.add_light_button)
         row.addWidget(self.remove_light_button)
         self.light_name = QtWidgets.QLineEdit()
@@ -230,7 +243,17 @@ class Window(QtWidgets.QMainWindow):
         self.scale_box = QtWidgets.QDoubleSpinBox(decimals=3, minimum=0.01, maximum=100.0, singleStep=0.1,
                                                   value=1.0)
         self.scale_box.setToolTip("size of a polygon light relative to the scene file's outline (1 = as given)")
-        for box in (self.radius, self.width_box, self.height_box, self.scale_box):
+        # a distant light: its direction in the sky (z up, north +y, as the sun study) and its angular size
+        self.elevation = QtWidgets.QDoubleSpinBox(decimals=2, minimum=-90.0, maximum=90.0, singleStep=1.0)
+        self.elevation.setToolTip("a distant light's elevation above the horizon z = 0 (degrees; 90 = overhead)")
+        self.azimuth = QtWidgets.QDoubleSpinBox(decimals=2, minimum=0.0, maximum=360.0, singleStep=5.0,
+                                                wrapping=True)
+        self.azimuth.setToolTip("a distant light's azimuth, degrees clockwise from north (+y; 90 = east, +x), as "
+                                "the sun study gives the sun's")
+        self.angular = QtWidgets.QDoubleSpinBox(decimals=3, minimum=0.001, maximum=29.999, singleStep=0.1)
+        self.angular.setToolTip("a distant light's angular diameter (degrees; the sun is about 0.53)")
+        for box in (self.radius, self.width_box, self.height_box, self.scale_box, self.elevation, self.azimuth,
+                    self.angular):
             box.setKeyboardTracking(False)
         self.position = Vec3Edit("the light's centre")
         self.position.edited.connect(lambda axis, v: self._vector_edited("center", axis, v))
@@ -241,9 +264,7 @@ class Window(QtWidgets.QMainWindow):
         self.pattern = QtWidgets.QComboBox()
         self.pattern.addItems(["grid", "jittered"])
         self.pattern.setToolTip("luxel at each cell's centre (grid) or at a seeded random point of it")
-        self.drag_hint = QtWidgets.QLabel("In the Classification tab's overview (right), drag the orange ball to "
-                                          "move the light and the blue one (on its axis) to aim it; or type the "
-                                          "coordinates.")
+        self.drag_hint = QtWidgets.QLabel(DRAG_HINT)
         self.drag_hint.setWordWrap(True)
         self.drag_hint.setStyleSheet("color: #555")
         f.addRow("light", self.light_combo)
@@ -254,6 +275,9 @@ class Window(QtWidgets.QMainWindow):
         f.addRow("width", self.width_box)
         f.addRow("height", self.height_box)
         f.addRow("scale", self.scale_box)
+        f.addRow("elevation", self.elevation)
+        f.addRow("azimuth", self.azimuth)
+        f.addRow("angular diameter", self.angular)
         f.addRow("position", self.position)
         f.addRow("aim at", self.aim)
         f.addRow(self.drag_hint)
@@ -318,6 +342,8 @@ class Window(QtWidgets.QMainWindow):
 
         for widget, sig in ((self.radius, "valueChanged"), (self.width_box, "valueChanged"),
                             (self.height_box, "valueChanged"), (self.scale_box, "valueChanged"),
+                            (self.elevation, "valueChanged"), (self.azimuth, "valueChanged"),
+                            (self.angular, "valueChanged"),
                             (self.luxels, "currentIndexChanged"),
                             (self.pattern, "currentIndexChanged"), (self.lb, "valueChanged"),
                             (self.mode, "currentIndexChanged"), (self.field_mode, "currentIndexChanged"),
@@ -460,6 +486,9 @@ class Window(QtWidgets.QMainWindow):
     @staticmethod
     def _shape_text(light):
         gx, gy = light.grid
+        if light.is_distant:
+            return (f"distant (sun), {light.angular_diameter:g}° across, {light.n_luxels} luxel"
+                    f"{'s' if light.n_luxels != 1 else ''} on {gx} x {gy}: no position, only a direction")
         if light.is_point:
             return "point (one luxel: hard shadows)"
         kind = {"mask": "mask (luxels from a bitmap)"}.get(light.shape, light.shape)
@@ -467,7 +496,10 @@ class Window(QtWidgets.QMainWindow):
 
     @staticmethod
     def _size_rows(light):
-        """Which size controls apply to ``light``: a subset of radius, width, height, scale."""
+        """Which size controls apply to ``light``: a subset of radius, width, height, scale, or for a distant light
+        elevation, azimuth and angular (its diameter)."""
+        if light.is_distant:
+            return {"elevation", "azimuth", "angular"}
         if light.is_point:  # one luxel, at the centre: its size changes nothing
             return set()
         if light.shape in ("disk", "mask") and light.radius is not None:
@@ -478,12 +510,28 @@ class Window(QtWidgets.QMainWindow):
             return {"scale"}
         return set()
 
+    def _size_boxes(self):
+        """The controls of :meth:`_size_rows`, by name."""
+        return {"radius": self.radius, "width": self.width_box, "height": self.height_box, "scale": self.scale_box,
+                "elevation": self.elevation, "azimuth": self.azimuth, "angular": self.angular}
+
+    def _show_rows(self, light):
+        """Show the size rows that apply to ``light``, and its position and aim unless it is distant."""
+        rows = self._size_rows(light)
+        for name, box in self._size_boxes().items():
+            self.light_form.setRowVisible(box, name in rows)
+            box.setEnabled(name in rows)
+        for box in (self.position, self.aim):
+            self.light_form.setRowVisible(box, not light.is_distant)
+        self.drag_hint.setText(DISTANT_HINT if light.is_distant else DRAG_HINT)
+        return rows
+
     def _fill_light(self):
         """Show the selected light's values (with its edits) in the Light group, without triggering a run."""
         from lightbuffer_viz.scene.variants import aim_point
 
         widgets = (self.light_combo, self.radius, self.width_box, self.height_box, self.scale_box, self.luxels,
-                   self.pattern, self.light_name)
+                   self.pattern, self.light_name, self.elevation, self.azimuth, self.angular)
         blockers = [QtCore.QSignalBlocker(x) for x in widgets]
         scene, s = self.base_scene, self.settings
         k = s.light
@@ -505,10 +553,12 @@ class Window(QtWidgets.QMainWindow):
             for box in (self.width_box, self.height_box):
                 box.setSingleStep(step)
         self.scale_box.setValue(c.scale if c.scale is not None else 1.0)
-        for name, box in (("radius", self.radius), ("width", self.width_box), ("height", self.height_box),
-                          ("scale", self.scale_box)):
-            self.light_form.setRowVisible(box, name in rows)
-            box.setEnabled(name in rows)
+        if light.is_distant:
+            el, az = model.sky_angles(light.direction)
+            self.elevation.setValue(el)
+            self.azimuth.setValue(az)
+            self.angular.setValue(light.angular_diameter)
+        self._show_rows(light)
         size = float(np.linalg.norm(np.asarray(light.center) - scene.center)) + scene.geometry_size
         self.position.set_value(light.center, decimals_for(size), step)
         self.aim.set_value(aim_point(light), decimals_for(size), step)
@@ -552,8 +602,9 @@ class Window(QtWidgets.QMainWindow):
         self.compare.setChecked(s.compare)
         enabled = self.base_scene is not None
         for x in widgets + (self.light_combo, self.radius, self.width_box, self.height_box, self.scale_box,
+                            self.elevation, self.azimuth, self.angular,
                             self.luxels, self.pattern, self.light_name, self.position, self.aim,
-                            self.add_light_button, self.remove_light_button):
+                            self.add_kind, self.add_light_button, self.remove_light_button):
             x.setEnabled(enabled)
         self.sampling.setEnabled(enabled and s.mode == "adaptive")
         for action in (self.add_mesh_action, self.save_action):
@@ -561,7 +612,7 @@ class Window(QtWidgets.QMainWindow):
         if enabled:
             self._fill_light()
         else:
-            for box in (self.radius, self.width_box, self.height_box, self.scale_box):
+            for box in self._size_boxes().values():
                 self.light_form.setRowVisible(box, False)
         del blockers
 
@@ -591,6 +642,15 @@ class Window(QtWidgets.QMainWindow):
             ref = base
         rows = self._size_rows(ref)
         c.radius = c.width = c.height = c.scale = None
+        c.direction = c.angular_diameter = None
+        if "elevation" in rows:  # a distant light: its direction from elevation and azimuth, kept exact if unchanged
+            el0, az0 = model.sky_angles(ref.direction)
+            el, az = self.elevation.value(), self.azimuth.value()
+            same = np.isclose(el, el0, atol=5e-3) and (np.isclose((az - az0 + 180.0) % 360.0 - 180.0, 0.0, atol=5e-3)
+                                                       or abs(el0) > 90.0 - 5e-3)
+            c.direction = None if same else model.sky_direction(el, az)
+            ang = self.angular.value()
+            c.angular_diameter = None if np.isclose(ang, ref.angular_diameter, rtol=0, atol=5e-4) else ang
         if "radius" in rows:
             r = self.radius.value()
             c.radius = None if np.isclose(r, ref.radius, rtol=1e-9, atol=5e-4) else r
@@ -614,11 +674,7 @@ class Window(QtWidgets.QMainWindow):
         k = self.settings.light
         light = self._derived_light(k)
         self.shape_label.setText(self._shape_text(light))
-        rows = self._size_rows(light)
-        for name, box in (("radius", self.radius), ("width", self.width_box), ("height", self.height_box),
-                          ("scale", self.scale_box)):
-            self.light_form.setRowVisible(box, name in rows)
-            box.setEnabled(name in rows)
+        self._show_rows(light)
         self._relabel_lights()
         self._changed()
 
@@ -643,8 +699,12 @@ class Window(QtWidgets.QMainWindow):
         """Move light ``k`` (default the selected one) to ``center`` and / or aim it at ``aim`` (world points,
         kept at full precision): what dragging the overview's balls and typing coordinates do."""
         if self.base_scene is None:
-            return
+            return False
         k = self.settings.light if k is None else int(k)
+        if self.base_scene.lights[k].is_distant:
+            self.statusBar().showMessage("a distant light has no position to move: set its elevation, azimuth and "
+                                         "angular diameter in the Light group", 8000)
+            return False
         c = self.settings.light_controls(k)
         if center is not None:
             c.center = np.array(center, float).reshape(3)
@@ -657,6 +717,7 @@ class Window(QtWidgets.QMainWindow):
             self.position.set_value(light.center)
             self.aim.set_value(aim_point(light))
         self._light_edited()
+        return True
 
     def _widget_moved(self, kind, point):
         """A handle of the classification overview was dropped at ``point`` (VTK's end of interaction)."""
@@ -689,9 +750,10 @@ class Window(QtWidgets.QMainWindow):
         self.base_scene = self.current_scene()
         self.settings.lights = {}
 
-    def add_light(self, table=None):
-        """Add a light (a ``[[lights]]`` table; default a disk above the scene aimed at its centre,
-        :func:`~lightbuffer_viz.scene.writer.placed_light`) and select it."""
+    def add_light(self, table=None, kind=None):
+        """Add a light (a ``[[lights]]`` table; default one of ``kind``, the kind chosen beside *Add*: ``"disk"``,
+        a disk above the scene aimed at its centre (:func:`~lightbuffer_viz.scene.writer.placed_light`), or
+        ``"distant"``, the sun (:func:`model.distant_table`)) and select it."""
         from lightbuffer_viz.scene.loader import light_from_table
         from lightbuffer_viz.scene.variants import scene_with_lights
         from lightbuffer_viz.scene.writer import placed_light
@@ -703,6 +765,9 @@ class Window(QtWidgets.QMainWindow):
             scene = self.base_scene
             names = {x.name for x in scene.lights}
             name = next(f"light{i}" for i in range(len(names), 10 ** 6) if f"light{i}" not in names)
+            kind = kind or self.add_kind.currentData()
+            if table is None and kind == "distant":
+                table = model.distant_table(name)
             table = table or placed_light(scene.bounds(with_lights=False), name=name)
             light = light_from_table(table, "<gui>", Path.cwd(), scene.center, len(scene.lights))
             scene = scene_with_lights(scene, scene.lights + [light])
@@ -1016,6 +1081,8 @@ class Window(QtWidgets.QMainWindow):
         """Probe the surface point seen at a pixel of an image view (the render, or the sampling passes)."""
         nx, ny = grid.GetDimensions()[0] - 1, grid.GetDimensions()[1] - 1
         render = self.results.render
+        if render is None:
+            return
         h, w = render.points.shape[:2]  # supersampled resolution
         if h % ny or w % nx or h // ny != w // nx:
             self.statusBar().showMessage("this image is not the render's", 4000)
@@ -1090,6 +1157,13 @@ class Window(QtWidgets.QMainWindow):
             return
         scene, k, key = r.scene, self.settings.light, tab.key
         spec = views.VIEWS[key]
+        why = views.unavailable(key, scene, k)
+        if why is None and key in ("sampling", "render") and r.render is None:
+            why = f"this view needs a render of the scene: {r.render_note}"
+        if why is not None:  # one message in the tab (a distant light's light buffer, a render not built yet)
+            tab.show_message(why[:1].upper() + why[1:] + ".")
+            tab.dirty = False
+            return
         if r.field is None and spec.needs_field:
             tab.show_message("No mesh of this scene receives shadows (receives_shadows = false on all), so there "
                              "are no fields and no point to probe: see the Sampling tab and the status area.")
@@ -1140,6 +1214,12 @@ class Window(QtWidgets.QMainWindow):
 
         plotter.clear_sphere_widgets()
         plotter.subplot(0, 1)
+        self.light_widgets = {}
+        if light.is_distant:  # no place to drag: the overview's arrow points to it, the Light group sets it
+            overview_note(plotter, "a distant light: set its elevation, azimuth\nand angular diameter in the "
+                          "Light group")
+            plotter.subplot(0, 0)
+            return
         aim = aim_point(light)
         radius = 0.035 * max(float(np.linalg.norm(light.center - aim)), scene.geometry_size)
         self.light_widgets = {}

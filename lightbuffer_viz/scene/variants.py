@@ -109,6 +109,10 @@ def with_luxels(light: AreaLight, g: int) -> AreaLight:
         square cells), or an invalid ``g``.
     """
     _regrid_intensity(light, g)
+    if light.is_distant:  # its disk of directions on a g x g grid, in tangent coordinates on its own frame
+        built = AreaLight.distant(light.direction, light.angular_diameter, luxels=g, pattern=light.pattern,
+                                  seed=light.seed, intensity=light.intensity, up=light.v)
+        return _rebuilt(light, built)
     if light.shape in ("disk", "mask") and light.radius is not None:
         built = AreaLight.disk(light.center, light.center + light.w, light.radius, luxels=g,
                                pattern=light.pattern, seed=light.seed, intensity=light.intensity, up=light.v)
@@ -204,6 +208,9 @@ def with_frame(light: AreaLight, center: "np.typing.ArrayLike | None" = None,
         A point that is not three finite numbers, or ``aim`` equal to ``center``.
     """
     where = f"light {light.name!r}"
+    if light.is_distant:
+        raise SceneError("<arrays>", f"{where}.center", "a distant light has no position or aim: set its direction "
+                         "and angular diameter instead (with_direction)")
     c = np.array(light.center, float) if center is None else vec3(center, "<arrays>", f"{where}.center")
     a = aim_point(light) if aim is None else vec3(aim, "<arrays>", f"{where}.aim")
     given = light.frame_given
@@ -211,6 +218,53 @@ def with_frame(light: AreaLight, center: "np.typing.ArrayLike | None" = None,
     u, v, w = light_frame(c, a, up, "<arrays>", where)
     return dataclasses.replace(light, center=c, u=u, v=v, w=w,
                                frame_given=(c.copy(), a.copy(), None if up is None else np.array(up, float)))
+
+
+def with_direction(light: AreaLight, direction: "np.typing.ArrayLike | None" = None,
+                   angular_diameter: float | None = None) -> AreaLight:
+    """A distant light toward another ``direction`` and / or of another ``angular_diameter`` (degrees).
+
+    The luxel grid, pattern, seed, intensity table, name and appearance stay; the frame follows the
+    direction (with the ``up`` it was made with, where that is not parallel to the new direction).
+
+    Parameters
+    ----------
+    light : AreaLight
+        A distant light (:meth:`AreaLight.distant`).
+    direction : (3,) array_like of float or None
+        Toward the light (any nonzero length); None keeps it.
+    angular_diameter : float or None
+        Degrees, in (0, 30); None keeps it.
+
+    Returns
+    -------
+    AreaLight
+        ``light`` itself when nothing changes.
+
+    Raises
+    ------
+    SceneError
+        For a finite light, a zero or non-finite direction or an angular diameter outside (0, 30).
+    """
+    where = f"light {light.name!r}"
+    if not light.is_distant:
+        raise SceneError("<arrays>", f"{where}.direction", f"only a distant light has a direction (this one is a "
+                         f"{light.shape} light: move it with with_frame)")
+    if direction is None and angular_diameter is None:
+        return light
+    s = light.direction if direction is None else vec3(direction, "<arrays>", f"{where}.direction")
+    ang = light.angular_diameter if angular_diameter is None else angular_diameter
+    given = light.frame_given
+    up = None if given is None or given[2] is None else np.array(given[2], float)
+    n = float(np.linalg.norm(s))
+    if up is not None and n > 0 and np.linalg.norm(np.cross(s / n, up / np.linalg.norm(up))) < 1e-6:
+        up = None  # the new direction is along the old up: the default frame
+    built = AreaLight.distant(s, ang, luxels=light.grid[0], pattern=light.pattern, seed=light.seed,
+                              intensity=light.intensity, up=up, name=light.name, field=where)
+    return dataclasses.replace(light, u=built.u, v=built.v, w=built.w, cell_origin=built.cell_origin,
+                               cell_size=built.cell_size, mask=built.mask, samples=built.samples, radius=built.radius,
+                               direction=built.direction, angular_diameter=built.angular_diameter,
+                               frame_given=built.frame_given)
 
 
 def given_size(light: AreaLight) -> tuple[float, float]:
