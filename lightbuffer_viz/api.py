@@ -603,7 +603,7 @@ class Explanation:
     point : (3,) float64
         The world point.
     screen : (2,) float64
-        Its position on the light's screen ``(a/d, b/d)`` (NaN behind the light).
+        Its position on the light's screen ``(a/d, b/d)`` (NaN behind the light; ``(a, b)`` for a distant light).
     regions : (R, 2) int64
         ``(ix, iy)`` of the lb-regions whose lists were walked (light buffer; empty for clusters).
     neighbourhood : tuple

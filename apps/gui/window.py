@@ -17,7 +17,8 @@ The scene is a scene file, or a bare mesh file made into a scene
 its :class:`~lightbuffer_viz.scene.writer.SceneDocument`, so *File > Add mesh* adds a table to it and
 *File > Save scene* writes the scene as edited (lights included) back to TOML.  Lights are moved by
 dragging the two balls of the classification tab's overview (the light and its aim point) or by typing
-their coordinates; every edit goes through :mod:`lightbuffer_viz.scene.variants`.
+their coordinates; a distant light (the sun) has no position and is set by its elevation, azimuth and angular
+diameter instead.  Every edit goes through :mod:`lightbuffer_viz.scene.variants`.
 Errors (a bad scene file, a failed run) open a dialog with the loader's
 message; the window never closes on them.
 """
@@ -1208,7 +1209,8 @@ class Window(QtWidgets.QMainWindow):
     def _add_light_handles(self, plotter, scene, light):
         """Two balls in the classification overview (subplot (0, 1)): the light's centre (orange) and a point on its
         axis (blue, :func:`model.aim_handle`); dropping the orange one moves the light there, the blue one aims the
-        light at where it was dropped (:meth:`move_light`), as typing the coordinates does."""
+        light at where it was dropped (:meth:`move_light`), as typing the coordinates does.  A distant light gets
+        none (it has no position), only a note on how to set it."""
         from lightbuffer_viz.scene.variants import aim_point
         from lightbuffer_viz.viz.classification import overview_note
 
