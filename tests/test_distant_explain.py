@@ -214,3 +214,40 @@ def test_every_view_of_a_distant_light_draws_or_says_in_one_message_why_not():
         p.close()
         drawn.append(name)
     assert {"classification", "heatmap", "luxels", "wireframe", "anaglyph", "terminator"} <= set(drawn)
+
+
+# ------------------------------------------------------------------ variants (what the GUI edits through)
+def test_variants_rebuild_a_distant_light_and_refuse_to_move_it():
+    from lightbuffer_viz.errors import SceneError
+    from lightbuffer_viz.scene.variants import light_variant, with_direction, with_frame, with_pattern
+
+    sun = AreaLight.distant((0.2, -0.4, 1.0), 0.53, luxels=8, name="sun")
+    turned = with_direction(sun, (-0.5, 0.1, 0.6), 2.0)
+    want = AreaLight.distant((-0.5, 0.1, 0.6), 2.0, luxels=8)
+    np.testing.assert_allclose(turned.luxel_directions(), want.luxel_directions(), atol=1e-12)
+    assert turned.name == "sun" and turned.angular_diameter == 2.0 and with_direction(sun) is sun
+    finer = light_variant(sun, luxels=16, pattern="jittered")
+    assert finer.grid == (16, 16) and finer.pattern == "jittered" and finer.is_distant
+    np.testing.assert_array_equal(finer.mask, AreaLight.distant(sun.direction, 0.53, luxels=16).mask)
+    np.testing.assert_allclose(finer.direction, sun.direction)
+    moved = with_pattern(sun, "jittered")
+    assert not np.allclose(moved.luxel_offsets(), sun.luxel_offsets())
+    assert np.all(np.hypot(*moved.luxel_offsets().T) <= sun.radius * np.sqrt(2))  # within the disk's cells
+    with pytest.raises(SceneError, match="no position"):
+        with_frame(sun, center=(0, 0, 5))
+    with pytest.raises(SceneError, match="only a distant light has a direction"):
+        with_direction(AreaLight.disk((0, 0, 5), (0, 0, 0), 1.0), (0, 0, 1))
+    with pytest.raises(SceneError, match="angular_diameter"):
+        with_direction(sun, angular_diameter=45.0)
+
+
+def test_the_gui_sky_angles_follow_the_sun_study_convention():
+    """Elevation above z = 0, azimuth clockwise from north (+y), east +x (lightbuffer_viz.sun), and back."""
+    from apps.gui.model import sky_angles, sky_direction
+
+    np.testing.assert_allclose(sky_direction(0, 0), (0, 1, 0), atol=1e-15)
+    np.testing.assert_allclose(sky_direction(0, 90), (1, 0, 0), atol=1e-15)
+    np.testing.assert_allclose(sky_direction(90, 37), (0, 0, 1), atol=1e-15)
+    rng = np.random.default_rng(0)
+    for el, az in zip(rng.uniform(-80, 80, 20), rng.uniform(0, 360, 20)):
+        assert sky_angles(sky_direction(el, az)) == pytest.approx((el, az), abs=1e-9)
