@@ -251,3 +251,34 @@ def test_the_gui_sky_angles_follow_the_sun_study_convention():
     rng = np.random.default_rng(0)
     for el, az in zip(rng.uniform(-80, 80, 20), rng.uniform(0, 360, 20)):
         assert sky_angles(sky_direction(el, az)) == pytest.approx((el, az), abs=1e-9)
+
+
+def test_lbviz_view_says_in_one_line_why_the_light_buffer_view_cannot_show_a_distant_light(tmp_path, capsys):
+    pytest.importorskip("pyvista")
+    from lightbuffer_viz.cli import main
+    from lightbuffer_viz.views import DISTANT_LIGHT_BUFFER
+
+    f = tmp_path / "sun.toml"
+    f.write_text('''
+[[meshes]]
+primitive = "plane"
+size = [6.0, 6.0]
+
+[[meshes]]
+primitive = "sphere"
+radius = 0.8
+translate = [0, 0, 1.5]
+
+[[lights]]
+shape = "distant"
+direction = [0.3, -0.4, 1.0]
+angular_diameter = 3.0
+luxels = 8
+''')
+    out = tmp_path / "lb.png"
+    assert main(["view", str(f), "--view", "lightbuffer", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert DISTANT_LIGHT_BUFFER in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+    assert main(["view", str(f), "--view", "luxels", "-o", str(tmp_path / "lux.png")]) == 0
+    assert (tmp_path / "lux.png").stat().st_size > 10_000
