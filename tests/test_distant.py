@@ -217,7 +217,7 @@ def test_scene_file_bad_distant_light_is_named(tmp_path, lines, field, words):
 
 
 # ------------------------------------------------------------------ what is not built refuses clearly
-def test_light_buffer_renders_positions_and_explanations_refuse_a_distant_light():
+def test_light_buffer_renders_and_positions_refuse_a_distant_light():
     """(The light-buffer engine runs it for points and fields: tests/test_lightbuffer_distant.py; renders of it
     run on the clusters engine: tests/test_render_distant.py.)"""
     scene = random_scene(0, (0, 0, 1), SUN)
@@ -226,8 +226,6 @@ def test_light_buffer_renders_positions_and_explanations_refuse_a_distant_light(
         render(scene, RenderSettings(engine="lightbuffer"))
     with pytest.raises(SceneError, match="directions"):
         scene.lights[0].luxel_positions()
-    with pytest.raises(EngineError, match="explanations of distant lights are not built yet"):
-        lb.ShadowSetup(scene).explain((0.0, 0.0, 0.0))
 
 
 def test_a_one_luxel_distant_light_is_a_hard_sun():
