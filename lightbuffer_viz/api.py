@@ -31,7 +31,7 @@ from .engine.parallel import for_ranges
 from .engine.point_grid import build_point_grid, grid_points_visibility
 from .engine.project import MAX_POLY, project_vertices
 from .engine.reference import reference_ray_visibility, reference_visibility
-from .errors import EngineError, SceneError
+from .errors import SceneError
 from .scene.validate import describe, integer, real_array
 
 if TYPE_CHECKING:
