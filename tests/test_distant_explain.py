@@ -253,6 +253,26 @@ def test_the_gui_sky_angles_follow_the_sun_study_convention():
         assert sky_angles(sky_direction(el, az)) == pytest.approx((el, az), abs=1e-9)
 
 
+def test_the_gui_sky_angles_of_a_scene_with_a_site_are_pvlibs():
+    """The shipped city block's sun is the sun at 17:00 on 21 June 2026 in Paris, its street grid turned 25 degrees
+    from north ([site] north): the GUI's angles are pvlib's own elevation and azimuth there, not those about +y."""
+    pvlib = pytest.importorskip("pvlib")
+    import pandas as pd
+
+    from apps.gui.model import sky_angles, sky_direction
+
+    scene = lb.load_scene("city_block")
+    site = scene.site
+    t = pd.DatetimeIndex([pd.Timestamp("2026-06-21T17:00", tz=site.timezone)])
+    pos = pvlib.solarposition.get_solarposition(t, site.latitude, site.longitude, altitude=site.altitude)
+    el, az = sky_angles(scene.lights[0].direction, site)
+    assert el == pytest.approx(float(pos["apparent_elevation"].iloc[0]), abs=1e-4)
+    assert az == pytest.approx(float(pos["azimuth"].iloc[0]), abs=1e-4)
+    assert abs(sky_angles(scene.lights[0].direction)[1] - az) > 20.0  # about +y it would be 25 degrees off
+    np.testing.assert_allclose(sky_direction(el, az, site), scene.lights[0].direction / np.linalg.norm(
+        scene.lights[0].direction), atol=1e-6)
+
+
 def test_lbviz_view_says_in_one_line_why_the_light_buffer_view_cannot_show_a_distant_light(tmp_path, capsys):
     pytest.importorskip("pyvista")
     from lightbuffer_viz.cli import main

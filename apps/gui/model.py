@@ -32,26 +32,40 @@ SUN_DIAMETER = 0.53
 SUN_START = (45.0, 135.0)  # elevation, azimuth (degrees): high in the south-east
 
 
-def sky_direction(elevation, azimuth):
+def _compass(site):
+    """``(east, north, up)`` of a scene's site (:meth:`lightbuffer_viz.scene.site.Site.axes`), else x, y, z."""
+    if site is None:
+        return np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    return site.axes()
+
+
+def sky_direction(elevation, azimuth, site=None):
     """(3,) unit vector toward the sky point at ``elevation`` above the horizon and ``azimuth`` clockwise from
-    north (degrees), with z up and north +y, east +x (the sun study's convention, :mod:`lightbuffer_viz.sun`)."""
+    north (degrees), with z up and north +y, east +x, or north where the scene's ``site`` says (the sun study's
+    convention, :mod:`lightbuffer_viz.sun`)."""
     el, az = np.radians(float(elevation)), np.radians(float(azimuth))
-    return np.array([np.sin(az) * np.cos(el), np.cos(az) * np.cos(el), np.sin(el)])
+    east, north, up = _compass(site)
+    return np.sin(az) * np.cos(el) * east + np.cos(az) * np.cos(el) * north + np.sin(el) * up
 
 
-def sky_angles(direction):
+def sky_angles(direction, site=None):
     """``(elevation, azimuth)`` in degrees of a direction (inverse of :func:`sky_direction`; azimuth in
     [0, 360), 0 straight up or down)."""
     d = np.asarray(direction, float)
     d = d / np.linalg.norm(d)
-    el = float(np.degrees(np.arcsin(np.clip(d[2], -1.0, 1.0))))
-    az = float(np.degrees(np.arctan2(d[0], d[1]))) % 360.0 if np.hypot(d[0], d[1]) > 1e-12 else 0.0
+    east, north, up = _compass(site)
+    x, y, z = float(d @ east), float(d @ north), float(d @ up)
+    el = float(np.degrees(np.arcsin(np.clip(z, -1.0, 1.0))))
+    az = float(np.degrees(np.arctan2(x, y))) % 360.0 if np.hypot(x, y) > 1e-12 else 0.0
     return el, az
 
 
-def distant_table(name, elevation=SUN_START[0], azimuth=SUN_START[1], angular_diameter=SUN_DIAMETER, luxels=16):
-    """A ``[[lights]]`` table of a distant light (``shape = "distant"``) named ``name``."""
-    return {"name": name, "shape": "distant", "direction": [float(x) for x in sky_direction(elevation, azimuth)],
+def distant_table(name, elevation=SUN_START[0], azimuth=SUN_START[1], angular_diameter=SUN_DIAMETER, luxels=16,
+                  site=None):
+    """A ``[[lights]]`` table of a distant light (``shape = "distant"``) named ``name`` (azimuth from the scene's
+    ``site`` north, if it has one)."""
+    return {"name": name, "shape": "distant",
+            "direction": [float(x) for x in sky_direction(elevation, azimuth, site)],
             "angular_diameter": float(angular_diameter), "luxels": int(luxels)}
 
 

@@ -46,8 +46,8 @@ FIELD_FILTER = "VTK PolyData (*.vtp);;NumPy arrays (*.npz);;CSV table (*.csv)"
 #: the Light group's note under the position and aim: a finite light is dragged, a distant one is set by angles
 DRAG_HINT = ("In the Classification tab's overview (right), drag the orange ball to move the light and the blue one "
              "(on its axis) to aim it; or type the coordinates.")
-DISTANT_HINT = ("A distant light (the sun) has no position: its direction is set by elevation and azimuth (z up, "
-                "north +y, east +x) and its size by its angular diameter.")
+DISTANT_HINT = ("A distant light (the sun) has no position: its direction is set by elevation and azimuth (z up; "
+                "north +y, east +x, or north as the scene's [site] says) and its size by its angular diameter.")
 
 
 def _longest_edge(field):
@@ -555,7 +555,7 @@ class Window(QtWidgets.QMainWindow):
                 box.setSingleStep(step)
         self.scale_box.setValue(c.scale if c.scale is not None else 1.0)
         if light.is_distant:
-            el, az = model.sky_angles(light.direction)
+            el, az = model.sky_angles(light.direction, scene.site)
             self.elevation.setValue(el)
             self.azimuth.setValue(az)
             self.angular.setValue(light.angular_diameter)
@@ -645,11 +645,11 @@ class Window(QtWidgets.QMainWindow):
         c.radius = c.width = c.height = c.scale = None
         c.direction = c.angular_diameter = None
         if "elevation" in rows:  # a distant light: its direction from elevation and azimuth, kept exact if unchanged
-            el0, az0 = model.sky_angles(ref.direction)
+            el0, az0 = model.sky_angles(ref.direction, self.base_scene.site)
             el, az = self.elevation.value(), self.azimuth.value()
             same = np.isclose(el, el0, atol=5e-3) and (np.isclose((az - az0 + 180.0) % 360.0 - 180.0, 0.0, atol=5e-3)
                                                        or abs(el0) > 90.0 - 5e-3)
-            c.direction = None if same else model.sky_direction(el, az)
+            c.direction = None if same else model.sky_direction(el, az, self.base_scene.site)
             ang = self.angular.value()
             c.angular_diameter = None if np.isclose(ang, ref.angular_diameter, rtol=0, atol=5e-4) else ang
         if "radius" in rows:
@@ -768,7 +768,7 @@ class Window(QtWidgets.QMainWindow):
             name = next(f"light{i}" for i in range(len(names), 10 ** 6) if f"light{i}" not in names)
             kind = kind or self.add_kind.currentData()
             if table is None and kind == "distant":
-                table = model.distant_table(name)
+                table = model.distant_table(name, site=self.base_scene.site)
             table = table or placed_light(scene.bounds(with_lights=False), name=name)
             light = light_from_table(table, "<gui>", Path.cwd(), scene.center, len(scene.lights))
             scene = scene_with_lights(scene, scene.lights + [light])
