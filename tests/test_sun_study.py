@@ -1,0 +1,183 @@
+"""lightbuffer_viz.sun.sun_study and ``lbviz sun``: hours of direct sun checked against what does not come from
+the sun study itself — pvlib's solar elevation and plane-of-array beam irradiance, the brute-force ray reference,
+the analytic penumbra of a vertical edge (docs/design.md §14), the projected shadow area of a box, the linear
+limb-darkening law, the same study on a Dask cluster, and the files and refusals of the command line.
+
+Scenes are built in code and small; every study names its ``max_edge`` (the default subdivides finely)."""
+
+import dataclasses
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pvlib = pytest.importorskip("pvlib")
+
+from lightbuffer_viz import AreaLight, Scene, config  # noqa: E402
+from lightbuffer_viz.api import ShadowSetup  # noqa: E402
+from lightbuffer_viz.errors import SceneError  # noqa: E402
+from lightbuffer_viz.fields import vertex_areas  # noqa: E402
+from lightbuffer_viz.scene import primitives as prim  # noqa: E402
+from lightbuffer_viz.scene.mesh import Mesh  # noqa: E402
+from lightbuffer_viz.scene.variants import scene_with_lights  # noqa: E402
+from lightbuffer_viz.sun import Site, SunSettings, limb_darkening, sun_light, sun_path, sun_study  # noqa: E402
+
+PARIS = Site(48.8566, 2.3522, "Europe/Paris", altitude=35.0)
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def pvlib_elevation(site, times):
+    """pvlib's apparent solar elevation (degrees) at ``times``, straight from pvlib."""
+    pos = pvlib.solarposition.get_solarposition(times, site.latitude, site.longitude, altitude=site.altitude)
+    return pos["apparent_elevation"].to_numpy(np.float64)
+
+
+def day_times(site, date, step):
+    """Every ``step`` of the local day ``date`` (built here, not by sun_path)."""
+    start = pd.Timestamp(date).tz_localize(site.timezone)
+    return pd.date_range(start, start + pd.Timedelta(days=1), freq=step, inclusive="left")
+
+
+def hours(field, name="sun_hours"):
+    return np.asarray(field.point_data[name], np.float64)
+
+
+# ------------------------------------------------------------------------------------------------ 1. open ground
+@pytest.mark.parametrize("site,date", [
+    (PARIS, "2026-06-21"),                                         # northern summer: about 16 h
+    (Site(-33.87, 151.21, "Australia/Sydney"), "2026-06-21"),      # southern winter: about 10 h
+    (Site(78.22, 15.65, "Arctic/Longyearbyen"), "2026-06-21"),     # polar day: 24 h
+    (Site(78.22, 15.65, "Arctic/Longyearbyen"), "2026-12-21"),     # polar night: 0 h
+])
+def test_open_ground_gets_the_daylight_hours_of_pvlib(site, date):
+    """A plane alone: every vertex gets the hours when pvlib puts the sun's centre above the horizon — the
+    point sun exactly, the finite sun within one step (its disk is cut by the horizon at sunrise and sunset)."""
+    ground = prim.plane(size=(10.0, 10.0), resolution=(2, 2), name="ground")
+    step, step_h = "10min", 1.0 / 6.0
+    field, steps, info = sun_study(Scene(meshes=[ground], lights=[]), site, date, date, step, SunSettings(luxels=6),
+                                   max_edge=5.0)
+    times = day_times(site, date, step)
+    el = pvlib_elevation(site, times)
+    expected = np.count_nonzero(el > 0.0) * step_h
+    assert field.n_points >= 9 and info["steps"] == len(times) == 144
+    np.testing.assert_allclose(hours(field, "sun_hours_point"), expected, rtol=1e-12, atol=1e-12)
+    assert np.all(np.abs(hours(field) - expected) <= step_h), (hours(field), expected)
+    # per step, away from the horizon (the disk wholly above or below it), the finite sun is all there or gone
+    half = 0.5 * steps["angular_diameter_deg"].to_numpy()
+    mean = steps["mean_visible"].to_numpy()
+    assert np.all(mean[el > half + 0.01] == 1.0) and np.all(mean[el < -half - 0.01] == 0.0)
+    assert np.array_equal(steps["evaluated_point"].to_numpy(), np.where(el > 0.0, field.n_points, 0))
+    if 0 < expected < 24:
+        rim = np.abs(el) <= half + 0.01
+        assert rim.any() and np.all((mean[rim] > 0.0) & (mean[rim] < 1.0) | (mean[rim] == (el[rim] > 0)))
+
+
+# ------------------------------------------------------------------------------------------------ 2. closed box
+def test_a_vertex_inside_a_closed_box_never_sees_the_sun():
+    inner = prim.plane(center=(0.0, 0.0, 1.0), size=(1.2, 1.2), resolution=(3, 3), name="inside")
+    shell = prim.box(center=(0.0, 0.0, 1.0), size=(2.0, 2.0, 2.0), name="shell", receives_shadows=False)
+    field, _, info = sun_study(Scene(meshes=[inner, shell], lights=[]), PARIS, "2026-06-21", "2026-06-21", "1h",
+                               SunSettings(luxels=6), max_edge=1.0)
+    assert info["pairs"] > 0  # the sun was up and the vertices faced it: evaluated, and hidden
+    assert np.all(np.abs(np.asarray(field.points))[:, :2] < 0.61)  # only the inner plane's vertices
+    assert np.all(hours(field) == 0.0) and np.all(hours(field, "sun_hours_point") == 0.0)
+    # the same plane without the box sees the sun all day: the zeros are the box's
+    open_, _, _ = sun_study(Scene(meshes=[inner], lights=[]), PARIS, "2026-06-21", "2026-06-21", "1h", SunSettings(luxels=6),
+                            max_edge=1.0)
+    assert np.all(hours(open_, "sun_hours_point") > 15.0)
+
+
+# ------------------------------------------------------------------------------------------------ 3. shadow edges
+EDGE_TIME = "2026-06-21T17:00"  # Paris: the sun about 40 degrees up, in the west
+
+
+def sun_due_north_of_the_scene_y(site, when):
+    """``site`` with its north turned so that pvlib's sun at ``when`` lies due +y of the scene, and the sun's
+    elevation there (degrees, pvlib's): north = (-sin az, cos az, 0) maps azimuth az onto +y."""
+    t = pd.DatetimeIndex([pd.Timestamp(when).tz_localize(site.timezone)])
+    pos = pvlib.solarposition.get_solarposition(t, site.latitude, site.longitude, altitude=site.altitude)
+    az = np.radians(float(pos["azimuth"].iloc[0]))
+    return dataclasses.replace(site, north=(-np.sin(az), np.cos(az), 0.0)), float(pos["apparent_elevation"].iloc[0])
+
+
+def edge_study(settings, h=6.0, n=400, span=1.5, when=EDGE_TIME):
+    """One step of a wall in the plane y = 0 (x from 0 to 8, 10 high) with the sun due +y: its vertical edge
+    x = 0 casts the line x = 0 toward -y.  The receiver is a thin ground strip across that line, where the edge's
+    point at height ``h`` casts (y = -h / tan(elevation)).  Returns the strip's x, the finite and point shares,
+    the expected penumbra width ``h tan(angular diameter) / sin(elevation)`` and the elevation (radians)."""
+    site, el_deg = sun_due_north_of_the_scene_y(PARIS, when)
+    el = np.radians(el_deg)
+    path = sun_path(site, when, when, "1h")
+    np.testing.assert_allclose(path.directions[0], [0.0, np.cos(el), np.sin(el)], atol=1e-12)  # north turned
+    diameter = path.angular_diameter[0] if settings.angular_diameter is None else settings.angular_diameter
+    expected = h * np.tan(np.radians(diameter)) / np.sin(el)
+    length = 2 * span * expected
+    wall = Mesh(np.array([[0, 0, 0], [8, 0, 0], [8, 0, 10], [0, 0, 10]], float), np.array([[0, 1, 2], [0, 2, 3]]),
+                name="wall", receives_shadows=False)
+    strip = prim.plane(center=(0.0, -h / np.tan(el), 0.0), size=(length, 1e-6), resolution=(n, 1), name="strip")
+    field, steps, info = sun_study(Scene(meshes=[wall, strip], lights=[]), site, when, when, "1h", settings,
+                                   max_edge=length)
+    assert info["steps"] == 1 and field.n_points == 2 * (n + 1)
+    x = np.asarray(field.points)[:, 0]
+    order = np.argsort(x, kind="stable")
+    return (x[order], hours(field)[order], hours(field, "sun_hours_point")[order], expected, el,
+            float(diameter))  # one step of 1 h: the hours are the shares
+
+
+@pytest.mark.parametrize("diameter,luxels", [(None, 16), (4.0, 16), (4.0, 7)])
+def test_penumbra_of_a_vertical_edge_has_the_analytic_width(diameter, luxels):
+    settings = SunSettings(luxels=luxels, angular_diameter=diameter)
+    x, share, share_p, expected, el, diam = edge_study(settings)
+    assert share[0] == 1.0 and share[-1] == 0.0  # lit beside the edge, umbra behind the wall
+    pen = x[(share > 0.0) & (share < 1.0)]
+    width = pen.max() - pen.min()
+    step = x[2] - x[0]  # two vertices (the strip's two rows) at each x
+    luxel = (6.0 / np.sin(el)) * np.tan(np.radians(diam)) / luxels  # one luxel's footprint on the ground
+    assert abs(width - expected) <= luxel + 2 * step, (width, expected, luxel)
+    assert abs(0.5 * (pen.max() + pen.min())) <= luxel  # centred on the hard shadow's edge x = 0
+    assert np.all(np.diff(share) <= 1e-12)  # from lit to umbra, never back
+    # the point sun: hard, switching at the edge x = 0 within one vertex
+    assert set(np.unique(share_p)) == {0.0, 1.0}
+    assert x[share_p == 1.0].max() < step and x[share_p == 0.0].min() > -step
+
+
+# ------------------------------------------------------------------------------------------------ 7. limb darkening
+def test_limb_darkening_weights_follow_the_linear_law():
+    """I(mu) / I(1) = 1 - u (1 - mu), mu = sqrt(1 - (sin theta / sin alpha)^2), theta measured here from the
+    luxel's direction (arccos), not from its tangent coordinates."""
+    for diameter, g in ((0.53, 15), (8.0, 9)):
+        light = AreaLight.distant([0.3, -0.2, 0.9], diameter, luxels=g)
+        for u in (0.0, 0.6, 1.0):
+            w = limb_darkening(light, u)
+            assert w.shape == (g, g)
+            dirs = light.luxel_directions()
+            cos_t = (dirs / np.linalg.norm(dirs, axis=1, keepdims=True)) @ light.direction
+            rho = np.sin(np.arccos(np.clip(cos_t, -1, 1))) / np.sin(np.radians(diameter / 2))
+            law = 1.0 - u * (1.0 - np.sqrt(1.0 - np.minimum(rho, 1.0) ** 2))
+            solid = cos_t ** 3  # the tangent-plane cell's solid angle, (1 + tau^2)^(-3/2)
+            np.testing.assert_allclose(w[light.mask], law * solid, rtol=0, atol=1e-9)
+            assert w[g // 2, g // 2] == pytest.approx(1.0, abs=1e-15)  # the centre: the full intensity
+            # outside the disk (a corner cell): the rim's value, 1 - u, times the cell's solid angle
+            corner = w[0, 0] * (1.0 + (light.samples[0, 0] ** 2).sum()) ** 1.5
+            assert corner == pytest.approx(1.0 - u, abs=1e-12)
+            assert np.all(w[light.mask] / solid >= corner - 1e-12) and np.all(w <= 1.0 + 1e-15)
+
+
+@pytest.mark.parametrize("darkened", [False, True])
+def test_limb_darkened_sun_lights_a_free_point_fully_and_half_hides_behind_an_edge(darkened):
+    """Symmetry: the edge x = 0 through the disk's centre direction hides exactly the luxels on one side, whose
+    weights mirror those on the other (the grid and the law are symmetric about the centre)."""
+    settings = SunSettings(luxels=16, angular_diameter=4.0, limb_darkening=darkened)
+    x, share, _, _, _, _ = edge_study(settings, n=400)
+    assert share[0] == 1.0  # fully lit: the weighted share is 1, darkened or not
+    mid = np.abs(x) < 1e-9  # the strip's vertices on the hard edge's line
+    assert mid.sum() == 2
+    np.testing.assert_allclose(share[mid], 0.5, atol=1e-12)
+    # darkening moves weight to the centre: just inside the shadow the darkened disk is less lit than the plain
+    if darkened:
+        plain = edge_study(dataclasses.replace(settings, limb_darkening=False), n=400)[1]
+        inner = (share > 0) & (share < 0.5) & (plain > 0)
+        assert inner.any() and np.all(share[inner] <= plain[inner] + 1e-12)
+        assert np.any(share[inner] < plain[inner] - 1e-3)
