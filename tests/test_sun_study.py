@@ -181,3 +181,157 @@ def test_limb_darkened_sun_lights_a_free_point_fully_and_half_hides_behind_an_ed
         inner = (share > 0) & (share < 0.5) & (plain > 0)
         assert inner.any() and np.all(share[inner] <= plain[inner] + 1e-12)
         assert np.any(share[inner] < plain[inner] - 1e-3)
+
+
+# ------------------------------------------------------------------------------------------------ 4. conservation
+def _shadow_hull(direction, lo, hi):
+    """The area and perimeter of a box's shadow on z = 0 along ``direction`` (toward the sun): the convex hull of
+    its corners projected down along the rays (the footprint included)."""
+    from scipy.spatial import ConvexHull
+
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    d = np.asarray(direction, float)
+    flat = corners[:, :2] - corners[:, 2:] / d[2] * d[:2]
+    hull = ConvexHull(flat)
+    return hull.volume, hull.area  # in 2-D: area, perimeter
+
+
+def test_a_box_shadow_conserves_the_hours_of_finite_and_point_sun():
+    """The area-weighted integrals of sun_hours and sun_hours_point over ground holding the box's whole shadow agree
+    with each other and with the analytic lit area (ground minus the shadow's convex hull, per luxel direction).
+
+    Bound: each vertex value is the (weighted) mean over luxels of a lit/hidden indicator, and the integral of the
+    field is that of its linear interpolant (vertex_areas).  Interpolating one indicator is exact on every
+    triangle the shadow's outline does not cross; those it crosses lie within one triangle diameter ``d`` of the
+    outline (perimeter ``P``), an area of at most ``2 d P + pi d^2``.  By linearity the same holds for the luxel
+    mean, so each integral is within ``sum_k step_h (2 d P_k + pi d^2)`` of its analytic value; the finite and
+    point analytic values themselves differ by the disk's second-order effect (computed, not assumed)."""
+    lo, hi = np.array([-2.0, -2.0, 0.0]), np.array([2.0, 2.0, 6.0])
+    ground = prim.plane(size=(20.0, 20.0), resolution=(1, 1), name="ground")
+    block = prim.box(center=(lo + hi) / 2, size=hi - lo, name="block", receives_shadows=False)
+    settings = SunSettings(luxels=9)
+    field, steps, _ = sun_study(Scene(meshes=[ground, block], lights=[]), PARIS, "2026-06-21T11:00",
+                                "2026-06-21T17:00", "1h", settings, max_edge=0.2)
+    area = vertex_areas(field)
+    assert area.sum() == pytest.approx(400.0, rel=1e-12)
+    got, got_p = float(area @ hours(field)), float(area @ hours(field, "sun_hours_point"))
+    pts = np.asarray(field.points)
+    f = np.asarray(field.regular_faces)
+    d = max(np.linalg.norm(pts[f[:, a]] - pts[f[:, b]], axis=1).max() for a, b in ((0, 1), (1, 2), (2, 0)))
+    path = sun_path(PARIS, "2026-06-21T11:00", "2026-06-21T17:00", "1h")
+    assert len(path.times) == 7 and path.elevation.min() > 40.0  # shadows at most 6 / tan 40 = 7.2 long: inside
+    want_p = want = bound = 0.0
+    for s, diam in zip(path.directions, path.angular_diameter):
+        a_p, p_p = _shadow_hull(s, lo, hi)
+        light = sun_light(s, diam, settings)
+        w = light.luxel_weights()
+        hulls = np.array([_shadow_hull(dj, lo, hi) for dj in light.luxel_directions()])
+        want_p += 400.0 - a_p
+        want += 400.0 - float(w @ hulls[:, 0]) / w.sum()
+        bound += 2 * d * max(p_p, hulls[:, 1].max()) + np.pi * d * d
+    assert abs(got_p - want_p) <= bound, (got_p, want_p, bound)
+    assert abs(got - want) <= bound, (got, want, bound)
+    assert abs(got - got_p) <= 2 * bound + abs(want - want_p), (got, got_p, bound)
+    assert abs(want - want_p) < 1e-4 * want  # the disk's own effect on the shadow's area is second order
+    print(f"conservation: finite {got:.3f}, point {got_p:.3f}, analytic {want:.3f} / {want_p:.3f} m2 h, "
+          f"bound {bound:.3f} (d = {d:.3f} m)")
+
+
+# ------------------------------------------------------------------------------------------------ 5. exactness
+def _random_receivers_scene(seed):
+    """Random triangles (casting and receiving) over a ground plane and two tilted planes (one nearly vertical,
+    facing away from the morning sun: its tangent plane cuts the disk)."""
+    rng = np.random.default_rng(seed)
+    n = 30
+    centres = rng.uniform([-3, -3, 0.4], [3, 3, 2.5], (n, 1, 3))
+    tri = centres + rng.normal(0, 0.5, (n, 3, 3))
+    tris = Mesh(tri.reshape(-1, 3), np.arange(3 * n).reshape(-1, 3), name="tris")
+    ground = prim.plane(size=(9.0, 9.0), resolution=(6, 6), name="ground")
+    tilt = prim.plane(center=(2.0, -2.0, 1.0), normal=rng.normal(size=3) * [1, 1, 0.3] + [0, 0, 0.5],
+                      size=(2.0, 2.0), resolution=(3, 3), name="tilted")
+    wall = prim.plane(center=(-3.5, 0.0, 1.0), normal=(-1.0, 0.05, 0.02), size=(2.0, 2.0), resolution=(3, 3),
+                      name="west wall")
+    return Scene(meshes=[ground, tris, tilt, wall], lights=[])
+
+
+@pytest.mark.parametrize("seed,settings", [
+    (0, SunSettings(luxels=8, angular_diameter=12.0)),  # a wide disk: the horizon and tangent planes cut it
+    (1, SunSettings(luxels=8, angular_diameter=12.0, limb_darkening=True, pattern="jittered")),
+    (2, SunSettings(luxels=15)),
+])
+def test_per_step_shares_equal_the_brute_force_rays(seed, settings):
+    """One-step studies (hours / step = the share) at a few steps, against ShadowSetup.reference_visible of the
+    same sun from the same ray starts (query point + receiver offset toward the sun), the luxels below the
+    horizon or behind the vertex's tangent plane hidden, weighted by the light's luxel weights."""
+    from tests.test_distant import ray_ties
+
+    rng = np.random.default_rng(100 + seed)
+    scene = _random_receivers_scene(seed)
+    day = sun_path(PARIS, "2026-06-21", "2026-06-21", "10min")
+    half = 0.5 * (settings.angular_diameter or 0.53)
+    low = np.flatnonzero(np.abs(day.elevation) < half)  # the disk on the horizon
+    high = np.flatnonzero(day.elevation > half)
+    picks = [int(rng.choice(low)), int(rng.choice(high)), int(rng.choice(high))]
+    partial = 0
+    for k in picks:
+        when = day.times[k].isoformat()
+        field, steps, _ = sun_study(scene, PARIS, when, when, "10min", settings, max_edge=1.0)
+        assert len(steps) == 1 and steps["time"].iloc[0] == day.times[k]
+        share = hours(field) * 6.0
+        q = np.asarray(field.point_data["query_points"])
+        n = np.asarray(field.point_data["Normals"])
+        lift = np.asarray(field.point_data["receiver_offset"])
+        s = day.directions[k]
+        light = sun_light(s, float(settings.angular_diameter or day.angular_diameter[k]), settings)
+        setup = ShadowSetup(scene_with_lights(scene, [light]), 0)
+        idx = rng.choice(len(q), 60, replace=False)
+        start = q[idx] + lift[idx, None] * s
+        dirs = light.luxel_directions()
+        vis = setup.reference_visible(start) & (dirs @ UP > 0.0) & (n[idx] @ dirs.T > 0.0)
+        w = light.luxel_weights()
+        ref = (vis * w).sum(axis=1) / w.sum()
+        diff = np.abs(share[idx] - ref) > 1e-12
+        if diff.any():  # only where some ray grazes an edge (a tie), by at most the tied luxels' weight
+            rows = np.flatnonzero(diff)
+            n_idx, l_idx = np.repeat(rows, len(dirs)), np.tile(np.arange(len(dirs)), len(rows))
+            ties = ray_ties(start, dirs, setup.tris_world, n_idx, l_idx, config.TIE_TOLERANCE * scene.size,
+                            4 * scene.size).reshape(len(rows), -1)
+            assert np.all(np.abs(share[idx][rows] - ref[rows]) <= (ties * w).sum(axis=1) / w.sum() + 1e-12)
+        partial += int(((ref > 0) & (ref < 1)).sum())
+        if k == picks[0]:
+            assert (ref < 1).all()  # the horizon hides part of the disk from every vertex
+    assert partial > 0, "no vertex in a penumbra: the test would not see a luxel wrong"
+
+
+# ------------------------------------------------------------------------------------------------ 6. units
+def test_direct_irradiation_of_a_tilted_plane_equals_pvlib_beam_on_the_plane():
+    """kWh/m^2 on an unobstructed tilted plane against pvlib.irradiance.beam_component over a morning, the site's
+    north turned 30 degrees: the plane's compass azimuth is taken from the turned axes."""
+    north = np.array([np.sin(np.radians(-30.0)), np.cos(np.radians(-30.0)), 0.0])  # 30 degrees west of +y
+    site = dataclasses.replace(PARIS, north=tuple(north))
+    east = np.array([north[1], -north[0], 0.0])  # clockwise from north, seen from above
+    normal = np.array([0.35, -0.6, 0.72])
+    normal /= np.linalg.norm(normal)
+    tilt = np.degrees(np.arccos(normal[2]))
+    azimuth = np.degrees(np.arctan2(normal @ east, normal @ north)) % 360.0
+    panel = prim.plane(normal=normal, size=(2.0, 2.0), resolution=(1, 1), name="panel")
+    start, end = "2026-06-21T04:00", "2026-06-21T13:00"  # a morning: the compass azimuth matters
+    field, steps, _ = sun_study(Scene(meshes=[panel], lights=[]), site, start, end, "10min",
+                                SunSettings(luxels=6, irradiance=True), max_edge=2.0)
+    times = pd.date_range(pd.Timestamp(start).tz_localize(site.timezone), pd.Timestamp(end).tz_localize(site.timezone),
+                          freq="10min")
+    assert len(times) == len(steps) == 55
+    pos = pvlib.solarposition.get_solarposition(times, site.latitude, site.longitude, altitude=site.altitude)
+    place = pvlib.location.Location(site.latitude, site.longitude, tz=site.timezone, altitude=site.altitude)
+    dni = place.get_clearsky(times, model="ineichen")["dni"]
+    beam = pvlib.irradiance.beam_component(tilt, azimuth, pos["apparent_zenith"], pos["azimuth"], dni)
+    want = float(np.nansum(beam.to_numpy())) / 6.0 / 1000.0
+    got = np.asarray(field.point_data["direct_irradiation_kwh_m2"])
+    assert 2.0 < want < 6.0  # a clear June morning on a panel facing south-east (kWh/m^2)
+    np.testing.assert_allclose(got, want, rtol=0.01)
+    np.testing.assert_allclose(steps["dni_w_m2"].to_numpy(), np.where(pos["apparent_elevation"] > 0, dni, 0.0),
+                               rtol=1e-9, atol=1e-9)
+    # the unturned axes would give another azimuth and another number: the test sees a wrong north
+    wrong = pvlib.irradiance.beam_component(tilt, np.degrees(np.arctan2(normal[0], normal[1])) % 360.0,
+                                            pos["apparent_zenith"], pos["azimuth"], dni)
+    assert abs(float(np.nansum(wrong.to_numpy())) / 6000.0 - want) > 0.03 * want
