@@ -110,8 +110,9 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
         The site.
     start, end : str
         ISO dates or date-times (``"2026-06-21"``, ``"2026-06-21T05:00"``), local times of ``site.timezone``
-        unless they carry an offset.  An ``end`` that is a date alone means the end of that day: from
-        ``"2026-01-01"`` to ``"2026-12-31"`` is the whole year (its last step the last one before midnight).
+        unless they carry an offset.  An ``end`` that is a date alone means the end of that local day (23 or 25
+        hours long when the clocks change), also after a ``start`` on that day: from ``"2026-01-01"`` to
+        ``"2026-12-31"`` is the whole year (its last step the last one before midnight).
     step : str, default "10min"
         The step (:func:`parse_step`).
     irradiance : bool, default False
@@ -124,7 +125,8 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
     Raises
     ------
     SceneError
-        For a time that cannot be read, an end before the start, or a bad step.
+        For a time that cannot be read, a local time the clocks skip or repeat (give its offset), an end
+        before the start, or a bad step.
     """
     import pandas as pd
     import pvlib
@@ -140,12 +142,23 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
         if t is None or pd.isna(t):
             raise SceneError(site.source, name, f"needs an ISO date or date-time (e.g. \"2026-06-21T05:00\"), "
                              f"got {value!r}")
-        ends.append(t.tz_localize(site.timezone) if t.tzinfo is None else t.tz_convert(site.timezone))
-    if ends[1] < ends[0]:
-        raise SceneError(site.source, "end", f"is before the start ({ends[1]} < {ends[0]})")
-    if whole_day:
-        times = pd.date_range(ends[0], ends[1] + pd.Timedelta(days=1), freq=td, inclusive="left")
+        if t.tzinfo is None:
+            try:
+                t = t.tz_localize(site.timezone)
+            except ValueError:  # pandas' NonExistentTimeError, AmbiguousTimeError: a clock change
+                raise SceneError(site.source, name, f"{value!r} does not exist or is ambiguous in {site.timezone} "
+                                 "(the clocks change then); give its UTC offset, e.g. \"2026-10-25T02:30+01:00\"",
+                                 ) from None
+        ends.append(t.tz_convert(site.timezone))
+    if whole_day:  # the end of that local day: a calendar day (23 or 25 hours when the clocks change)
+        last = ends[1] + pd.DateOffset(days=1)
+        if last <= ends[0]:
+            raise SceneError(site.source, "end", f"is before the start (the end of {str(end).strip()} = {last} <= "
+                             f"{ends[0]})")
+        times = pd.date_range(ends[0], last, freq=td, inclusive="left")
     else:
+        if ends[1] < ends[0]:
+            raise SceneError(site.source, "end", f"is before the start ({ends[1]} < {ends[0]})")
         times = pd.date_range(ends[0], ends[1], freq=td)
     pos = pvlib.solarposition.get_solarposition(times, site.latitude, site.longitude, altitude=site.altitude)
     el = pos["apparent_elevation"].to_numpy(np.float64)
