@@ -449,6 +449,7 @@ def cmd_sun(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .io import atomic_paths
+    from .errors import SceneError
     from .scene.loader import load_scene
     from .sun import Site, SunSettings, parse_step, sun_path, sun_study
 
@@ -460,16 +461,23 @@ def cmd_sun(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     given = {k: v for k, v in (("latitude", args.lat), ("longitude", args.lon), ("timezone", args.tz))
              if v is not None}
-    if scene.site is not None:
-        site = dataclasses.replace(scene.site, **given)
-    elif {"latitude", "longitude"} <= set(given):
-        site = Site(source=scene.source, **given)
-    else:
-        raise LbvizError(f"{scene.source}: site: the scene has no [site] table; give --lat and --lon (and --tz)")
-    settings = SunSettings(args.luxels, "grid", args.limb_darkening, args.irradiance, args.angular_diameter)
-    end = args.end or str(args.start)[:10]
-    n_steps = len(sun_path(site, args.start, end, args.step).times)
-    parse_step(args.step, scene.source, "--step")
+    option = {"latitude": "--lat", "longitude": "--lon", "timezone": "--tz", "start": "--start", "end": "--end"}
+    parse_step(args.step, "lbviz sun", "--step")
+    try:  # a bad value given as an option is named as that option, not as the scene file's field
+        if scene.site is not None:
+            site = dataclasses.replace(scene.site, **given)
+        elif {"latitude", "longitude"} <= set(given):
+            site = Site(source=scene.source, **given)
+        else:
+            raise LbvizError(f"{scene.source}: site: the scene has no [site] table; give --lat and --lon (and --tz)")
+        settings = SunSettings(args.luxels, "grid", args.limb_darkening, args.irradiance, args.angular_diameter)
+        end = args.end or str(args.start)[:10]
+        n_steps = len(sun_path(site, args.start, end, args.step).times)
+    except SceneError as e:
+        key = e.field.removeprefix("site.")
+        if key in option and (key in given or key in ("start", "end")):
+            raise SceneError("lbviz sun", option[key], e.problem) from None
+        raise
     bar = None
     with _scheduler(args.scheduler) as session:  # --scheduler: bands of steps on a Dask cluster, the same numbers
         bar = _progress(n_steps, "sun", force=True, unit="step")
