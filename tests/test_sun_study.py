@@ -335,3 +335,202 @@ def test_direct_irradiation_of_a_tilted_plane_equals_pvlib_beam_on_the_plane():
     wrong = pvlib.irradiance.beam_component(tilt, np.degrees(np.arctan2(normal[0], normal[1])) % 360.0,
                                             pos["apparent_zenith"], pos["azimuth"], dni)
     assert abs(float(np.nansum(wrong.to_numpy())) / 6000.0 - want) > 0.03 * want
+
+
+# ------------------------------------------------------------------------------------------------ 8. Dask
+def test_sun_study_on_a_local_cluster_is_bit_identical():
+    """Bands of steps on one worker process (local:1), added in band order: the same numbers bit for bit."""
+    from lightbuffer_viz import cluster
+
+    ground = prim.plane(size=(8.0, 8.0), resolution=(1, 1), name="ground")
+    block = prim.box(center=(0.0, 0.0, 1.5), size=(2.0, 1.0, 3.0), name="block")
+    scene = Scene(meshes=[ground, block], lights=[])
+    args = (scene, PARIS, "2026-06-21", "2026-06-21", "30min", SunSettings(luxels=5, irradiance=True), 1.0)
+    here, steps_here, info = sun_study(*args)
+    assert info["steps_evaluated"] > config.SUN_BAND_STEPS  # more than one band
+    with cluster.scheduler("local:1"):
+        there, steps_there, _ = sun_study(*args)
+    for name in ("sun_hours", "sun_hours_point", "sun_hours_difference", "direct_irradiation_kwh_m2"):
+        assert np.array_equal(np.asarray(here.point_data[name]), np.asarray(there.point_data[name])), name
+    assert hours(here).max() > 0 and (hours(here) < hours(here).max()).any()  # lit and shaded vertices
+    cols = ["elevation_deg", "evaluated", "evaluated_point", "mean_visible"]
+    assert steps_here[cols].equals(steps_there[cols])
+
+
+# ------------------------------------------------------------------------------------------------ 10. lights
+def test_the_scenes_own_lights_are_ignored():
+    ground = prim.plane(size=(8.0, 8.0), resolution=(1, 1), name="ground")
+    block = prim.box(center=(1.0, 0.0, 1.0), size=(1.0, 2.0, 2.0), name="block")
+    lamp = AreaLight.disk((0.0, -3.0, 2.0), (0.0, 0.0, 0.0), 0.5, luxels=4, name="lamp")
+    sky = AreaLight.distant((0.0, 0.0, 1.0), 5.0, luxels=4, name="sky")
+    args = (PARIS, "2026-06-21T08:00", "2026-06-21T12:00", "1h", SunSettings(luxels=5), 0.8)
+    bare, _, _ = sun_study(Scene(meshes=[ground, block], lights=[]), *args)
+    lit, _, _ = sun_study(Scene(meshes=[ground, block], lights=[lamp, sky]), *args)
+    for name in ("sun_hours", "sun_hours_point"):
+        assert np.array_equal(hours(bare, name), hours(lit, name))
+    assert (hours(bare) < hours(bare).max()).any()  # the block shades something
+
+
+# ------------------------------------------------------------------------------------------------ 9. the command
+SITE_TABLE = '[site]\nlatitude = 48.8566\nlongitude = 2.3522\ntimezone = "Europe/Paris"\nnorth = [0.5, 0.866, 0.0]\n'
+SMALL = '''[scene]
+name = "small-block"
+
+[[meshes]]
+name = "ground"
+primitive = "plane"
+size = [12.0, 12.0]
+
+[[meshes]]
+name = "block"
+primitive = "box"
+center = [0.0, 0.0, 2.0]
+size = [3.0, 2.0, 4.0]
+'''
+
+
+def _run_sun(tmp_path, capsys, text, *extra, name="scene.toml", out="out/sun.vtp"):
+    from lightbuffer_viz.cli import main
+
+    f = tmp_path / name
+    f.write_text(text)
+    o = tmp_path / out
+    rc = main(["sun", str(f), "--start", "2026-06-21T08:00", "--end", "2026-06-21T18:00", "--step", "2h",
+               "--luxels", "4", "--max-edge", "1.5", "-o", str(o), *extra])
+    got = capsys.readouterr()
+    return rc, got.out, got.err, f, o
+
+
+def test_lbviz_sun_writes_the_vtp_csvs_and_pictures_and_they_agree(tmp_path, capsys):
+    import imageio.v3 as iio
+    import pyvista as pv
+
+    rc, printed, err, scene_file, out = _run_sun(tmp_path, capsys, SMALL + SITE_TABLE, "--irradiance")
+    assert rc == 0, err
+    stem = out.with_suffix("")
+    files = [out, stem.with_suffix(".csv"), Path(f"{stem}_steps.csv"), stem.with_suffix(".png"),
+             Path(f"{stem}_path.png")]
+    assert sorted(p.name for p in out.parent.iterdir()) == sorted(p.name for p in files)  # and no temporaries
+    assert "6 steps" in printed and "wrote" in printed
+    field = pv.read(out)
+    vertices = pd.read_csv(files[1])
+    cols = ["sun_hours", "sun_hours_point", "sun_hours_difference", "direct_irradiation_kwh_m2"]
+    assert list(vertices.columns) == ["x", "y", "z", "nx", "ny", "nz"] + cols + ["mesh"]
+    assert len(vertices) == field.n_points
+    np.testing.assert_allclose(vertices[["x", "y", "z"]].to_numpy(), np.asarray(field.points), rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(vertices[["nx", "ny", "nz"]].to_numpy(), np.asarray(field.point_data["Normals"]),
+                               rtol=1e-8, atol=1e-12)
+    for c in cols:
+        np.testing.assert_allclose(vertices[c].to_numpy(), np.asarray(field.point_data[c]), rtol=1e-8, atol=1e-12)
+    assert set(vertices["mesh"]) == {"ground", "block"}
+    # the numbers are those of sun_study on the loaded scene (its [site], its north)
+    from lightbuffer_viz.scene.loader import load_scene
+
+    scene = load_scene(scene_file)
+    again, steps, _ = sun_study(scene, scene.site, "2026-06-21T08:00", "2026-06-21T18:00", "2h",
+                                SunSettings(luxels=4, irradiance=True), max_edge=1.5)
+    for c in cols:
+        assert np.array_equal(np.asarray(field.point_data[c]), np.asarray(again.point_data[c])), c
+    assert scene.site.north == pytest.approx((0.5, 0.866, 0.0), rel=1e-3)
+    table = pd.read_csv(files[2])
+    assert list(table.columns) == ["time", "elevation_deg", "azimuth_deg", "angular_diameter_deg", "dni_w_m2",
+                                   "evaluated", "evaluated_point", "mean_visible"]
+    assert len(table) == 6 and pd.Timestamp(table["time"][0]) == pd.Timestamp("2026-06-21T08:00+02:00")
+    np.testing.assert_allclose(table["elevation_deg"], steps["elevation_deg"], rtol=1e-5)
+    for png, wide in ((files[3], True), (files[4], False)):
+        img = iio.imread(png)
+        assert img.ndim == 3 and img.shape[0] >= 300 and (img.shape[1] > 2 * img.shape[0]) == wide, img.shape
+        assert img[..., :3].std() > 10  # a picture, not a blank window
+
+
+@pytest.mark.parametrize("text,extra,field", [
+    (SMALL, (), "scene.toml: site: the scene has no [site] table; give --lat and --lon"),
+    (SMALL, ("--lat", "48.0"), "give --lat and --lon"),                    # --lat alone is not a site
+    (SMALL + SITE_TABLE, ("--step", "0min"), "lbviz sun: --step: needs a positive duration"),
+    (SMALL + SITE_TABLE, ("--step", "often"), "--step"),
+    (SMALL + SITE_TABLE, ("--end", "2026-06-20T10:00"), "lbviz sun: --end: is before the start"),
+    (SMALL + SITE_TABLE, ("--tz", "Mars/Olympus"), "lbviz sun: --tz: is not a known IANA time zone"),
+    (SMALL, ("--lat", "48.0", "--lon", "2.0", "--tz", "Europe/Pariss"), "--tz"),
+    (SMALL, ("--lat", "95.0", "--lon", "2.0"), "lbviz sun: --lat:"),
+    (SMALL + SITE_TABLE, ("--start", "midsummer"), "lbviz sun: --start:"),
+    (SMALL + SITE_TABLE.replace("48.8566", "95.0"), (), "site.latitude"),
+    (SMALL + SITE_TABLE + "elevation = 3.0\n", (), "site.elevation"),
+    (SMALL + SITE_TABLE.replace("north = [0.5, 0.866, 0.0]", "north = [0.0, 0.0, 2.0]"), (), "site.north"),
+    (SMALL + SITE_TABLE.replace('"Europe/Paris"', "3"), (), "scene.toml: site.timezone"),
+    (SMALL + SITE_TABLE.replace('"Europe/Paris"', '"Europe/Pariss"'), (), "scene.toml: site.timezone"),
+])
+def test_lbviz_sun_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path, capsys, text, extra, field):
+    rc, _, err, _, out = _run_sun(tmp_path, capsys, text, *extra)
+    # (argparse would repeat --end after the one given by _run_sun: the later wins)
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1, err
+    assert lines[0].startswith("lbviz: error:") and field in lines[0] and "Traceback" not in err, lines[0]
+    assert not out.parent.exists() or not any(out.parent.iterdir())
+
+
+def test_lbviz_sun_takes_the_site_from_the_options_and_the_scene_needs_no_lights(tmp_path, capsys):
+    rc, printed, err, _, out = _run_sun(tmp_path, capsys, SMALL, "--lat", "-33.87", "--lon", "151.21", "--tz",
+                                        "Australia/Sydney", "--no-png")
+    assert rc == 0, err
+    assert "latitude -33.87, longitude 151.21 (Australia/Sydney)" in printed
+    assert sorted(p.name for p in out.parent.iterdir()) == ["sun.csv", "sun.vtp", "sun_steps.csv"]
+
+
+def test_site_table_loads_names_its_keys_and_saves_back(tmp_path):
+    from lightbuffer_viz.scene.loader import load_scene
+    from lightbuffer_viz.scene.writer import read_document, save_scene
+
+    f = tmp_path / "s.toml"
+    f.write_text(SMALL + SITE_TABLE.replace("north", "altitude = 35.0\nnorth"))
+    scene = load_scene(f)
+    assert scene.site == Site(48.8566, 2.3522, "Europe/Paris", 35.0, (0.5, 0.866, 0.0), source=scene.site.source)
+    for bad, field in (("latitude = 48.8566", "latitude = \"north\""), ("longitude = 2.3522", "")):
+        g = tmp_path / "bad.toml"
+        g.write_text((SMALL + SITE_TABLE).replace(bad, field))
+        key = bad.split()[0]
+        with pytest.raises(SceneError, match=rf"bad\.toml: site\.{key}"):
+            load_scene(g)
+    g.write_text(SMALL + "[site]\nlatitude = 1.0\nlongitude = 2.0\nlat = 3.0\n")
+    with pytest.raises(SceneError, match=r"site\.lat\b"):
+        load_scene(g)
+    out = tmp_path / "saved" / "again.toml"
+    save_scene(out, scene, read_document(f))
+    assert tomllib.loads(out.read_text())["site"] == tomllib.loads(f.read_text())["site"]
+    back = load_scene(out)
+    assert dataclasses.replace(back.site, source="") == dataclasses.replace(scene.site, source="")
+    # the shipped city block keeps its turned north through a save
+    city = load_scene("city_block")
+    saved = tmp_path / "city.toml"
+    save_scene(saved, city, read_document("city_block"))
+    assert dataclasses.replace(load_scene(saved).site, source="") == dataclasses.replace(city.site, source="")
+    assert city.site.north != (0.0, 1.0, 0.0)
+
+
+def test_a_date_alone_ends_at_the_end_of_that_local_day_even_when_the_clocks_change():
+    """Counted here from the calendar: the local day has 23 hours when the clocks go forward, 25 when back; an end
+    that is the start's own date (lbviz sun's default --end) ends that day, even after a start at 08:00."""
+    for date, n in (("2026-03-29", 23), ("2026-10-25", 25), ("2026-06-21", 24)):
+        path = sun_path(PARIS, date, date, "1h")
+        assert len(path.times) == n and {t.date().isoformat() for t in path.times} == {date}, path.times
+    morning = sun_path(PARIS, "2026-06-21T08:00", "2026-06-21", "1h")
+    assert len(morning.times) == 16 and morning.times[-1].hour == 23
+    with pytest.raises(SceneError, match=r"end: is before the start"):
+        sun_path(PARIS, "2026-06-21T08:00", "2026-06-20", "1h")
+    for when in ("2026-03-29T02:30", "2026-10-25T02:30"):  # skipped, and lived twice, in Paris
+        with pytest.raises(SceneError, match=r"start: .* does not exist or is ambiguous in Europe/Paris"):
+            sun_path(PARIS, when, "2026-10-26", "1h")
+    assert len(sun_path(PARIS, "2026-10-25T02:30+01:00", "2026-10-25T03:30", "30min").times) == 3
+
+
+def test_lbviz_sun_with_a_start_time_and_no_end_runs_to_the_end_of_that_day(tmp_path, capsys):
+    from lightbuffer_viz.cli import main
+
+    f = tmp_path / "scene.toml"
+    f.write_text(SMALL + SITE_TABLE)
+    out = tmp_path / "sun.vtp"
+    rc = main(["sun", str(f), "--start", "2026-06-21T20:00", "--step", "1h", "--luxels", "3", "--max-edge", "3",
+               "--no-png", "-o", str(out)])
+    got = capsys.readouterr()
+    assert rc == 0, got.err
+    assert "4 steps" in got.out  # 20:00, 21:00, 22:00, 23:00
+    assert len(pd.read_csv(tmp_path / "sun_steps.csv")) == 4
