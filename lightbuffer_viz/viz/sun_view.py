@@ -66,7 +66,7 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     field : pyvista.PolyData
         From :func:`lightbuffer_viz.sun.sun_study`.
     title : str, optional
-        The first line of the first panel's caption (default: the scene's name and the time range).
+        The first lines of the first panel's caption (default: the scene's name and the time range).
     window_size : (int, int), default (1950, 760)
         Pixels.
     off_screen : bool, default True
@@ -90,14 +90,14 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     p = new_plotter(off_screen=off_screen, window_size=window_size, shape=(1, 3), plotter=plotter)
     diam = float(np.mean(fd["angular_diameter_deg"])) if "angular_diameter_deg" in fd else 0.53
     limb = ", limb-darkened" if int(fd["limb_darkening"][0]) else ""
-    head = title or f"{scene.name}: hours of direct sun, {_range_text(field)}"
+    head = title or f"{scene.name}: hours of direct sun\n{_range_text(field)}"
     fmt = "%.0f" if ticks[-1] >= 5 else "%.1f"
     step_h = float(fd["step_hours"][0])
     on = 100 * float(w[np.abs(diff) > step_h * (1 + 1e-9)].sum())
     where = str(fd["site"][0])
     panels = (
         ("sun_hours", hours, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (finite sun)",
-         f"{head}\n{where}\nfinite sun: a {diam:.2f}\N{DEGREE SIGN} disk of {int(fd['sun_luxels'][0])} luxels{limb}; "
+         f"{head}\n{where}\nfinite sun: a {diam:.2f}\N{DEGREE SIGN} disk of {int(fd['sun_luxels'][0])} luxels{limb}\n"
          f"mean {float(w @ hours):.2f} h"),
         ("sun_hours_point", point, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (point sun)",
          "point sun: one ray to the disk's centre, 0 or 1 per step\n(what most sun-hour tools compute)\n"
@@ -105,9 +105,9 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
         ("sun_hours_difference", diff, DIFFERENCE_CMAP, (-lim, lim), dticks, "%.2g",
          "finite minus point sun (hours)",
          f"finite minus point sun: where point-sun tools err\n"
-         f"off by more than one step ({fd['step'][0]}) on {on:.1f}% of the area, at most "
-         f"{float(np.abs(diff).max(initial=0.0)):.2f} h\n"
-         f"net {float(w @ diff):+.3f} h: the disk moves sun hours, it adds none"),
+         f"off by more than one step ({fd['step'][0]}) on {on:.1f}% of the area,\n"
+         f"at most {float(np.abs(diff).max(initial=0.0)):.2f} h; net {float(w @ diff):+.3f} h:\n"
+         "the disk moves sun hours, it adds none"),
     )
     for k, (name, values, cmap, clim, tk, tfmt, bar, caption) in enumerate(panels):
         p.subplot(0, k)
@@ -169,9 +169,9 @@ def sun_path_figure(steps: pandas.DataFrame, site: Site, title: str | None = Non
     t = steps["time"]
     head = title or (f"sun path over latitude {site.latitude:g}, longitude {site.longitude:g}\n"
                      f"{str(t.iloc[0])[:16]} .. {str(t.iloc[-1])[:16]} ({len(t):,} steps, "
-                     f"{int(up.sum()):,} with the sun up); elevation 90° at the centre, 0° at the rim")
+                     f"{int(up.sum()):,} with the sun up)\nelevation 90° at the centre, 0° at the rim")
     ax.set_title(head, fontsize=10, pad=18)
-    fig.subplots_adjust(top=0.86, bottom=0.08)
+    fig.subplots_adjust(top=0.84, bottom=0.08)
     return fig
 
 
