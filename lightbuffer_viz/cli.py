@@ -479,7 +479,7 @@ def cmd_sun(args: argparse.Namespace) -> int:
             raise SceneError("lbviz sun", option[key], e.problem) from None
         raise
     bar = None
-    with _scheduler(args.scheduler) as session:  # --scheduler: bands of steps on a Dask cluster, the same numbers
+    with _scheduler(args.scheduler):  # --scheduler: bands of steps on a Dask cluster, the same numbers
         bar = _progress(n_steps, "sun", force=True, unit="step")
         field, steps, info = sun_study(scene, site, args.start, end, args.step, settings, args.max_edge,
                                        progress=bar.update)
