@@ -68,7 +68,7 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     field : pyvista.PolyData
         From :func:`lightbuffer_viz.sun.sun_study`.
     title : str, optional
-        The first line of the first panel's caption (default: the scene's name and the time range).
+        The first lines of the first panel's caption (default: the scene's name and the time range).
     window_size : (int, int), default (1950, 760)
         Pixels.
     off_screen : bool, default True
@@ -94,14 +94,14 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     others = scene_polydata(scene, rest) if rest else None
     diam = float(np.mean(fd["angular_diameter_deg"])) if "angular_diameter_deg" in fd else 0.53
     limb = ", limb-darkened" if int(fd["limb_darkening"][0]) else ""
-    head = title or f"{scene.name}: hours of direct sun, {_range_text(field)}"
+    head = title or f"{scene.name}: hours of direct sun\n{_range_text(field)}"
     fmt = "%.0f" if ticks[-1] >= 5 else "%.1f"
     step_h = float(fd["step_hours"][0])
     on = 100 * float(w[np.abs(diff) > step_h * (1 + 1e-9)].sum())
     where = str(fd["site"][0])
     panels = (
         ("sun_hours", hours, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (finite sun)",
-         f"{head}\n{where}\nfinite sun: a {diam:.2f}\N{DEGREE SIGN} disk of {int(fd['sun_luxels'][0])} luxels{limb}; "
+         f"{head}\n{where}\nfinite sun: a {diam:.2f}\N{DEGREE SIGN} disk of {int(fd['sun_luxels'][0])} luxels{limb}\n"
          f"mean {float(w @ hours):.2f} h"),
         ("sun_hours_point", point, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (point sun)",
          "point sun: one ray to the disk's centre, 0 or 1 per step\n(what most sun-hour tools compute)\n"
