@@ -461,7 +461,8 @@ def cmd_sun(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     given = {k: v for k, v in (("latitude", args.lat), ("longitude", args.lon), ("timezone", args.tz))
              if v is not None}
-    option = {"latitude": "--lat", "longitude": "--lon", "timezone": "--tz", "start": "--start", "end": "--end"}
+    option = {"latitude": "--lat", "longitude": "--lon", "timezone": "--tz", "start": "--start", "end": "--end",
+              "step": "--step", "luxels": "--luxels", "angular_diameter": "--angular-diameter"}
     parse_step(args.step, "lbviz sun", "--step")
     try:  # a bad value given as an option is named as that option, not as the scene file's field
         if scene.site is not None:
@@ -475,15 +476,16 @@ def cmd_sun(args: argparse.Namespace) -> int:
         n_steps = len(sun_path(site, args.start, end, args.step).times)
     except SceneError as e:
         key = e.field.removeprefix("site.")
-        if key in option and (key in given or key in ("start", "end")):
+        if key in option and (key in given or key in ("start", "end", "step", "luxels", "angular_diameter")):
             raise SceneError("lbviz sun", option[key], e.problem) from None
         raise
-    bar = None
     with _scheduler(args.scheduler):  # --scheduler: bands of steps on a Dask cluster, the same numbers
         bar = _progress(n_steps, "sun", force=True, unit="step")
-        field, steps, info = sun_study(scene, site, args.start, end, args.step, settings, args.max_edge,
-                                       progress=bar.update)
-        bar.close()
+        try:
+            field, steps, info = sun_study(scene, site, args.start, end, args.step, settings, args.max_edge,
+                                           progress=bar.update)
+        finally:  # an error's message starts on its own line, not after the bar's
+            bar.close()
     cols = ["sun_hours", "sun_hours_point", "sun_hours_difference"]
     if args.irradiance:
         cols.append("direct_irradiation_kwh_m2")

@@ -147,3 +147,6 @@ ASTRONOMICAL_UNIT_KM = 149_597_870.7
 #: a sun study's receivers are subdivided uniformly to this share of the meshes' diagonal unless --max-edge says
 #: otherwise (coarser than a field's 1/300: a year at hourly steps is some 4,400 suns)
 SUN_UNIFORM_EDGE = 1 / 100
+#: the most steps one sun study may have: a year every minute (525,600) is allowed; a mistyped step
+#: ("1ms") is refused in one message before any work rather than taking hours
+SUN_MAX_STEPS = 1_000_000

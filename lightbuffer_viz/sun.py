@@ -159,11 +159,16 @@ def sun_path(site: Site, start: str, end: str, step: str = "10min", irradiance: 
         if last <= ends[0]:
             raise SceneError(site.source, "end", f"is before the start (the end of {str(end).strip()} = {last} <= "
                              f"{ends[0]})")
-        times = pd.date_range(ends[0], last, freq=td, inclusive="left")
+        n = -(-(last - ends[0]) // td)  # the steps of [start, last)
     else:
         if ends[1] < ends[0]:
             raise SceneError(site.source, "end", f"is before the start ({ends[1]} < {ends[0]})")
-        times = pd.date_range(ends[0], ends[1], freq=td)
+        last = ends[1]
+        n = (last - ends[0]) // td + 1  # the steps of [start, end]
+    if n > config.SUN_MAX_STEPS:  # counted before any array is made: a mistyped step is not a hang
+        raise SceneError(site.source, "step", f"{str(step).strip()!r} gives {n:,} steps from {ends[0]} to {last}; "
+                         f"at most {config.SUN_MAX_STEPS:,} (config.SUN_MAX_STEPS): give a longer step")
+    times = pd.date_range(ends[0], last, freq=td, inclusive="left" if whole_day else "both")
     pos = pvlib.solarposition.get_solarposition(times, site.latitude, site.longitude, altitude=site.altitude)
     el = pos["apparent_elevation"].to_numpy(np.float64)
     az = pos["azimuth"].to_numpy(np.float64)
@@ -222,6 +227,21 @@ class SunSettings:
     limb_darkening: bool = False
     irradiance: bool = False
     angular_diameter: float | None = None
+
+    def __post_init__(self) -> None:
+        """Check the settings: one :class:`SceneError` (source ``"sun settings"``) naming the setting."""
+        from .scene.light import MAX_ANGULAR_DIAMETER
+
+        if isinstance(self.luxels, bool) or not isinstance(self.luxels, (int, np.integer)) \
+                or not 1 <= self.luxels <= 64:
+            raise SceneError("sun settings", "luxels", f"must be an integer 1..64 (luxels per side of the disk's "
+                             f"grid; 1 is a point sun), got {self.luxels!r}")
+        if self.pattern not in ("grid", "jittered"):
+            raise SceneError("sun settings", "pattern", f"must be 'grid' or 'jittered', got {self.pattern!r}")
+        d = self.angular_diameter
+        if d is not None and not (isinstance(d, (int, float, np.floating)) and 0.0 < float(d) < MAX_ANGULAR_DIAMETER):
+            raise SceneError("sun settings", "angular_diameter", f"must be > 0 and < {MAX_ANGULAR_DIAMETER:g} "
+                             f"(degrees; the sun is about 0.53), got {d!r}")
 
 
 def limb_darkening(light: AreaLight, u: float = config.SUN_LIMB_DARKENING_U) -> np.ndarray:

@@ -448,6 +448,11 @@ def test_lbviz_sun_writes_the_vtp_csvs_and_pictures_and_they_agree(tmp_path, cap
     (SMALL, ("--lat", "48.0"), "give --lat and --lon"),                    # --lat alone is not a site
     (SMALL + SITE_TABLE, ("--step", "0min"), "lbviz sun: --step: needs a positive duration"),
     (SMALL + SITE_TABLE, ("--step", "often"), "--step"),
+    (SMALL + SITE_TABLE, ("--step", "1ms"), "lbviz sun: --step: '1ms' gives 36,000,001 steps"),  # not a hang
+    (SMALL + SITE_TABLE, ("--angular-diameter", "45"), "lbviz sun: --angular-diameter: must be > 0 and < 30"),
+    (SMALL.replace("size = [12.0, 12.0]", "size = [12.0, 12.0]\nreceives_shadows = false")
+     .replace("size = [3.0, 2.0, 4.0]", "size = [3.0, 2.0, 4.0]\nreceives_shadows = false") + SITE_TABLE, (),
+     "scene.toml: meshes: no mesh receives shadows"),
     (SMALL + SITE_TABLE, ("--end", "2026-06-20T10:00"), "lbviz sun: --end: is before the start"),
     (SMALL + SITE_TABLE, ("--tz", "Mars/Olympus"), "lbviz sun: --tz: is not a known IANA time zone"),
     (SMALL, ("--lat", "48.0", "--lon", "2.0", "--tz", "Europe/Pariss"), "--tz"),
@@ -460,9 +465,12 @@ def test_lbviz_sun_writes_the_vtp_csvs_and_pictures_and_they_agree(tmp_path, cap
     (SMALL + SITE_TABLE.replace('"Europe/Paris"', '"Europe/Pariss"'), (), "scene.toml: site.timezone"),
 ])
 def test_lbviz_sun_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path, capsys, text, extra, field):
+    import re
+
     rc, _, err, _, out = _run_sun(tmp_path, capsys, text, *extra)
-    # (argparse would repeat --end after the one given by _run_sun: the later wins)
-    lines = err.strip().splitlines()
+    # (an --end or --start given here follows _run_sun's own: argparse keeps the later)
+    # the progress bar's line (when the error comes from the study) is cleared before the message, not run into it
+    lines = [line for line in re.split(r"[\r\n]", err) if line.strip() and not line.startswith("sun:")]
     assert rc == 2 and len(lines) == 1, err
     assert lines[0].startswith("lbviz: error:") and field in lines[0] and "Traceback" not in err, lines[0]
     assert not out.parent.exists() or not any(out.parent.iterdir())
@@ -520,6 +528,10 @@ def test_a_date_alone_ends_at_the_end_of_that_local_day_even_when_the_clocks_cha
         with pytest.raises(SceneError, match=r"start: .* does not exist or is ambiguous in Europe/Paris"):
             sun_path(PARIS, when, "2026-10-26", "1h")
     assert len(sun_path(PARIS, "2026-10-25T02:30+01:00", "2026-10-25T03:30", "30min").times) == 3
+    # a year every minute is allowed (525,600 steps); two are refused in one message, not computed
+    assert config.SUN_MAX_STEPS >= 365 * 24 * 60
+    with pytest.raises(SceneError, match=r"step: '1min' gives 1,051,200 steps"):
+        sun_path(PARIS, "2026-01-01", "2027-12-31", "1min")
 
 
 def test_lbviz_sun_with_a_start_time_and_no_end_runs_to_the_end_of_that_day(tmp_path, capsys):
