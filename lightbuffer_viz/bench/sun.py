@@ -93,14 +93,15 @@ def edge_for_vertices(scene: Scene, target: int) -> float:
 def _run(scene, site, start, end, step, edge, what, repeats, log):
     from ..sun import SunSettings, sun_study
 
-    times, info = [], None
+    runs = []
     for _ in range(repeats):
         t = time.perf_counter()
         _, _, info = sun_study(scene, site, start, end, step, SunSettings(), max_edge=edge)
-        times.append(time.perf_counter() - t)
-        log(f"{what}: {times[-1]:.1f} s")
+        runs.append((time.perf_counter() - t, info))
+        log(f"{what}: {runs[-1][0]:.1f} s")
+    total, info = sorted(runs, key=lambda r: r[0])[(len(runs) - 1) // 2]  # the median run, its parts with it
     return SunRun(what, info["steps"], info["steps_evaluated"], info["vertices"], info["pairs"], info["pairs_possible"],
-                  statistics.median(times), info["build_s"], info["query_s"], repeats)
+                  total, info["build_s"], info["query_s"], repeats)
 
 
 def step_cost(scene: Scene, site: Site, time_iso: str, edge: float, repeats: int = 5) -> StepCost:
