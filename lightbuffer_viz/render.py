@@ -243,7 +243,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, log: Callable[[
     stages = Stages(RENDER_STAGES)
     tell = progress or (lambda fraction, stage: None)
     with stages(STAGE_JIT):
-        warmup_render()
+        warmup_render(scene)
     if settings.luxels is not None:
         scene = scene_with_luxels(scene, settings.luxels)
     setups = {}  # light index -> ShadowSetup, from the plan made here
@@ -488,38 +488,56 @@ def patch_normals(scene: Scene, db: DepthBuffer) -> tuple[np.ndarray, np.ndarray
     return normal.reshape(db.normal.shape), tri_label
 
 
-_WARM = []
+_WARM = set()
 
 
-def warmup_render() -> float:
-    """Compile (or load from the cache) every kernel a render uses, once per process.
+def warmup_render(scene: Scene | None = None) -> float:
+    """Compile (or load from the cache) the kernels a render uses, each part once per process.
+
+    The core (depth buffer, labels, adaptive strips, the cluster walk, shading) always; a distant light's
+    labels and the exact normals of B-spline patches only when ``scene`` has a distant light or a patch mesh
+    (every part when ``scene`` is None): a first run compiles only what its scene calls for.
+
+    Parameters
+    ----------
+    scene : Scene, optional
+        The scene about to be rendered.
 
     Returns
     -------
     float
-        The seconds it took (0.0 after the first call).
+        The seconds it took (0.0 when every part needed was warm).
     """
-    if _WARM:
-        return 0.0
     from .scene import AreaLight, Scene
     from .scene.primitives import plane
 
+    parts = {"core"}
+    if scene is None or any(li.is_distant for li in scene.lights):
+        parts.add("distant")
+    if scene is None or any(m.has_patches for m in scene.meshes):
+        parts.add("patches")
+    parts -= _WARM
+    if not parts:
+        return 0.0
     t0 = time.perf_counter()
-    warmup(engines=("clusters",), reference=False)  # a default render uses the cluster engine only
-    _WARM.append(True)  # before the tiny render below, which calls render() itself
-    cam = Camera(eye=(0, -3, 3), look_at=(0, 0, 0), up=(0, 0, 1), fov=40, width=8, height=8)
-    scene = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],
-                  [AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4)], camera=cam)
-    render(scene, RenderSettings(sampling=2))
-    # a distant light's labels (its occlusion is the same walk, its shading the same kernel)
-    distant_surface_labels(np.zeros((1, 1), np.int32), np.zeros((1, 1, 3)), np.array([0.0, 0.0, 1.0]), True,
-                           np.empty((1, 1), np.int32))
-    from .engine.bspline import normals_of_many  # the exact patch normals
+    if "core" in parts:
+        warmup(engines=("clusters",), reference=False)  # a default render uses the cluster engine only
+        _WARM.add("core")  # before the tiny render below, which calls render() itself
+        cam = Camera(eye=(0, -3, 3), look_at=(0, 0, 0), up=(0, 0, 1), fov=40, width=8, height=8)
+        tiny = Scene([plane(size=(2, 2)), plane(center=(0, 0, 0.5), size=(0.5, 0.5))],
+                     [AreaLight.disk((0, 0, 4), (0, 0, 0), 0.5, luxels=4)], camera=cam)
+        render(tiny, RenderSettings(sampling=2))
+    if "distant" in parts:  # a distant light's labels (its occlusion is the same walk, its shading the same kernel)
+        distant_surface_labels(np.zeros((1, 1), np.int32), np.zeros((1, 1, 3)), np.array([0.0, 0.0, 1.0]), True,
+                               np.empty((1, 1), np.int32))
+    if "patches" in parts:  # the exact patch normals
+        from .engine.bspline import normals_of_many
 
-    g = np.linspace(0.0, 1.0, 4)
-    net = np.stack([*np.meshgrid(g, g, indexing="ij"), np.zeros((4, 4))], -1).reshape(-1, 3)
-    normals_of_many(net, np.zeros(1, np.int64), np.array([[4, 4]], np.int64), np.zeros(1, np.int64),
-                    np.full((1, 2), 0.5), np.zeros((1, 3)))
+        g = np.linspace(0.0, 1.0, 4)
+        net = np.stack([*np.meshgrid(g, g, indexing="ij"), np.zeros((4, 4))], -1).reshape(-1, 3)
+        normals_of_many(net, np.zeros(1, np.int64), np.array([[4, 4]], np.int64), np.zeros(1, np.int64),
+                        np.full((1, 2), 0.5), np.zeros((1, 3)))
+    _WARM.update(parts)
     return time.perf_counter() - t0
 
 

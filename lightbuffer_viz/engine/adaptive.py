@@ -34,67 +34,13 @@ that produced each exact value is recorded for the sampling view.
 import numpy as np
 from numba import njit, prange
 
-from numba import types
-from numba.extending import overload
-
 from . import occlusion as lb_engine
 from .light_buffer import LightBuffer
 from .light_space import light_local
-from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, new_work, no_trace, points_visibility
+from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, TASK, hierarchy_visibility
 from .occlusion import light_total, rows_occlusion
 from .parallel import for_ranges
 from .point_grid import PointGrid, grid_points_visibility
-
-
-def engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-    """Visible bits of the light-local points ``points[:n]`` by the engine ``hier`` is the structure of
-    (Numba overload): ``rows[i]`` and ``stats[i]`` for each; ``stamp_id`` is the first point's id (the
-    light buffer's "examined by" marks; point i uses ``stamp_id + i``)."""
-    raise NotImplementedError  # only called from compiled code
-
-
-@overload(engine_points, jit_options={"cache": True, "nogil": True}, inline="always")
-def _engine_points(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-    if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is LightBuffer:
-        def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-            lbuf = (hier.tri, hier.offsets, hier.items, hier.depth, hier.region_dmin, hier.window, hier.resolution,
-                    hier.d_min, hier.near_offsets, hier.near_items, hier.near_depth, hier.near_grid, hier.d_split,
-                    hier.near_dmin, hier.orthographic)
-            lx = (lux.rows, lux.samples, lux.lattice, lux.clip, lux.half, lux.grid)
-            tl = (tol.scale, tol.slack, tol.near, tol.min_area)
-            sc = (scratch.buf, scratch.px, scratch.py, scratch.spans)
-            for i in range(n):
-                lb_engine.point_rows(points[i, 0], points[i, 1], points[i, 2], lbuf, lx, tl, sc, stamp,
-                                     stamp_id + i, rows[i], stats[i], lb_engine.no_trace())
-        return impl
-
-    if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is PointGrid:
-        def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-            # (the empty stamp, engine_stamp's for this engine, doubles as "record nothing")
-            grid_points_visibility(np.int64(0), np.int64(n), points, hier, rows, stats, stamp, hier.tri[:0, :3])
-        return impl
-
-    def impl(hier, points, n, lux, tol, scratch, stamp, stamp_id, rows, stats, trace):
-        # np.int64: a literal 0 would compile a second specialisation of the whole walk
-        points_visibility(points, np.int64(0), np.int64(n), hier, lux, tol, scratch, rows, stats, trace)
-    return impl
-
-
-def engine_stamp(hier):
-    """Per-thread scratch an engine needs beyond :class:`.hierarchy_occlusion.Work` (Numba overload)."""
-    raise NotImplementedError
-
-
-@overload(engine_stamp, jit_options={"cache": True, "nogil": True})
-def _engine_stamp(hier):
-    if isinstance(hier, types.BaseNamedTuple) and hier.instance_class is LightBuffer:
-        def impl(hier):
-            return np.full(hier.tri.shape[0], -1, np.int64)  # "last examined by" marks
-        return impl
-
-    def impl(hier):
-        return np.zeros(0, np.int64)
-    return impl
 
 
 #: pass codes of the ``passes`` output
@@ -138,34 +84,6 @@ def _known(r, c, surface, passes):
 def _to_local(points, r, c, frame, out, i):
     """Pixel (r, c)'s world point in the light's coordinates, into ``out[i]``."""
     out[i, 0], out[i, 1], out[i, 2] = light_local(points[r, c, 0], points[r, c, 1], points[r, c, 2], frame)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _exact_run(n, hier, lux, tol, work):
-    """Exact visibility of the first ``n`` points of ``work``'s point buffer (already light-local).
-
-    ``work`` = (frame, scratch, counter, local (W, 3), rows (W, gy), stats (W, N_STATS), trace, stamp).
-    One engine call walks the whole run: entering the engine costs about as
-    much as a lit point's walk (it takes a reference to each of its arrays),
-    so the row samples of a scanned row go in one call.
-    """
-    frame, scratch, counter, local, rows, stats, trace, stamp = work
-    engine_points(hier, local, n, lux, tol, scratch, stamp, counter[0] + 1, rows, stats, trace)
-    counter[0] += n
-    for i in range(n):
-        counter[1] += stats[i, STAT_TRIANGLES]  # candidate triangles examined, for the counters
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _exact(points, r, c, hier, lux, tol, weights, weighted, total, work):
-    """Exact occlusion of pixel (r, c) (see :func:`_exact_run` for ``work``).
-
-    The pixel's world point is taken to light-local coordinates here, so
-    only the pixels evaluated exactly pay for it.
-    """
-    _to_local(points, r, c, work[0], work[3], 0)
-    _exact_run(1, hier, lux, tol, work)
-    return rows_occlusion(work[4][0], lux.rows, weights, weighted, total)
 
 
 @njit(parallel=True, cache=True, nogil=True)
@@ -243,117 +161,6 @@ def distant_surface_labels(surface, normal, direction, skip_unlit, out):
                 out[i, j] = 2 * s + (1 if f > 0.0 else 0)
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _scan_row(r, step, sample_pass, points, surface, hier, lux, tol, weights, weighted, total, work,
-              occ, passes, stack):
-    """Scan row ``r``: samples, binary search, interpolation along the row.  Returns evaluations."""
-    w = surface.shape[1]
-    n_eval = 0
-    cols = np.empty(w, np.int64)  # the sampled columns, in order
-    # 1. samples: every `step` pixels, the last pixel, both sides of every surface change, and where
-    #    a surface boundary passes just above or below (contact shadows hug silhouettes)
-    h = surface.shape[0]
-    for c in range(w):
-        sc = surface[r, c]
-        mark = c % step == 0 or c == w - 1
-        if c > 0 and sc != surface[r, c - 1]:
-            mark = True
-        if c + 1 < w and sc != surface[r, c + 1]:
-            mark = True
-        if (r > 0 and sc != surface[r - 1, c]) or (r + 1 < h and sc != surface[r + 1, c]):
-            mark = True
-        if not mark or surface[r, c] < 0:  # background: nothing to compute, its label is free
-            continue
-        _to_local(points, r, c, work[0], work[3], n_eval)
-        cols[n_eval] = c
-        n_eval += 1
-    _exact_run(n_eval, hier, lux, tol, work)  # the row's samples in one run
-    for i in range(n_eval):
-        occ[r, cols[i]] = rows_occlusion(work[4][i], lux.rows, weights, weighted, total)
-        passes[r, cols[i]] = sample_pass
-    # 2. binary search between neighbouring samples of different state (same surface by construction)
-    a = -1
-    for c in range(w):
-        if not _known(r, c, surface, passes):
-            continue
-        if a >= 0 and c - a > 1 and _label(surface[r, a], occ[r, a]) != _label(surface[r, c], occ[r, c]):
-            top = 0
-            stack[top, 0], stack[top, 1] = a, c
-            top += 1
-            while top > 0:
-                top -= 1
-                lo, hi = stack[top, 0], stack[top, 1]
-                if hi - lo <= 1:
-                    continue
-                m = (lo + hi) // 2
-                occ[r, m] = _exact(points, r, m, hier, lux, tol, weights, weighted, total, work)
-                passes[r, m] = PASS_SEARCH
-                n_eval += 1
-                lab = _label(surface[r, m], occ[r, m])
-                if lab != _label(surface[r, lo], occ[r, lo]):
-                    stack[top, 0], stack[top, 1] = lo, m
-                    top += 1
-                if lab != _label(surface[r, hi], occ[r, hi]):
-                    stack[top, 0], stack[top, 1] = m, hi
-                    top += 1
-        a = c
-    # 3. linear interpolation between neighbouring samples (one surface between them, by construction)
-    a = -1
-    for c in range(w):
-        if not _known(r, c, surface, passes):
-            continue
-        if a >= 0 and c - a > 1:
-            for k in range(a + 1, c):
-                f = (k - a) / (c - a)
-                occ[r, k] = (1.0 - f) * occ[r, a] + f * occ[r, c]
-        a = c
-    return n_eval
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _fill_column(c, ra, rb, points, surface, hier, lux, tol, weights, weighted, total, work, occ, passes, stack):
-    """Fill column ``c`` strictly between scanned rows ``ra`` and ``rb``.
-
-    Where the two ends differ in label, or a pixel between them lies on
-    another surface, the middle pixel is computed exactly and each half is
-    treated again (a binary search down the column); intervals whose ends
-    agree and whose pixels all lie on the ends' surface are interpolated
-    linearly.  Returns the number of exact evaluations.
-    """
-    n_eval = 0
-    top = 0
-    stack[top, 0], stack[top, 1] = ra, rb
-    top += 1
-    while top > 0:
-        top -= 1
-        lo, hi = stack[top, 0], stack[top, 1]
-        if hi - lo <= 1:
-            continue
-        s = surface[lo, c]
-        split = s != surface[hi, c] or _label(s, occ[lo, c]) != _label(surface[hi, c], occ[hi, c])
-        if not split:
-            for r in range(lo + 1, hi):
-                if surface[r, c] != s:
-                    split = True
-                    break
-        if not split:
-            if s >= 0:
-                for r in range(lo + 1, hi):
-                    f = (r - lo) / (hi - lo)
-                    occ[r, c] = (1.0 - f) * occ[lo, c] + f * occ[hi, c]
-            continue
-        m = (lo + hi) // 2
-        if surface[m, c] >= 0:
-            occ[m, c] = _exact(points, m, c, hier, lux, tol, weights, weighted, total, work)
-            passes[m, c] = PASS_COLUMN
-            n_eval += 1
-        stack[top, 0], stack[top, 1] = lo, m
-        top += 1
-        stack[top, 0], stack[top, 1] = m, hi
-        top += 1
-    return n_eval
-
-
 @njit(cache=True, nogil=True)
 def _next_label(r, c, last, surface, occ, passes):
     """From column ``c`` of scanned row ``r``: the next known label differing from ``last``.
@@ -375,8 +182,8 @@ def _next_label(r, c, last, surface, occ, passes):
 @njit(cache=True, nogil=True)
 def _same_order(r0, r1, surface, occ, passes):
     """True when scanned rows r0 and r1 have the same order of (surface, state) transitions."""
-    c0, c1 = 0, 0
-    lab0, lab1 = -2, -2
+    c0, c1 = np.int64(0), np.int64(0)  # typed, not literal (a literal compiles _next_label once more)
+    lab0, lab1 = np.int64(-2), np.int64(-2)
     while True:
         lab0, c0 = _next_label(r0, c0, lab0, surface, occ, passes)
         lab1, c1 = _next_label(r1, c1, lab1, surface, occ, passes)
@@ -386,25 +193,269 @@ def _same_order(r0, r1, surface, occ, passes):
             return True
 
 
-@njit(cache=True, nogil=True)
-def _scatter(k, n):
-    """A permutation of 0..n-1 that spreads neighbouring k far apart.
+# ------------------------------------------------------------------------------------------- the strips
+# Every strip of a band is planned in lockstep, a level at a time: each round lists the pixels of every row or
+# strip that need an exact value, one engine call computes them all in parallel (the same kernels as a field's
+# points: hierarchy_visibility, grid_points_visibility, lightbuffer_visibility), and the next round reads
+# their labels.  A binary search splits an interval at its middle pixel and looks again at each half whose
+# ends differ; which middles are computed depends only on the ends' labels, so searching every open interval
+# a level at a time computes the same pixels as searching one interval at a time, and each pixel gets the
+# same value.  No compiled function here calls the engine: each that did linked the whole walk into its own
+# code, and the render's driver took 15-19 s of a first run's compilation (docs/design.md §9).
 
-    The parallel ranges (:func:`.parallel.for_ranges`) are contiguous blocks
-    of tasks; strips near each other cost alike (a shadow spans several), so
-    visiting them in a scattered order balances the threads.
+#: columns of a list of pixels to compute (``pix``): row, column, the row its evaluation is charged to and
+#: the row its candidate triangles are charged to (``evaluations[:, 0]`` and ``[:, 1]``)
+PIX_ROW, PIX_COL, PIX_EVAL, PIX_CAND = range(4)
+#: columns of a list of intervals (``iv``): its ends ``lo`` and ``hi`` (columns of a row, or rows of a
+#: column), the row or column it lies on, and the rows its evaluations and candidates are charged to
+IV_LO, IV_HI, IV_LINE, IV_EVAL, IV_CAND = range(5)
+
+
+@njit(cache=True, nogil=True)
+def _row_sample(r, c, surface, step):
+    """Pixel (r, c) is one of row r's samples: every ``step`` pixels, the last pixel, both sides of every
+    surface change, and where a surface boundary passes just above or below (contact shadows hug
+    silhouettes); never background, whose label is free."""
+    h, w = surface.shape
+    sc = surface[r, c]
+    if sc < 0:
+        return False
+    mark = c % step == 0 or c == w - 1
+    if c > 0 and sc != surface[r, c - 1]:
+        mark = True
+    if c + 1 < w and sc != surface[r, c + 1]:
+        mark = True
+    if (r > 0 and sc != surface[r - 1, c]) or (r + 1 < h and sc != surface[r + 1, c]):
+        mark = True
+    return mark
+
+
+@njit(cache=True, nogil=True)
+def _rows_samples(rows, cand, surface, step):
+    """The samples of each row ``rows[k]`` (its candidates charged to ``cand[k]``): (n, 4) int64 ``pix``."""
+    w = surface.shape[1]
+    n = 0
+    for k in range(rows.shape[0]):
+        for c in range(w):
+            n += _row_sample(rows[k], c, surface, step)
+    pix = np.empty((n, 4), np.int64)
+    n = 0
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        for c in range(w):
+            if _row_sample(r, c, surface, step):
+                pix[n, PIX_ROW], pix[n, PIX_COL], pix[n, PIX_EVAL], pix[n, PIX_CAND] = r, c, r, cand[k]
+                n += 1
+    return pix
+
+
+@njit(cache=True, nogil=True)
+def _rows_intervals(rows, cand, surface, occ, passes):
+    """Each row's intervals between neighbouring known pixels of different label: (n, 5) int64 ``iv``."""
+    w = surface.shape[1]
+    iv = np.empty((rows.shape[0] * w, 5), np.int64)
+    n = 0
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        a = -1
+        for c in range(w):
+            if not _known(r, c, surface, passes):
+                continue
+            if a >= 0 and c - a > 1 and _label(surface[r, a], occ[r, a]) != _label(surface[r, c], occ[r, c]):
+                iv[n, IV_LO], iv[n, IV_HI], iv[n, IV_LINE], iv[n, IV_EVAL], iv[n, IV_CAND] = a, c, r, r, cand[k]
+                n += 1
+            a = c
+    return iv[:n].copy()
+
+
+@njit(cache=True, nogil=True)
+def _row_middles(iv):
+    """The middle pixel of each row interval longer than one pixel: ``pix``."""
+    pix = np.empty((iv.shape[0], 4), np.int64)
+    n = 0
+    for k in range(iv.shape[0]):
+        lo, hi = iv[k, IV_LO], iv[k, IV_HI]
+        if hi - lo > 1:
+            pix[n, PIX_ROW], pix[n, PIX_COL] = iv[k, IV_LINE], (lo + hi) // 2
+            pix[n, PIX_EVAL], pix[n, PIX_CAND] = iv[k, IV_EVAL], iv[k, IV_CAND]
+            n += 1
+    return pix[:n].copy()
+
+
+@njit(cache=True, nogil=True)
+def _row_halves(iv, surface, occ):
+    """Once the middles of the row intervals ``iv`` are known: the halves whose ends differ in label."""
+    nxt = np.empty((2 * iv.shape[0], 5), np.int64)
+    n = 0
+    for k in range(iv.shape[0]):
+        lo, hi, r = iv[k, IV_LO], iv[k, IV_HI], iv[k, IV_LINE]
+        if hi - lo <= 1:
+            continue
+        m = (lo + hi) // 2
+        lab = _label(surface[r, m], occ[r, m])
+        if lab != _label(surface[r, lo], occ[r, lo]):
+            nxt[n] = iv[k]
+            nxt[n, IV_HI] = m
+            n += 1
+        if lab != _label(surface[r, hi], occ[r, hi]):
+            nxt[n] = iv[k]
+            nxt[n, IV_LO] = m
+            n += 1
+    return nxt[:n].copy()
+
+
+@njit(cache=True, nogil=True)
+def _interpolate_rows(rows, surface, occ, passes):
+    """Linear interpolation along each row between neighbouring known pixels (one surface between them)."""
+    w = surface.shape[1]
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        a = -1
+        for c in range(w):
+            if not _known(r, c, surface, passes):
+                continue
+            if a >= 0 and c - a > 1:
+                for j in range(a + 1, c):
+                    f = (j - a) / (c - a)
+                    occ[r, j] = (1.0 - f) * occ[r, a] + f * occ[r, c]
+            a = c
+
+
+@njit(cache=True, nogil=True)
+def _bisecting_rows(r0s, r1s, surface, occ, passes):
+    """Per strip ``r0s[k] .. r1s[k]``: the row halfway between, where the bounding rows' orders of transitions
+    differ (and the strip has a row between them and its ends), else -1."""
+    ms = np.full(r0s.shape[0], -1, np.int64)
+    for k in range(r0s.shape[0]):
+        r0, r1 = r0s[k], r1s[k]
+        if r1 - r0 > 2 and not _same_order(r0, r1, surface, occ, passes):
+            ms[k] = (r0 + r1) // 2
+    return ms
+
+
+@njit(cache=True, nogil=True)
+def _column_intervals(r0s, r1s, ms, w):
+    """Every column's intervals between consecutive scanned rows of each strip (its ends and, where
+    bisected, its middle row), charged to the row below the upper one; candidates to the strip's second row."""
+    iv = np.empty((2 * w * r0s.shape[0], 5), np.int64)
+    n = 0
+    for k in range(r0s.shape[0]):
+        r0, r1, m = r0s[k], r1s[k], ms[k]
+        bounds = (r0, m, r1) if m >= 0 else (r0, r1, r1)
+        for j in range(2):
+            lo, hi = bounds[j], bounds[j + 1]
+            if hi - lo > 1:
+                for c in range(w):
+                    iv[n, IV_LO], iv[n, IV_HI], iv[n, IV_LINE], iv[n, IV_EVAL], iv[n, IV_CAND] = \
+                        lo, hi, c, lo + 1, r0 + 1
+                    n += 1
+    return iv[:n].copy()
+
+
+@njit(cache=True, nogil=True)
+def _column_round(iv, surface, occ):
+    """One level of the column search over the intervals ``iv``: ``(pix, next intervals)``.
+
+    An interval whose ends agree in label and whose pixels all lie on the ends' surface is interpolated
+    linearly; any other is split at its middle row, which is listed to be computed (unless it is background),
+    and both halves go to the next level.
     """
-    if n <= 2:
-        return k
-    p = (n * 5) // 8 + 1
-    while True:  # the first stride coprime with n
-        a, b = p, n
-        while b:
-            a, b = b, a % b
-        if a == 1:
-            break
-        p += 1
-    return (k * p) % n
+    pix = np.empty((iv.shape[0], 4), np.int64)
+    nxt = np.empty((2 * iv.shape[0], 5), np.int64)
+    n_pix = 0
+    n_nxt = 0
+    for k in range(iv.shape[0]):
+        lo, hi, c = iv[k, IV_LO], iv[k, IV_HI], iv[k, IV_LINE]
+        if hi - lo <= 1:
+            continue
+        s = surface[lo, c]
+        split = s != surface[hi, c] or _label(s, occ[lo, c]) != _label(surface[hi, c], occ[hi, c])
+        if not split:
+            for r in range(lo + 1, hi):
+                if surface[r, c] != s:
+                    split = True
+                    break
+        if not split:
+            if s >= 0:
+                for r in range(lo + 1, hi):
+                    f = (r - lo) / (hi - lo)
+                    occ[r, c] = (1.0 - f) * occ[lo, c] + f * occ[hi, c]
+            continue
+        m = (lo + hi) // 2
+        if surface[m, c] >= 0:
+            pix[n_pix, PIX_ROW], pix[n_pix, PIX_COL] = m, c
+            pix[n_pix, PIX_EVAL], pix[n_pix, PIX_CAND] = iv[k, IV_EVAL], iv[k, IV_CAND]
+            n_pix += 1
+        nxt[n_nxt] = iv[k]
+        nxt[n_nxt, IV_HI] = m
+        nxt[n_nxt + 1] = iv[k]
+        nxt[n_nxt + 1, IV_LO] = m
+        n_nxt += 2
+    return pix[:n_pix].copy(), nxt[:n_nxt].copy()
+
+
+@njit(cache=True, nogil=True)
+def _gather_local(points, pix, frame):
+    """(n, 3) float64: the world points of the pixels ``pix`` in the light's coordinates."""
+    out = np.empty((pix.shape[0], 3))
+    for i in range(pix.shape[0]):
+        _to_local(points, pix[i, PIX_ROW], pix[i, PIX_COL], frame, out, i)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _store(pix, rows, stats, code, lux_rows, weights, weighted, total, occ, passes, evaluations):
+    """The pixels' occlusion from their visible bits, their pass ``code``, and their counters."""
+    for i in range(pix.shape[0]):
+        r, c = pix[i, PIX_ROW], pix[i, PIX_COL]
+        occ[r, c] = rows_occlusion(rows[i], lux_rows, weights, weighted, total)
+        passes[r, c] = code
+        evaluations[pix[i, PIX_EVAL], 0] += 1
+        evaluations[pix[i, PIX_CAND], 1] += stats[i, STAT_TRIANGLES]
+
+
+def _engine_rows(hier, local, lux, tol):
+    """Visible bits and counters of light-local points by the engine ``hier`` is the structure of, in parallel.
+
+    Returns ``(rows (n, gy) uint64, stats (n, k) int64)``; column ``STAT_TRIANGLES`` of ``stats`` counts the
+    candidate triangles each point examined, for every engine.
+    """
+    n = local.shape[0]
+    rows = np.empty((n, lux.rows.shape[0]), np.uint64)
+    if isinstance(hier, LightBuffer):
+        stats = np.empty((n, 3), np.int64)
+        lb_engine.lightbuffer_visibility(local, hier.kernel_tuple,
+                                         (lux.rows, lux.samples, lux.lattice, lux.clip, lux.half, lux.grid),
+                                         tuple(tol), rows, stats)
+        return rows, stats
+    stats = np.empty((n, N_STATS), np.int64)
+    if isinstance(hier, PointGrid):
+        for_ranges(grid_points_visibility, n, (local, hier, rows, stats, np.zeros(0, np.int64), np.zeros((0, 3))),
+                   min_size=TASK)
+    else:
+        hierarchy_visibility(local, hier, lux, tol, rows, stats)
+    return rows, stats
+
+
+def _evaluate(pix, code, points, frame, hier, lux, tol, weights, weighted, total, occ, passes, evaluations):
+    """Exact occlusion of the pixels ``pix`` (see ``PIX_*``) through the engine, with pass ``code``."""
+    if len(pix):
+        rows, stats = _engine_rows(hier, _gather_local(points, pix, frame), lux, tol)
+        _store(pix, rows, stats, code, lux.rows, weights, weighted, total, occ, passes, evaluations)
+
+
+def _scan_rows(rows, cand, code, points, frame, surface, step, hier, lux, tol, weights, weighted, total, occ, passes,
+               evaluations):
+    """Scan the rows ``rows`` (candidates charged to ``cand``): samples, binary searches, interpolation."""
+    if len(rows) == 0:
+        return
+    args = (points, frame, hier, lux, tol, weights, weighted, total, occ, passes, evaluations)
+    _evaluate(_rows_samples(rows, cand, surface, step), code, *args)
+    iv = _rows_intervals(rows, cand, surface, occ, passes)
+    while len(iv):
+        _evaluate(_row_middles(iv), PASS_SEARCH, *args)
+        iv = _row_halves(iv, surface, occ)
+    _interpolate_rows(rows, surface, occ, passes)
 
 
 def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
@@ -430,11 +481,11 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
         (background, or a surface that receives no shadows): occlusion 0.
     step : int
         ``S`` >= 1, the strip height and sample spacing in pixels.
-    hier, lux, tol : Hierarchy or LightBuffer, Luxels, Tolerances
-        The light, as for :func:`.hierarchy_occlusion.points_visibility`; with a
-        :class:`.light_buffer.LightBuffer` as ``hier`` the paper's light buffer
-        computes each exact value instead (a second specialisation, compiled
-        when used).
+    hier, lux, tol : Hierarchy, PointGrid or LightBuffer, Luxels, Tolerances
+        The light, as for :func:`.hierarchy_occlusion.points_visibility`; a
+        :class:`.point_grid.PointGrid` (a one-luxel light) or a
+        :class:`.light_buffer.LightBuffer` (the paper's light buffer) as
+        ``hier`` computes each exact value by that engine instead.
     weights : (gy, gx) float64
     weighted : bool
     occ : (H, W) float64
@@ -450,66 +501,30 @@ def adaptive_occlusion(points, frame, surface, step, hier, lux, tol, weights, we
     first_row_done : bool
         Row ``row_first`` is already computed (by the band before): keep it.
 
-    One serial kernel (:func:`_adaptive_tasks`) runs in parallel over its
-    independent tasks (:mod:`.parallel`), twice: first for the strips'
-    bounding rows, then for their interiors.
+    First the strips' bounding rows, then (reading them) every strip's bisecting row where its bounding rows'
+    orders of transitions differ, then every strip's column searches; each a level at a time (see above).
     """
     first = row_first + 1 if first_row_done else row_first
     evaluations[first:row_last + 1] = 0
     passes[first:row_last + 1] = PASS_INTERPOLATED
     occ[first:row_last + 1] = 0.0
-    n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
-    for phase in (1, 2):
-        for_ranges(_adaptive_tasks, n_bound if phase == 1 else n_bound - 1,
-                   (phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes, evaluations,
-                    row_first, row_last, first_row_done))
-
-
-@njit(cache=True, nogil=True)
-def _adaptive_tasks(k0, k1, phase, points, frame, surface, step, hier, lux, tol, weights, weighted, occ, passes,
-                    evaluations, row_first, row_last, first_row_done):
-    """Tasks ``k0 .. k1 - 1`` of phase 1 (the strips' first and last rows, one task each) or 2 (each strip's
-    interior) of :func:`adaptive_occlusion`.  Tasks are independent: each writes only its own rows."""
-    h, w = surface.shape
-    gy = lux.rows.shape[0]
+    w = surface.shape[1]
     total = light_total(lux.rows, weights, weighted)
-    n_bound = (row_last - row_first + step - 1) // step + 1  # rows first, first + S, ... and the last row
-    # (each task's work tuple for _exact is built inline: built by a helper function it measured 25% slower)
-    for kk in range(k0, k1):
-        work = (frame, new_work(), np.zeros(2, np.int64), np.empty((w, 3)), np.empty((w, gy), np.uint64),
-                np.empty((w, N_STATS), np.int64), no_trace(), engine_stamp(hier))
-        stack = np.empty((64, 2), np.int64)
-        if phase == 1:
-            # the strips' first and last rows, independent of each other
-            r = min(row_first + _scatter(np.int64(kk), n_bound) * step, row_last)
-            if first_row_done and r == row_first:
-                continue
-            evaluations[r, 0] = _scan_row(r, step, PASS_ROW, points, surface, hier, lux, tol, weights, weighted,
-                                          total, work, occ, passes, stack)
-            evaluations[r, 1] = work[2][1]
-            continue
-        # each strip's interior, independent of the other strips
-        r0 = row_first + _scatter(np.int64(kk), n_bound - 1) * step
-        r1 = min(r0 + step, row_last)
-        if r1 - r0 <= 1:
-            continue
-        scanned = np.zeros(r1 - r0 + 1, np.bool_)
-        scanned[0] = True
-        scanned[r1 - r0] = True
-        # where the bounding rows' orders of transitions differ, scan the row halfway between
-        if r1 - r0 > 2 and not _same_order(r0, r1, surface, occ, passes):
-            m = (r0 + r1) // 2
-            evaluations[m, 0] += _scan_row(m, step, PASS_BISECT, points, surface, hier, lux, tol, weights,
-                                        weighted, total, work, occ, passes, stack)
-            scanned[m - r0] = True
-        # the remaining rows, column by column between the scanned rows around them
-        above = r0
-        for r in range(r0 + 1, r1 + 1):
-            if not scanned[r - r0]:
-                continue
-            if r - above > 1:
-                for c in range(w):
-                    evaluations[above + 1, 0] += _fill_column(c, above, r, points, surface, hier, lux, tol,
-                                                              weights, weighted, total, work, occ, passes, stack)
-            above = r
-        evaluations[r0 + 1, 1] += work[2][1]
+    scan = (points, frame, surface, step, hier, lux, tol, weights, weighted, total, occ, passes, evaluations)
+    # 1. the strips' first and last rows: rows first, first + S, ... and the last row
+    bound = np.minimum(np.arange(row_first, row_last + step, step, dtype=np.int64), row_last)
+    bound = np.unique(bound)
+    todo = bound[bound != row_first] if first_row_done else bound
+    _scan_rows(todo, todo, PASS_ROW, *scan)
+    # 2. each strip's interior, reading its bounding rows
+    r0s, r1s = bound[:-1], bound[1:]
+    keep = r1s - r0s > 1
+    r0s, r1s = np.ascontiguousarray(r0s[keep]), np.ascontiguousarray(r1s[keep])
+    ms = _bisecting_rows(r0s, r1s, surface, occ, passes)
+    bis = ms >= 0
+    _scan_rows(np.ascontiguousarray(ms[bis]), np.ascontiguousarray(r0s[bis] + 1), PASS_BISECT, *scan)
+    iv = _column_intervals(r0s, r1s, ms, w)
+    args = (points, frame, hier, lux, tol, weights, weighted, total, occ, passes, evaluations)
+    while len(iv):
+        pix, iv = _column_round(iv, surface, occ)
+        _evaluate(pix, PASS_COLUMN, *args)

@@ -122,7 +122,7 @@ def evaluate_points(net, uv):
 @njit(parallel=True, cache=True, nogil=True)
 def _evaluate(pts, m, n, uv, position, du, dv, normal):
     for k in prange(uv.shape[0]):
-        _eval_one(pts, 0, m, n, uv[k, 0], uv[k, 1], position[k], du[k], dv[k])
+        _eval_one(pts, np.int64(0), m, n, uv[k, 0], uv[k, 1], position[k], du[k], dv[k])
         _unit_cross(du[k], dv[k], normal[k])
 
 

@@ -54,14 +54,15 @@ STACK = 512
 STAT_NODES, STAT_TRIANGLES, STAT_SCANNED, STAT_CLUSTERS, STAT_EDGES, STAT_SEGMENTS = range(6)
 N_STATS = 6
 
-#: what the walk did with a node (``Trace.nodes[:, 1]``)
-NODE_BEHIND = 0     #: wholly at or behind the point's depth plane
-NODE_OUTSIDE = 1    #: its footprint misses the light (or a side plane separates it)
-NODE_HIDDEN = 2     #: its footprint holds only luxels already hidden
-NODE_FILLED = 3     #: filled as one cluster by its boundary's winding number
-NODE_OPENED = 4     #: split into its children
-NODE_LEAF = 5       #: a leaf: its triangles examined one by one
-NODE_MISSED = 6     #: no segment to a luxel still visible meets its box
+#: what the walk did with a node (``Trace.nodes[:, 1]``; np.int64, not int: an int passed to _record_node is a
+#: literal, and each literal compiles it once more)
+NODE_BEHIND = np.int64(0)     #: wholly at or behind the point's depth plane
+NODE_OUTSIDE = np.int64(1)    #: its footprint misses the light (or a side plane separates it)
+NODE_HIDDEN = np.int64(2)     #: its footprint holds only luxels already hidden
+NODE_FILLED = np.int64(3)     #: filled as one cluster by its boundary's winding number
+NODE_OPENED = np.int64(4)     #: split into its children
+NODE_LEAF = np.int64(5)       #: a leaf: its triangles examined one by one
+NODE_MISSED = np.int64(6)     #: no segment to a luxel still visible meets its box
 NODE_OUTCOMES = ("behind the point", "outside the light", "only hidden luxels", "filled as a cluster",
                  "opened", "leaf: triangles examined", "missed by every live segment")
 
@@ -436,6 +437,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     rows_mask, lattice, clip = lux.rows, lux.lattice, lux.clip
     gy = rows_mask.shape[0]
     gx = lux.samples.shape[1]
+    # typed, not literal: a literal argument (0, True) compiles the function it is passed to once more
+    row0, world = np.int64(0), np.bool_(True)
     grid = lux.grid
     plane, corner, vert = h.plane, h.corner, h.vert
     bx = h.nodes
@@ -491,7 +494,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
         if top < 0:
             pass
         elif _live_count(rows) <= RAY_TEST:
-            n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
+            n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, row0, gy - 1, ALL, samples, rays,
+                                   world)
         else:
             _frustum_planes(fr, wx, wy, wz, clip, planes)
         stack[0] = 0
@@ -560,14 +564,15 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 stats[STAT_CLUSTERS] += 1
                 stats[STAT_EDGES] += e_1 - e_0
                 if grid:
-                    hidden, hid = fill_grid(vert, edges, e_0, e_1, chunk_box, EDGE_CHUNK, pa, pb, dp, lattice, gx, gy,
-                                            rows, wind)
+                    hidden, hid = fill_grid(vert, edges, e_0, e_1, chunk_box, np.int64(EDGE_CHUNK), pa, pb, dp, lattice,
+                                            gx, gy, rows, wind)
                 else:
                     hidden, hid = fill_samples(vert, edges, e_0, e_1, pa, pb, dp, samples, lattice, gy, rows, wind)
                 if hid and not hidden:
                     live_now = _live_count(rows)
                     if live_now <= RAY_TEST:
-                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, row0, gy - 1, ALL, samples, rays,
+                                               world)
                 if tracing:
                     _record_node(trace, node, NODE_FILLED)
                     c = trace.counts
@@ -603,7 +608,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     live_in += popcount(rows[j] & fm)
                 if live_in <= LEAF_RAYS:
                     seg = leaf_rays
-                    n_seg = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, fj0, fj1, fm, samples, leaf_rays, False)
+                    n_seg = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, fj0, fj1, fm, samples, leaf_rays, not world)
             for t in range(-1 - left, right):
                 stats[STAT_TRIANGLES] += 1
                 if tracing and trace.counts[1] < trace.candidates.shape[0]:
@@ -654,7 +659,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if not hidden:
                     live_now = _live_count(rows)
                     if live_now <= RAY_TEST and live_now != n_rays:
-                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, row0, gy - 1, ALL, samples, rays,
+                                               world)
                 if tracing:
                     after = 0
                     for j in range(gy):
@@ -676,7 +682,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     if live_now == 0:
                         top = -1
                     elif live_now <= RAY_TEST:
-                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, 0, gy - 1, ALL, samples, rays, True)
+                        n_rays = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, row0, gy - 1, ALL, samples, rays,
+                                               world)
         for j in range(gy):
             out_rows[n, j] = rows[j]
         for k in range(N_STATS):

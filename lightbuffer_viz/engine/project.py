@@ -40,6 +40,7 @@ size, since ``d_p`` means nothing at infinity) and the four planes through
 the point and the luxels' ``τ`` rectangle.
 """
 
+import numpy as np
 from numba import njit
 
 #: polygon buffers hold 3 vertices + one per clip plane, rounded up
@@ -170,7 +171,7 @@ def project_vertices(a0, b0, d0, a1, b1, d1, a2, b2, d2, pa, pb, dp, clip, near,
                 px[k] = xs[k] / ws[k]
                 py[k] = ys[k] / ws[k]
             return 3
-    n = 3
+    n = np.int64(3)  # typed, not literal (a literal 3 compiles _clip once more)
     if behind:
         n = _clip(xs, ys, ws, n, ox, oy, ow, 0.0, 0.0, 1.0, -wmin)
         xs, ys, ws, ox, oy, ow = ox, oy, ow, xs, ys, ws

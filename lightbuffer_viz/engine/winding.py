@@ -97,7 +97,7 @@ def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy
                 wind[j, k] += sign
             jlo = min(jlo, j0)
             jhi = max(jhi, j1)
-    changed = False
+    changed = np.bool_(False)  # typed, not literal (a literal compiles _outcome once more)
     for j in range(jlo, jhi + 1):
         acc = 0
         mask = np.uint64(0)
@@ -149,7 +149,7 @@ def fill_samples(vert, edges, e0, e1, pa, pb, dp, samples, lattice, gy, rows, wi
                         wind[j, i] += sign
         jlo = min(jlo, j0)
         jhi = max(jhi, j1)
-    changed = False
+    changed = np.bool_(False)  # typed, not literal (a literal compiles _outcome once more)
     for j in range(jlo, jhi + 1):
         mask = np.uint64(0)
         for i in range(gx):
