@@ -437,11 +437,17 @@ def _engine_rows(hier, local, lux, tol):
     return rows, stats
 
 
+#: pixels per engine call of a round (a round of an S = 1 render holds every pixel: in pieces, its points, bits
+#: and counters stay a few MB)
+ROUND_CHUNK = 65_536
+
+
 def _evaluate(pix, code, points, frame, hier, lux, tol, weights, weighted, total, occ, passes, evaluations):
     """Exact occlusion of the pixels ``pix`` (see ``PIX_*``) through the engine, with pass ``code``."""
-    if len(pix):
-        rows, stats = _engine_rows(hier, _gather_local(points, pix, frame), lux, tol)
-        _store(pix, rows, stats, code, lux.rows, weights, weighted, total, occ, passes, evaluations)
+    for s in range(0, len(pix), ROUND_CHUNK):
+        part = pix[s:s + ROUND_CHUNK]
+        rows, stats = _engine_rows(hier, _gather_local(points, part, frame), lux, tol)
+        _store(part, rows, stats, code, lux.rows, weights, weighted, total, occ, passes, evaluations)
 
 
 def _scan_rows(rows, cand, code, points, frame, surface, step, hier, lux, tol, weights, weighted, total, occ, passes,
