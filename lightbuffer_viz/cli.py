@@ -475,7 +475,7 @@ def cmd_sun(args: argparse.Namespace) -> int:
         end = args.end or str(args.start)[:10]
         n_steps = len(sun_path(site, args.start, end, args.step).times)
     except SceneError as e:
-        key = e.field.removeprefix("site.")
+        key = e.field.removeprefix("site.").removeprefix("sun.")
         if key in option and (key in given or key in ("start", "end", "step", "luxels", "angular_diameter")):
             raise SceneError("lbviz sun", option[key], e.problem) from None
         raise

@@ -229,19 +229,10 @@ class SunSettings:
     angular_diameter: float | None = None
 
     def __post_init__(self) -> None:
-        """Check the settings: one :class:`SceneError` (source ``"sun settings"``) naming the setting."""
-        from .scene.light import MAX_ANGULAR_DIAMETER
-
-        if isinstance(self.luxels, bool) or not isinstance(self.luxels, (int, np.integer)) \
-                or not 1 <= self.luxels <= 64:
-            raise SceneError("sun settings", "luxels", f"must be an integer 1..64 (luxels per side of the disk's "
-                             f"grid; 1 is a point sun), got {self.luxels!r}")
-        if self.pattern not in ("grid", "jittered"):
-            raise SceneError("sun settings", "pattern", f"must be 'grid' or 'jittered', got {self.pattern!r}")
-        d = self.angular_diameter
-        if d is not None and not (isinstance(d, (int, float, np.floating)) and 0.0 < float(d) < MAX_ANGULAR_DIAMETER):
-            raise SceneError("sun settings", "angular_diameter", f"must be > 0 and < {MAX_ANGULAR_DIAMETER:g} "
-                             f"(degrees; the sun is about 0.53), got {d!r}")
+        """Check the settings as the sun's light checks them (:meth:`AreaLight.distant`), before any step: a bad
+        one is one :class:`SceneError` (source ``"sun settings"``) naming it."""
+        AreaLight.distant((0.0, 0.0, 1.0), 0.53 if self.angular_diameter is None else self.angular_diameter,
+                          luxels=self.luxels, pattern=self.pattern, source="sun settings", field="sun")
 
 
 def limb_darkening(light: AreaLight, u: float = config.SUN_LIMB_DARKENING_U) -> np.ndarray:

@@ -101,8 +101,8 @@ def sun_hours_plotter(scene: Scene, field: pyvista.PolyData, title: str | None =
     where = str(fd["site"][0])
     panels = (
         ("sun_hours", hours, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (finite sun)",
-         f"{head}\n{where}\nfinite sun: a {diam:.2f}\N{DEGREE SIGN} disk of {int(fd['sun_luxels'][0])} luxels{limb}\n"
-         f"mean {float(w @ hours):.2f} h"),
+         f"{head}\n{where}\nfinite sun: a {diam:.2f}\N{DEGREE SIGN} disk of {int(fd['sun_luxels'][0])} luxels{limb}"
+         f"{chr(10) if limb else '; '}mean {float(w @ hours):.2f} h"),  # (a short caption: it sits over the scene)
         ("sun_hours_point", point, HOURS_CMAP, (ticks[0], ticks[-1]), ticks, fmt, "hours of direct sun (point sun)",
          "point sun: one ray to the disk's centre, 0 or 1 per step\n(what most sun-hour tools compute)\n"
          f"mean {float(w @ point):.2f} h"),
