@@ -266,6 +266,7 @@ class ShadowSetup:
         """A one-luxel light's visibility of world ``points`` through its direction grid, in parallel."""
         f = self.frame
         frame = np.stack([f.center, f.u, f.v, f.w])
+        # (in the points' own order: a query costs about what reordering it would, ho.in_order)
         for_ranges(grid_points_visibility, points.shape[0],
                    (points, grid, out_rows, out_stats, np.zeros(0, np.int64), frame), min_size=ho.TASK)
 

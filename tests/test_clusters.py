@@ -24,10 +24,11 @@ from hypothesis import given, settings, strategies as st
 import lightbuffer_viz as lb
 from lightbuffer_viz import config
 from lightbuffer_viz.engine.bits import rows_to_bool
-from lightbuffer_viz.engine.hierarchy import build_hierarchy
-from lightbuffer_viz.engine.hierarchy_occlusion import N_STATS, STAT_CLUSTERS, STAT_EDGES, STAT_SEGMENTS, hierarchy_visibility
+from lightbuffer_viz.engine.hierarchy import ORDER_MIN, build_hierarchy, spatial_order
+from lightbuffer_viz.engine.hierarchy_occlusion import (N_STATS, STAT_CLUSTERS, STAT_EDGES, STAT_SCANNED, STAT_SEGMENTS,
+                                                        hierarchy_visibility)
 from lightbuffer_viz.engine.light_space import to_light
-from lightbuffer_viz.scene.primitives import arch, bump, plane, saddle, sphere, torus
+from lightbuffer_viz.scene.primitives import arch, box, bump, plane, saddle, sphere, torus
 from tests import tie_log
 from tests.naive import classify, tie_pairs
 
@@ -459,6 +460,40 @@ def test_rows_do_not_depend_on_how_the_meshes_are_split_ordered_or_wound():
         assert st_[:, STAT_CLUSTERS].sum() > 0
 
 
+def test_results_do_not_depend_on_the_order_of_the_points():
+    """Many points are walked along a Morton curve (``spatial_order``), few in their own order: the rows and
+    counters of each point are the same either way, and come back in the points' order."""
+    sph = sphere((0, 0, 2.0), 1.2, (48, 24))
+    boxes = random_boxes(6, 48)
+    scene = lb.Scene([GROUND, sph, boxes], [disk(16)])
+    pts = np.vstack([ground_points(3000, 49), surface_points([sph, boxes], 2000, 50, 1e-4 * scene.size,
+                                                             both_sides=True)])
+    assert len(pts) >= 2 * ORDER_MIN
+    setup = lb.ShadowSetup(scene)
+    rows, stats = kernel_rows(setup, pts)
+    assert stats[:, STAT_CLUSTERS].sum() > 0
+    pieces = [kernel_rows(setup, p) for p in np.array_split(pts, -(-len(pts) // (ORDER_MIN - 1)))]
+    assert np.array_equal(rows, np.vstack([r for r, _ in pieces]))
+    assert np.array_equal(stats, np.vstack([s for _, s in pieces]))
+    back = np.random.default_rng(51).permutation(len(pts))
+    r2, s2 = kernel_rows(setup, pts[back])
+    assert np.array_equal(r2, rows[back]) and np.array_equal(s2, stats[back])
+
+
+def test_spatial_order_is_a_permutation_along_the_points_box():
+    rng = np.random.default_rng(52)
+    assert spatial_order(rng.random((ORDER_MIN - 1, 3))) is None
+    pts = rng.random((20000, 3))
+    pts[:5, 0] = [np.nan, np.inf, -np.inf, 0.5, 0.5]  # non-finite coordinates still get a place
+    pts[:, 2] = 1.0  # a flat set of points: one axis without extent
+    order = spatial_order(pts)
+    assert order.dtype == np.int64 and np.array_equal(np.sort(order), np.arange(len(pts)))
+    # along the curve, neighbours are near: the mean step is far below that of the given (random) order
+    finite = np.isfinite(pts[order]).all(axis=1)
+    step = np.linalg.norm(np.diff(pts[order][finite], axis=0), axis=1).mean()
+    assert step < 0.1 * np.linalg.norm(np.diff(pts[np.isfinite(pts).all(axis=1)], axis=0), axis=1).mean()
+
+
 @pytest.mark.parametrize("pattern", ["grid", "jittered"])
 def test_same_as_the_light_buffer_engine_except_ties(pattern):
     """Many points (no reference needed): the two engines agree on every pair that is not a tie."""
@@ -507,6 +542,79 @@ def test_exact_ties_do_not_depend_on_the_tree_shape():
     unfilled, stats = rows_with(setup, pts[:1], 4, 10**9)
     assert stats[0, STAT_CLUSTERS] == 0
     assert np.array_equal(filled, unfilled)
+
+
+# ------------------------------------------------------------------ 9. closed solids (back-face culling)
+def random_boxes(n, seed, flip_every=0):
+    """``n`` closed boxes (12 triangles each, outward; every ``flip_every``-th one wound inward) on the ground."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for k in range(n):
+        size = rng.uniform(0.3, 1.2, 3)
+        centre = np.r_[rng.uniform(-3, 3, 2), size[2] / 2 + rng.uniform(0, 1.5)]
+        b = box(centre, size, resolution=int(rng.integers(1, 3)))
+        f = b.faces[:, ::-1] if flip_every and k % flip_every == 0 else b.faces
+        parts.append((b.vertices, f))
+    return merged(parts)
+
+
+def test_solids_are_the_closed_consistently_wound_components():
+    """A box is one solid; a box with a face missing, one triangle flipped, or doubled (every edge shared by four
+    triangles) is none; a torus is one; an open bowl none."""
+    def solids(mesh):
+        setup = lb.ShadowSetup(lb.Scene([mesh], [disk()]), 0, engine="clusters")
+        return setup.hierarchy.solid, len(setup.hierarchy.solid_box)
+
+    b = box((0, 0, 1), (1, 2, 1), resolution=2)
+    sol, n = solids(b)
+    assert n == 1 and (sol == 0).all()
+    sol, n = solids(merged([(b.vertices, b.faces), (b.vertices + [3, 0, 0], b.faces[:, ::-1])]))
+    assert n == 2 and (sol >= 0).all()  # either winding is a solid
+    sol, n = solids(lb.Mesh(b.vertices, b.faces[2:]))
+    assert n == 0 and (sol < 0).all()
+    f = b.faces.copy()
+    f[5] = f[5, ::-1]
+    assert solids(lb.Mesh(b.vertices, f))[1] == 0
+    assert solids(merged([(b.vertices, b.faces), (b.vertices, b.faces)]))[1] == 0
+    assert solids(torus((0, 0, 2), 1.2, 0.4, (24, 12)))[1] == 1
+    sph = sphere((0, 0, 2.0), 1.5, (32, 16))
+    assert solids(sph)[1] == 1
+    assert solids(lb.Mesh(sph.vertices, sph.faces[sph.triangles().mean(axis=1)[:, 2] < 2.0]))[1] == 0
+
+
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_boxes_skip_their_back_faces_and_match_the_reference(pattern):
+    """Closed boxes, some wound inward, receivers on the ground, on the boxes, between them and inside their
+    bounding boxes: the same as the reference, and the same bits as with back-face culling switched off, with
+    fewer triangles projected."""
+    boxes = random_boxes(14, 21, flip_every=3)
+    scene = lb.Scene([GROUND, boxes], [disk(pattern=pattern)])
+    cand = np.vstack([ground_points(2000, 22, half=4), box_points(1000, 23, (-3.5, -3.5, 0), (3.5, 3.5, 3)),
+                      surface_points([boxes], 2000, 24, 1e-4 * scene.size, both_sides=True)])
+    pts = with_penumbra(scene, cand, 600)
+    res = check(scene, pts, f"closed boxes, some wound inward ({pattern})", fills=False, penumbra=False)
+    h = res.setup.hierarchy
+    assert (h.solid[h.tri_index >= len(GROUND.faces)] >= 0).all()  # every box (the casters after the ground)
+    rows, stats = kernel_rows(res.setup, pts, h._replace(solid=np.full_like(h.solid, -1)))
+    assert np.array_equal(rows, res.rows)
+    assert res.stats[:, STAT_SCANNED].sum() < 0.8 * stats[:, STAT_SCANNED].sum()
+
+
+def test_solid_reaching_the_light_plane_is_not_culled():
+    """A closed room around the light: the luxels are inside the solid, so its back faces must be kept (the
+    walls hide the light from points outside the room)."""
+    room = box((0, 0, 3), (4, 4, 6))
+    light = lb.AreaLight.disk((0.3, -0.2, 4.5), (0, 0, 0), 0.6, luxels=8)
+    block = box((0.5, 0.5, 1.0), (1, 1, 1))
+    scene = lb.Scene([lb.Mesh(room.vertices, room.faces[:, ::-1]), block], [light])
+    pts = np.vstack([box_points(1500, 25, (-1.9, -1.9, 0.05), (1.9, 1.9, 5.9)),
+                     box_points(500, 26, (-6, -6, -3), (6, 6, -0.5))])
+    res = check(scene, pts, "solid around the light", fills=False, penumbra=False)
+    h = res.setup.hierarchy
+    assert (h.solid[np.isin(h.tri_index, np.arange(len(room.faces)))] < 0).all()
+    assert (h.solid >= 0).any()  # the block inside is a solid the light is outside of
+    outside = pts[:, 2] < 0
+    assert not res.reference[outside].any()  # below the floor the light is hidden by the room itself
 
 
 # ------------------------------------------------------------------ 8. random perturbations (hypothesis)

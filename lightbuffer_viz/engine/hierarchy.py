@@ -86,6 +86,13 @@ class Topology(NamedTuple):
     edges : (E, 2) int32
         Directed boundary edges (indices into ``vert``), each in its
         triangle's vertex order.
+    solid : (T,) int32
+        Per position in leaf order: the closed surface (*solid*) the
+        triangle belongs to, or -1.  A solid is an edge-connected set of
+        triangles every half-edge of which has a clean twin in it: a closed,
+        consistently oriented surface (a building, a watertight scan).
+    solid_box : (S, 6) float64
+        World box ``x_min, x_max, .. z_max`` of each solid's vertices.
     """
 
     order: np.ndarray
@@ -98,6 +105,8 @@ class Topology(NamedTuple):
     cone: np.ndarray
     edge_offsets: np.ndarray
     edges: np.ndarray
+    solid: np.ndarray
+    solid_box: np.ndarray
 
 
 class Hierarchy(NamedTuple):
@@ -138,6 +147,13 @@ class Hierarchy(NamedTuple):
         Light-local box (rounded outward) of each run of ``EDGE_CHUNK``
         consecutive boundary edges: a run whose image crosses no luxel row is
         skipped whole by the fill.
+    solid : (T,) int32
+        Per record: its solid (:class:`Topology`), or -1 also where the solid
+        reaches the light plane (``d <= 0``), so the luxels may lie inside it.
+    solid_box : (S, 6) float64
+        World box of each solid (:class:`Topology`): a point outside it is
+        outside the solid, and the walk skips the solid's triangles that
+        face away from the point (docs/design.md §9).
     """
 
     plane: np.ndarray
@@ -152,6 +168,8 @@ class Hierarchy(NamedTuple):
     edge_offsets: np.ndarray
     edges: np.ndarray
     chunk_box: np.ndarray
+    solid: np.ndarray
+    solid_box: np.ndarray
 
     @property
     def n_nodes(self):
@@ -211,7 +229,8 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     if len(keep) == 0:
         return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
                         np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 6), np.nan, np.float32),
-                        np.full(1, -1, np.int32), np.zeros((0, 9)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32))
+                        np.full(1, -1, np.int32), np.zeros((0, 9)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32),
+                        np.zeros(0, np.int32), np.zeros((0, 6)))
     codes = _morton_codes(vert, all_corners, keep)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
@@ -236,7 +255,9 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     np.cumsum(counts[nodes], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
     for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, edge_offsets, edges), min_size=1024)
-    return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges)
+    solid, n_solid = _solids(twin)
+    solid_box = _solid_boxes(solid, n_solid, vert, corner)
+    return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges, solid, solid_box)
 
 
 def for_light(topology, frame, light_clip):
@@ -265,8 +286,89 @@ def for_light(topology, frame, light_clip):
     links[:, LINK + 2] = top.cluster
     links[:, LINK + 3] = 0
     chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
+    solid = _solids_for_light(top.solid, len(top.solid_box), vert, top.corner)
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
-                     top.edges, chunk_box)
+                     top.edges, chunk_box, solid, top.solid_box)
+
+
+@njit(cache=True, nogil=True)
+def _solids(twin):
+    """Closed components of the triangles: (T,) int32 solid of each (-1: its component is not closed), count.
+
+    Triangles are joined across their clean twins (union-find); a component
+    is a solid when every half-edge of its triangles has a twin.
+    """
+    n = twin.shape[0]
+    parent = np.arange(n)
+    for i in range(n):
+        for k in range(3):
+            j = twin[i, k]
+            if j > i:
+                a, b = i, j
+                while parent[a] != a:
+                    parent[a] = parent[parent[a]]
+                    a = parent[a]
+                while parent[b] != b:
+                    parent[b] = parent[parent[b]]
+                    b = parent[b]
+                if a != b:
+                    parent[max(a, b)] = min(a, b)
+    closed = np.ones(n, np.bool_)
+    for i in range(n):
+        r = i
+        while parent[r] != r:
+            r = parent[r]
+        parent[i] = r
+        if twin[i, 0] < 0 or twin[i, 1] < 0 or twin[i, 2] < 0:
+            closed[r] = False
+    label = np.full(n, -1, np.int32)
+    solid = np.full(n, -1, np.int32)
+    n_solid = 0
+    for i in range(n):
+        r = parent[i]
+        if closed[r]:
+            if label[r] < 0:
+                label[r] = n_solid
+                n_solid += 1
+            solid[i] = label[r]
+    return solid, n_solid
+
+
+@njit(cache=True, nogil=True)
+def _solid_boxes(solid, n_solid, vert, corner):
+    """(S, 6) boxes of the solids' vertices (in ``vert``'s coordinates)."""
+    box = np.empty((n_solid, 6))
+    for s in range(n_solid):
+        for k in range(3):
+            box[s, 2 * k] = np.inf
+            box[s, 2 * k + 1] = -np.inf
+    for i in range(solid.shape[0]):
+        s = solid[i]
+        if s >= 0:
+            for c in range(3):
+                v = corner[i, c]
+                for k in range(3):
+                    box[s, 2 * k] = min(box[s, 2 * k], vert[v, k])
+                    box[s, 2 * k + 1] = max(box[s, 2 * k + 1], vert[v, k])
+    return box
+
+
+@njit(cache=True, nogil=True)
+def _solids_for_light(solid, n_solid, vert, corner):
+    """The solids of :class:`Topology` that lie wholly in front of the light plane (light-local ``vert``,
+    every vertex at ``d > 0``; the luxels, at ``d = 0``, are then outside them); -1 for the others."""
+    ahead = np.ones(n_solid, np.bool_)
+    for i in range(solid.shape[0]):
+        s = solid[i]
+        if s >= 0:
+            for c in range(3):
+                if not vert[corner[i, c], 2] > 0.0:
+                    ahead[s] = False
+    out = solid.copy()
+    for i in range(solid.shape[0]):
+        if out[i] >= 0 and not ahead[out[i]]:
+            out[i] = -1
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -483,6 +585,61 @@ def _interleave(vert, corner, keep, lo, span):
             extent = max(extent, max(x0, x1, x2) - min(x0, x1, x2))
         # spanning half the scene or more: first, in a subtree of their own
         out[n] = code if extent >= 0.5 * size else _LARGE_BIT | code
+    return out
+
+
+#: fewest points a walk reorders along a Morton curve (fewer: the sort costs more than the cache misses it saves)
+ORDER_MIN = 2048
+
+
+def spatial_order(points):
+    """(N,) int64 permutation taking (N, 3) float64 points along a Morton curve of their box, or None for
+    fewer than ``ORDER_MIN`` points.
+
+    Queries in this order walk the same nodes one after another, so the
+    tree's rows stay in cache (1.4x on random points over a 1.3 M-triangle
+    city); each point's result does not depend on the order.  The curve is
+    cut into about ``N`` cells (at most 2^21) and the points are sorted by
+    cell with a counting sort, in linear time.
+    """
+    n = len(points)
+    if n < ORDER_MIN:
+        return None
+    bits = int(min(7, max(2, np.ceil(np.log2(n) / 3.0))))
+    return _morton_order(np.ascontiguousarray(points, np.float64), bits)
+
+
+@njit(cache=True, nogil=True)
+def _morton_order(points, bits):
+    """Counting sort of the points by their Morton cell, ``bits`` bits per axis; non-finite coordinates count
+    as the box's low side."""
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for n in range(points.shape[0]):
+        for k in range(3):
+            x = points[n, k]
+            if np.isfinite(x):
+                lo[k] = min(lo[k], x)
+                hi[k] = max(hi[k], x)
+    top = float((1 << bits) - 1)
+    cell = np.empty(points.shape[0], np.int64)
+    start = np.zeros((1 << (3 * bits)) + 1, np.int64)
+    for n in range(points.shape[0]):
+        code = np.uint64(0)
+        for k in range(3):
+            x = points[n, k]
+            q = 0.0
+            if np.isfinite(x) and hi[k] > lo[k]:
+                q = min(max((x - lo[k]) / (hi[k] - lo[k]), 0.0), 1.0) * top + 0.5
+            code |= _spread(np.uint64(q)) << np.uint64(2 - k)
+        cell[n] = np.int64(code)
+        start[cell[n] + 1] += 1
+    for c in range(start.shape[0] - 1):
+        start[c + 1] += start[c]
+    out = np.empty(points.shape[0], np.int64)
+    for n in range(points.shape[0]):
+        out[start[cell[n]]] = n
+        start[cell[n]] += 1
     return out
 
 

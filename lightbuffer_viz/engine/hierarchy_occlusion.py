@@ -38,7 +38,7 @@ import numpy as np
 from numba import njit
 
 from .bits import ALL, popcount, span_mask
-from .hierarchy import EDGE_CHUNK, LINK
+from .hierarchy import EDGE_CHUNK, LINK, spatial_order
 from .parallel import for_ranges
 from .project import FRONT, MAX_POLY, project_vertices
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
@@ -46,6 +46,10 @@ from .winding import fill_grid, fill_samples
 
 #: fewest points per parallel range (each range owns its scratch arrays)
 TASK = 64
+
+#: ranges per thread when the points are walked in Morton order (in_order): a shadow's expensive points sit
+#: together, and with the default eight ranges one thread was left with them (CPU / wall 1.4 of 2)
+ORDERED_RANGES = 32
 
 #: depth of the traversal stack (the tree's depth is bounded by 64 Morton bits + lopsided splits)
 STACK = 512
@@ -169,6 +173,13 @@ def _record_node(trace, node, outcome):
         trace.nodes[c[0], 0] = node
         trace.nodes[c[0], 1] = outcome
         c[0] += 1
+
+
+@njit(cache=True, nogil=True)
+def _outside(box, k, x, y, z, pad):
+    """Whether the world point ``(x, y, z)`` lies outside row ``k`` of the (S, 6) boxes ``box``, grown by ``pad``."""
+    return (x < box[k, 0] - pad or x > box[k, 1] + pad or y < box[k, 2] - pad or y > box[k, 3] + pad
+            or z < box[k, 4] - pad or z > box[k, 5] + pad)
 
 
 @njit(cache=True, nogil=True)
@@ -441,6 +452,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     row0, world = np.int64(0), np.bool_(True)
     grid = lux.grid
     plane, corner, vert = h.plane, h.corner, h.vert
+    solid, solid_box = h.solid, h.solid_box
     bx = h.nodes
     links = h.links
     tracing = trace.counts.shape[0] > 0
@@ -618,6 +630,10 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 sp = plane[t, 0] * pa + plane[t, 1] * pb + plane[t, 2] * dp - plane[t, 3]
                 if (sp > cull_tol and plane[t, 4] > cull_tol) or (sp < -cull_tol and plane[t, 5] < -cull_tol):
                     continue
+                # back-face culling on a closed surface the point and the luxels lie outside: a segment crossing
+                # it crosses it as often from the point's side of a triangle's plane as from the other side
+                if sp < -cull_tol and solid[t] >= 0 and _outside(solid_box, solid[t], wx, wy, wz, wpad):
+                    continue
                 v0, v1, v2 = corner[t, 0], corner[t, 1], corner[t, 2]
                 if n_seg >= 0:
                     # the triangle against those segments, as the reference tests it
@@ -713,7 +729,45 @@ def hierarchy_visibility(points, h, lux, tol, out_rows, out_stats):
     out_stats : (N, N_STATS) int64
         Output: the counters of :func:`points_visibility` per point.
     """
-    for_ranges(_walk_range, points.shape[0], (points, h, lux, tol, out_rows, out_stats), min_size=TASK)
+    in_order(_walk_range, points, out_rows, out_stats, (h, lux, tol), min_size=TASK)
+
+
+def in_order(kernel, points, out_rows, out_stats, args, min_size):
+    """``kernel(n0, n1, points, *args, out_rows, out_stats)`` in parallel (:func:`.parallel.for_ranges`), over
+    the points taken along a Morton curve (:func:`.hierarchy.spatial_order`) when there are many; the outputs
+    are written in the points' own order.
+
+    Reordering costs about 0.1 µs a point (sort, gather, scatter: random memory accesses); a walk for an
+    area light costs microseconds to tens of them, a point light's grid query about as much as the reordering.
+    """
+    order = spatial_order(points)
+    if order is None:
+        for_ranges(kernel, points.shape[0], (points, *args, out_rows, out_stats), min_size=min_size)
+        return
+    rows, stats = np.empty_like(out_rows), np.empty_like(out_stats)
+    for_ranges(kernel, points.shape[0], (_gather(points, order), *args, rows, stats), min_size=min_size,
+               per_thread=ORDERED_RANGES)
+    _scatter(rows, stats, order, out_rows, out_stats)
+
+
+@njit(cache=True, nogil=True)
+def _gather(points, order):
+    """(N, 3) float64 ``points[order]`` (numpy's fancy indexing of rows is ten times slower)."""
+    out = np.empty((order.shape[0], 3))
+    for n in range(order.shape[0]):
+        for k in range(3):
+            out[n, k] = points[order[n], k]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _scatter(rows, stats, order, out_rows, out_stats):
+    """``out_rows[order] = rows`` and ``out_stats[order] = stats``."""
+    for n in range(order.shape[0]):
+        for j in range(rows.shape[1]):
+            out_rows[order[n], j] = rows[n, j]
+        for k in range(stats.shape[1]):
+            out_stats[order[n], k] = stats[n, k]
 
 
 def _walk_range(n0, n1, points, h, lux, tol, out_rows, out_stats):

@@ -32,7 +32,7 @@ def _pool(n):
         return _pools[n]
 
 
-def for_ranges(kernel, n, args, min_size=1, threads=None):
+def for_ranges(kernel, n, args, min_size=1, threads=None, per_thread=RANGES_PER_THREAD):
     """Call ``kernel(start, end, *args)`` over ``0 .. n`` split into contiguous ranges, in parallel.
 
     Parameters
@@ -49,6 +49,9 @@ def for_ranges(kernel, n, args, min_size=1, threads=None):
         Fewest items per range (where one call costs more than an item).
     threads : int, optional
         Threads to use; default ``numba.get_num_threads()`` of the calling thread.
+    per_thread : int, default RANGES_PER_THREAD
+        Ranges per thread (more where the cost of items varies along the range, as it does for points
+        sorted in space: a shadow's points sit together).
 
     The ranges cover ``0 .. n`` exactly once, so the result is the one a
     single call ``kernel(0, n, *args)`` gives.  An exception in a range is
@@ -58,7 +61,7 @@ def for_ranges(kernel, n, args, min_size=1, threads=None):
     threads = numba.get_num_threads() if threads is None else max(1, int(threads))
     if n <= 0:
         return
-    size = max(int(min_size), -(-n // (threads * RANGES_PER_THREAD)))
+    size = max(int(min_size), -(-n // (threads * max(1, int(per_thread)))))
     if threads == 1 or size >= n:
         kernel(0, n, *args)
         return

@@ -69,6 +69,11 @@ def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy
             # no row centre j with y_lo <= j <= y_hi inside the grid: no crossing in this run
             if np.ceil(y_lo) > np.floor(y_hi) or y_hi < 0.0 or y_lo > gy - 1.0:
                 continue
+            # every crossing at or right of the last luxel column adds to no luxel (the edge loop below skips it)
+            a0 = float(chunk_box[c, 0])
+            xq = (a0 * dp - pa * d0) * i_near if a0 >= pa else (a0 * dp - pa * d1) * i_far
+            if (xq - x0) * idx - 0.5 - 1e-7 >= gx - 1.0:
+                continue
         for e in range(c0, c1):
             va, vb = edges[e, 0], edges[e, 1]
             da, db = vert[va, 2], vert[vb, 2]
