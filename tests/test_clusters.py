@@ -24,7 +24,7 @@ from hypothesis import given, settings, strategies as st
 import lightbuffer_viz as lb
 from lightbuffer_viz import config
 from lightbuffer_viz.engine.bits import rows_to_bool
-from lightbuffer_viz.engine.hierarchy import ORDER_MIN, build_hierarchy, spatial_order
+from lightbuffer_viz.engine.hierarchy import ORDER_MIN, build_hierarchy, build_topology, spatial_order
 from lightbuffer_viz.engine.hierarchy_occlusion import (N_STATS, STAT_CLUSTERS, STAT_EDGES, STAT_SCANNED, STAT_SEGMENTS,
                                                         hierarchy_visibility)
 from lightbuffer_viz.engine.light_space import to_light
@@ -556,6 +556,24 @@ def random_boxes(n, seed, flip_every=0):
         f = b.faces[:, ::-1] if flip_every and k % flip_every == 0 else b.faces
         parts.append((b.vertices, f))
     return merged(parts)
+
+
+def test_topology_keeps_every_triangle_exactly_with_its_vertices_renumbered():
+    """The build renumbers the welded vertices by first use (twice) and drops unused and degenerate ones: the
+    kept triangles are still exactly the input ones (in leaf order), and every vertex left is used."""
+    rng = np.random.default_rng(53)
+    sph = sphere((0, 0, 2.0), 1.0, (40, 20))
+    v = np.vstack([sph.vertices, rng.random((50, 3))])  # unused vertices
+    perm = rng.permutation(len(v))
+    inv = np.argsort(perm)
+    f = inv[sph.faces][rng.permutation(sph.n_faces)]
+    v = v[perm]
+    f = np.vstack([f, [[f[0, 0], f[0, 0], f[0, 1]]]])  # and a degenerate triangle
+    top = build_topology(v, f, 5.0, config.DEGENERATE_AREA)
+    assert len(top.order) == len(f) - 1 and len(f) - 1 not in top.order
+    assert np.array_equal(top.vert[top.corner], v[f][top.order])
+    assert np.array_equal(np.unique(top.corner), np.arange(len(top.vert)))
+    assert len(top.solid_box) == 1 and (top.solid == 0).all()  # still one closed surface
 
 
 def test_solids_are_the_closed_consistently_wound_components():

@@ -224,7 +224,9 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     vertices = np.ascontiguousarray(np.asarray(vertices, np.float64).reshape(-1, 3) + 0.0)  # -0.0 -> 0.0
     faces = np.ascontiguousarray(np.asarray(faces, np.int64).reshape(-1, 3))
     vert, remap = _weld(vertices)
-    all_corners = remap[faces].astype(np.int32)
+    # vertices numbered in the order the faces first use them: each pass over the faces below then reads them
+    # nearly in order (a refined mesh appends its new vertices far from the faces that use them)
+    vert, all_corners = _renumber(vert, _remap_faces(remap, faces))
     keep = np.nonzero(_areas2(vert, all_corners) > 2 * (degenerate_area * scale) ** 2)[0]
     if len(keep) == 0:
         return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
@@ -237,6 +239,7 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     order = keep[order].astype(np.int64)
     corner = np.ascontiguousarray(all_corners[order])
     del all_corners
+    vert, corner = _renumber(vert, corner)  # and again in leaf order, for the walk's reads
     twin = _twins(corner, len(vert))
     child, span, n_nodes = _build_tree(codes, int(max(1, leaf_size)))
     child, span = child[:n_nodes], span[:n_nodes]
@@ -274,17 +277,13 @@ def for_light(topology, frame, light_clip):
     top = topology
     fr = np.ascontiguousarray(np.stack([frame.center, frame.u, frame.v, frame.w]).astype(np.float64))
     vert = np.ascontiguousarray(to_light(top.vert, frame))
-    plane = _planes(vert, top.corner, np.asarray(light_clip, np.float64))
+    plane = np.empty((len(top.corner), 6))
+    for_ranges(_planes, len(top.corner), (vert, top.corner, np.asarray(light_clip, np.float64), plane),
+               min_size=16384)
     nodes = np.empty((len(top.child), 16), np.float32)
-    nodes[:, :6] = _outward32(_leaf_boxes(top.child, top.span, vert, top.corner))
-    nodes[:, 6:LINK] = top.wbox
     links = nodes.view(np.int32)
-    leaf = top.child[:, 0] < 0
-    links[:, LINK:LINK + 2] = top.child
-    links[leaf, LINK] = -1 - top.span[leaf, 0]
-    links[leaf, LINK + 1] = top.span[leaf, 1]
-    links[:, LINK + 2] = top.cluster
-    links[:, LINK + 3] = 0
+    _node_rows(_outward32(_leaf_boxes(top.child, top.span, vert, top.corner)), top.wbox, top.child, top.span,
+               top.cluster, nodes, links)
     chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
     solid = _solids_for_light(top.solid, len(top.solid_box), vert, top.corner)
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
@@ -372,10 +371,26 @@ def _solids_for_light(solid, n_solid, vert, corner):
 
 
 @njit(cache=True, nogil=True)
-def _planes(vert, corner, clip):
-    """(T, 6) light-local planes and culling bounds of the triangles (see :class:`Hierarchy`)."""
-    out = np.empty((corner.shape[0], 6))
-    for i in range(corner.shape[0]):
+def _node_rows(box, wbox, child, span, cluster, nodes, links):
+    """Fill the (N, 16) rows of :class:`Hierarchy` (``nodes`` float32 and ``links``, its int32 view): light-local
+    and world boxes, children or a leaf's records, cluster."""
+    for k in range(nodes.shape[0]):
+        for c in range(6):
+            nodes[k, c] = box[k, c]
+            nodes[k, 6 + c] = wbox[k, c]
+        if child[k, 0] < 0:
+            links[k, LINK], links[k, LINK + 1] = -1 - span[k, 0], span[k, 1]
+        else:
+            links[k, LINK], links[k, LINK + 1] = child[k, 0], child[k, 1]
+        links[k, LINK + 2] = cluster[k]
+        links[k, LINK + 3] = 0
+
+
+@njit(cache=True, nogil=True)
+def _planes(i0, i1, vert, corner, clip, out):
+    """Rows ``i0 .. i1 - 1`` of the (T, 6) light-local planes and culling bounds ``out`` of the triangles (see
+    :class:`Hierarchy`)."""
+    for i in range(i0, i1):
         v0, v1, v2 = corner[i, 0], corner[i, 1], corner[i, 2]
         e10, e11, e12 = vert[v1, 0] - vert[v0, 0], vert[v1, 1] - vert[v0, 1], vert[v1, 2] - vert[v0, 2]
         e20, e21, e22 = vert[v2, 0] - vert[v0, 0], vert[v2, 1] - vert[v0, 1], vert[v2, 2] - vert[v0, 2]
@@ -390,7 +405,6 @@ def _planes(vert, corner, clip):
                 sd = na * cx + nb * cy - o
                 lo, hi = min(lo, sd), max(hi, sd)
         out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5] = na, nb, nd, o, lo, hi
-    return out
 
 
 @njit(cache=True, nogil=True)
@@ -444,11 +458,16 @@ def build_hierarchy(tri_world, frame, light_clip, scale, degenerate_area, leaf_s
                      frame, light_clip)
 
 
-@njit(cache=True, nogil=True)
 def _outward32(box):
     """(N, 6) float64 [lo, hi, lo, hi, lo, hi] -> float32 rounded outward (still bounds every point)."""
     out = np.empty(box.shape, np.float32)
-    for n in range(box.shape[0]):
+    for_ranges(_outward32_range, box.shape[0], (box, out), min_size=16384)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _outward32_range(n0, n1, box, out):
+    for n in range(n0, n1):
         for k in range(6):
             x = np.float32(box[n, k])
             if k % 2 == 0 and np.float64(x) > box[n, k]:
@@ -456,7 +475,6 @@ def _outward32(box):
             elif k % 2 == 1 and np.float64(x) < box[n, k]:
                 x = np.nextafter(x, np.float32(np.inf))
             out[n, k] = x
-    return out
 
 
 @njit(cache=True, nogil=True)
@@ -488,6 +506,38 @@ def _cross(vert, corner, i):
     e10, e11, e12 = vert[v1, 0] - vert[v0, 0], vert[v1, 1] - vert[v0, 1], vert[v1, 2] - vert[v0, 2]
     e20, e21, e22 = vert[v2, 0] - vert[v0, 0], vert[v2, 1] - vert[v0, 1], vert[v2, 2] - vert[v0, 2]
     return e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+
+
+@njit(cache=True, nogil=True)
+def _remap_faces(remap, faces):
+    """(T, 3) int32 ``remap[faces]``."""
+    out = np.empty(faces.shape, np.int32)
+    for i in range(faces.shape[0]):
+        for c in range(3):
+            out[i, c] = remap[faces[i, c]]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _renumber(vert, corner):
+    """Vertices renumbered by first use in ``corner`` (T, 3) int32 (unused ones dropped): (V', 3) float64
+    vertices and (T, 3) int32 corners."""
+    new = np.full(vert.shape[0], -1, np.int32)
+    out = np.empty(corner.shape, np.int32)
+    n = 0
+    for i in range(corner.shape[0]):
+        for c in range(3):
+            v = corner[i, c]
+            if new[v] < 0:
+                new[v] = n
+                n += 1
+            out[i, c] = new[v]
+    v_out = np.empty((n, 3))
+    for v in range(vert.shape[0]):
+        if new[v] >= 0:
+            for k in range(3):
+                v_out[new[v], k] = vert[v, k]
+    return v_out, out
 
 
 def _weld(points):
@@ -535,24 +585,35 @@ def _morton_codes(vert, corner, keep):
     own instead of inflating the boxes of every node above the small ones
     near them; the low 60 bits interleave 20 bits per axis.
     """
-    lo, hi = _bounds(vert, corner, keep)
-    return _interleave(vert, corner, keep, lo, np.maximum(hi - lo, 1e-300))
+    parts = -(-len(keep) // BOUNDS_PART)
+    part = np.empty((parts, 6))
+    for_ranges(_bounds, parts, (vert, corner, keep, part))
+    lo, hi = part[:, 0::2].min(axis=0), part[:, 1::2].max(axis=0)
+    out = np.empty(len(keep), np.uint64)
+    for_ranges(_interleave, len(keep), (vert, corner, keep, lo, np.maximum(hi - lo, 1e-300), out), min_size=16384)
+    return out
 
+
+#: triangles per partial box of _bounds (one per parallel item)
+BOUNDS_PART = 65536
 
 #: the code bit that is clear for triangles spanning half the scene or more (see _morton_codes)
 _LARGE_BIT = np.uint64(1) << np.uint64(60)
 
 
 @njit(cache=True, nogil=True)
-def _bounds(vert, corner, keep):
-    lo = np.full(3, np.inf)
-    hi = np.full(3, -np.inf)
-    for i in keep:
-        for c in range(3):
-            for k in range(3):
-                lo[k] = min(lo[k], vert[corner[i, c], k])
-                hi[k] = max(hi[k], vert[corner[i, c], k])
-    return lo, hi
+def _bounds(r0, r1, vert, corner, keep, part):
+    """Rows ``r0 .. r1 - 1`` of ``part`` (P, 6): the box of triangles ``keep[r * BOUNDS_PART:(r + 1) * BOUNDS_PART]``."""
+    for r in range(r0, r1):
+        for k in range(3):
+            part[r, 2 * k], part[r, 2 * k + 1] = np.inf, -np.inf
+        for n in range(r * BOUNDS_PART, min((r + 1) * BOUNDS_PART, keep.shape[0])):
+            i = keep[n]
+            for c in range(3):
+                for k in range(3):
+                    x = vert[corner[i, c], k]
+                    part[r, 2 * k] = min(part[r, 2 * k], x)
+                    part[r, 2 * k + 1] = max(part[r, 2 * k + 1], x)
 
 
 @njit(cache=True, nogil=True)
@@ -568,12 +629,12 @@ def _spread(x):
 
 
 @njit(cache=True, nogil=True)
-def _interleave(vert, corner, keep, lo, span):
-    """(n,) uint64 codes (see :func:`_morton_codes`) of triangles ``keep`` in the box ``lo + [0, span]``."""
-    out = np.empty(keep.shape[0], np.uint64)
+def _interleave(n0, n1, vert, corner, keep, lo, span, out):
+    """Items ``n0 .. n1 - 1`` of ``out`` (n,) uint64: the codes (see :func:`_morton_codes`) of triangles ``keep``
+    in the box ``lo + [0, span]``."""
     top = float((1 << 20) - 1)
     size = max(span[0], span[1], span[2])
-    for n in range(keep.shape[0]):
+    for n in range(n0, n1):
         i = keep[n]
         code = np.uint64(0)
         extent = 0.0
@@ -585,7 +646,6 @@ def _interleave(vert, corner, keep, lo, span):
             extent = max(extent, max(x0, x1, x2) - min(x0, x1, x2))
         # spanning half the scene or more: first, in a subtree of their own
         out[n] = code if extent >= 0.5 * size else _LARGE_BIT | code
-    return out
 
 
 #: fewest points a walk reorders along a Morton curve (fewer: the sort costs more than the cache misses it saves)
@@ -648,19 +708,22 @@ def _twins(corner, n_vert):
 
     Twins are paired only where exactly two half-edges share an undirected
     edge and run in opposite directions.  Half-edges are bucketed by their
-    smaller vertex (a counting sort, linear time); each bucket is tiny and
-    the buckets are paired in parallel (:func:`.parallel.for_ranges`).
+    smaller vertex (a counting sort, linear time) with their larger vertex and
+    direction beside them, so pairing reads each bucket contiguously; each
+    bucket is tiny and the buckets are paired in parallel
+    (:func:`.parallel.for_ranges`).
     """
-    start, bucket = _half_edge_buckets(corner, n_vert)
+    start, bucket, other, forward = _half_edge_buckets(corner, n_vert)
     twin = np.full((corner.shape[0], 3), -1, np.int32)
-    for_ranges(_pair_buckets, n_vert, (corner, start, bucket, twin), min_size=1024)
+    for_ranges(_pair_buckets, n_vert, (start, bucket, other, forward, twin), min_size=1024)
     return twin
 
 
 @njit(cache=True, nogil=True)
 def _half_edge_buckets(corner, n_vert):
     """Counting sort of the half-edges ``3 i + k`` by their smaller vertex: bucket ``v`` is
-    ``bucket[start[v]:start[v + 1]]``."""
+    ``bucket[start[v]:start[v + 1]]``, with each half-edge's larger vertex in ``other`` and whether it runs
+    from the smaller to the larger in ``forward``."""
     n = corner.shape[0]
     start = np.zeros(n_vert + 1, np.int64)
     for i in range(n):
@@ -670,36 +733,36 @@ def _half_edge_buckets(corner, n_vert):
         start[v + 1] += start[v]
     fill = start[:-1].copy()
     bucket = np.empty(3 * n, np.int64)
+    other = np.empty(3 * n, np.int32)
+    forward = np.empty(3 * n, np.bool_)
     for i in range(n):
         for k in range(3):
-            v = min(corner[i, k], corner[i, (k + 1) % 3])
-            bucket[fill[v]] = 3 * i + k
+            a, b = corner[i, k], corner[i, (k + 1) % 3]
+            v = min(a, b)
+            x = fill[v]
+            bucket[x] = 3 * i + k
+            other[x] = max(a, b)
+            forward[x] = a < b
             fill[v] += 1
-    return start, bucket
+    return start, bucket, other, forward
 
 
 @njit(cache=True, nogil=True)
-def _pair_buckets(v0, v1, corner, start, bucket, twin):
+def _pair_buckets(v0, v1, start, bucket, other, forward, twin):
     """Twins of the half-edges in buckets ``v0 .. v1 - 1`` (see :func:`_twins`)."""
     for v in range(v0, v1):
         s, e = start[v], start[v + 1]
         for x in range(s, e):
-            h0 = bucket[x]
-            i0, k0 = h0 // 3, h0 % 3
-            a0, b0 = corner[i0, k0], corner[i0, (k0 + 1) % 3]
-            other = max(a0, b0)
             mate, count = -1, 0
             for y in range(s, e):
-                h1 = bucket[y]
-                i1, k1 = h1 // 3, h1 % 3
-                if max(corner[i1, k1], corner[i1, (k1 + 1) % 3]) == other:
+                if other[y] == other[x]:
                     count += 1
-                    if h1 != h0:
-                        mate = h1
-            if count == 2:
-                i1, k1 = mate // 3, mate % 3
-                if corner[i1, (k1 + 1) % 3] == a0 and i1 != i0:
-                    twin[i0, k0] = i1
+                    if y != x:
+                        mate = y
+            # exactly two, in opposite directions (a zero-length edge never is: its triangle is degenerate)
+            if count == 2 and forward[mate] != forward[x] and bucket[mate] // 3 != bucket[x] // 3:
+                h0 = bucket[x]
+                twin[h0 // 3, h0 % 3] = bucket[mate] // 3
 
 
 @njit(cache=True, nogil=True)
