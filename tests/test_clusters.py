@@ -22,6 +22,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import lightbuffer_viz as lb
+import lightbuffer_viz.engine.hierarchy_occlusion as ho
 from lightbuffer_viz import config
 from lightbuffer_viz.engine.bits import rows_to_bool
 from lightbuffer_viz.engine.hierarchy import ORDER_MIN, build_hierarchy, build_topology, spatial_order
@@ -460,9 +461,18 @@ def test_rows_do_not_depend_on_how_the_meshes_are_split_ordered_or_wound():
         assert st_[:, STAT_CLUSTERS].sum() > 0
 
 
-def test_results_do_not_depend_on_the_order_of_the_points():
-    """Many points are walked along a Morton curve (``spatial_order``), few in their own order: the rows and
-    counters of each point are the same either way, and come back in the points' order."""
+def test_results_do_not_depend_on_the_order_of_the_points(monkeypatch):
+    """Many points over a large tree are walked along a Morton curve (``spatial_order``), few in their own
+    order: the rows and counters of each point are the same either way, and come back in the points' order.
+    (The tree here is small; the threshold is lowered so that its walks reorder.)"""
+    calls = []
+
+    def counted(points):
+        calls.append(len(points))
+        return spatial_order(points)
+
+    monkeypatch.setattr(ho, "ORDER_TRIANGLES", 0)
+    monkeypatch.setattr(ho, "spatial_order", counted)
     sph = sphere((0, 0, 2.0), 1.2, (48, 24))
     boxes = random_boxes(6, 48)
     scene = lb.Scene([GROUND, sph, boxes], [disk(16)])
@@ -478,6 +488,7 @@ def test_results_do_not_depend_on_the_order_of_the_points():
     back = np.random.default_rng(51).permutation(len(pts))
     r2, s2 = kernel_rows(setup, pts[back])
     assert np.array_equal(r2, rows[back]) and np.array_equal(s2, stats[back])
+    assert calls.count(len(pts)) == 2  # the two walks of every point were reordered
 
 
 def test_spatial_order_is_a_permutation_along_the_points_box():

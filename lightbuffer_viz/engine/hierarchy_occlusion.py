@@ -47,6 +47,10 @@ from .winding import fill_grid, fill_samples
 #: fewest points per parallel range (each range owns its scratch arrays)
 TASK = 64
 
+#: fewest triangles of a hierarchy whose walks reorder their points (in_order): below, the tree stays in cache
+#: and the reordering only costs (the paper-like scene, 1,266 triangles: 0.44 µs a point, 0.1 µs of it reordering)
+ORDER_TRIANGLES = 65536
+
 #: ranges per thread when the points are walked in Morton order (in_order): a shadow's expensive points sit
 #: together, and with the default eight ranges one thread was left with them (CPU / wall 1.4 of 2)
 ORDERED_RANGES = 32
@@ -729,18 +733,21 @@ def hierarchy_visibility(points, h, lux, tol, out_rows, out_stats):
     out_stats : (N, N_STATS) int64
         Output: the counters of :func:`points_visibility` per point.
     """
-    in_order(_walk_range, points, out_rows, out_stats, (h, lux, tol), min_size=TASK)
+    in_order(_walk_range, points, out_rows, out_stats, (h, lux, tol), min_size=TASK,
+             reorder=h.plane.shape[0] >= ORDER_TRIANGLES)
 
 
-def in_order(kernel, points, out_rows, out_stats, args, min_size):
+def in_order(kernel, points, out_rows, out_stats, args, min_size, reorder=True):
     """``kernel(n0, n1, points, *args, out_rows, out_stats)`` in parallel (:func:`.parallel.for_ranges`), over
     the points taken along a Morton curve (:func:`.hierarchy.spatial_order`) when there are many; the outputs
     are written in the points' own order.
 
-    Reordering costs about 0.1 µs a point (sort, gather, scatter: random memory accesses); a walk for an
-    area light costs microseconds to tens of them, a point light's grid query about as much as the reordering.
+    Reordering costs about 0.1 µs a point (sort, gather, scatter: random memory accesses); it pays where
+    the tree does not fit in cache (``reorder``: the walk reorders for hierarchies of ``ORDER_TRIANGLES``
+    triangles or more) and a query costs microseconds; a point light's grid query costs about as much as the
+    reordering.
     """
-    order = spatial_order(points)
+    order = spatial_order(points) if reorder else None
     if order is None:
         for_ranges(kernel, points.shape[0], (points, *args, out_rows, out_stats), min_size=min_size)
         return
