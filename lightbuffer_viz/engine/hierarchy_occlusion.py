@@ -21,7 +21,9 @@ child first, with the point's visible luxel bits in hand:
    is strictly on one side of every triangle is filled as one polygon: its
    boundary's winding number (:mod:`.winding`).
 4. Otherwise a node is opened; a leaf's triangles are culled by their plane
-   (``p`` and the whole light on one side), then projected with homogeneous
+   (``p`` and the whole light on one side; on a closed solid whose box
+   ``p`` lies outside, also ``p`` strictly behind the plane: back-face
+   culling, exact by the solid's winding number), then projected with homogeneous
    clipping (:mod:`.project`) and scan-converted (:mod:`.scan_convert`), as
    in the light-buffer engine — or, while the segments decide or when the
    leaf's footprint holds at most ``LEAF_RAYS`` visible luxels, tested
@@ -48,7 +50,8 @@ from .winding import fill_grid, fill_samples
 TASK = 64
 
 #: fewest triangles of a hierarchy whose walks reorder their points (in_order): below, the tree stays in cache
-#: and the reordering only costs (the paper-like scene, 1,266 triangles: 0.44 µs a point, 0.1 µs of it reordering)
+#: and the reordering only costs (the paper-like scene, 1,266 triangles: 0.27 µs a point in its own order, 0.38 µs
+#: reordered)
 ORDER_TRIANGLES = 65536
 
 #: ranges per thread when the points are walked in Morton order (in_order): a shadow's expensive points sit
