@@ -101,9 +101,13 @@ def _check_luxels_panel(scene, point, p, col, pattern, engine):
     for k in range(occ.n_cells):
         q = np.asarray(occ.get_cell(k).points) - twin.center
         drawn_polys.append(np.column_stack([q @ twin.u, q @ twin.v]))
-    if len(info.tested_polygons):  # triangles tested against a few luxels' segments, drawn by their images
+    # triangles tested against a few luxels' segments, drawn by their images on the luxels' rectangle (a tested
+    # triangle of a leaf whose footprint holds live luxels may itself have no image there: nothing to draw)
+    images = [q for q in info.tested_polygons if len(q) >= 3]
+    assert ("tested" in ren.actors) == bool(images)
+    if images:
         tested = ren.actors["tested"].mapper.dataset
-        assert tested.n_cells == len([q for q in info.tested_polygons if len(q) >= 3])
+        assert tested.n_cells == len(images)
         for k in range(tested.n_cells):
             q = np.asarray(tested.get_cell(k).points) - twin.center
             drawn_polys.append(np.column_stack([q @ twin.u, q @ twin.v]))
@@ -124,7 +128,8 @@ def _check_luxels_panel(scene, point, p, col, pattern, engine):
         n_edges = sum(len(o) for o in info.cluster_outlines)
         assert n_edges == info.stats[STAT_EDGES] and len(info.clusters) == info.stats[STAT_CLUSTERS] > 0
         assert (f"{len(info.clusters)} clusters filled ({n_edges} edges), {len(info.candidates)} leaf triangles:\n"
-                f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels") in title
+                f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels, "
+                f"{len(info.candidates) - len(info.scanned) - len(info.tested)} skipped\n") in title
         assert labels[2] == f"cluster outline (filled by winding number) ({len(info.clusters)})"
         assert labels[3] == f"leaf triangle projected from the point ({len(info.scanned)})"
         if len(info.tested):

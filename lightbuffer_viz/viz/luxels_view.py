@@ -234,9 +234,11 @@ def title_text(pattern: str, light: AreaLight, point: ArrayLike, info: Explanati
             f"light {name} seen from the point ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f})\n")
     if info.engine == "clusters":
         n_edges = sum(len(o) for o in info.cluster_outlines)
+        # skipped: culled by their plane or as a closed solid's back face, or projected to nothing
         return (head + f"clusters engine: {len(info.clusters)} clusters filled ({n_edges} edges), "
                 f"{len(info.candidates)} leaf triangles:\n"
-                f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels\n"
+                f"{len(info.scanned)} projected, {len(info.tested)} tested against a few luxels, "
+                f"{len(info.candidates) - len(info.scanned) - len(info.tested)} skipped\n"
                 f"hiding luxels: {count(len(info.covering), 'leaf triangle')} and "
                 f"{count(int(np.count_nonzero(info.cluster_hid)), 'cluster')}")
     return head + (f"light buffer: {len(info.candidates)} candidate triangles, {len(info.scanned)} projected, "
