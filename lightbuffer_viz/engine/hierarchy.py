@@ -334,21 +334,31 @@ def _solids(twin):
 
 
 @njit(cache=True, nogil=True)
+def _box_empty(box, r):
+    """Row ``r`` of (N, 6) boxes ``[lo, hi, lo, hi, lo, hi]`` made empty (every low +inf, every high -inf)."""
+    for k in range(3):
+        box[r, 2 * k] = np.inf
+        box[r, 2 * k + 1] = -np.inf
+
+
+@njit(cache=True, nogil=True)
+def _box_add(box, r, vert, v):
+    """Row ``r`` of (N, 6) boxes grown to hold point ``vert[v]``."""
+    for k in range(3):
+        box[r, 2 * k] = min(box[r, 2 * k], vert[v, k])
+        box[r, 2 * k + 1] = max(box[r, 2 * k + 1], vert[v, k])
+
+
+@njit(cache=True, nogil=True)
 def _solid_boxes(solid, n_solid, vert, corner):
     """(S, 6) boxes of the solids' vertices (in ``vert``'s coordinates)."""
     box = np.empty((n_solid, 6))
     for s in range(n_solid):
-        for k in range(3):
-            box[s, 2 * k] = np.inf
-            box[s, 2 * k + 1] = -np.inf
+        _box_empty(box, s)
     for i in range(solid.shape[0]):
-        s = solid[i]
-        if s >= 0:
+        if solid[i] >= 0:
             for c in range(3):
-                v = corner[i, c]
-                for k in range(3):
-                    box[s, 2 * k] = min(box[s, 2 * k], vert[v, k])
-                    box[s, 2 * k + 1] = max(box[s, 2 * k + 1], vert[v, k])
+                _box_add(box, solid[i], vert, corner[i, c])
     return box
 
 
@@ -414,15 +424,10 @@ def _leaf_boxes(child, span, vert, corner):
     box = np.empty((n_nodes, 6))
     for node in range(n_nodes - 1, -1, -1):
         if child[node, 0] < 0:
-            for k in range(3):
-                box[node, 2 * k] = np.inf
-                box[node, 2 * k + 1] = -np.inf
+            _box_empty(box, node)
             for i in range(span[node, 0], span[node, 1]):
                 for c in range(3):
-                    v = corner[i, c]
-                    for k in range(3):
-                        box[node, 2 * k] = min(box[node, 2 * k], vert[v, k])
-                        box[node, 2 * k + 1] = max(box[node, 2 * k + 1], vert[v, k])
+                    _box_add(box, node, vert, corner[i, c])
         else:
             l, r = child[node, 0], child[node, 1]
             for k in range(3):
@@ -437,15 +442,10 @@ def _chunk_boxes(vert, edges, chunk):
     n = (edges.shape[0] + chunk - 1) // chunk
     out = np.empty((n, 6))
     for c in range(n):
-        for k in range(3):
-            out[c, 2 * k] = np.inf
-            out[c, 2 * k + 1] = -np.inf
+        _box_empty(out, c)
         for e in range(c * chunk, min((c + 1) * chunk, edges.shape[0])):
             for end in range(2):
-                v = edges[e, end]
-                for k in range(3):
-                    out[c, 2 * k] = min(out[c, 2 * k], vert[v, k])
-                    out[c, 2 * k + 1] = max(out[c, 2 * k + 1], vert[v, k])
+                _box_add(out, c, vert, edges[e, end])
     return out
 
 
@@ -605,15 +605,10 @@ _LARGE_BIT = np.uint64(1) << np.uint64(60)
 def _bounds(r0, r1, vert, corner, keep, part):
     """Rows ``r0 .. r1 - 1`` of ``part`` (P, 6): the box of triangles ``keep[r * BOUNDS_PART:(r + 1) * BOUNDS_PART]``."""
     for r in range(r0, r1):
-        for k in range(3):
-            part[r, 2 * k], part[r, 2 * k + 1] = np.inf, -np.inf
+        _box_empty(part, r)
         for n in range(r * BOUNDS_PART, min((r + 1) * BOUNDS_PART, keep.shape[0])):
-            i = keep[n]
             for c in range(3):
-                for k in range(3):
-                    x = vert[corner[i, c], k]
-                    part[r, 2 * k] = min(part[r, 2 * k], x)
-                    part[r, 2 * k + 1] = max(part[r, 2 * k + 1], x)
+                _box_add(part, r, vert, corner[keep[n], c])
 
 
 @njit(cache=True, nogil=True)
