@@ -587,6 +587,45 @@ def test_topology_keeps_every_triangle_exactly_with_its_vertices_renumbered():
     assert len(top.solid_box) == 1 and (top.solid == 0).all()  # still one closed surface
 
 
+def test_cluster_boundaries_are_their_unmatched_edges_in_chains():
+    """Each cluster's boundary is exactly the multiset of its triangles' directed edges whose reverse is not also
+    one of them (counted naively here, on a closed sphere and a sheet with holes, both manifold), and the build
+    orders it in chains: where every boundary vertex has one edge out, the edges break chain (an edge not
+    starting where the one before ended) exactly once per boundary loop."""
+    sheet = plane((0, 0, 2.5), (0.2, -0.1, 1), (4, 4), (30, 30))
+    c = sheet.triangles().mean(axis=1)
+    keep = (np.hypot(c[:, 0] + 1, c[:, 1] + 1) > 0.5) & (np.random.default_rng(5).random(len(c)) > 0.03)
+    checked = 0
+    for mesh in (sphere((0, 0, 2.0), 1.0, (48, 24)), lb.Mesh(sheet.vertices, sheet.faces[keep])):
+        top = build_topology(mesh.vertices, mesh.faces, 5.0, config.DEGENERATE_AREA)
+        for node in np.nonzero(top.cluster >= 0)[0]:
+            k = top.cluster[node]
+            tri = top.corner[top.span[node, 0]:top.span[node, 1]]
+            half = {}
+            for a, b in np.stack([tri, np.roll(tri, -1, axis=1)], axis=2).reshape(-1, 2).tolist():
+                if half.get((b, a), 0) > 0:
+                    half[(b, a)] -= 1
+                else:
+                    half[(a, b)] = half.get((a, b), 0) + 1
+            naive = sorted(e for e, n in half.items() for _ in range(n))
+            got = top.edges[top.edge_offsets[k]:top.edge_offsets[k + 1]]
+            assert sorted(map(tuple, got.tolist())) == naive
+            if len(got) == 0 or len(set(got[:, 0].tolist())) < len(got):
+                continue
+            nxt = dict(got.tolist())  # one edge out of every boundary vertex: follow the loops naively
+            loops, seen = 0, set()
+            for v in nxt:
+                if v not in seen:
+                    loops += 1
+                    while v not in seen:
+                        seen.add(v)
+                        v = nxt[v]
+            breaks = 1 + int(np.sum(got[1:, 0] != got[:-1, 1]))
+            assert breaks == loops
+            checked += 1
+    assert checked > 100
+
+
 def test_solids_are_the_closed_consistently_wound_components():
     """A box is one solid; a box with a face missing, one triangle flipped, or doubled (every edge shared by four
     triangles) is none; a torus is one; an open bowl none."""

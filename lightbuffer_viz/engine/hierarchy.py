@@ -257,7 +257,7 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     edge_offsets = np.zeros(len(nodes) + 1, np.int64)
     np.cumsum(counts[nodes], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
-    for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, edge_offsets, edges), min_size=1024)
+    for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, len(vert), edge_offsets, edges), min_size=1024)
     solid, n_solid = _solids(twin)
     solid_box = _solid_boxes(solid, n_solid, vert, corner)
     return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges, solid, solid_box)
@@ -874,8 +874,17 @@ def _cones(k0, k1, nodes, span, normals, wbox, cone):
 
 
 @njit(cache=True, nogil=True)
-def _fill_edges(n0, n1, span, cluster, twin, corner, edge_offsets, edges):
-    """The boundary edges of the clusters among nodes ``n0 .. n1 - 1`` (each writes its own rows)."""
+def _fill_edges(n0, n1, span, cluster, twin, corner, n_vert, edge_offsets, edges):
+    """The boundary edges of the clusters among nodes ``n0 .. n1 - 1`` (each writes its own rows), in chains."""
+    longest = 0
+    for node in range(n0, n1):
+        k = cluster[node]
+        if k >= 0:
+            longest = max(longest, edge_offsets[k + 1] - edge_offsets[k])
+    head = np.full(n_vert, -1, np.int64)
+    link = np.empty(longest, np.int64)
+    taken = np.empty(longest, np.bool_)
+    out = np.empty((longest, 2), np.int32)
     for node in range(n0, n1):
         k = cluster[node]
         if k < 0:
@@ -889,3 +898,36 @@ def _fill_edges(n0, n1, span, cluster, twin, corner, edge_offsets, edges):
                     edges[m, 0] = corner[i, j]
                     edges[m, 1] = corner[i, (j + 1) % 3]
                     m += 1
+        _chain(edges, edge_offsets[k], m, head, link, taken, out)
+
+
+@njit(cache=True, nogil=True)
+def _chain(edges, e0, e1, head, link, taken, out):
+    """Reorder the directed edges ``e0 .. e1 - 1`` (a 1-cycle) so that each edge starts, where it can, at the
+    vertex the one before it ends at: the fill then projects one vertex per edge (:mod:`.winding`).
+
+    Greedy: follow the first edge not yet taken out of the current end; where there is none (back at a
+    chain's start), start a new chain at the first edge not taken.  The set of edges is unchanged, so every
+    winding number is too.  Scratch: ``head`` (V,) int64, all -1 on entry and on return (per vertex, its
+    first edge out not taken); ``link`` (>= n,) int64 (the next edge out of the same vertex); ``taken``
+    (>= n,) bool; ``out`` (>= n, 2) int32.
+    """
+    n = e1 - e0
+    for q in range(n - 1, -1, -1):  # each vertex's edges out, in the cluster's own order
+        v = edges[e0 + q, 0]
+        link[q] = head[v]
+        head[v] = q
+        taken[q] = False
+    cur, first = -1, 0  # the edge just taken; every edge before `first` is taken
+    for q in range(n):
+        nxt = head[edges[e0 + cur, 1]] if cur >= 0 else -1
+        if nxt < 0:
+            while taken[first]:
+                first += 1
+            nxt = first  # the first of its vertex's edges not taken, so the head of that vertex's list
+        head[edges[e0 + nxt, 0]] = link[nxt]
+        taken[nxt] = True
+        out[q, 0], out[q, 1] = edges[e0 + nxt, 0], edges[e0 + nxt, 1]
+        cur = nxt
+    for q in range(n):
+        edges[e0 + q, 0], edges[e0 + q, 1] = out[q, 0], out[q, 1]

@@ -12,7 +12,8 @@ downward ``-1`` (half-open in ``y``, so an edge chain through a vertex on the
 line is counted once).  Each edge adds one entry to a difference array;
 one pass over the touched rows turns the sums into masks.  Cost: one
 projection per edge end plus the rows an edge spans; edges that cross no
-luxel row (most, on a fine mesh) cost two divisions.
+luxel row (most, on a fine mesh) cost one division: the build orders a
+cluster's boundary in chains, so an edge's start is the end just projected.
 """
 
 import numpy as np
@@ -56,6 +57,7 @@ def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy
     x0, y0 = lattice[0], lattice[1]
     idx, idy = 1.0 / lattice[2], 1.0 / lattice[3]
     jlo, jhi = gy, -1
+    prev, db, ib, yb = -1, 0.0, 0.0, 0.0  # the vertex last projected, its depth, 1 / (dp - d) and row coordinate
     for c in range(e0 // chunk, (e1 - 1) // chunk + 1 if e1 > e0 else e0 // chunk):
         c0, c1 = max(e0, c * chunk), min(e1, (c + 1) * chunk)
         d0, d1 = float(chunk_box[c, 4]), float(chunk_box[c, 5])
@@ -76,19 +78,24 @@ def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy
                 continue
         for e in range(c0, c1):
             va, vb = edges[e, 0], edges[e, 1]
-            da, db = vert[va, 2], vert[vb, 2]
-            ia, ib = 1.0 / (dp - da), 1.0 / (dp - db)
-            # row-index coordinates (y - y0) / dy - 0.5 of the two projected ends
-            ya = ((vert[va, 1] * dp - pb * da) * ia - y0) * idy - 0.5
+            # row-index coordinates (y - y0) / dy - 0.5 of the two projected ends; a chained edge starts where
+            # the one before ended (hierarchy._chain), whose end is already projected (the same arithmetic)
+            if va == prev:
+                da, ia, ya = db, ib, yb
+            else:
+                da = vert[va, 2]
+                ia = 1.0 / (dp - da)
+                ya = ((vert[va, 1] * dp - pb * da) * ia - y0) * idy - 0.5
+            db = vert[vb, 2]
+            ib = 1.0 / (dp - db)
             yb = ((vert[vb, 1] * dp - pb * db) * ib - y0) * idy - 0.5
-            if ya == yb:
+            prev = vb
+            # rows j with lo <= j < hi, that is ceil(lo) <= j < ceil(hi) (none when ya == yb), inside the grid
+            lo, hi = np.ceil(min(ya, yb)), np.ceil(max(ya, yb))
+            if lo == hi or hi <= 0.0 or lo > gy - 1.0:
                 continue
-            lo, hi = min(ya, yb), max(ya, yb)
-            # rows j with lo <= j < hi
-            j0 = max(int(np.ceil(max(lo, -1.0))), 0)
-            j1 = min(int(np.ceil(min(hi, gy + 1.0))) - 1, gy - 1)
-            if j0 > j1:
-                continue
+            j0 = 0 if lo < 0.0 else int(lo)
+            j1 = gy - 1 if hi > gy else int(hi) - 1
             xa = ((vert[va, 0] * dp - pa * da) * ia - x0) * idx - 0.5
             xb = ((vert[vb, 0] * dp - pa * db) * ib - x0) * idx - 0.5
             sign = 1 if yb > ya else -1
@@ -129,12 +136,19 @@ def fill_samples(vert, edges, e0, e1, pa, pb, dp, samples, lattice, gy, rows, wi
     y0, dy = lattice[1], lattice[3]
     gx = samples.shape[1]
     jlo, jhi = gy, -1
+    prev, db, ib, yb = -1, 0.0, 0.0, 0.0  # as in fill_grid: the end of a chained edge is projected once
     for e in range(e0, e1):
         va, vb = edges[e, 0], edges[e, 1]
-        da, db = vert[va, 2], vert[vb, 2]
-        ia, ib = 1.0 / (dp - da), 1.0 / (dp - db)
-        ya = (vert[va, 1] * dp - pb * da) * ia
+        if va == prev:
+            da, ia, ya = db, ib, yb
+        else:
+            da = vert[va, 2]
+            ia = 1.0 / (dp - da)
+            ya = (vert[va, 1] * dp - pb * da) * ia
+        db = vert[vb, 2]
+        ib = 1.0 / (dp - db)
         yb = (vert[vb, 1] * dp - pb * db) * ib
+        prev = vb
         if ya == yb:
             continue
         lo, hi = min(ya, yb), max(ya, yb)
