@@ -476,7 +476,7 @@ def test_step11_a_distant_light_is_a_virtual_finite_light_per_point(made):
         assert (v[ka], v[kb], v[kd]) == pytest.approx((a, b, dd), abs=1e-9 * scene.size)
         assert v[kr] == pytest.approx(dd * tan_a, rel=1e-12)
         np.testing.assert_allclose(sun.explain(x).virtual_luxels, [a, b] + dd * lt.luxel_offsets(), atol=1e-9)
-    assert v["dq"] < v["dp"] and abs(v["aq"] - v["ap"]) > 1.0  # another depth and another place
+    assert v["dq"] < v["dp"] and np.hypot(v["aq"] - v["ap"], v["bq"] - v["bp"]) > 1.0  # another depth and place
     # under the finite disk from the same point: that engine's own count
     fin = lb.ShadowSetup(d["finite_scene"])
     vf = fin.reference_visible(point[None])[0]

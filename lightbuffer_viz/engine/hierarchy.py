@@ -78,9 +78,11 @@ class Topology(NamedTuple):
         rounded outward.
     cluster : (N,) int32
         Index of the node's cluster record, or -1 when the node is no cluster.
-    cone : (C, 9) float64
+    cone : (C, 10) float64
         Per cluster: unit normal-cone axis (world), ``cos`` and ``sin`` of its
-        half-angle, the centre (3) and radius of a sphere around the node (world).
+        half-angle, the centre (3) of the node's world box, the largest
+        distance ``|n_t . (c - x)|`` of that centre from a triangle's plane,
+        and the radius of a sphere about it around the box.
     edge_offsets : (C + 1,) int64
         Cluster ``k``'s boundary edges are ``edges[edge_offsets[k]:edge_offsets[k+1]]``.
     edges : (E, 2) int32
@@ -252,8 +254,8 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     cluster = np.full(n_nodes, -1, np.int32)
     nodes = np.nonzero(is_cluster)[0]
     cluster[nodes] = np.arange(len(nodes), dtype=np.int32)
-    cone = np.empty((len(nodes), 9))
-    for_ranges(_cones, len(nodes), (nodes, span, normals, wbox, cone), min_size=256)
+    cone = np.empty((len(nodes), 10))
+    for_ranges(_cones, len(nodes), (nodes, span, normals, wbox, vert, corner, cone), min_size=256)
     edge_offsets = np.zeros(len(nodes) + 1, np.int64)
     np.cumsum(counts[nodes], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
@@ -853,9 +855,9 @@ def _cluster_counts(n0, n1, span, normals, twin, min_cluster, max_edges, counts)
 
 
 @njit(cache=True, nogil=True)
-def _cones(k0, k1, nodes, span, normals, wbox, cone):
-    """``cone[k0:k1]`` (C, 9) per cluster node: cone axis, cos and sin of its half-angle, bounding sphere
-    (see Topology)."""
+def _cones(k0, k1, nodes, span, normals, wbox, vert, corner, cone):
+    """``cone[k0:k1]`` (C, 10) per cluster node: cone axis, cos and sin of its half-angle, a centre, the
+    farthest any of the node's triangles' planes passes from it and a radius around it (see Topology)."""
     for k in range(k0, k1):
         node = nodes[k]
         ax, ay, az, cmin = _axis_and_spread(normals, span[node, 0], span[node, 1])
@@ -864,13 +866,22 @@ def _cones(k0, k1, nodes, span, normals, wbox, cone):
         cone[k, 0], cone[k, 1], cone[k, 2] = ax, ay, az
         cone[k, 3] = c
         cone[k, 4] = np.sqrt(max(0.0, 1.0 - c * c))
-        # a sphere around the node's (outward-rounded) world box, its radius enlarged against rounding
+        # the centre of the node's (outward-rounded) world box
         cx = 0.5 * (float(wbox[node, 0]) + float(wbox[node, 1]))
         cy = 0.5 * (float(wbox[node, 2]) + float(wbox[node, 3]))
         cz = 0.5 * (float(wbox[node, 4]) + float(wbox[node, 5]))
-        ex, ey, ez = float(wbox[node, 1]) - cx, float(wbox[node, 3]) - cy, float(wbox[node, 5]) - cz
         cone[k, 5], cone[k, 6], cone[k, 7] = cx, cy, cz
-        cone[k, 8] = np.sqrt(ex * ex + ey * ey + ez * ez) * (1.0 + 1e-12)
+        # |n_t . (c - x)| over the triangles t and their corners x: how far the planes pass from the centre
+        # (on a smooth patch far less than the box's radius), enlarged against rounding
+        far = 0.0
+        for t in range(span[node, 0], span[node, 1]):
+            for j in range(3):
+                v = corner[t, j]
+                far = max(far, abs(normals[t, 0] * (cx - vert[v, 0]) + normals[t, 1] * (cy - vert[v, 1])
+                                   + normals[t, 2] * (cz - vert[v, 2])))
+        cone[k, 8] = far * (1.0 + 1e-9)
+        ex, ey, ez = float(wbox[node, 1]) - cx, float(wbox[node, 3]) - cy, float(wbox[node, 5]) - cz
+        cone[k, 9] = np.sqrt(ex * ex + ey * ey + ez * ez) * (1.0 + 1e-12)
 
 
 @njit(cache=True, nogil=True)

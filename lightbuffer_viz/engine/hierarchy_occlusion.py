@@ -363,20 +363,23 @@ def _facing(cone, k, wx, wy, wz, tol):
     """+1 (-1) when the world point is provably strictly in front of (behind) every triangle of cluster ``k``,
     else 0.
 
-    With the normal cone (axis ``n``, half-angle ``α``) and the sphere around
-    the node (centre ``c``, radius ``r``), ``v = p - c`` at angle ``θ`` from
-    ``n``: every triangle's ``n_t · (p - x) >= |v| cos(θ + α) - r`` and
-    ``<= |v| cos(θ - α) + r``.
+    With the normal cone (axis ``n``, half-angle ``α``), a centre ``c`` and
+    ``δ``, the farthest any triangle's plane passes from ``c``, and ``v = p - c``
+    at angle ``θ`` from ``n``: for a point ``x`` of triangle ``t``,
+    ``n_t · (p - x) = n_t · v + n_t · (c - x)``, so it is ``>= |v| cos(θ + α) - δ``
+    and ``<= |v| cos(θ - α) + δ``.  A point inside the sphere of radius ``r``
+    about ``c`` around the node's box is not tested (0): it is near or among
+    the cluster's triangles, where the fill's image is ill-conditioned.
     """
     ca, sa = cone[k, 3], cone[k, 4]
     vx, vy, vz = wx - cone[k, 5], wy - cone[k, 6], wz - cone[k, 7]
-    r = cone[k, 8]
+    far, r = cone[k, 8], cone[k, 9]
     length2 = vx * vx + vy * vy + vz * vz
     if not length2 > r * r:
         return 0
     along = cone[k, 0] * vx + cone[k, 1] * vy + cone[k, 2] * vz
     across = np.sqrt(max(0.0, length2 - along * along))
-    margin = r + tol.slack * tol.scale + 1e-12 * np.sqrt(length2)
+    margin = far + tol.slack * tol.scale + 1e-12 * np.sqrt(length2)
     if along * ca - across * sa > margin:
         return 1
     if -(along * ca + across * sa) > margin:
