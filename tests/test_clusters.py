@@ -626,6 +626,39 @@ def test_cluster_boundaries_are_their_unmatched_edges_in_chains():
     assert checked > 100
 
 
+def test_facing_test_is_never_wrong_and_passes_near_the_silhouette():
+    """Whenever the facing test says a point is strictly in front of (behind) every triangle of a cluster, it is
+    (each triangle's plane checked naively, with its own cross product); and it passes for clusters near a
+    point's silhouette, where the bounding sphere's radius (the bound it used before) cannot."""
+    rng = np.random.default_rng(17)
+    meshes = [sphere((0, 0, 2.0), 1.0, (64, 32)), bump((0, 0, 0.5), (3.0, 3.0), 0.6, (40, 40)), torus((2, 0, 1), 0.8, 0.3)]
+    for mesh in meshes:
+        top = build_topology(mesh.vertices, mesh.faces, 5.0, config.DEGENERATE_AREA)
+        tol = ho.Tolerances(5.0, config.BOUND_SLACK, config.NEAR_PLANE, 0.0)
+        nodes = np.nonzero(top.cluster >= 0)[0]
+        lo, hi = top.vert.min(axis=0), top.vert.max(axis=0)
+        pts = np.vstack([rng.uniform(lo - 1.0, hi + 1.0, (300, 3)), rng.uniform(lo, hi, (100, 3))])
+        said = by_radius = 0
+        for node in nodes[rng.permutation(len(nodes))[:150]]:
+            k = top.cluster[node]
+            tri = top.vert[top.corner[top.span[node, 0]:top.span[node, 1]]]  # (m, 3, 3)
+            normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+            cone = top.cone
+            for p in pts:
+                side = ho._facing(cone, k, p[0], p[1], p[2], tol)
+                if side == 0:
+                    continue
+                said += 1
+                exact = np.einsum("ij,ij->i", normal, p - tri[:, 0])
+                assert (side * exact > 0).all()
+                v = p - cone[k, 5:8]
+                along = v @ cone[k, :3]
+                across = np.sqrt(max(0.0, v @ v - along * along))
+                if abs(along * cone[k, 3] - side * across * cone[k, 4]) <= cone[k, 9]:
+                    by_radius += 1  # |v| cos(θ ± α) within the radius: the radius bound would not have said
+        assert said > 1000 and by_radius > 0
+
+
 def test_solids_are_the_closed_consistently_wound_components():
     """A box is one solid; a box with a face missing, one triangle flipped, or doubled (every edge shared by four
     triangles) is none; a torus is one; an open bowl none."""
