@@ -696,9 +696,31 @@ def test_boxes_skip_their_back_faces_and_match_the_reference(pattern):
     res = check(scene, pts, f"closed boxes, some wound inward ({pattern})", fills=False, penumbra=False)
     h = res.setup.hierarchy
     assert (h.solid[h.tri_index >= len(GROUND.faces)] >= 0).all()  # every box (the casters after the ground)
-    rows, stats = kernel_rows(res.setup, pts, h._replace(solid=np.full_like(h.solid, -1)))
+    rows, stats = kernel_rows(res.setup, pts, h._replace(solid=np.full_like(h.solid, -1),
+                                                          cluster_solid=np.full_like(h.cluster_solid, -1)))
     assert np.array_equal(rows, res.rows)
     assert res.stats[:, STAT_SCANNED].sum() < 0.8 * stats[:, STAT_SCANNED].sum()
+
+
+@pytest.mark.parametrize("pattern", ["grid", "jittered"])
+def test_back_facing_clusters_of_closed_solids_are_skipped_whole(pattern):
+    """Two spheres and a torus (closed and smooth): the walk skips whole the clusters that face away from a
+    point outside their solid's box; the answer is the reference's, bit for bit the walk's without that skip,
+    with fewer clusters filled, and the skip is in a point's explanation."""
+    meshes = [sphere((0, 0, 2.0), 1.0, (48, 24)), torus((2.5, 0, 1.5), 0.8, 0.3, (48, 24)),
+              sphere((-2.2, 1.0, 1.2), 0.7, (32, 16))]
+    scene = lb.Scene([GROUND, *meshes], [disk(pattern=pattern)])
+    cand = np.vstack([ground_points(3000, 31, half=4), surface_points(meshes, 1500, 32, 1e-4 * scene.size,
+                                                                      both_sides=True)])
+    pts = with_penumbra(scene, cand, 800)
+    res = check(scene, pts, f"closed smooth solids ({pattern})")
+    h = res.setup.hierarchy
+    assert (h.cluster_solid >= 0).sum() > 100
+    rows, stats = kernel_rows(res.setup, pts, h._replace(cluster_solid=np.full_like(h.cluster_solid, -1)))
+    assert np.array_equal(rows, res.rows)
+    assert res.stats[:, STAT_CLUSTERS].sum() < 0.8 * stats[:, STAT_CLUSTERS].sum()
+    busiest = pts[np.argmax(res.stats[:, STAT_CLUSTERS])]
+    assert (res.setup.explain(busiest).nodes[:, 1] == ho.NODE_BACK).any()
 
 
 def test_solid_reaching_the_light_plane_is_not_culled():

@@ -207,7 +207,7 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
     """explain(): same visibility as the kernel; every triangle that can hide a luxel was examined (or lies
     in a filled cluster, or in a node whose footprint held only hidden luxels or that no segment to a
     visible luxel meets); the triangles that hid a luxel alone hide exactly what the whole scene hides."""
-    from lightbuffer_viz.engine.hierarchy_occlusion import NODE_HIDDEN, NODE_MISSED
+    from lightbuffer_viz.engine.hierarchy_occlusion import NODE_BACK, NODE_HIDDEN, NODE_MISSED
     from tests.naive import segment_hits
 
     scene = lb.load_scene(Path(__file__).resolve().parent.parent / "data" / "scenes" / "sphere_on_plane.toml")
@@ -217,7 +217,7 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
     pts = np.c_[rng.uniform(-3, 3, (60, 2)), np.full(60, 1e-3)]
     occ = setup.occlusion(pts)
     assert (occ > 0).any() and ((occ > 0) & (occ < 1)).any()
-    filled_somewhere = 0
+    filled_somewhere = backs_skipped = 0
     for p, o in zip(pts, occ):
         info = setup.explain(p)
         assert info.engine == engine
@@ -234,6 +234,16 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
             # may hold occluders of luxels already hidden
             for node in info.nodes[np.isin(info.nodes[:, 1], (NODE_HIDDEN, NODE_MISSED)), 0]:
                 examined |= set(h.tri_index[h.span[node, 0]:h.span[node, 1]].tolist())
+            # a closed solid's back faces skipped whole: every luxel they hide, a triangle facing the point
+            # hides too (checked naively: the back-face argument)
+            tw = setup.tris_world
+            facing = np.einsum("ij,ij->i", np.cross(tw[:, 1] - tw[:, 0], tw[:, 2] - tw[:, 0]), p - tw[:, 0]) > 0
+            for node in info.nodes[info.nodes[:, 1] == NODE_BACK, 0]:
+                back = h.tri_index[h.span[node, 0]:h.span[node, 1]]
+                assert not facing[back].any()
+                assert (hits[:, facing].any(axis=1) >= hits[:, back].any(axis=1)).all()
+                examined |= set(back.tolist())
+                backs_skipped += 1
         if o < 1:  # (an umbra point's walk stops once every luxel is hidden)
             assert set(occluders) <= examined                          # the culling is conservative
         assert set(info.covering) <= set(info.scanned) | set(info.tested)
@@ -251,6 +261,7 @@ def test_explain_reports_the_walk_that_computes_the_result(engine):
             assert info.regions[:, 1].min() >= iy0 and info.regions[:, 1].max() <= iy1
     if engine == "clusters":
         assert filled_somewhere > 0  # the sphere's facing clusters were filled as polygons
+        assert backs_skipped > 0  # and some of its back faces skipped whole
 
 def test_project_always_clip_keeps_exactly_the_part_inside_the_rectangle():
     """A triangle wholly in front of the point is divided directly (its whole image); with ``always_clip`` the

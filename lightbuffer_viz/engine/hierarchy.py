@@ -95,6 +95,8 @@ class Topology(NamedTuple):
         consistently oriented surface (a building, a watertight scan).
     solid_box : (S, 6) float64
         World box ``x_min, x_max, .. z_max`` of each solid's vertices.
+    cluster_solid : (C,) int32
+        Per cluster: the solid every one of its triangles belongs to, or -1.
     """
 
     order: np.ndarray
@@ -109,6 +111,7 @@ class Topology(NamedTuple):
     edges: np.ndarray
     solid: np.ndarray
     solid_box: np.ndarray
+    cluster_solid: np.ndarray
 
 
 class Hierarchy(NamedTuple):
@@ -156,6 +159,10 @@ class Hierarchy(NamedTuple):
         World box of each solid (:class:`Topology`): a point outside it is
         outside the solid, and the walk skips the solid's triangles that
         face away from the point (docs/design.md §9).
+    cluster_solid : (C,) int32
+        Per cluster: its solid (:class:`Topology`), or -1 also where that
+        solid reaches the light plane; the walk skips such a cluster whole
+        when it faces away from a point outside the solid's box.
     """
 
     plane: np.ndarray
@@ -172,6 +179,7 @@ class Hierarchy(NamedTuple):
     chunk_box: np.ndarray
     solid: np.ndarray
     solid_box: np.ndarray
+    cluster_solid: np.ndarray
 
     @property
     def n_nodes(self):
@@ -233,8 +241,8 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     if len(keep) == 0:
         return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
                         np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 6), np.nan, np.float32),
-                        np.full(1, -1, np.int32), np.zeros((0, 9)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32),
-                        np.zeros(0, np.int32), np.zeros((0, 6)))
+                        np.full(1, -1, np.int32), np.zeros((0, 10)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32),
+                        np.zeros(0, np.int32), np.zeros((0, 6)), np.zeros(0, np.int32))
     codes = _morton_codes(vert, all_corners, keep)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
@@ -262,7 +270,19 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, len(vert), edge_offsets, edges), min_size=1024)
     solid, n_solid = _solids(twin)
     solid_box = _solid_boxes(solid, n_solid, vert, corner)
-    return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges, solid, solid_box)
+    return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges, solid, solid_box,
+                    _cluster_solids(solid, span[nodes]))
+
+
+def _cluster_solids(solid, spans):
+    """(C,) int32: the solid of each span ``spans`` (C, 2) of leaf-order triangles when one solid holds all
+    of them, else -1 (no run of ``solid`` changes value inside the span)."""
+    if len(spans) == 0 or len(solid) == 0:
+        return np.full(len(spans), -1, np.int32)
+    changes = np.concatenate([[0], np.cumsum(solid[1:] != solid[:-1])])
+    first = solid[spans[:, 0]]
+    one = (first >= 0) & (changes[spans[:, 1] - 1] == changes[spans[:, 0]])
+    return np.where(one, first, -1).astype(np.int32)
 
 
 def for_light(topology, frame, light_clip):
@@ -288,8 +308,13 @@ def for_light(topology, frame, light_clip):
                top.cluster, nodes, links)
     chunk_box = _outward32(_chunk_boxes(vert, top.edges, EDGE_CHUNK))
     solid = _solids_for_light(top.solid, len(top.solid_box), vert, top.corner)
+    # a cluster's solid survives for this light when the solid does (it is dropped whole or kept whole)
+    alive = np.zeros(len(top.solid_box) + 1, bool)
+    alive[top.solid[solid >= 0]] = True
+    cs = top.cluster_solid
+    cluster_solid = np.where((cs >= 0) & alive[cs], cs, -1).astype(np.int32)
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
-                     top.edges, chunk_box, solid, top.solid_box)
+                     top.edges, chunk_box, solid, top.solid_box, cluster_solid)
 
 
 @njit(cache=True, nogil=True)

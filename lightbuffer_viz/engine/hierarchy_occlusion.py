@@ -74,8 +74,10 @@ NODE_FILLED = np.int64(3)     #: filled as one cluster by its boundary's winding
 NODE_OPENED = np.int64(4)     #: split into its children
 NODE_LEAF = np.int64(5)       #: a leaf: its triangles examined one by one
 NODE_MISSED = np.int64(6)     #: no segment to a luxel still visible meets its box
+NODE_BACK = np.int64(7)       #: back faces of a closed solid the point lies outside of
 NODE_OUTCOMES = ("behind the point", "outside the light", "only hidden luxels", "filled as a cluster",
-                 "opened", "leaf: triangles examined", "missed by every live segment")
+                 "opened", "leaf: triangles examined", "missed by every live segment",
+                 "back faces of a closed solid")
 
 #: once at most this many luxels are still visible, their segments alone decide whether a node is
 #: examined (slab test against its world box), instead of the frustum planes and the footprint
@@ -462,7 +464,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     row0, world = np.int64(0), np.bool_(True)
     grid = lux.grid
     plane, corner, vert = h.plane, h.corner, h.vert
-    solid, solid_box = h.solid, h.solid_box
+    solid, solid_box, cluster_solid = h.solid, h.solid_box, h.cluster_solid
     bx = h.nodes
     links = h.links
     tracing = trace.counts.shape[0] > 0
@@ -579,9 +581,18 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     if tracing:
                         _record_node(trace, node, NODE_OUTSIDE)
                     continue
-            # a cluster wholly between the light and the point's depth plane, facing the point one way
             k = links[node, LINK + 2]
-            if k >= 0 and n_rays < 0 and d0 > 0.0 and d1 < front and _facing(cone, k, wx, wy, wz, tol) != 0:
+            facing = 0
+            if k >= 0 and ((n_rays < 0 and d0 > 0.0 and d1 < front) or cluster_solid[k] >= 0):
+                facing = _facing(cone, k, wx, wy, wz, tol)
+            # the back faces of a closed solid the point lies outside of: a segment crossing them crosses the
+            # solid's front faces too (the leaf's back-face culling, for a whole cluster)
+            if facing < 0 and cluster_solid[k] >= 0 and _outside(solid_box, cluster_solid[k], wx, wy, wz, wpad):
+                if tracing:
+                    _record_node(trace, node, NODE_BACK)
+                continue
+            # a cluster wholly between the light and the point's depth plane, facing the point one way
+            if facing != 0 and n_rays < 0 and d0 > 0.0 and d1 < front:
                 e_0, e_1 = edge_offsets[k], edge_offsets[k + 1]
                 stats[STAT_CLUSTERS] += 1
                 stats[STAT_EDGES] += e_1 - e_0
