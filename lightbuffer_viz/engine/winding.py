@@ -92,7 +92,7 @@ def fill_grid(vert, edges, e0, e1, chunk_box, chunk, pa, pb, dp, lattice, gx, gy
             prev = vb
             # rows j with lo <= j < hi, that is ceil(lo) <= j < ceil(hi) (none when ya == yb), inside the grid
             lo, hi = np.ceil(min(ya, yb)), np.ceil(max(ya, yb))
-            if lo == hi or hi <= 0.0 or lo > gy - 1.0:
+            if not (lo != hi and hi > 0.0 and lo <= gy - 1.0):  # (written so that a NaN skips the edge)
                 continue
             j0 = 0 if lo < 0.0 else int(lo)
             j1 = gy - 1 if hi > gy else int(hi) - 1
