@@ -631,11 +631,12 @@ def test_facing_test_is_never_wrong_and_passes_near_the_silhouette():
     (each triangle's plane checked naively, with its own cross product); and it passes for clusters near a
     point's silhouette, where the bounding sphere's radius (the bound it used before) cannot."""
     rng = np.random.default_rng(17)
-    meshes = [sphere((0, 0, 2.0), 1.0, (64, 32)), bump((0, 0, 0.5), (3.0, 3.0), 0.6, (40, 40)), torus((2, 0, 1), 0.8, 0.3)]
+    meshes = [sphere((0, 0, 2.0), 1.0, (64, 32)), bump((0, 0, 0.5), (3.0, 3.0), 0.6, (40, 40)),
+              torus((2, 0, 1), 0.8, 0.3)]
     for mesh in meshes:
         top = build_topology(mesh.vertices, mesh.faces, 5.0, config.DEGENERATE_AREA)
         tol = ho.Tolerances(5.0, config.BOUND_SLACK, config.NEAR_PLANE, 0.0)
-        nodes = np.nonzero(top.cluster >= 0)[0]
+        nodes, cone = np.nonzero(top.cluster >= 0)[0], top.cone
         lo, hi = top.vert.min(axis=0), top.vert.max(axis=0)
         pts = np.vstack([rng.uniform(lo - 1.0, hi + 1.0, (300, 3)), rng.uniform(lo, hi, (100, 3))])
         said = by_radius = 0
@@ -643,7 +644,6 @@ def test_facing_test_is_never_wrong_and_passes_near_the_silhouette():
             k = top.cluster[node]
             tri = top.vert[top.corner[top.span[node, 0]:top.span[node, 1]]]  # (m, 3, 3)
             normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-            cone = top.cone
             for p in pts:
                 side = ho._facing(cone, k, p[0], p[1], p[2], tol)
                 if side == 0:
