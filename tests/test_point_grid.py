@@ -149,3 +149,32 @@ def test_a_point_light_render_is_exact_at_sampling_1():
     ref = lb.ShadowSetup(scene).reference_visible(res.points[shaded])[:, 0]
     assert np.mean((exact == 0) == ref) > 0.999  # (ties on the receiver's own surface aside)
     assert 0 < exact.mean() < 1
+
+
+def test_the_plane_side_skip_of_always_tested_triangles_never_skips_a_crossing():
+    """``_same_side`` lets a point skip an ``always`` triangle's segment test only where that test, with its
+    own rounding, would find no crossing: random triangles (some long slivers), points at every distance
+    from their planes down to rounding level, on both sides, compared with ``_crosses`` itself."""
+    rng = np.random.default_rng(11)
+    n_tri, n_pts = 300, 400
+    skipped = crossing = 0
+    for k in range(n_tri):
+        v0 = rng.uniform(-5, 5, 3) + np.array([0, 0, 8.0])
+        e1 = rng.normal(size=3) * rng.uniform(0.01, 3)
+        e2 = e1 * rng.uniform(-2, 2) + rng.normal(size=3) * 10.0 ** rng.uniform(-7, 0)  # down to slivers
+        tri = np.concatenate([v0, e1, e2])[None]
+        sample = rng.uniform(-1, 1, 2)
+        side = point_grid._sides(tri, np.zeros(1, np.int32), sample)
+        n = np.cross(e1, e2) / np.linalg.norm(np.cross(e1, e2))
+        # points near the triangle, each moved off its plane by a signed distance of 1e-16 .. 10
+        u, v = rng.uniform(-0.5, 1.5, (2, n_pts))
+        dist = rng.choice([-1, 1], n_pts) * 10.0 ** rng.uniform(-16, 1, n_pts)
+        pts = v0 + u[:, None] * e1 + v[:, None] * e2 + dist[:, None] * n
+        for p in pts[pts[:, 2] > 0]:
+            same = point_grid._same_side(side, 0, tri, 0, p[0], p[1], p[2])
+            hit = point_grid._crosses(tri, 0, p[0], p[1], p[2], sample[0], sample[1])
+            assert not (same and hit), (k, p, sample)
+            skipped += same
+            crossing += hit
+    # not vacuous: most points well off the plane on the luxel's side skip, and many segments do cross
+    assert skipped > 0.15 * n_tri * n_pts and crossing > 0.02 * n_tri * n_pts

@@ -80,6 +80,12 @@ class PointGrid(NamedTuple):
     always : (M,) int32
         Triangles tested for every point: those that reach the light plane,
         and the few whose box covers much of the grid (a ground plane).
+    always_side : (M, 7) float64
+        Per ``always`` triangle: its unit normal (3) and offset, the luxel's
+        signed distance from its plane, its condition ``κ = |e1| |e2| / |e1 × e2|``
+        (``inf`` for a degenerate one) and the luxel's ``|s_a| + |s_b|``: a
+        point on the luxel's side by more than the rounding margin
+        (:func:`_same_side`) skips its segment test.
     sample : (2,) float64
         The luxel's light-plane position ``s_a, s_b``.
     luxel : (2,) int64
@@ -94,6 +100,7 @@ class PointGrid(NamedTuple):
     offsets: np.ndarray
     items: np.ndarray
     always: np.ndarray
+    always_side: np.ndarray
     sample: np.ndarray
     luxel: np.ndarray
 
@@ -162,8 +169,51 @@ def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
         for_ranges(_raster, len(far), (q, lo, hi, slack, window, shape, take, per_tri, cells), min_size=4096)
     offsets, items = _bucket(per_tri, cells, far, gx * gy)
     always = np.sort(np.concatenate([np.flatnonzero(reaching), far[big]])).astype(np.int32)
-    return PointGrid(tri, idx, d_min, window, shape, offsets, items, always, sample,
+    return PointGrid(tri, idx, d_min, window, shape, offsets, items, always, _sides(tri, always, sample), sample,
                      np.array(luxel, np.int64).reshape(2))
+
+
+@njit(cache=True, nogil=True)
+def _sides(tri, always, sample):
+    """(M, 7) float64 ``always_side`` of the records ``tri`` (T, 9) for the luxel at ``(s_a, s_b, 0)``."""
+    out = np.empty((always.shape[0], 7))
+    for m in range(always.shape[0]):
+        t = always[m]
+        e1a, e1b, e1d, e2a, e2b, e2d = tri[t, 3], tri[t, 4], tri[t, 5], tri[t, 6], tri[t, 7], tri[t, 8]
+        na, nb, nd = e1b * e2d - e1d * e2b, e1d * e2a - e1a * e2d, e1a * e2b - e1b * e2a
+        length = np.sqrt(na * na + nb * nb + nd * nd)
+        l1 = np.sqrt(e1a * e1a + e1b * e1b + e1d * e1d)
+        l2 = np.sqrt(e2a * e2a + e2b * e2b + e2d * e2d)
+        if not length > 0.0:
+            out[m, :] = 0.0
+            out[m, 5] = np.inf  # (a margin of inf: never skipped)
+            continue
+        na, nb, nd = na / length, nb / length, nd / length
+        o = na * tri[t, 0] + nb * tri[t, 1] + nd * tri[t, 2]
+        out[m, 0], out[m, 1], out[m, 2], out[m, 3] = na, nb, nd, o
+        out[m, 4] = na * sample[0] + nb * sample[1] - o
+        out[m, 5] = l1 * l2 / length
+        out[m, 6] = abs(sample[0]) + abs(sample[1])
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _same_side(side, m, tri, t, pa, pb, dp):
+    """Whether the light-local point and the luxel lie on the same side of ``always`` triangle ``m``'s
+    (record ``t``'s) plane, each farther from it than the margin within which the segment test's
+    rounding could still report a crossing: then that test returns False, and is skipped.
+
+    In exact arithmetic the segment test's parameter is ``s = σ_p / (σ_p - σ_L)`` with ``σ`` the signed
+    distances (times ``|e1 × e2|``), outside ``(0, 1)`` when they have one sign.  Its rounding error
+    is below a few units of ``2^-52`` of ``κ (|p - v0| + |L - p|)`` in distance units, ``κ`` the
+    triangle's condition; the margin is ``1e-12 κ`` times a bound of those lengths, four orders of
+    magnitude above it.
+    """
+    sl = side[m, 4]
+    sp = side[m, 0] * pa + side[m, 1] * pb + side[m, 2] * dp - side[m, 3]
+    size = 2.0 * (abs(pa) + abs(pb) + abs(dp)) + abs(tri[t, 0]) + abs(tri[t, 1]) + abs(tri[t, 2]) + side[m, 6]
+    margin = 1e-12 * side[m, 5] * size
+    return (sp > margin and sl > margin) or (sp < -margin and sl < -margin)
 
 
 @njit(cache=True, nogil=True)
@@ -355,7 +405,7 @@ def grid_points_visibility(n0, n1, points, g, out_rows, out_stats, record, frame
         :func:`.light_space.to_light` does (one pass over the points less).
     """
     tri, d_min, window, shape = g.tri, g.d_min, g.window, g.shape
-    offsets, items, always = g.offsets, g.items, g.always
+    offsets, items, always, always_side = g.offsets, g.items, g.always, g.always_side
     gx, gy = shape[0], shape[1]
     s_a, s_b = g.sample[0], g.sample[1]
     lj, bit = g.luxel[0], np.uint64(1) << np.uint64(g.luxel[1])
@@ -376,6 +426,8 @@ def grid_points_visibility(n0, n1, points, g, out_rows, out_stats, record, frame
         # (the two loops below are written out: one helper returning (hidden, tested) measured 2.4x slower)
         for m in range(always.shape[0]):
             t = always[m]
+            if _same_side(always_side, m, tri, t, pa, pb, dp):
+                continue
             tested += 1
             if recording and tested < record.shape[0]:
                 record[tested - 1] = t
