@@ -27,8 +27,7 @@ from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
 from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows, trace_point
-from .engine.parallel import for_ranges
-from .engine.point_grid import build_point_grid, grid_points_visibility
+from .engine.point_grid import build_point_grid, grid_points_visibility, grid_visibility
 from .engine.project import MAX_POLY, project_vertices
 from .engine.reference import reference_ray_visibility, reference_visibility
 from .errors import SceneError
@@ -266,9 +265,7 @@ class ShadowSetup:
         """A one-luxel light's visibility of world ``points`` through its direction grid, in parallel."""
         f = self.frame
         frame = np.stack([f.center, f.u, f.v, f.w])
-        # (in the points' own order: a query costs about what reordering it would, ho.in_order)
-        for_ranges(grid_points_visibility, points.shape[0],
-                   (points, grid, out_rows, out_stats, np.zeros(0, np.int64), frame), min_size=ho.TASK)
+        grid_visibility(points, grid, out_rows, out_stats, frame)
 
     def occlusion_from_rows(self, rows: np.ndarray) -> np.ndarray:
         """Occlusion from visible luxel bit rows: (N, gy) uint64 visible rows -> (N,) float64 occlusion.

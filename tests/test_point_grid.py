@@ -178,3 +178,26 @@ def test_the_plane_side_skip_of_always_tested_triangles_never_skips_a_crossing()
             crossing += hit
     # not vacuous: most points well off the plane on the luxel's side skip, and many segments do cross
     assert skipped > 0.15 * n_tri * n_pts and crossing > 0.02 * n_tri * n_pts
+
+
+def test_points_queried_along_a_morton_curve_give_the_same_bits(monkeypatch):
+    """Where the probe points test many triangles the rest are queried in Morton order: that path matches
+    the reference, and every bit equals the path in the points' own order."""
+    bmp = bump((0, 0, 2.5), (4, 4), 0.9, (32, 32))
+    scene = lb.Scene([GROUND, bmp], [lb.AreaLight.point((0.7, -1.1, 9), (0, 0, 0))])
+    pts = np.vstack([ground_points(2500, 12, half=6), surface_points([bmp], 1500, 13, 1e-4 * scene.size)])
+    seen = []
+    real = point_grid.in_order
+
+    def spy(*args, **kw):
+        seen.append(kw["reorder"])
+        return real(*args, **kw)
+
+    monkeypatch.setattr(point_grid, "in_order", spy)
+    monkeypatch.setattr(point_grid, "PROBE_POINTS", 300)
+    out = {}
+    for threshold in (0.0, np.inf):  # always reorder, never reorder
+        monkeypatch.setattr(point_grid, "REORDER_TESTED", threshold)
+        out[threshold] = checked(scene, pts, f"point grid: Morton order (threshold {threshold})").setup.rows(pts)
+    assert seen[0] is True and seen[-1] is False
+    assert np.array_equal(out[0.0][0], out[np.inf][0]) and np.array_equal(out[0.0][1], out[np.inf][1])

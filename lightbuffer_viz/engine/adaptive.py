@@ -37,10 +37,9 @@ from numba import njit, prange
 from . import occlusion as lb_engine
 from .light_buffer import LightBuffer
 from .light_space import light_local
-from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, TASK, hierarchy_visibility
+from .hierarchy_occlusion import N_STATS, STAT_TRIANGLES, hierarchy_visibility
 from .occlusion import light_total, rows_occlusion
-from .parallel import for_ranges
-from .point_grid import PointGrid, grid_points_visibility
+from .point_grid import PointGrid, grid_visibility
 
 
 #: pass codes of the ``passes`` output
@@ -196,7 +195,7 @@ def _same_order(r0, r1, surface, occ, passes):
 # ------------------------------------------------------------------------------------------- the strips
 # Every strip of a band is planned in lockstep, a level at a time: each round lists the pixels of every row or
 # strip that need an exact value, one engine call computes them all in parallel (the same kernels as a field's
-# points: hierarchy_visibility, grid_points_visibility, lightbuffer_visibility), and the next round reads
+# points: hierarchy_visibility, grid_visibility, lightbuffer_visibility), and the next round reads
 # their labels.  A binary search splits an interval at its middle pixel and looks again at each half whose
 # ends differ; which middles are computed depends only on the ends' labels, so searching every open interval
 # a level at a time computes the same pixels as searching one interval at a time, and each pixel gets the
@@ -430,8 +429,7 @@ def _engine_rows(hier, local, lux, tol):
         return rows, stats
     stats = np.empty((n, N_STATS), np.int64)
     if isinstance(hier, PointGrid):
-        for_ranges(grid_points_visibility, n, (local, hier, rows, stats, np.zeros(0, np.int64), np.zeros((0, 3))),
-                   min_size=TASK)
+        grid_visibility(local, hier, rows, stats, np.zeros((0, 3)))
     else:
         hierarchy_visibility(local, hier, lux, tol, rows, stats)
     return rows, stats

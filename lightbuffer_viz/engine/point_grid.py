@@ -38,6 +38,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .hierarchy_occlusion import TASK, in_order
 from .light_space import light_local
 from .parallel import for_ranges
 
@@ -54,7 +55,13 @@ BIG_SHARE = 1.0 / 16.0
 #: at most this many such triangles
 MAX_ALWAYS = 32
 
+#: points queried in their own order first; if they test this many triangles each on average, the rest are
+#: queried along a Morton curve (see :func:`grid_visibility`)
+PROBE_POINTS = 4096
+REORDER_TESTED = 3.0
+
 _NO_CELLS = np.zeros(0, np.int64)
+_NO_RECORD = np.zeros(0, np.int64)
 
 
 class PointGrid(NamedTuple):
@@ -379,6 +386,38 @@ def _crosses(tri, t, pa, pb, dp, sa_, sb_):
         return False
     s = (e2a * qa + e2b * qb + e2d * qd) * inv
     return s > 0.0 and s < 1.0
+
+
+def grid_visibility(points, g, out_rows, out_stats, frame):
+    """:func:`grid_points_visibility` of every point, in parallel (:func:`.parallel.for_ranges`).
+
+    The first ``PROBE_POINTS`` are queried in their own order.  Where they
+    test ``REORDER_TESTED`` triangles or more each on average, the rest are
+    taken along a Morton curve (:func:`.hierarchy_occlusion.in_order`), so
+    that queries one after another read the same cells and triangles: a
+    grid whose triangles do not fit in cache and whose points test several
+    of them (a terrain receiving its own shadows, a city) is then bound by
+    its memory reads, which the order makes few (measured on 100,000
+    random points over 3×10^5 triangles, one thread: the terrain 67 → 25 ms,
+    the city 84 → 48 ms, for about 4.5 ms of sorting, gathering and
+    scattering; the sphere, testing 1.9 triangles a point, 10.9 → 7.8 ms:
+    less than the sorting costs).  The order never changes a result.
+
+    Parameters are as :func:`grid_points_visibility`'s (without ``n0, n1`` and ``record``).
+    """
+    n = points.shape[0]
+    probe = min(n, PROBE_POINTS)
+    for_ranges(grid_points_visibility, probe, (points, g, out_rows, out_stats, _NO_RECORD, frame), min_size=TASK)
+    if probe == n:
+        return
+    reorder = bool(out_stats[:probe, 1].mean() >= REORDER_TESTED)
+    in_order(_grid_range, points[probe:], out_rows[probe:], out_stats[probe:], (g, frame), min_size=TASK,
+             reorder=reorder)
+
+
+def _grid_range(n0, n1, points, g, frame, out_rows, out_stats):
+    """:func:`grid_points_visibility` of points ``n0 .. n1 - 1`` (one range of :func:`grid_visibility`)."""
+    grid_points_visibility(n0, n1, points, g, out_rows, out_stats, _NO_RECORD, frame)
 
 
 @njit(cache=True, nogil=True)
