@@ -761,8 +761,8 @@ def in_order(kernel, points, out_rows, out_stats, args, min_size, reorder=True):
 
     Reordering costs about 0.1 µs a point (sort, gather, scatter: random memory accesses); it pays where
     the tree does not fit in cache (``reorder``: the walk reorders for hierarchies of ``ORDER_TRIANGLES``
-    triangles or more) and a query costs microseconds; a point light's grid query costs about as much as the
-    reordering.
+    triangles or more) and a query costs microseconds; a point light's grid reorders only where its queries test
+    several triangles each (:func:`.point_grid.grid_visibility`).
     """
     order = spatial_order(points) if reorder else None
     if order is None:

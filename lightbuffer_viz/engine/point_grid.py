@@ -31,6 +31,13 @@ Why it is exact:
   the border cell, and every box is clamped the same way, so a box that
   contains ``q`` still meets the clamped cell (clamping is monotone on each
   axis).  The window only decides how fine the cells are, never the answer.
+* An ``always`` triangle is skipped for a point on the luxel's side of its
+  plane by more than the segment test's rounding margin (:func:`_same_side`):
+  then that test cannot find a crossing.
+
+Queries run in the points' order, or along a Morton curve where the first
+points test several triangles each (:func:`grid_visibility`); the order
+never changes an answer.
 """
 
 from typing import NamedTuple
@@ -49,7 +56,7 @@ MAX_CELLS = 4096
 #: share of the projected triangles' centres left out of the window at each side (outliers near the horizon)
 WINDOW_QUANTILE = 0.002
 #: most list entries per triangle: the cells coarsen until the lists fit
-ITEMS_PER_TRIANGLE = 12.0
+ITEMS_PER_TRIANGLE = 24.0
 #: a triangle whose box covers more than this share of the cells is tested for every point instead
 BIG_SHARE = 1.0 / 16.0
 #: at most this many such triangles
