@@ -541,7 +541,10 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     if tracing:
                         _record_node(trace, node, NODE_MISSED)
                     continue
-            elif _outside_planes(bx, node, planes, wpad):
+            elif d1 >= front and _outside_planes(bx, node, planes, wpad):
+                # (a box wholly in front of the point's depth plane goes to the footprint test below instead: it
+                # is tighter nearly always, and testing both cost the city of boxes 8 % more time for 0.5 % fewer
+                # nodes)
                 if tracing:
                     _record_node(trace, node, NODE_OUTSIDE)
                 continue
