@@ -616,7 +616,11 @@ class Explanation:
         (projected or ``tested``).
     polygons : list of (m, 2) float64
         The projections of ``scanned`` from the point onto the light plane
-        (``x, y`` along the light's ``u, v``, scene units), same order.
+        (``x, y`` along the light's ``u, v``, scene units), same order; for
+        a triangle of a small convex solid (a building's box) the clusters
+        engine scan-converts the solid's whole image at once, the convex hull
+        of its vertices' images, and lists that polygon under it (its other
+        triangles are then not projected; docs/design.md §9).
     visible : (L,) bool
         Luxel visibility in luxel order.
     occlusion : float

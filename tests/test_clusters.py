@@ -723,6 +723,92 @@ def test_back_facing_clusters_of_closed_solids_are_skipped_whole(pattern):
     assert (res.setup.explain(busiest).nodes[:, 1] == ho.NODE_BACK).any()
 
 
+def _convex_and_concave_solids(seed):
+    """Boxes, rotated tetrahedra and octahedra (convex), a cube with one corner pushed in and an L-shaped
+    prism (closed but not convex), and one inward-oriented box (convex, faces reversed)."""
+    rng = np.random.default_rng(seed)
+    meshes, convex = [], []
+    for k in range(12):
+        c = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(0.6, 3.0))
+        size = rng.uniform(0.3, 1.0, 3)
+        meshes.append(box(c, tuple(size)))
+        convex.append(True)
+    for k in range(6):  # tetrahedra and octahedra, randomly rotated
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        if k % 2:
+            v = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]], float)
+            f = np.array([[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]])
+        else:
+            v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+            f = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+        c = np.array([rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(1.0, 3.0)])
+        v = v @ q.T * rng.uniform(0.3, 0.6) + c
+        if np.dot(np.cross(v[f[0, 1]] - v[f[0, 0]], v[f[0, 2]] - v[f[0, 0]]), v[f[0]].mean(0) - c) < 0:
+            f = f[:, ::-1]  # outward, whatever the rotation's handedness
+        meshes.append(lb.Mesh(v, f))
+        convex.append(True)
+    dent = box((1.5, -1.5, 1.2), (1, 1, 1))
+    v = dent.vertices.copy()
+    corner = (v == v[np.argmax(v.sum(1))]).all(1)  # (every copy of it: the box's faces have their own)
+    v[corner] -= 0.35 * (v[corner] - v.mean(0))  # one corner pushed in: a closed surface, not convex
+    meshes.append(lb.Mesh(v, dent.faces))
+    convex.append(False)
+    a_, b_ = box((-1.5, 1.5, 1.0), (1.2, 0.4, 0.6)), box((-1.1, 1.1, 1.0), (0.4, 0.4, 0.6))
+    ell = lb.Mesh(np.vstack([a_.vertices, b_.vertices]), np.vstack([a_.faces, b_.faces + len(a_.vertices)]))
+    meshes.append(ell)  # two boxes sharing no vertex: two convex solids, not one L
+    convex += [True]
+    inward = box((0.0, 0.0, 2.2), (0.8, 0.5, 0.4))
+    meshes.append(lb.Mesh(inward.vertices, inward.faces[:, ::-1]))
+    convex.append(True)
+    return meshes, convex
+
+
+def test_convex_solids_are_projected_as_their_hull():
+    """A convex closed solid seen from a point outside it is scan-converted as one polygon, the hull of its
+    vertices' images: the answer is the reference's, bit for bit the walk's without the hulls, with fewer
+    polygons scan-converted; closed solids that are not convex keep their triangles."""
+    meshes, convex = _convex_and_concave_solids(41)
+    scene = lb.Scene([GROUND, *meshes], [disk(center=(1, -2, 9), radius=2.0)])
+    cand = np.vstack([ground_points(3000, 42, half=4), box_points(1500, 43, (-4, -4, 0.05), (4, 4, 4)),
+                      surface_points(meshes, 1000, 44, 1e-4 * scene.size, both_sides=True)])
+    pts = with_penumbra(scene, cand, 1200)
+    res = check(scene, pts, "convex solids' hulls", fills=False, penumbra=False)
+    h = res.setup.hierarchy
+    is_convex = np.diff(h.hull_offsets) > 0
+    # every mesh here is one solid or two (the "L"): convex exactly where expected
+    first = np.cumsum([0] + [len(GROUND.faces)] + [len(m.faces) for m in meshes])
+    for k, expect in enumerate(convex):
+        mine = h.solid[(h.tri_index >= first[k + 1]) & (h.tri_index < first[k + 2])]
+        assert (mine >= 0).all() and is_convex[np.unique(mine)].all() == expect, k
+    no_hulls = h._replace(hull_offsets=np.zeros_like(h.hull_offsets))
+    rows, stats = kernel_rows(res.setup, pts, no_hulls)
+    assert np.array_equal(rows, res.rows)
+    assert res.stats[:, STAT_SCANNED].sum() < 0.75 * stats[:, STAT_SCANNED].sum()
+
+
+def test_convex_solid_detection():
+    """``_convex_solids`` on single meshes: a box and a tetrahedron qualify (their vertices listed once), a
+    cube with a dent, a torus and a box of more vertices than ``HULL_MAX_VERTS`` do not."""
+    from lightbuffer_viz.engine.hierarchy import HULL_MAX_VERTS
+
+    def verdict(mesh):
+        top = build_topology(mesh.vertices, mesh.faces, 10.0, 1e-9)
+        assert (top.solid >= 0).all() and len(top.hull_offsets) == 2
+        return sorted(top.hull_verts.tolist())
+
+    assert verdict(box((0, 0, 0), (1, 2, 3))) == list(range(8))
+    meshes, convex = _convex_and_concave_solids(7)
+    assert len(verdict(meshes[13])) in (4, 6) and verdict(meshes[18]) == []
+    assert verdict(torus((0, 0, 0), 1.0, 0.3, (8, 6))) == []
+    n = HULL_MAX_VERTS // 2 + 1  # a prism over a regular n-gon: 2 n vertices, convex
+    ang = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    ring = np.c_[np.cos(ang), np.sin(ang)]
+    v = np.vstack([np.c_[ring, np.zeros(n)], np.c_[ring, np.ones(n)], [[0, 0, 0], [0, 0, 1]]])
+    f = [[i, (i + 1) % n, n + i] for i in range(n)] + [[(i + 1) % n, n + (i + 1) % n, n + i] for i in range(n)]
+    f += [[2 * n, (i + 1) % n, i] for i in range(n)] + [[2 * n + 1, n + i, n + (i + 1) % n] for i in range(n)]
+    assert verdict(lb.Mesh(v, np.array(f))) == []
+
+
 def test_solid_reaching_the_light_plane_is_not_culled():
     """A closed room around the light: the luxels are inside the solid, so its back faces must be kept (the
     walls hide the light from points outside the room)."""

@@ -52,6 +52,10 @@ LINK = 12
 #: boundary edges per run with a box of its own (the fill skips a run whose image crosses no luxel row)
 EDGE_CHUNK = 16
 
+#: a closed solid of at most this many vertices that is convex is projected as one polygon, the convex hull of
+#: its vertices' images, instead of triangle by triangle (a building's box: 8); at most the polygon buffers' size
+HULL_MAX_VERTS = 16
+
 #: a node becomes a cluster only if its boundary has at most this many edges per triangle
 #: (a triangle soup keeps 3 per triangle and gains nothing from being filled as one)
 MAX_EDGES_PER_TRIANGLE = 1.5
@@ -97,6 +101,13 @@ class Topology(NamedTuple):
         World box ``x_min, x_max, .. z_max`` of each solid's vertices.
     cluster_solid : (C,) int32
         Per cluster: the solid every one of its triangles belongs to, or -1.
+    hull_offsets : (S + 1,) int64
+        Solid ``s`` is convex, with at most ``HULL_MAX_VERTS`` vertices, iff
+        ``hull_offsets[s] < hull_offsets[s + 1]``: those vertices are
+        ``hull_verts[hull_offsets[s]:hull_offsets[s + 1]]`` (indices into
+        ``vert``), and every one lies on the inner side of every triangle's
+        plane (:func:`_convex_solids`).
+    hull_verts : (K,) int32
     """
 
     order: np.ndarray
@@ -112,6 +123,8 @@ class Topology(NamedTuple):
     solid: np.ndarray
     solid_box: np.ndarray
     cluster_solid: np.ndarray
+    hull_offsets: np.ndarray
+    hull_verts: np.ndarray
 
 
 class Hierarchy(NamedTuple):
@@ -163,6 +176,12 @@ class Hierarchy(NamedTuple):
         Per cluster: its solid (:class:`Topology`), or -1 also where that
         solid reaches the light plane; the walk skips such a cluster whole
         when it faces away from a point outside the solid's box.
+    hull_offsets, hull_verts :
+        As in :class:`Topology`: a convex solid's vertices.
+    solid_depth : (S, 2) float64
+        Least and greatest light-local depth of each convex solid's vertices
+        (NaN for the other solids): a convex solid wholly between the light
+        and a point outside its box is projected as one polygon.
     """
 
     plane: np.ndarray
@@ -180,6 +199,9 @@ class Hierarchy(NamedTuple):
     solid: np.ndarray
     solid_box: np.ndarray
     cluster_solid: np.ndarray
+    hull_offsets: np.ndarray
+    hull_verts: np.ndarray
+    solid_depth: np.ndarray
 
     @property
     def n_nodes(self):
@@ -242,7 +264,8 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
         return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
                         np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 6), np.nan, np.float32),
                         np.full(1, -1, np.int32), np.zeros((0, 10)), np.zeros(1, np.int64), np.zeros((0, 2), np.int32),
-                        np.zeros(0, np.int32), np.zeros((0, 6)), np.zeros(0, np.int32))
+                        np.zeros(0, np.int32), np.zeros((0, 6)), np.zeros(0, np.int32), np.zeros(1, np.int64),
+                        np.zeros(0, np.int32))
     codes = _morton_codes(vert, all_corners, keep)
     order = np.argsort(codes, kind="stable")
     codes = codes[order]
@@ -270,8 +293,9 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, len(vert), edge_offsets, edges), min_size=1024)
     solid, n_solid = _solids(twin)
     solid_box = _solid_boxes(solid, n_solid, vert, corner)
+    hull_offsets, hull_verts = _convex_solids(solid, n_solid, vert, corner, HULL_MAX_VERTS, 1e-12 * scale)
     return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges, solid, solid_box,
-                    _cluster_solids(solid, span[nodes]))
+                    _cluster_solids(solid, span[nodes]), hull_offsets, hull_verts)
 
 
 def _cluster_solids(solid, spans):
@@ -314,7 +338,8 @@ def for_light(topology, frame, light_clip):
     cs = top.cluster_solid
     cluster_solid = np.where((cs >= 0) & alive[cs], cs, -1).astype(np.int32)
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
-                     top.edges, chunk_box, solid, top.solid_box, cluster_solid)
+                     top.edges, chunk_box, solid, top.solid_box, cluster_solid, top.hull_offsets, top.hull_verts,
+                     _hull_depths(top.hull_offsets, top.hull_verts, vert))
 
 
 @njit(cache=True, nogil=True)
@@ -358,6 +383,101 @@ def _solids(twin):
                 n_solid += 1
             solid[i] = label[r]
     return solid, n_solid
+
+
+@njit(cache=True, nogil=True)
+def _convex_solids(solid, n_solid, vert, corner, max_verts, tol):
+    """``hull_offsets`` (S + 1,) int64 and ``hull_verts`` (K,) int32 of :class:`Topology`.
+
+    A solid qualifies when it has at most ``max_verts`` distinct vertices
+    and every one of them lies within ``tol`` (scene units) of the inner
+    side of every one of its triangles' planes, the inner side being the
+    same one (outward or inward orientation) for all.  A closed surface
+    with that property bounds the convex hull of its vertices, so a
+    segment crosses one of its triangles iff it meets that hull (up to
+    segments that only graze it: ties).
+    """
+    count = np.zeros(n_solid + 1, np.int64)  # triangles per solid, then where each solid's run starts
+    for i in range(solid.shape[0]):
+        if solid[i] >= 0:
+            count[solid[i] + 1] += 1
+    for s in range(n_solid):
+        count[s + 1] += count[s]
+    by_solid = np.empty(count[n_solid], np.int64)
+    fill = count[:-1].copy()
+    for i in range(solid.shape[0]):
+        if solid[i] >= 0:
+            by_solid[fill[solid[i]]] = i
+            fill[solid[i]] += 1
+    offsets = np.zeros(n_solid + 1, np.int64)
+    verts = np.empty(max_verts * n_solid, np.int32)
+    mine = np.empty(max_verts, np.int32)
+    k = 0
+    for s in range(n_solid):
+        t0, t1 = count[s], count[s + 1]
+        n = 0
+        ok = t1 - t0 <= 3 * max_verts
+        for q in range(t0, t1):
+            if not ok:
+                break
+            for c in range(3):
+                v = corner[by_solid[q], c]
+                known = False
+                for m in range(n):
+                    if mine[m] == v:
+                        known = True
+                        break
+                if not known:
+                    if n == max_verts:
+                        ok = False
+                        break
+                    mine[n] = v
+                    n += 1
+        side = 0.0  # +1: every vertex behind every plane (outward normals); -1: in front of them (inward)
+        for q in range(t0, t1):
+            if not ok:
+                break
+            i = by_solid[q]
+            a, b, c = corner[i, 0], corner[i, 1], corner[i, 2]
+            e10, e11, e12 = vert[b, 0] - vert[a, 0], vert[b, 1] - vert[a, 1], vert[b, 2] - vert[a, 2]
+            e20, e21, e22 = vert[c, 0] - vert[a, 0], vert[c, 1] - vert[a, 1], vert[c, 2] - vert[a, 2]
+            nx, ny, nz = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+            length = np.sqrt(nx * nx + ny * ny + nz * nz)
+            if not length > 0.0:
+                ok = False
+                break
+            for m in range(n):
+                h = (nx * (vert[mine[m], 0] - vert[a, 0]) + ny * (vert[mine[m], 1] - vert[a, 1])
+                     + nz * (vert[mine[m], 2] - vert[a, 2])) / length
+                if abs(h) <= tol:
+                    continue
+                sign = -1.0 if h > 0.0 else 1.0
+                if side == 0.0:
+                    side = sign
+                elif sign != side:
+                    ok = False
+                    break
+        if ok and n >= 4 and side != 0.0:
+            for m in range(n):
+                verts[k] = mine[m]
+                k += 1
+        offsets[s + 1] = k
+    return offsets, verts[:k].copy()
+
+
+@njit(cache=True, nogil=True)
+def _hull_depths(hull_offsets, hull_verts, vert):
+    """(S, 2) least and greatest depth (``vert[:, 2]``) of each convex solid's vertices; NaN for the others."""
+    n_solid = hull_offsets.shape[0] - 1
+    out = np.full((n_solid, 2), np.nan)
+    for s in range(n_solid):
+        if hull_offsets[s + 1] > hull_offsets[s]:
+            lo, hi = np.inf, -np.inf
+            for q in range(hull_offsets[s], hull_offsets[s + 1]):
+                d = vert[hull_verts[q], 2]
+                lo, hi = min(lo, d), max(hi, d)
+            out[s, 0], out[s, 1] = lo, hi
+    return out
 
 
 @njit(cache=True, nogil=True)

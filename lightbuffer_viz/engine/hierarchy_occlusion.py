@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from .bits import ALL, popcount, span_mask
-from .hierarchy import EDGE_CHUNK, LINK, spatial_order
+from .hierarchy import EDGE_CHUNK, HULL_MAX_VERTS, LINK, spatial_order
 from .parallel import for_ranges
 from .project import FRONT, MAX_POLY, project_vertices
 from .scan_convert import polygon_area, scan_convert_grid, scan_convert_samples
@@ -86,6 +86,10 @@ RAY_TEST = 4
 #: what is kept of each such segment (see _collect_rays)
 RAY_FIELDS = 11
 
+#: convex solids whose hull a walk remembers having scan-converted (a solid's triangles sit in a few leaves
+#: next to each other; one met again after this many others is only projected twice)
+RECENT_HULLS = 8
+
 #: a leaf whose footprint holds at most this many luxels still visible tests its triangles against their
 #: segments instead of projecting them (a segment test costs about a tenth of a projection)
 LEAF_RAYS = 8
@@ -121,6 +125,9 @@ class Work(NamedTuple):
     lattice: np.ndarray  # (4,) float64: a distant light's lattice seen from the point (distant_luxels)
     clip: np.ndarray     # (4,) float64: its clip rectangle
     samples: np.ndarray  # (64 * 64 * 2,) float64: its samples
+    hull_pts: np.ndarray  # (2, HULL_MAX_VERTS) float64: a convex solid's projected vertices
+    hull_idx: np.ndarray  # (3 * HULL_MAX_VERTS + 2,) int64: their order, then the hull's chains
+    recent: np.ndarray   # (RECENT_HULLS,) int64: the convex solids the point's walk has scan-converted
 
 
 class Trace(NamedTuple):
@@ -130,7 +137,8 @@ class Trace(NamedTuple):
     ``scanned`` / ``covering`` (C,) int64 record indices of the leaf
     triangles examined / projected and scan-converted / hiding a luxel still
     visible then; ``polygons`` (C, MAX_POLY, 2) and ``sizes`` (C,) the
-    projections of ``scanned``; ``clusters`` (K,) int64 nodes filled and
+    projections of ``scanned`` (for a convex solid's triangle, its solid's
+    hull: what was scan-converted, see :func:`_hull_image`); ``clusters`` (K,) int64 nodes filled and
     ``cluster_hid`` (K,) int64 1 where that fill hid a luxel still visible;
     ``tested`` (C,) int64 leaf triangles tested against the segments to a
     few visible luxels instead of being projected; ``counts`` (6,) int64 the numbers
@@ -157,7 +165,8 @@ def new_work():
                 np.zeros((64, 65), np.int32), np.empty(STACK, np.int64), np.empty((4, 4)),
                 np.empty((RAY_TEST, RAY_FIELDS)), np.empty((LEAF_RAYS, RAY_FIELDS)),
                 np.empty(64, np.uint64), np.zeros(N_STATS, np.int64), np.empty((1, 3)), np.empty(4), np.empty(4),
-                np.empty(64 * 64 * 2))
+                np.empty(64 * 64 * 2), np.empty((2, HULL_MAX_VERTS)), np.empty(3 * HULL_MAX_VERTS + 2, np.int64),
+                np.empty(RECENT_HULLS, np.int64))
 
 
 @njit(cache=True, nogil=True)
@@ -189,6 +198,48 @@ def _outside(box, k, x, y, z, pad):
     """Whether the world point ``(x, y, z)`` lies outside row ``k`` of the (S, 6) boxes ``box``, grown by ``pad``."""
     return (x < box[k, 0] - pad or x > box[k, 1] + pad or y < box[k, 2] - pad or y > box[k, 3] + pad
             or z < box[k, 4] - pad or z > box[k, 5] + pad)
+
+
+@njit(cache=True, nogil=True)
+def _hull_image(vert, hull_verts, q0, q1, pa, pb, dp, pts, idx, outx, outy):
+    """The image from the light-local point ``(pa, pb, dp)`` of the convex solid with vertices
+    ``hull_verts[q0:q1]`` (every one at ``0 < d < dp``): the convex hull of their projections onto the light
+    plane (Andrew's monotone chain, collinear points dropped), counter-clockwise into ``outx, outy``;
+    returns its number of vertices (below 3: no area).  ``pts`` (2, K) and ``idx`` (3 K + 2,) are scratch."""
+    n = q1 - q0
+    for q in range(n):
+        v = hull_verts[q0 + q]
+        a, b, d = vert[v, 0], vert[v, 1], vert[v, 2]
+        w = 1.0 / (dp - d)
+        pts[0, q] = (a * dp - pa * d) * w
+        pts[1, q] = (b * dp - pb * d) * w
+        # insertion into the order by (x, y)
+        k = q
+        while k > 0 and (pts[0, idx[k - 1]] > pts[0, q]
+                         or (pts[0, idx[k - 1]] == pts[0, q] and pts[1, idx[k - 1]] > pts[1, q])):
+            idx[k] = idx[k - 1]
+            k -= 1
+        idx[k] = q
+    chain = idx[n:]
+    m = 0
+    for rep in range(2):  # the lower chain left to right, then the upper one back
+        base = m
+        for r in range(n):
+            q = idx[r] if rep == 0 else idx[n - 1 - r]
+            while m >= base + 2:
+                i, j = chain[m - 2], chain[m - 1]
+                cross = ((pts[0, j] - pts[0, i]) * (pts[1, q] - pts[1, i])
+                         - (pts[1, j] - pts[1, i]) * (pts[0, q] - pts[0, i]))
+                if cross > 0.0:
+                    break
+                m -= 1
+            chain[m] = q
+            m += 1
+        m -= 1  # each chain's last point starts the other
+    for r in range(m):
+        outx[r] = pts[0, chain[r]]
+        outy[r] = pts[1, chain[r]]
+    return m
 
 
 @njit(cache=True, nogil=True)
@@ -465,6 +516,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     grid = lux.grid
     plane, corner, vert = h.plane, h.corner, h.vert
     solid, solid_box, cluster_solid = h.solid, h.solid_box, h.cluster_solid
+    hull_offsets, hull_verts, solid_depth = h.hull_offsets, h.hull_verts, h.solid_depth
     bx = h.nodes
     links = h.links
     tracing = trace.counts.shape[0] > 0
@@ -479,6 +531,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     near, min_area = tol.near, tol.min_area
     planes, rays, leaf_rays, stack, wind = work.planes, work.rays, work.leaf_rays, work.stack, work.wind
     buf, wpx, wpy, spans = work.buf, work.px, work.py, work.spans
+    hull_pts, hull_idx, recent = work.hull_pts, work.hull_idx, work.recent
     wpad = 4.0 * slack * scale
     rows = work.rows[:gy]
     stats = work.stats
@@ -504,6 +557,9 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
             min_area = tol.min_area * dp * dp
         for k in range(N_STATS):
             stats[k] = 0
+        for k in range(RECENT_HULLS):
+            recent[k] = -1
+        n_recent = 0
         for j in range(gy):
             rows[j] = rows_mask[j] if dp > 0.0 else np.uint64(0)
         top = 0 if dp > 0.0 and plane.shape[0] > 0 else -1
@@ -675,8 +731,27 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     if n_seg == 0:
                         break  # nothing this leaf can reach is visible any more
                     continue
-                m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1], vert[v1, 2],
-                                     vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, near, buf, wpx, wpy)
+                s_t = solid[t]
+                if (s_t >= 0 and hull_offsets[s_t + 1] > hull_offsets[s_t] and solid_depth[s_t, 1] < front
+                        and solid_depth[s_t, 0] > 0.0):
+                    # a convex solid wholly between the light and the point's depth plane (so the point is outside
+                    # it): its image is the convex hull of its vertices' images, the union of its triangles'
+                    # images, so the hull is scan-converted once and its other triangles are skipped (design §9)
+                    seen = False
+                    for r in range(RECENT_HULLS):
+                        if recent[r] == s_t:
+                            seen = True
+                            break
+                    if seen:
+                        continue
+                    recent[n_recent % RECENT_HULLS] = s_t
+                    n_recent += 1
+                    m = _hull_image(vert, hull_verts, hull_offsets[s_t], hull_offsets[s_t + 1], pa, pb, dp, hull_pts,
+                                    hull_idx, wpx, wpy)
+                else:
+                    m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1],
+                                         vert[v1, 2], vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, near,
+                                         buf, wpx, wpy)
                 if m < 3 or abs(polygon_area(wpx, wpy, m)) <= min_area:
                     continue
                 stats[STAT_SCANNED] += 1
