@@ -25,9 +25,9 @@ import lightbuffer_viz as lb
 import lightbuffer_viz.engine.hierarchy_occlusion as ho
 from lightbuffer_viz import config
 from lightbuffer_viz.engine.bits import rows_to_bool
-from lightbuffer_viz.engine.hierarchy import ORDER_MIN, build_hierarchy, build_topology, spatial_order
-from lightbuffer_viz.engine.hierarchy_occlusion import (N_STATS, STAT_CLUSTERS, STAT_EDGES, STAT_SCANNED, STAT_SEGMENTS,
-                                                        hierarchy_visibility)
+from lightbuffer_viz.engine.hierarchy import LINK, ORDER_MIN, build_hierarchy, build_topology, spatial_order
+from lightbuffer_viz.engine.hierarchy_occlusion import (N_STATS, STAT_CLUSTERS, STAT_EDGES, STAT_NODES, STAT_SCANNED,
+                                                        STAT_SEGMENTS, hierarchy_visibility)
 from lightbuffer_viz.engine.light_space import to_light
 from lightbuffer_viz.scene.primitives import arch, box, bump, plane, saddle, sphere, torus
 from tests import tie_log
@@ -784,6 +784,36 @@ def test_convex_solids_are_projected_as_their_hull():
     rows, stats = kernel_rows(res.setup, pts, no_hulls)
     assert np.array_equal(rows, res.rows)
     assert res.stats[:, STAT_SCANNED].sum() < 0.75 * stats[:, STAT_SCANNED].sum()
+    # each convex solid sits in a subtree of its own, which the walk takes whole: without that the bits are the
+    # same and more nodes are visited
+    nodes = h.nodes.copy()
+    opened = h._replace(nodes=nodes, links=nodes.view(np.int32))
+    opened.links[:, LINK + 3] = -1
+    rows, stats = kernel_rows(res.setup, pts, opened)
+    assert np.array_equal(rows, res.rows)
+    assert res.stats[:, STAT_NODES].sum() < 0.9 * stats[:, STAT_NODES].sum()
+
+
+def test_each_convex_solid_is_a_subtree_of_its_own():
+    """Random boxes given as one mesh with shuffled triangles: every box's triangles are one run of the leaf
+    order and the span of one node, and a node is marked with a solid exactly when all its triangles are that
+    solid's."""
+    rng = np.random.default_rng(5)
+    boxes = [box(rng.uniform(-5, 5, 3), rng.uniform(0.1, 0.8, 3)) for _ in range(300)]
+    v = np.vstack([b.vertices for b in boxes])
+    f = np.vstack([b.faces + len(b.vertices) * i for i, b in enumerate(boxes)])
+    f = f[rng.permutation(len(f))]
+    scene = lb.Scene([lb.Mesh(v, f)], [disk(center=(0, 0, 12), radius=1.0)])
+    h = lb.ShadowSetup(scene, 0).hierarchy
+    assert (np.diff(h.hull_offsets) > 0).sum() == 300
+    spans = {(int(a), int(b)) for a, b in h.span}
+    for s in range(300):
+        at = np.nonzero(h.solid == s)[0]
+        assert len(at) == 12 and at[-1] - at[0] == 11 and (int(at[0]), int(at[-1]) + 1) in spans, s
+    marked = h.links[:, LINK + 3]
+    for k in range(h.n_nodes):
+        mine = np.unique(h.solid[h.span[k, 0]:h.span[k, 1]])
+        assert marked[k] == (mine[0] if len(mine) == 1 else -1), k
 
 
 def test_convex_solid_detection():

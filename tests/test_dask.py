@@ -9,6 +9,7 @@ import pickle
 import threading
 import time
 
+import dask
 import dask.array as da
 import numpy as np
 import pytest
@@ -23,7 +24,10 @@ from lightbuffer_viz.scene.scene import sample_receivers
 
 @pytest.fixture(scope="module")
 def client():
-    with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as lc, \
+    # Dask's active memory manager drops replicas no task waits for every 2 s (ReduceReplicas): on a loaded machine
+    # it could undo the broadcast scatter that test_rows_under_a_scheduler_... checks, between the runs
+    with dask.config.set({"distributed.scheduler.active-memory-manager.start": False}), \
+            LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as lc, \
             Client(lc) as c:
         c.run(cluster.warm_worker)
         yield c

@@ -42,6 +42,7 @@ from .parallel import for_ranges
 
 #: most triangles in a leaf
 LEAF_SIZE = 4
+RUN_SCAN = 32  # how far a middle split of the tree looks for the end of a run of equal codes (_build_tree)
 
 #: smallest node that gets a boundary (smaller ones are cheaper as triangles)
 MIN_CLUSTER = 8
@@ -154,7 +155,8 @@ class Hierarchy(NamedTuple):
     links : (N, 16) int32
         The same memory as ``nodes``, read as integers in columns ``LINK +
         0 .. 3``: ``left, right`` children, or for a leaf ``-1 - first, end``
-        (its records); its cluster index (-1: none); unused.
+        (its records); its cluster index (-1: none); the convex solid that
+        holds every triangle of the node, or -1 (:func:`_hull_subtrees`).
     frame : (4, 3) float64
         The light's centre and ``u, v, w`` axes (rows): light-local to world.
     span : (N, 2) int32
@@ -274,6 +276,14 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     del all_corners
     vert, corner = _renumber(vert, corner)  # and again in leaf order, for the walk's reads
     twin = _twins(corner, len(vert))
+    solid, n_solid = _solids(twin)
+    hull_offsets, hull_verts = _convex_solids(solid, n_solid, vert, corner, HULL_MAX_VERTS, 1e-12 * scale)
+    # a convex solid's triangles in one run, under the code of its first: the tree then holds each such solid (a
+    # building's box) in a subtree of its own, which the walk takes whole (its hull) without opening it
+    codes, perm = _solid_runs(codes, solid, hull_offsets)
+    if perm is not None:
+        order, corner, solid = order[perm], np.ascontiguousarray(corner[perm]), solid[perm]
+        twin = _permute_twins(twin, perm)
     child, span, n_nodes = _build_tree(codes, int(max(1, leaf_size)))
     child, span = child[:n_nodes], span[:n_nodes]
     wbox = _outward32(_leaf_boxes(child, span, vert, corner))
@@ -291,11 +301,46 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     np.cumsum(counts[nodes], out=edge_offsets[1:])
     edges = np.empty((edge_offsets[-1], 2), np.int32)
     for_ranges(_fill_edges, n_nodes, (span, cluster, twin, corner, len(vert), edge_offsets, edges), min_size=1024)
-    solid, n_solid = _solids(twin)
     solid_box = _solid_boxes(solid, n_solid, vert, corner)
-    hull_offsets, hull_verts = _convex_solids(solid, n_solid, vert, corner, HULL_MAX_VERTS, 1e-12 * scale)
     return Topology(order, vert, corner, child, span, wbox, cluster, cone, edge_offsets, edges, solid, solid_box,
                     _cluster_solids(solid, span[nodes]), hull_offsets, hull_verts)
+
+
+def _solid_runs(codes, solid, hull_offsets):
+    """Sorted ``codes`` (T,) uint64 with every triangle of a convex solid (one with a hull) given the code of
+    the solid's first triangle, and the stable permutation that sorts them (None when it is the identity)."""
+    has_hull = np.zeros(len(hull_offsets), bool)
+    has_hull[:-1] = np.diff(hull_offsets) > 0
+    inside = (solid >= 0) & has_hull[solid]
+    if not inside.any():
+        return codes, None
+    first = np.full(len(hull_offsets), len(codes), np.int64)
+    np.minimum.at(first, solid[inside], np.nonzero(inside)[0])
+    new = codes.copy()
+    new[inside] = codes[first[solid[inside]]]
+    perm = np.argsort(new, kind="stable")
+    if np.array_equal(perm, np.arange(len(perm))):
+        return new, None
+    return new[perm], perm
+
+
+def _permute_twins(twin, perm):
+    """``twin`` (T, 3) (a triangle index per edge, -1: none) for the triangles taken in the order ``perm``."""
+    inv = np.empty(len(perm), np.int64)
+    inv[perm] = np.arange(len(perm))
+    t = twin[perm]
+    return np.where(t >= 0, inv[np.maximum(t, 0)], t).astype(twin.dtype)
+
+
+def _hull_subtrees(solid, spans, hull_offsets):
+    """(N,) int32: per node, the convex solid (one with a hull) that holds every triangle of its span ``spans``
+    (N, 2) in leaf order, or -1; ``solid`` is a light's (:func:`_solids_for_light`), so a solid reaching the
+    light plane holds none."""
+    s = _cluster_solids(solid, spans)
+    if len(hull_offsets) > 1:
+        has_hull = np.diff(hull_offsets) > 0
+        s = np.where(s >= 0, np.where(has_hull[np.maximum(s, 0)], s, -1), -1)
+    return s.astype(np.int32)
 
 
 def _cluster_solids(solid, spans):
@@ -337,6 +382,7 @@ def for_light(topology, frame, light_clip):
     alive[top.solid[solid >= 0]] = True
     cs = top.cluster_solid
     cluster_solid = np.where((cs >= 0) & alive[cs], cs, -1).astype(np.int32)
+    links[:, LINK + 3] = _hull_subtrees(solid, top.span, top.hull_offsets)
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
                      top.edges, chunk_box, solid, top.solid_box, cluster_solid, top.hull_offsets, top.hull_verts,
                      _hull_depths(top.hull_offsets, top.hull_verts, vert))
@@ -540,7 +586,7 @@ def _node_rows(box, wbox, child, span, cluster, nodes, links):
         else:
             links[k, LINK], links[k, LINK + 1] = child[k, 0], child[k, 1]
         links[k, LINK + 2] = cluster[k]
-        links[k, LINK + 3] = 0
+        links[k, LINK + 3] = -1  # (the convex solid of the node: set by for_light)
 
 
 @njit(cache=True, nogil=True)
@@ -940,6 +986,15 @@ def _build_tree(codes, leaf_size):
             # the split that puts the scene-spanning triangles in a subtree of their own (it happens once)
             if min(lo - s, e - lo) * 16 >= e - s or bit == _LARGE_BIT:
                 split = lo
+            elif codes[split - 1] == codes[split]:
+                # a middle split keeps a short run of equal codes (a convex solid's, _solid_runs) on one side
+                for step in range(1, RUN_SCAN):
+                    if split - step > s and codes[split - step - 1] != codes[split - step]:
+                        split -= step
+                        break
+                    if split + step < e and codes[split + step - 1] != codes[split + step]:
+                        split += step
+                        break
         for side in range(2):
             c = n_nodes
             n_nodes += 1

@@ -72,7 +72,7 @@ NODE_OUTSIDE = np.int64(1)    #: its footprint misses the light (or a side plane
 NODE_HIDDEN = np.int64(2)     #: its footprint holds only luxels already hidden
 NODE_FILLED = np.int64(3)     #: filled as one cluster by its boundary's winding number
 NODE_OPENED = np.int64(4)     #: split into its children
-NODE_LEAF = np.int64(5)       #: a leaf: its triangles examined one by one
+NODE_LEAF = np.int64(5)       #: a leaf, or a convex solid's whole subtree: its triangles examined one by one
 NODE_MISSED = np.int64(6)     #: no segment to a luxel still visible meets its box
 NODE_BACK = np.int64(7)       #: back faces of a closed solid the point lies outside of
 NODE_OUTCOMES = ("behind the point", "outside the light", "only hidden luxels", "filled as a cluster",
@@ -518,7 +518,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     solid, solid_box, cluster_solid = h.solid, h.solid_box, h.cluster_solid
     hull_offsets, hull_verts, solid_depth = h.hull_offsets, h.hull_verts, h.solid_depth
     bx = h.nodes
-    links = h.links
+    links, span = h.links, h.span
     tracing = trace.counts.shape[0] > 0
     slack, scale = tol.slack, tol.scale
     cull_tol = slack * scale
@@ -640,7 +640,15 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                     if tracing:
                         _record_node(trace, node, NODE_OUTSIDE)
                     continue
+            left, right = links[node, LINK], links[node, LINK + 1]
             k = links[node, LINK + 2]
+            s_n = links[node, LINK + 3]
+            if (s_n >= 0 and left >= 0 and n_rays < 0 and hull_offsets[s_n + 1] > hull_offsets[s_n]
+                    and solid_depth[s_n, 1] < front and solid_depth[s_n, 0] > 0.0):
+                # a subtree of one convex solid wholly between the light and the point's depth plane: walked as one
+                # leaf, whose first surviving triangle brings the solid's hull (below) and the rest are skipped
+                left, right = -1 - span[node, 0], span[node, 1]
+                k = -1
             facing = 0
             if k >= 0 and ((n_rays < 0 and d0 > 0.0 and d1 < front) or cluster_solid[k] >= 0):
                 facing = _facing(cone, k, wx, wy, wz, tol)
@@ -675,7 +683,6 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if hidden:
                     top = -1
                 continue
-            left, right = links[node, LINK], links[node, LINK + 1]
             if left >= 0:
                 if tracing:
                     _record_node(trace, node, NODE_OPENED)
@@ -701,6 +708,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if live_in <= LEAF_RAYS:
                     seg = leaf_rays
                     n_seg = _collect_rays(fr, wx, wy, wz, pa, pb, dp, rows, fj0, fj1, fm, samples, leaf_rays, not world)
+            m_hull = False
             for t in range(-1 - left, right):
                 stats[STAT_TRIANGLES] += 1
                 if tracing and trace.counts[1] < trace.candidates.shape[0]:
@@ -743,12 +751,16 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                             seen = True
                             break
                     if seen:
+                        if s_n >= 0:
+                            break  # the leaf holds this solid alone
                         continue
                     recent[n_recent % RECENT_HULLS] = s_t
                     n_recent += 1
+                    m_hull = True
                     m = _hull_image(vert, hull_verts, hull_offsets[s_t], hull_offsets[s_t + 1], pa, pb, dp, hull_pts,
                                     hull_idx, wpx, wpy)
                 else:
+                    m_hull = False
                     m = project_vertices(vert[v0, 0], vert[v0, 1], vert[v0, 2], vert[v1, 0], vert[v1, 1],
                                          vert[v1, 2], vert[v2, 0], vert[v2, 1], vert[v2, 2], pa, pb, dp, clip, near,
                                          buf, wpx, wpy)
@@ -787,6 +799,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 if hidden:
                     top = -1
                     break
+                if s_n >= 0 and m_hull:
+                    break  # the hull of the one solid this leaf holds: its other triangles add nothing
             if n_seg >= 0:
                 if n_rays >= 0:
                     n_rays = n_seg
