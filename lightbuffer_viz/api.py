@@ -27,7 +27,7 @@ from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
 from .engine.occlusion import lightbuffer_visibility, occlusion_from_rows, trace_point
-from .engine.point_grid import build_point_grid, grid_points_visibility, grid_visibility
+from .engine.point_grid import build_point_grid, convex_back_faces, grid_points_visibility, grid_visibility
 from .engine.project import MAX_POLY, project_vertices
 from .engine.reference import reference_ray_visibility, reference_visibility
 from .errors import SceneError
@@ -124,8 +124,10 @@ class ShadowSetup:
             self.kernel_args = (self.hierarchy, self.luxels, self.tolerances)
         elif engine == "clusters" and lt.n_luxels == 1:
             j, i = np.argwhere(lt.mask)[0]
+            skip = convex_back_faces(scene_topology(scene), self.frame, lt.samples[j, i],
+                                     config.BOUND_SLACK * self.scale, len(self.tris_world))
             self.grid = build_point_grid(self._tris_local(), np.arange(len(self.tris_world)), lt.samples[j, i],
-                                         (j, i), config.BOUND_SLACK, config.NEAR_PLANE * self.scale)
+                                         (j, i), config.BOUND_SLACK, config.NEAR_PLANE * self.scale, skip)
             self.kernel_args = (self.grid, self.luxels, self.tolerances)
         elif engine == "clusters":
             self.hierarchy = for_light(scene_topology(scene), self.frame, self.luxels.clip)

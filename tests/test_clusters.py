@@ -765,8 +765,9 @@ def _convex_and_concave_solids(seed):
 
 def test_convex_solids_are_projected_as_their_hull():
     """A convex closed solid seen from a point outside it is scan-converted as one polygon, the hull of its
-    vertices' images: the answer is the reference's, bit for bit the walk's without the hulls, with fewer
-    polygons scan-converted; closed solids that are not convex keep their triangles."""
+    vertices' images, unless the point and the light lie beyond one of its faces: the answer is the
+    reference's, bit for bit the walk's without the hulls, with fewer polygons scan-converted; closed solids
+    that are not convex keep their triangles."""
     meshes, convex = _convex_and_concave_solids(41)
     scene = lb.Scene([GROUND, *meshes], [disk(center=(1, -2, 9), radius=2.0)])
     cand = np.vstack([ground_points(3000, 42, half=4), box_points(1500, 43, (-4, -4, 0.05), (4, 4, 4)),
@@ -780,6 +781,12 @@ def test_convex_solids_are_projected_as_their_hull():
     for k, expect in enumerate(convex):
         mine = h.solid[(h.tri_index >= first[k + 1]) & (h.tri_index < first[k + 2])]
         assert (mine >= 0).all() and is_convex[np.unique(mine)].all() == expect, k
+    # each convex solid lies on its hull_side of every one of its triangles' planes (the walk's separating test)
+    for t in np.nonzero(h.solid >= 0)[0]:
+        k = h.solid[t]
+        if is_convex[k]:
+            v = h.vert[h.hull_verts[h.hull_offsets[k]:h.hull_offsets[k + 1]]]
+            assert h.hull_side[k] != 0 and (h.hull_side[k] * (v @ h.plane[t, :3] - h.plane[t, 3]) > -1e-9).all()
     no_hulls = h._replace(hull_offsets=np.zeros_like(h.hull_offsets))
     rows, stats = kernel_rows(res.setup, pts, no_hulls)
     assert np.array_equal(rows, res.rows)

@@ -201,3 +201,45 @@ def test_points_queried_along_a_morton_curve_give_the_same_bits(monkeypatch):
         out[threshold] = checked(scene, pts, f"point grid: Morton order (threshold {threshold})").setup.rows(pts)
     assert seen[0] is True and seen[-1] is False
     assert np.array_equal(out[0.0][0], out[np.inf][0]) and np.array_equal(out[0.0][1], out[np.inf][1])
+
+
+def test_convex_solids_faces_turned_from_the_light_are_left_out():
+    """Boxes, tetrahedra, octahedra and an inward box (convex), a dented cube and an L (not convex), and a box
+    the light plane cuts, under a point light: the grid leaves out exactly the convex solids' faces whose plane
+    has the light on the solid's side (checked here against the normals), and the answer stays the
+    reference's for points on the ground, in the volume (inside solids too) and on both sides of surfaces."""
+    from tests.test_clusters import _convex_and_concave_solids
+
+    meshes, convex = _convex_and_concave_solids(17)
+    light_at = np.array([0.4, -0.3, 5.0])
+    cut = lb.scene.primitives.box((3.5, 3.5, 5.0), (0.8, 0.8, 1.2))  # the light plane passes through it
+    scene = lb.Scene([GROUND, *meshes, cut], [lb.AreaLight.point(light_at, (0.0, 0.0, 0.0))])
+    pts = np.vstack([ground_points(2000, 18, half=4), box_points(1500, 19, (-4, -4, 0.05), (4, 4, 6)),
+                     surface_points(meshes + [cut], 1000, 20, 1e-4 * scene.size, both_sides=True)])
+    res = checked(scene, pts, "point grid: convex solids' far faces")
+    setup = res.setup
+    tris = setup.tris_world
+    kept = np.zeros(len(tris), bool)
+    kept[setup.grid.tri_index] = True
+    # each solid's run of caster triangles (the "L" of two boxes is two solids of 12) and whether it is convex
+    first = np.cumsum([0, len(GROUND.faces)] + [len(m.faces) for m in meshes] + [len(cut.faces)])
+    runs = [(first[0], first[1], False)]
+    for k, m in enumerate(meshes):
+        lo, hi = first[k + 1], first[k + 2]
+        if k == len(meshes) - 2:  # the "L"
+            runs += [(lo, lo + 12, True), (lo + 12, hi, True)]
+        else:
+            runs.append((lo, hi, convex[k]))
+    runs.append((first[-2], first[-1], True))
+    w = setup.frame.w
+    for lo, hi, is_convex in runs:
+        t = tris[lo:hi]
+        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+        centre = np.unique(t.reshape(-1, 3), axis=0).mean(0)
+        solid_side = np.sign(np.einsum("ij,ij->i", n, centre - t[:, 0]))
+        light_side = np.sign(np.einsum("ij,ij->i", n, light_at - t[:, 0]))
+        depth = (t - setup.frame.center) @ w  # (n, 3)
+        behind = (depth <= 0).all(axis=1)  # never listed: wholly behind the light plane
+        expect_out = (solid_side == light_side) if (is_convex and (depth > 0).all()) else np.zeros(len(t), bool)
+        assert np.array_equal(~kept[lo:hi], expect_out | behind), (lo, hi)
+    assert (~kept).sum() > 0.3 * sum(len(m.faces) for m, c in zip(meshes, convex) if c)

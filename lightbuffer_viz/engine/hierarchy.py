@@ -180,6 +180,11 @@ class Hierarchy(NamedTuple):
         when it faces away from a point outside the solid's box.
     hull_offsets, hull_verts :
         As in :class:`Topology`: a convex solid's vertices.
+    hull_side : (S,) float64
+        Per convex solid, the side of its triangles' light-local planes
+        (``plane``) that it lies on, -1 or +1 (0 for the other solids): a
+        point and a light all strictly on the other side of one of them see
+        past the whole solid.
     solid_depth : (S, 2) float64
         Least and greatest light-local depth of each convex solid's vertices
         (NaN for the other solids): a convex solid wholly between the light
@@ -203,6 +208,7 @@ class Hierarchy(NamedTuple):
     cluster_solid: np.ndarray
     hull_offsets: np.ndarray
     hull_verts: np.ndarray
+    hull_side: np.ndarray
     solid_depth: np.ndarray
 
     @property
@@ -385,6 +391,7 @@ def for_light(topology, frame, light_clip):
     links[:, LINK + 3] = _hull_subtrees(solid, top.span, top.hull_offsets)
     return Hierarchy(plane, top.corner, top.order, vert, nodes, links, fr, top.span, top.cone, top.edge_offsets,
                      top.edges, chunk_box, solid, top.solid_box, cluster_solid, top.hull_offsets, top.hull_verts,
+                     _hull_sides(plane, top.solid, top.hull_offsets, top.hull_verts, vert),
                      _hull_depths(top.hull_offsets, top.hull_verts, vert))
 
 
@@ -509,6 +516,27 @@ def _convex_solids(solid, n_solid, vert, corner, max_verts, tol):
                 k += 1
         offsets[s + 1] = k
     return offsets, verts[:k].copy()
+
+
+@njit(cache=True, nogil=True)
+def _hull_sides(plane, solid, hull_offsets, hull_verts, vert):
+    """(S,) float64 ``Hierarchy.hull_side``: the sign of each convex solid's vertex centroid (strictly inside it)
+    against the plane of one of its triangles (light-local ``plane`` (T, 6), ``vert``); 0 for the other solids."""
+    n_solid = hull_offsets.shape[0] - 1
+    out = np.zeros(n_solid)
+    for t in range(solid.shape[0]):
+        s = solid[t]
+        if s < 0 or out[s] != 0.0 or hull_offsets[s + 1] == hull_offsets[s]:
+            continue
+        ca, cb, cd = 0.0, 0.0, 0.0
+        for q in range(hull_offsets[s], hull_offsets[s + 1]):
+            v = hull_verts[q]
+            ca, cb, cd = ca + vert[v, 0], cb + vert[v, 1], cd + vert[v, 2]
+        k = 1.0 / (hull_offsets[s + 1] - hull_offsets[s])
+        h = plane[t, 0] * ca * k + plane[t, 1] * cb * k + plane[t, 2] * cd * k - plane[t, 3]
+        if h != 0.0:
+            out[s] = 1.0 if h > 0.0 else -1.0
+    return out
 
 
 @njit(cache=True, nogil=True)

@@ -201,6 +201,22 @@ def _outside(box, k, x, y, z, pad):
 
 
 @njit(cache=True, nogil=True)
+def _beyond_a_face(plane, t0, t1, pa, pb, dp, side, tol):
+    """Whether the point ``(pa, pb, dp)`` and the whole light lie more than ``tol`` beyond the plane of one of the
+    triangles ``t0 .. t1 - 1`` of a convex solid on the ``side`` (-1 or +1) of their planes: then no segment from
+    the point to a luxel meets the solid (a plane separates them), nor any of its triangles."""
+    for u in range(t0, t1):
+        su = plane[u, 0] * pa + plane[u, 1] * pb + plane[u, 2] * dp - plane[u, 3]
+        if side > 0.0:
+            if su < -tol and plane[u, 5] < -tol:
+                return True
+        elif side < 0.0:
+            if su > tol and plane[u, 4] > tol:
+                return True
+    return False
+
+
+@njit(cache=True, nogil=True)
 def _hull_image(vert, hull_verts, q0, q1, pa, pb, dp, pts, idx, outx, outy):
     """The image from the light-local point ``(pa, pb, dp)`` of the convex solid with vertices
     ``hull_verts[q0:q1]`` (every one at ``0 < d < dp``): the convex hull of their projections onto the light
@@ -516,7 +532,7 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
     grid = lux.grid
     plane, corner, vert = h.plane, h.corner, h.vert
     solid, solid_box, cluster_solid = h.solid, h.solid_box, h.cluster_solid
-    hull_offsets, hull_verts, solid_depth = h.hull_offsets, h.hull_verts, h.solid_depth
+    hull_offsets, hull_verts, hull_side, solid_depth = h.hull_offsets, h.hull_verts, h.hull_side, h.solid_depth
     bx = h.nodes
     links, span = h.links, h.span
     tracing = trace.counts.shape[0] > 0
@@ -717,6 +733,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                 # plane-side culling: the point and the whole light rectangle strictly on one side
                 sp = plane[t, 0] * pa + plane[t, 1] * pb + plane[t, 2] * dp - plane[t, 3]
                 if (sp > cull_tol and plane[t, 4] > cull_tol) or (sp < -cull_tol and plane[t, 5] < -cull_tol):
+                    if s_n >= 0 and sp * hull_side[s_n] < 0.0:
+                        break  # the point and the light beyond a face of the one convex solid this leaf holds
                     continue
                 # back-face culling on a closed surface the point and the luxels lie outside: a segment crossing
                 # it crosses it as often from the point's side of a triangle's plane as from the other side
@@ -756,6 +774,8 @@ def points_visibility(points, n0, n1, h, lux, tol, work, out_rows, out_stats, tr
                         continue
                     recent[n_recent % RECENT_HULLS] = s_t
                     n_recent += 1
+                    if s_n >= 0 and _beyond_a_face(plane, t + 1, right, pa, pb, dp, hull_side[s_n], cull_tol):
+                        break  # (as above, for a face further on: the hull would hide nothing)
                     m_hull = True
                     m = _hull_image(vert, hull_verts, hull_offsets[s_t], hull_offsets[s_t + 1], pa, pb, dp, hull_pts,
                                     hull_idx, wpx, wpy)

@@ -34,6 +34,10 @@ Why it is exact:
 * An ``always`` triangle is skipped for a point on the luxel's side of its
   plane by more than the segment test's rounding margin (:func:`_same_side`):
   then that test cannot find a crossing.
+* A triangle of a convex solid wholly in front of the light plane is left out
+  when the luxel lies strictly on the solid's side of its plane
+  (:func:`convex_back_faces`): a segment that meets the solid leaves it,
+  toward the luxel, through a face with the luxel strictly on its other side.
 
 Queries run in the points' order, or along a Morton curve where the first
 points test several triangles each (:func:`grid_visibility`); the order
@@ -123,9 +127,10 @@ class PointGrid(NamedTuple):
         return int(sum(a.nbytes for a in self))
 
 
-def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
+def build_point_grid(tris_local, tri_index, sample, luxel, slack, near, skip=None):
     """The direction grid of the light-local triangles ``tris_local`` (T, 3, 3) float64 for the luxel at
-    light-plane position ``sample`` (2,), bit ``luxel = (j, i)`` of the luxel rows.
+    light-plane position ``sample`` (2,), bit ``luxel = (j, i)`` of the luxel rows; ``skip`` (T,) bool, if
+    given, marks triangles no segment needs (:func:`convex_back_faces`).
 
     ``near`` is the depth (scene units) below which a triangle counts as
     reaching the light plane; ``slack`` the relative padding of the boxes.
@@ -141,6 +146,8 @@ def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
     t = np.ascontiguousarray(tris_local, np.float64)
     idx = np.asarray(tri_index, np.int64)
     keep = _in_front(t)  # wholly behind the light plane: never in the way
+    if skip is not None:
+        keep &= ~np.asarray(skip, np.bool_)
     if not keep.all():  # (copies only when some are dropped: a million triangles cost 0.1 s each copy)
         t, idx = np.ascontiguousarray(t[keep]), idx[keep]
     tri, d_min, q, lo, hi = _prepare(t, sample, near, slack)
@@ -185,6 +192,66 @@ def build_point_grid(tris_local, tri_index, sample, luxel, slack, near):
     always = np.sort(np.concatenate([np.flatnonzero(reaching), far[big]])).astype(np.int32)
     return PointGrid(tri, idx, d_min, window, shape, offsets, items, always, _sides(tri, always, sample), sample,
                      np.array(luxel, np.int64).reshape(2))
+
+
+def convex_back_faces(topology, frame, sample, tol, n_tri):
+    """(n_tri,) bool: the caster triangles a point light's segments never need to be tested against.
+
+    They are the triangles of the convex solids of ``topology``
+    (:class:`.hierarchy.Topology`, its ``hull_offsets``) that lie wholly in
+    front of the light plane, whose plane has the luxel at light-plane
+    position ``sample`` (2,) (of the light ``frame``, :class:`.light_space.LightFrame`)
+    more than ``tol`` (scene units) on the solid's side.  Why: the luxel is
+    outside such a solid ``K``; where a segment from any point to the luxel
+    meets ``K``, its last point ``x`` in ``K`` lies on a face whose plane has
+    the luxel strictly on its outer side (``K`` is the intersection of its
+    faces' inner half-spaces, and the segment leaves ``K`` at ``x``), and that
+    face is kept; a segment that only grazes ``K`` there is a tie.
+    """
+    out = np.zeros(n_tri, np.bool_)
+    top = topology
+    if len(top.hull_offsets) > 1 and top.hull_offsets[-1] > 0:
+        sample = np.asarray(sample, np.float64).reshape(2)
+        luxel = np.asarray(frame.center + sample[0] * frame.u + sample[1] * frame.v, np.float64)
+        _convex_back_faces(top.vert, top.corner, top.order, top.solid, top.hull_offsets, top.hull_verts, luxel,
+                           np.asarray(frame.center, np.float64), np.asarray(frame.w, np.float64), float(tol), out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _convex_back_faces(vert, corner, order, solid, hull_offsets, hull_verts, luxel, center, w, tol, out):
+    """Mark in ``out`` (by caster index ``order``) the triangles of :func:`convex_back_faces` (world ``vert``)."""
+    n_solid = hull_offsets.shape[0] - 1
+    centroid = np.zeros((n_solid, 3))
+    ahead = np.zeros(n_solid, np.bool_)
+    for s in range(n_solid):
+        k0, k1 = hull_offsets[s], hull_offsets[s + 1]
+        if k1 == k0:
+            continue
+        ahead[s] = True
+        for q in range(k0, k1):
+            v = hull_verts[q]
+            if not ((vert[v, 0] - center[0]) * w[0] + (vert[v, 1] - center[1]) * w[1]
+                    + (vert[v, 2] - center[2]) * w[2] > 0.0):
+                ahead[s] = False
+            for c in range(3):
+                centroid[s, c] += vert[v, c] / (k1 - k0)
+    for t in range(solid.shape[0]):
+        s = solid[t]
+        if s < 0 or not ahead[s]:
+            continue
+        a, b, c = corner[t, 0], corner[t, 1], corner[t, 2]
+        e10, e11, e12 = vert[b, 0] - vert[a, 0], vert[b, 1] - vert[a, 1], vert[b, 2] - vert[a, 2]
+        e20, e21, e22 = vert[c, 0] - vert[a, 0], vert[c, 1] - vert[a, 1], vert[c, 2] - vert[a, 2]
+        nx, ny, nz = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+        length = np.sqrt(nx * nx + ny * ny + nz * nz)
+        if not length > 0.0:
+            continue
+        inner = (nx * (centroid[s, 0] - vert[a, 0]) + ny * (centroid[s, 1] - vert[a, 1])
+                 + nz * (centroid[s, 2] - vert[a, 2]))
+        h = (nx * (luxel[0] - vert[a, 0]) + ny * (luxel[1] - vert[a, 1]) + nz * (luxel[2] - vert[a, 2])) / length
+        if (inner > 0.0 and h > tol) or (inner < 0.0 and h < -tol):
+            out[order[t]] = True
 
 
 @njit(cache=True, nogil=True)
