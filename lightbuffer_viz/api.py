@@ -22,7 +22,7 @@ import numpy as np
 from . import config, memory
 from .engine import hierarchy_occlusion as ho
 from .engine.bits import rows_to_bool
-from .engine.hierarchy import build_topology, for_light
+from .engine.hierarchy import build_topology, convex_solid_faces, for_light
 from .engine.light_buffer import build_light_buffer
 from .engine.light_space import LightFrame, to_light
 from .engine.luxels import make_luxels
@@ -124,8 +124,8 @@ class ShadowSetup:
             self.kernel_args = (self.hierarchy, self.luxels, self.tolerances)
         elif engine == "clusters" and lt.n_luxels == 1:
             j, i = np.argwhere(lt.mask)[0]
-            skip = convex_back_faces(scene_topology(scene), self.frame, lt.samples[j, i],
-                                     config.BOUND_SLACK * self.scale, len(self.tris_world))
+            solids = convex_solid_faces(*scene.caster_mesh(), self.scale, config.DEGENERATE_AREA)
+            skip = convex_back_faces(solids, self.frame, lt.samples[j, i], config.BOUND_SLACK * self.scale)
             self.grid = build_point_grid(self._tris_local(), np.arange(len(self.tris_world)), lt.samples[j, i],
                                          (j, i), config.BOUND_SLACK, config.NEAR_PLANE * self.scale, skip)
             self.kernel_args = (self.grid, self.luxels, self.tolerances)

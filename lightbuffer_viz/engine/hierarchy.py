@@ -261,13 +261,7 @@ def build_topology(vertices, faces, scale, degenerate_area, leaf_size=LEAF_SIZE,
     leaf_size, min_cluster : int
         Tree shape (speed only: results depend on them only at exact ties, docs/design.md §9).
     """
-    vertices = np.ascontiguousarray(np.asarray(vertices, np.float64).reshape(-1, 3) + 0.0)  # -0.0 -> 0.0
-    faces = np.ascontiguousarray(np.asarray(faces, np.int64).reshape(-1, 3))
-    vert, remap = _weld(vertices)
-    # vertices numbered in the order the faces first use them: each pass over the faces below then reads them
-    # nearly in order (a refined mesh appends its new vertices far from the faces that use them)
-    vert, all_corners = _renumber(vert, _remap_faces(remap, faces))
-    keep = np.nonzero(_areas2(vert, all_corners) > 2 * (degenerate_area * scale) ** 2)[0]
+    vert, all_corners, keep = _welded(vertices, faces, scale, degenerate_area)
     if len(keep) == 0:
         return Topology(keep.astype(np.int64), np.zeros((0, 3)), np.zeros((0, 3), np.int32),
                         np.full((1, 2), -1, np.int32), np.zeros((1, 2), np.int32), np.full((1, 6), np.nan, np.float32),
@@ -336,6 +330,46 @@ def _permute_twins(twin, perm):
     inv[perm] = np.arange(len(perm))
     t = twin[perm]
     return np.where(t >= 0, inv[np.maximum(t, 0)], t).astype(twin.dtype)
+
+
+def _welded(vertices, faces, scale, degenerate_area):
+    """Welded vertices (V, 3), every face's corners (F, 3) in them, and the faces kept (not degenerate), for
+    :func:`build_topology` and :func:`convex_solid_faces`."""
+    vertices = np.ascontiguousarray(np.asarray(vertices, np.float64).reshape(-1, 3) + 0.0)  # -0.0 -> 0.0
+    faces = np.ascontiguousarray(np.asarray(faces, np.int64).reshape(-1, 3))
+    vert, remap = _weld(vertices)
+    # vertices numbered in the order the faces first use them: each pass over the faces below then reads them
+    # nearly in order (a refined mesh appends its new vertices far from the faces that use them)
+    vert, all_corners = _renumber(vert, _remap_faces(remap, faces))
+    keep = np.nonzero(_areas2(vert, all_corners) > 2 * (degenerate_area * scale) ** 2)[0]
+    return vert, all_corners, keep
+
+
+def convex_solid_faces(vertices, faces, scale, degenerate_area):
+    """The convex solids of caster meshes, as :func:`build_topology` finds them, without the rest of a Topology
+    (a quarter of its time): what a point light's grid needs (:func:`.point_grid.convex_back_faces`).
+
+    Returns
+    -------
+    face_solid : (F,) int32
+        Per face (caster order), its convex solid, or -1 (not in a convex solid, or degenerate).
+    vert : (V, 3) float64
+        Welded world vertices.
+    corner : (F, 3) int64
+        Each face's vertices in ``vert``.
+    hull_offsets, hull_verts :
+        As in :class:`Topology` (solid ``s`` is convex iff ``hull_offsets[s] < hull_offsets[s + 1]``).
+    """
+    vert, all_corners, keep = _welded(vertices, faces, scale, degenerate_area)
+    corner = np.ascontiguousarray(all_corners[keep])
+    solid, n_solid = _solids(_twins(corner, len(vert)))
+    hull_offsets, hull_verts = _convex_solids(solid, n_solid, vert, corner, HULL_MAX_VERTS, 1e-12 * scale)
+    has_hull = np.zeros(n_solid + 1, bool)  # (the last entry for solid -1)
+    has_hull[:-1] = np.diff(hull_offsets) > 0
+    convex = has_hull[solid]
+    face_solid = np.full(len(all_corners), -1, np.int32)
+    face_solid[keep[convex]] = solid[convex]
+    return face_solid, vert, all_corners, hull_offsets, hull_verts
 
 
 def _hull_subtrees(solid, spans, hull_offsets):

@@ -194,33 +194,33 @@ def build_point_grid(tris_local, tri_index, sample, luxel, slack, near, skip=Non
                      np.array(luxel, np.int64).reshape(2))
 
 
-def convex_back_faces(topology, frame, sample, tol, n_tri):
-    """(n_tri,) bool: the caster triangles a point light's segments never need to be tested against.
+def convex_back_faces(solids, frame, sample, tol):
+    """(F,) bool: the caster faces a point light's segments never need to be tested against.
 
-    They are the triangles of the convex solids of ``topology``
-    (:class:`.hierarchy.Topology`, its ``hull_offsets``) that lie wholly in
-    front of the light plane, whose plane has the luxel at light-plane
-    position ``sample`` (2,) (of the light ``frame``, :class:`.light_space.LightFrame`)
-    more than ``tol`` (scene units) on the solid's side.  Why: the luxel is
-    outside such a solid ``K``; where a segment from any point to the luxel
-    meets ``K``, its last point ``x`` in ``K`` lies on a face whose plane has
-    the luxel strictly on its outer side (``K`` is the intersection of its
-    faces' inner half-spaces, and the segment leaves ``K`` at ``x``), and that
-    face is kept; a segment that only grazes ``K`` there is a tie.
+    ``solids`` is what :func:`.hierarchy.convex_solid_faces` returns for the
+    casters.  The faces marked are those of a convex solid wholly in front of
+    the light plane (of the light ``frame``, :class:`.light_space.LightFrame`)
+    whose plane has the luxel at light-plane position ``sample`` (2,) more than
+    ``tol`` (scene units) on the solid's side.  Why: the luxel is outside
+    such a solid ``K``; where a segment from any point to the luxel meets
+    ``K``, its last point ``x`` in ``K`` lies on a face whose plane has the
+    luxel strictly on its outer side (``K`` is the intersection of its faces'
+    inner half-spaces, and the segment leaves ``K`` at ``x``), and that face
+    is kept; a segment that only grazes ``K`` there is a tie.
     """
-    out = np.zeros(n_tri, np.bool_)
-    top = topology
-    if len(top.hull_offsets) > 1 and top.hull_offsets[-1] > 0:
+    face_solid, vert, corner, hull_offsets, hull_verts = solids
+    out = np.zeros(len(face_solid), np.bool_)
+    if len(hull_verts):
         sample = np.asarray(sample, np.float64).reshape(2)
         luxel = np.asarray(frame.center + sample[0] * frame.u + sample[1] * frame.v, np.float64)
-        _convex_back_faces(top.vert, top.corner, top.order, top.solid, top.hull_offsets, top.hull_verts, luxel,
+        _convex_back_faces(vert, corner, face_solid, hull_offsets, hull_verts, luxel,
                            np.asarray(frame.center, np.float64), np.asarray(frame.w, np.float64), float(tol), out)
     return out
 
 
 @njit(cache=True, nogil=True)
-def _convex_back_faces(vert, corner, order, solid, hull_offsets, hull_verts, luxel, center, w, tol, out):
-    """Mark in ``out`` (by caster index ``order``) the triangles of :func:`convex_back_faces` (world ``vert``)."""
+def _convex_back_faces(vert, corner, face_solid, hull_offsets, hull_verts, luxel, center, w, tol, out):
+    """Mark in ``out`` the faces of :func:`convex_back_faces` (world ``vert``, ``corner`` (F, 3))."""
     n_solid = hull_offsets.shape[0] - 1
     centroid = np.zeros((n_solid, 3))
     ahead = np.zeros(n_solid, np.bool_)
@@ -236,8 +236,8 @@ def _convex_back_faces(vert, corner, order, solid, hull_offsets, hull_verts, lux
                 ahead[s] = False
             for c in range(3):
                 centroid[s, c] += vert[v, c] / (k1 - k0)
-    for t in range(solid.shape[0]):
-        s = solid[t]
+    for t in range(face_solid.shape[0]):
+        s = face_solid[t]
         if s < 0 or not ahead[s]:
             continue
         a, b, c = corner[t, 0], corner[t, 1], corner[t, 2]
@@ -251,7 +251,7 @@ def _convex_back_faces(vert, corner, order, solid, hull_offsets, hull_verts, lux
                  + nz * (centroid[s, 2] - vert[a, 2]))
         h = (nx * (luxel[0] - vert[a, 0]) + ny * (luxel[1] - vert[a, 1]) + nz * (luxel[2] - vert[a, 2])) / length
         if (inner > 0.0 and h > tol) or (inner < 0.0 and h < -tol):
-            out[order[t]] = True
+            out[t] = True
 
 
 @njit(cache=True, nogil=True)
