@@ -169,3 +169,27 @@ def test_the_shared_embree_occluder_sees_a_triangle_between_origin_and_target():
     assert EmbreeOccluder(tris).occluded(origins, targets).tolist() == [True, False, False]
     vis = embree_visible(tris, origins[:2], targets, threads=2)()
     assert vis.shape == (2, 3) and vis.tolist() == [[False, True, True]] * 2
+
+
+def test_embree_rays_see_no_luxel_from_behind_the_light_as_the_reference():
+    """A ceiling lamp in a closed room: the points on the ceiling, behind the lamp's plane, see none of its
+    luxels in the reference; Embree's rays alone would reach them, so the light's side is applied."""
+    import numpy as np
+
+    import lightbuffer_viz as lb
+    from lightbuffer_viz.bench.occlusion import embree_available, embree_visible
+    from lightbuffer_viz.scene.scene import sample_receivers
+
+    if not embree_available():
+        pytest.skip("embreex not installed")
+    scene = lb.load_scene("lamp_in_room")
+    setup = lb.ShadowSetup(scene, 0)
+    pts = sample_receivers(scene, 2000, seed=1)
+    behind = (pts - setup.light.center) @ setup.light.w <= 0
+    assert behind.any() and not behind.all()
+    ref = setup.reference_visible(pts)
+    lux = setup.light.luxel_positions()
+    rays = embree_visible(setup.tris_world, pts, lux)()
+    assert rays[behind].any()  # what the rays alone find
+    vis = embree_visible(setup.tris_world, pts, lux, threads=2, light=setup.light)()
+    assert not vis[behind].any() and np.mean(vis == ref) > 0.999

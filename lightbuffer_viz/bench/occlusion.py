@@ -25,6 +25,7 @@ from ..scene.scene import sample_receivers
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
 
+    from ..scene.light import AreaLight
     from ..scene.scene import Scene
 
 B_VALUES = (1, 16, 64, 128)
@@ -196,8 +197,8 @@ class EmbreeOccluder:
         return ~self.visible_rays(o, d, np.ones(len(o), np.float32))
 
 
-def embree_visible(tris: np.ndarray, points: np.ndarray, luxels: np.ndarray, threads: int = 1
-                  ) -> Callable[[], np.ndarray]:
+def embree_visible(tris: np.ndarray, points: np.ndarray, luxels: np.ndarray, threads: int = 1,
+                  light: AreaLight | None = None) -> Callable[[], np.ndarray]:
     """``run()`` -> (N, L) bool visibility by Embree occlusion rays (float32, as Embree computes).
 
     The Embree scene, its BVH (Embree builds it at the first query) and the
@@ -216,6 +217,10 @@ def embree_visible(tris: np.ndarray, points: np.ndarray, luxels: np.ndarray, thr
         The luxels' world positions.
     threads : int, default 1
         Threads querying at once.
+    light : AreaLight, optional
+        The light the luxels belong to: a point on or behind its plane sees none of them (it shines to its
+        front only, as the engines and the reference have it; rays alone would find a ceiling above a lamp
+        lit).
 
     Returns
     -------
@@ -236,16 +241,19 @@ def embree_visible(tris: np.ndarray, points: np.ndarray, luxels: np.ndarray, thr
     def one(part):
         return occluder.visible_rays(*part)
 
+    front = None if light is None else (np.asarray(points, np.float64) - light.center) @ light.w > 0.0
     if len(parts) == 1:
-        def run():
+        def rays():
             return one(parts[0]).reshape(len(points), -1)
     else:
         pool = ThreadPoolExecutor(len(parts))
 
-        def run():
+        def rays():
             return np.concatenate(list(pool.map(one, parts))).reshape(len(points), -1)
 
-    return run
+    if front is None or front.all():
+        return rays
+    return lambda: rays() & front[:, None]
 
 
 def run_bench(scene: Scene, n_points: int = 100_000, ref_points: int | None = None, repeats: int = 5, light: int = 0,
@@ -315,7 +323,7 @@ def run_bench(scene: Scene, n_points: int = 100_000, ref_points: int | None = No
 
     if with_embree and embree_available():
         for threads in sorted({1, numba.get_num_threads()}):
-            run = embree_visible(setup.tris_world, pts, lux, threads)
+            run = embree_visible(setup.tris_world, pts, lux, threads, setup.light)
             t, cpu, vis = _median_time(run, repeats)
             rows.append(dict(method=embree_method(threads), points=n_points, seconds=t, cpu=cpu,
                              candidates=float("nan"), agreement=float(np.mean(vis[:n_ref] == ref))))

@@ -74,11 +74,11 @@ def _rss():
         return 0
 
 
-def _embree(tris, points, luxels, threads=1):
+def _embree(tris, points, luxels, threads=1, light=None):
     """(build seconds, run(), peak bytes): :func:`.occlusion.embree_visible` timed and measured."""
     with PeakMemory() as mem:
         t0 = time.perf_counter()
-        run = embree_visible(tris, points, luxels, threads)
+        run = embree_visible(tris, points, luxels, threads, light)
         build = time.perf_counter() - t0
     return build, run, mem.grown
 
@@ -198,7 +198,7 @@ def run_case(scene: Scene, n_points: int = 20_000, lb_points: int | None = None,
     if with_embree and embree_available():
         clusters_vis = setup.visible(pts)
         for threads in embree_threads():
-            build, run, grown = _embree(tris, pts, lux, threads)
+            build, run, grown = _embree(tris, pts, lux, threads, setup.light)
             t, cpu, vis = _median_time(run, repeats)
             rows.append(dict(method=embree_method(threads), points=n_points, build_s=build, seconds=t, cpu=cpu,
                              examined=f"{len(lux)} rays", agreement=float(np.mean(vis[:n_ref] == ref)),
@@ -273,7 +273,7 @@ def run_point_light(scene: Scene, n_points: int = 100_000, repeats: int = 3, log
     if embree_available():
         tris, _ = hard.caster_triangles()
         for threads in embree_threads():
-            _, run, _ = _embree(tris, pts, point.luxel_positions(), threads)
+            _, run, _ = _embree(tris, pts, point.luxel_positions(), threads, point)
             te, _, vis = _median_time(run, repeats)
             out[f"embree_s_{threads}"] = te
             out["agreement"] = min(out.get("agreement", 1.0), float(np.mean(vis == setup.visible(pts))))

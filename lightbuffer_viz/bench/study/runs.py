@@ -349,7 +349,7 @@ def run_peers(base, pts: np.ndarray, plan: StudyPlan, with_embree: bool, log: Ca
         for k in range(n_lights):
             setup = ShadowSetup(scene, k, fb, engine="lightbuffer")
             t0 = time.perf_counter()
-            run = embree_visible(setup.tris_world, pts, setup.light.luxel_positions())  # builds the BVH
+            run = embree_visible(setup.tris_world, pts, setup.light.luxel_positions(), light=setup.light)  # + BVH
             run()  # BVH build + first traversal: not timed below
             notes.embree_first_run_s.append(time.perf_counter() - t0)
             times, cpu, vis = _measure(timed(run), plan)
