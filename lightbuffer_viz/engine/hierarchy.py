@@ -525,10 +525,8 @@ def _convex_solids(solid, n_solid, vert, corner, max_verts, tol):
             if not ok:
                 break
             i = by_solid[q]
-            a, b, c = corner[i, 0], corner[i, 1], corner[i, 2]
-            e10, e11, e12 = vert[b, 0] - vert[a, 0], vert[b, 1] - vert[a, 1], vert[b, 2] - vert[a, 2]
-            e20, e21, e22 = vert[c, 0] - vert[a, 0], vert[c, 1] - vert[a, 1], vert[c, 2] - vert[a, 2]
-            nx, ny, nz = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+            a = corner[i, 0]
+            nx, ny, nz = _cross(vert, corner, i)
             length = np.sqrt(nx * nx + ny * ny + nz * nz)
             if not length > 0.0:
                 ok = False

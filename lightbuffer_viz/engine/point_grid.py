@@ -49,6 +49,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .hierarchy import _cross
 from .hierarchy_occlusion import TASK, in_order
 from .light_space import light_local
 from .parallel import for_ranges
@@ -240,10 +241,8 @@ def _convex_back_faces(vert, corner, face_solid, hull_offsets, hull_verts, luxel
         s = face_solid[t]
         if s < 0 or not ahead[s]:
             continue
-        a, b, c = corner[t, 0], corner[t, 1], corner[t, 2]
-        e10, e11, e12 = vert[b, 0] - vert[a, 0], vert[b, 1] - vert[a, 1], vert[b, 2] - vert[a, 2]
-        e20, e21, e22 = vert[c, 0] - vert[a, 0], vert[c, 1] - vert[a, 1], vert[c, 2] - vert[a, 2]
-        nx, ny, nz = e11 * e22 - e12 * e21, e12 * e20 - e10 * e22, e10 * e21 - e11 * e20
+        a = corner[t, 0]
+        nx, ny, nz = _cross(vert, corner, t)
         length = np.sqrt(nx * nx + ny * ny + nz * nz)
         if not length > 0.0:
             continue
